@@ -1,0 +1,29 @@
+# Google Benchmark executables. Owners add theirs below with cs_add_benchmark, each guarded
+# so that a missing component does not break the configure.
+find_package(benchmark QUIET)
+if(NOT benchmark_FOUND)
+  message(STATUS "benchmarks: Google Benchmark not found, skipped")
+  return()
+endif()
+
+# cs_add_benchmark(NAME SOURCES a.cpp ... LIBS lib ...)
+function(cs_add_benchmark name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} benchmark::benchmark benchmark::benchmark_main
+                        cs_warnings)
+  target_compile_definitions(${name} PRIVATE CS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                             CS_BINARY_DIR="${PROJECT_BINARY_DIR}")
+endfunction()
+
+# printer_link (owner: printer/daemon issue); needs the test peer helper from tests/.
+if(TARGET cs_printer_link AND TARGET cs_ipp_test_printer)
+  cs_add_benchmark(printer_link_bench SOURCES printer_link_bench.cpp
+                   LIBS cs_printer_link cs_ipp_test_printer)
+endif()
+
+# Single-part modelling (issue: foundation and single-part modelling).
+if(TARGET cs_pipeline AND TARGET cs_modeling_ground_truth)
+  cs_add_benchmark(modeling_bench SOURCES modeling_bench.cpp
+                   LIBS cs_pipeline cs_modeling_ground_truth)
+endif()

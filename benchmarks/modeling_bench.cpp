@@ -1,0 +1,87 @@
+// Interactive modelling of one part (issue 2): build from scratch, move a landmark or the
+// midline (targets only), rotate the plane. Oblique spheroid with two landmark pairs and a
+// midline; the argument is the requested vertex count (about 2,000 and 8,000).
+#include "pipeline/modeling/model_part.h"
+#include "tests/pipeline/modeling/ground_truth.h"
+
+#include <benchmark/benchmark.h>
+
+namespace {
+
+using cs::PartModeler;
+
+cs::ModelPartOptions options_for(int vertices) {
+  cs::ModelPartOptions o;
+  o.triangulation.target_triangles = vertices;  // #V of the closed part is close to #F per side
+  return o;
+}
+
+const cs::PartInput& input() {
+  static const cs::PartInput in =
+      cs::testing::spheroid_part_input(cs::testing::Spheroid::oblique(40, 20), true, true);
+  return in;
+}
+
+void BM_BuildPartFromScratch(benchmark::State& state) {
+  const cs::ModelPartOptions o = options_for(static_cast<int>(state.range(0)));
+  long vertices = 0;
+  for (auto _ : state) {
+    PartModeler m(o);
+    if (!m.build(input())) state.SkipWithError(m.error().c_str());
+    vertices = static_cast<long>(m.model().mesh.V.rows());
+    benchmark::DoNotOptimize(m.model().mesh.V.data());
+  }
+  state.counters["vertices"] = static_cast<double>(vertices);
+}
+
+void BM_MoveLandmark(benchmark::State& state) {
+  PartModeler m(options_for(static_cast<int>(state.range(0))));
+  if (!m.build(input())) state.SkipWithError(m.error().c_str());
+  auto landmarks = input().landmarks;
+  const int factorizations = m.factorization_count();
+  double step = 0.5;
+  for (auto _ : state) {
+    landmarks[0].first.x() += step;
+    landmarks[0].second.x() += step;
+    step = -step;
+    if (!m.move_landmarks(landmarks)) state.SkipWithError("move_landmarks failed");
+  }
+  if (m.factorization_count() != factorizations) state.SkipWithError("refactorised");
+  state.counters["vertices"] = static_cast<double>(m.model().mesh.V.rows());
+}
+
+void BM_MoveMidline(benchmark::State& state) {
+  PartModeler m(options_for(static_cast<int>(state.range(0))));
+  if (!m.build(input())) state.SkipWithError(m.error().c_str());
+  auto midline = input().midline;
+  double step = 0.5;
+  for (auto _ : state) {
+    for (size_t i = 1; i + 1 < midline.size(); ++i) midline[i].x() += step;
+    step = -step;
+    if (!m.move_midline(midline)) state.SkipWithError("move_midline failed");
+  }
+  state.counters["vertices"] = static_cast<double>(m.model().mesh.V.rows());
+}
+
+void BM_RotatePlane(benchmark::State& state) {
+  PartModeler m(options_for(static_cast<int>(state.range(0))));
+  if (!m.build(input())) state.SkipWithError(m.error().c_str());
+  cs::SymmetryOrientation o = input().orientation;
+  double step = 2 * M_PI / 180;
+  for (auto _ : state) {
+    o.angle_rad += step;
+    step = -step;
+    if (!m.set_orientation(o)) state.SkipWithError(m.error().c_str());
+  }
+  state.counters["vertices"] = static_cast<double>(m.model().mesh.V.rows());
+}
+
+#define CS_MODELING_BENCH(fn) \
+  BENCHMARK(fn)->Arg(2000)->Arg(8000)->Unit(benchmark::kMillisecond)->Repetitions(5)->ReportAggregatesOnly(true)
+
+CS_MODELING_BENCH(BM_BuildPartFromScratch);
+CS_MODELING_BENCH(BM_MoveLandmark);
+CS_MODELING_BENCH(BM_MoveMidline);
+CS_MODELING_BENCH(BM_RotatePlane);
+
+}  // namespace

@@ -1,0 +1,24 @@
+# The kiosk host: daemon, session state machine, hardware backends.
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/camera/CMakeLists.txt)
+  add_subdirectory(camera)
+endif()
+
+find_package(PkgConfig REQUIRED)
+find_package(PNG REQUIRED)
+pkg_check_modules(LIBSYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
+pkg_check_modules(QRENCODE REQUIRED IMPORTED_TARGET libqrencode)
+
+add_library(cs_kiosk STATIC
+  session_state.cpp
+  kiosk_config.cpp
+  session_store.cpp
+  pipeline_worker.cpp
+  claim_ticket.cpp
+  kiosk.cpp)
+target_include_directories(cs_kiosk PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(cs_kiosk PUBLIC cs_printer_link nlohmann_json::nlohmann_json
+                      PRIVATE PNG::PNG PkgConfig::QRENCODE cs_warnings)
+
+add_executable(creatureshop-kiosk kiosk_main.cpp)
+target_link_libraries(creatureshop-kiosk PRIVATE cs_kiosk PkgConfig::LIBSYSTEMD cs_warnings)
+install(TARGETS creatureshop-kiosk RUNTIME DESTINATION bin)

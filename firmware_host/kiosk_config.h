@@ -1,0 +1,44 @@
+// /etc/creatureshop/kiosk.conf: one `key = value` per line, `#` comments. The keys and their
+// defaults are documented in docs/session.md. A bad line never stops the kiosk: it is
+// reported (FILE:LINE: what) and the default is kept.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace cs::kiosk {
+
+struct KioskConfig {
+  int screen_width_px = 1920, screen_height_px = 1080;
+  double screen_width_mm = 344, screen_height_mm = 194;
+  int idle_timeout_s = 90;
+  int build_timeout_s = 300;
+  int ticket_timeout_s = 60;
+  std::string printer_backend = "libusb";
+  std::string printer_driver = "ipp";
+  std::string printer_usb_id;        // "VVVV:PPPP[:SERIAL]", empty = first IPP-USB printer
+  std::string printer_fake_options;  // "HOST:PORT[,delay_ms=N]" for the fake backend
+  double print_height_mm = 80;
+  int print_daily_cap = 40;
+  bool print_staff_approval = false;
+  int print_minutes_per_job = 120;
+  std::string staff_pin_hash;  // sha256:SALT_HEX:HASH_HEX
+  int retention_hours = 72;
+  std::string pipeline_command = "/usr/bin/creatureshop";
+  int pipeline_threads = 2;
+  std::string camera_backend = "libcamera";
+  std::string camera_device;
+  std::string state_dir = "/var/lib/creatureshop";
+};
+
+// Parses `text` (named `file` in messages) over `config`; returns the problems found.
+std::vector<std::string> parse_kiosk_config(const std::string& text, const std::string& file,
+                                            KioskConfig* config);
+// Reads and parses a file; a missing file is one problem, the defaults stay.
+std::vector<std::string> load_kiosk_config(const std::string& path, KioskConfig* config);
+
+// Staff PIN, stored as "sha256:SALT_HEX:HASH_HEX" with HASH = SHA-256(salt bytes || PIN).
+std::string hash_staff_pin(const std::string& pin);  // fresh random salt
+bool verify_staff_pin(const std::string& stored, const std::string& pin);
+
+}  // namespace cs::kiosk

@@ -1,0 +1,271 @@
+// creatureshop-kiosk: the kiosk host daemon. Under systemd (Type=notify) it reports READY=1,
+// STATUS= and WATCHDOG=1 (at half of WatchdogSec, only while its main loop is alive).
+//
+//   creatureshop-kiosk [--config FILE] [--state-dir DIR]
+//   creatureshop-kiosk --simulate --drawing D.png --annotations A.json
+//                      [--prebuilt-model M.3mf] [--sessions N] [--printer-peer HOST:PORT]
+//                      [--wait-print SECONDS] [--report FILE]
+//   creatureshop-kiosk --staff-list | --staff-cancel ID | --staff-reprint ID | --staff-approve ID
+//   creatureshop-kiosk --hash-pin PIN
+#include <dirent.h>
+#include <signal.h>
+#include <systemd/sd-daemon.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "firmware_host/kiosk.h"
+#include "firmware_host/kiosk_config.h"
+#include "printer_link/job_queue.h"
+#include "printer_link/print_spooler.h"
+#include "printer_link/usb_backend.h"
+
+using namespace cs::kiosk;
+
+namespace {
+
+int open_fds() {
+  int n = 0;
+  if (DIR* d = opendir("/proc/self/fd")) {
+    while (readdir(d)) ++n;
+    closedir(d);
+  }
+  return n - 3;  // ".", ".." and the DIR's own descriptor
+}
+
+long rss_kib() {
+  long pages_total = 0, pages_resident = 0;
+  if (FILE* f = std::fopen("/proc/self/statm", "r")) {
+    if (std::fscanf(f, "%ld %ld", &pages_total, &pages_resident) != 2) pages_resident = 0;
+    std::fclose(f);
+  }
+  return pages_resident * (sysconf(_SC_PAGESIZE) / 1024);
+}
+
+// Sends WATCHDOG=1 every half interval while the main loop's heartbeat is fresh: a hung
+// kiosk stops pinging and systemd restarts it.
+class Watchdog {
+ public:
+  explicit Watchdog(const Kiosk& kiosk) : kiosk_(kiosk) {
+    uint64_t usec = 0;
+    if (sd_watchdog_enabled(0, &usec) <= 0 || usec == 0) return;
+    interval_ = std::chrono::microseconds(usec);
+    thread_ = std::thread([this] { run(); });
+  }
+  ~Watchdog() {
+    stop_ = true;
+    if (thread_.joinable()) thread_.join();
+  }
+  bool enabled() const { return interval_.count() > 0; }
+
+ private:
+  void run() {
+    const auto half = interval_ / 2;
+    while (!stop_) {
+      const auto age = std::chrono::steady_clock::now() - kiosk_.last_heartbeat();
+      if (age < interval_) sd_notify(0, "WATCHDOG=1");
+      for (auto slept = std::chrono::microseconds(0); slept < half && !stop_;
+           slept += std::chrono::milliseconds(20))
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+  }
+  const Kiosk& kiosk_;
+  std::chrono::microseconds interval_{0};
+  std::atomic<bool> stop_{false};
+  std::thread thread_;
+};
+
+void usage() {
+  std::fprintf(stderr,
+               "usage: creatureshop-kiosk [--config FILE] [--state-dir DIR]\n"
+               "       creatureshop-kiosk --simulate --drawing D.png --annotations A.json\n"
+               "           [--prebuilt-model M.3mf] [--sessions N] [--printer-peer HOST:PORT]\n"
+               "           [--wait-print SECONDS] [--report FILE]\n"
+               "       creatureshop-kiosk --staff-list | --staff-cancel ID | --staff-reprint ID"
+               " | --staff-approve ID\n"
+               "       creatureshop-kiosk --hash-pin PIN\n");
+}
+
+int staff_command(const KioskConfig& config, const std::string& command, int64_t id) {
+  std::string error;
+  auto queue = cs::printer::JobQueue::open(config.state_dir + "/jobs.sqlite", &error);
+  if (!queue) {
+    std::fprintf(stderr, "creatureshop-kiosk: %s\n", error.c_str());
+    return 1;
+  }
+  if (command == "list") {
+    for (const auto& j : queue->list()) {
+      std::printf("%lld\t%s\t%s\t%s", static_cast<long long>(j.id), j.claim_code.c_str(),
+                  cs::printer::to_string(j.state), j.message.c_str());
+      if (j.reprint_of) std::printf(" (reprint of %lld)", static_cast<long long>(j.reprint_of));
+      std::printf("\n");
+    }
+    return 0;
+  }
+  cs::printer::QueueResult r;
+  if (command == "reprint") r = queue->reprint(id);
+  if (command == "approve") r = queue->approve(id);
+  if (command == "cancel") {
+    // The running daemon holds the printer, so this command cannot reach it: a job that is
+    // already at the printer is cancelled on the printer's panel (the spooler then sees it
+    // cancelled there); queued and interrupted jobs are cancelled here.
+    auto job = queue->get(id);
+    if (job && (job->state == cs::printer::JobState::kSent ||
+                job->state == cs::printer::JobState::kPrinting ||
+                job->state == cs::printer::JobState::kSending)) {
+      std::fprintf(stderr, "creatureshop-kiosk: job %lld is at the printer: cancel it there\n",
+                   static_cast<long long>(id));
+      return 1;
+    }
+    r = queue->transition(id, cs::printer::JobState::kCancelled, "cancelled by staff");
+  }
+  if (r) {
+    std::fprintf(stderr, "creatureshop-kiosk: %s\n", r.message.c_str());
+    return 1;
+  }
+  std::printf("%lld\n", static_cast<long long>(r.job_id));
+  return 0;
+}
+
+std::atomic<bool> g_stop{false};
+void on_signal(int) { g_stop = true; }
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::map<std::string, std::string> opt;
+  bool simulate = false;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--simulate") {
+      simulate = true;
+    } else if (a == "--staff-list" || a == "--help") {
+      opt.insert_or_assign(a, std::string(1, '1'));
+    } else if (a.rfind("--", 0) == 0 && i + 1 < argc) {
+      opt[a] = argv[++i];
+    } else {
+      usage();
+      return 2;
+    }
+  }
+  if (opt.count("--help")) {
+    usage();
+    return 0;
+  }
+  if (opt.count("--hash-pin")) {
+    std::printf("%s\n", hash_staff_pin(opt["--hash-pin"]).c_str());
+    return 0;
+  }
+  KioskConfig config;
+  const std::string config_path =
+      opt.count("--config") ? opt["--config"] : "/etc/creatureshop/kiosk.conf";
+  for (const auto& problem : load_kiosk_config(config_path, &config))
+    std::fprintf(stderr, "creatureshop-kiosk: %s\n", problem.c_str());
+  if (const char* sd_state = std::getenv("STATE_DIRECTORY")) config.state_dir = sd_state;
+  if (opt.count("--state-dir")) config.state_dir = opt["--state-dir"];
+  if (opt.count("--printer-peer")) {
+    config.printer_backend = "fake";
+    config.printer_fake_options = opt["--printer-peer"];
+  }
+  for (const char* cmd : {"cancel", "reprint", "approve"}) {
+    std::string flag = "--staff-";
+    flag += cmd;
+    if (opt.count(flag)) return staff_command(config, cmd, std::atoll(opt[flag].c_str()));
+  }
+  if (opt.count("--staff-list")) return staff_command(config, "list", 0);
+
+  ::signal(SIGTERM, on_signal);
+  ::signal(SIGINT, on_signal);
+  ::signal(SIGPIPE, SIG_IGN);
+
+  Kiosk kiosk(config);
+  std::string error;
+  if (!kiosk.start(&error)) {
+    std::fprintf(stderr, "creatureshop-kiosk: %s\n", error.c_str());
+    sd_notifyf(0, "STATUS=cannot start: %s", error.c_str());
+    return 1;
+  }
+  if (!kiosk.restore_note().empty())
+    std::fprintf(stderr, "creatureshop-kiosk: %s\n", kiosk.restore_note().c_str());
+  Watchdog watchdog(kiosk);
+  sd_notify(0, "READY=1\nSTATUS=ready");
+
+  if (!simulate) {
+    // No camera/touch UI component exists yet: the daemon serves the print queue (restored
+    // sessions, jobs queued before a restart) and purges expired sessions.
+    auto last_purge = std::chrono::steady_clock::time_point{};
+    while (!g_stop) {
+      kiosk.heartbeat();
+      if (std::chrono::steady_clock::now() - last_purge > std::chrono::hours(1)) {
+        kiosk.purge_expired();
+        last_purge = std::chrono::steady_clock::now();
+      }
+      sd_notifyf(0, "STATUS=%s", kiosk.status_line().c_str());
+      for (int i = 0; i < 10 && !g_stop; ++i) {
+        kiosk.heartbeat();  // well inside any WatchdogSec: a hung loop stops the pings
+        std::this_thread::sleep_for(std::chrono::milliseconds(100));
+      }
+    }
+    sd_notify(0, "STOPPING=1");
+    kiosk.stop();
+    return 0;
+  }
+
+  if (!opt.count("--drawing") || !opt.count("--annotations")) {
+    usage();
+    return 2;
+  }
+  SimulatedSession input{opt["--drawing"], opt["--annotations"], opt["--prebuilt-model"]};
+  const int sessions = opt.count("--sessions") ? std::atoi(opt["--sessions"].c_str()) : 1;
+  const int wait_s = opt.count("--wait-print") ? std::atoi(opt["--wait-print"].c_str()) : 60;
+  nlohmann::json report = {{"sessions", nlohmann::json::array()}};
+  int failures = 0;
+  for (int s = 0; s < sessions && !g_stop; ++s) {
+    SessionOutcome out = kiosk.run_session(input);
+    bool printed = false;
+    std::string state = "none";
+    if (out.queued && kiosk.wait_until_idle(std::chrono::seconds(wait_s))) {
+      auto job = kiosk.job(out.job_id);
+      printed = job && job->state == cs::printer::JobState::kDone;
+      if (job) state = cs::printer::to_string(job->state);
+    } else if (out.queued) {
+      if (auto job = kiosk.job(out.job_id)) state = cs::printer::to_string(job->state);
+    }
+    failures += !printed;
+    sd_notifyf(0, "STATUS=session %d/%d: %s", s + 1, sessions, kiosk.status_line().c_str());
+    std::fprintf(stderr, "creatureshop-kiosk: session %s claim %s job %lld: %s%s%s\n",
+                 out.session_id.c_str(), out.claim_code.c_str(), static_cast<long long>(out.job_id),
+                 state.c_str(), out.message.empty() ? "" : " - ", out.message.c_str());
+    report["sessions"].push_back({{"session", out.session_id},
+                                  {"claim_code", out.claim_code},
+                                  {"job_id", out.job_id},
+                                  {"job_state", state},
+                                  {"message", out.message},
+                                  {"rss_kib", rss_kib()},
+                                  {"open_fds", open_fds()}});
+  }
+  // Jobs restored from before a restart (or still printing) finish before the run ends.
+  if (!kiosk.wait_until_idle(std::chrono::seconds(wait_s))) ++failures;
+  kiosk.stop();
+  report["jobs"] = nlohmann::json::array();
+  for (const auto& j : kiosk.jobs())
+    report["jobs"].push_back({{"id", j.id},
+                              {"session", j.session},
+                              {"claim_code", j.claim_code},
+                              {"state", cs::printer::to_string(j.state)},
+                              {"reprint_of", j.reprint_of}});
+  report["restore"] = kiosk.restore_note();
+  if (opt.count("--report")) std::ofstream(opt["--report"]) << report.dump(2) << "\n";
+  sd_notify(0, "STOPPING=1");
+  return failures == 0 ? 0 : 1;
+}

@@ -1,0 +1,58 @@
+// The pipeline from annotations to the creature's parts (paper sections 4.1-4.2 per part).
+//
+// In: validated annotations (image coordinates). Out: per part, the modelled closed mesh in the
+// drawing frame (X = u, Y = H - v, Z toward the viewer, pixels), its symmetry plane and what it
+// honours; or the stage and part at which building failed. Positioning, texturing and the union
+// of parts come with the assembly stages; until then each part keeps its own plane through its
+// outline (or junction) at Z = depth_offset.
+#pragma once
+
+#include "pipeline/io/annotations.h"
+#include "pipeline/modeling/auto_orientation.h"
+#include "pipeline/modeling/model_part.h"
+
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace cs {
+
+struct BuildOptions {
+  ModelPartOptions modeling;
+  AutoOrientationOptions auto_orientation;
+};
+
+struct PartResult {
+  std::string name;
+  TriMesh mesh;  // drawing frame
+  Plane plane;
+  SymmetryOrientation orientation;
+  bool orientation_estimated = false;  // "auto"
+  double auto_asymmetry_px = 0.0;
+  std::optional<std::string> mirrored_from;
+  int silhouette_constraints = 0;
+  int landmark_constraints = 0;
+  int midline_constraints = 0;
+  std::vector<std::string> warnings;
+};
+
+struct CreatureBuild {
+  std::vector<PartResult> parts;
+  std::vector<std::string> warnings;
+  std::string error;         // empty on success
+  std::string failed_stage;  // e.g. "model"
+  bool ok() const { return error.empty(); }
+};
+
+// Image point (u, v) to the drawing frame (X, Y).
+inline Eigen::Vector2d to_drawing_frame(const Eigen::Vector2d& uv, int image_height) {
+  return {uv.x(), static_cast<double>(image_height) - uv.y()};
+}
+
+// The modelling input of one part (drawing frame), given the already-modelled earlier parts
+// (for inherited orientations and junctions).
+PartInput part_input(const Annotations& annotations, int index, const std::vector<PartResult>& done);
+
+CreatureBuild build_creature(const Annotations& annotations, const BuildOptions& options = {});
+
+}  // namespace cs

@@ -1,0 +1,53 @@
+#include "pipeline/io/report_writer.h"
+
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+
+namespace cs {
+namespace {
+nlohmann::ordered_json checks_json(const MeshChecks& c) {
+  nlohmann::ordered_json j;
+  j["vertices"] = c.vertices;
+  j["faces"] = c.faces;
+  j["closed"] = c.closed;
+  j["manifold"] = c.manifold;
+  j["self_intersections"] = c.self_intersections;
+  j["components"] = c.components;
+  j["volume"] = c.volume;
+  return j;
+}
+double rounded(double x, double unit) { return std::round(x / unit) * unit; }
+}  // namespace
+
+std::string report_json(const BuildReport& r) {
+  nlohmann::ordered_json j;
+  j["format"] = "creatureshop.report";
+  j["version"] = 1;
+  j["mesh"] = checks_json(r.mesh);
+  j["mesh"]["consistently_oriented"] = r.mesh.consistently_oriented;
+  j["mesh"]["objects"] = r.objects;
+  j["parts"] = nlohmann::ordered_json::array();
+  for (const auto& p : r.parts) {
+    nlohmann::ordered_json jp;
+    jp["name"] = p.name;
+    // "+ 0.0" turns -0 into 0.
+    jp["plane"]["normal"] = {p.plane.normal.x() + 0.0, p.plane.normal.y() + 0.0, p.plane.normal.z() + 0.0};
+    jp["plane"]["offset"] = p.plane.offset + 0.0;
+    jp["vertices"] = p.vertices;
+    jp["mirrored_from"] = p.mirrored_from ? nlohmann::ordered_json(*p.mirrored_from) : nullptr;
+    jp["orientation_source"] = p.orientation_source;
+    if (p.orientation_source == "auto") jp["auto_asymmetry_px"] = rounded(p.auto_asymmetry_px, 1e-3);
+    jp["constraints"] = {{"silhouette", p.silhouette_constraints},
+                         {"landmark", p.landmark_constraints},
+                         {"midline", p.midline_constraints}};
+    jp["mesh"] = checks_json(p.checks);
+    j["parts"].push_back(jp);
+  }
+  j["texture"] = nullptr;
+  for (const auto& [stage, ms] : r.timings_ms) j["timings_ms"][stage] = rounded(ms, 0.01);
+  j["warnings"] = r.warnings;
+  return j.dump(2) + "\n";
+}
+
+}  // namespace cs

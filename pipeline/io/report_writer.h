@@ -1,0 +1,37 @@
+// report.json (contract cli.md): what was built and how long each stage took.
+#pragma once
+
+#include "pipeline/core/plane.h"
+#include "pipeline/mesh/mesh_checks.h"
+
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace cs {
+
+struct ReportPart {
+  std::string name;
+  Plane plane;
+  int vertices = 0;
+  std::optional<std::string> mirrored_from;
+  std::string orientation_source;  // "annotation", "inherited", "auto", "default"
+  double auto_asymmetry_px = 0.0;
+  int silhouette_constraints = 0;
+  int landmark_constraints = 0;
+  int midline_constraints = 0;
+  MeshChecks checks;  // of this part alone
+};
+
+struct BuildReport {
+  MeshChecks mesh;  // measured on the written creature.obj
+  int objects = 0;  // `o` records in creature.obj
+  std::vector<ReportPart> parts;
+  std::vector<std::pair<std::string, double>> timings_ms;  // in stage order, "total" last
+  std::vector<std::string> warnings;
+};
+
+std::string report_json(const BuildReport& report);
+
+}  // namespace cs

@@ -1,0 +1,367 @@
+#include "pipeline/modeling/fibermesh_solver.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace cs {
+namespace {
+using Triplet = Eigen::Triplet<double>;
+using SpMat = Eigen::SparseMatrix<double>;
+
+int value_slot(const SpMat& m, int row, int col) {
+  const int* outer = m.outerIndexPtr();
+  const int* inner = m.innerIndexPtr();
+  const int* pos = std::lower_bound(inner + outer[col], inner + outer[col + 1], row);
+  return static_cast<int>(pos - inner);
+}
+}  // namespace
+
+SymmetricFiberMeshSolver::SymmetricFiberMeshSolver(const SymmetricPartMesh& topology,
+                                                   const FiberMeshOptions& options)
+    : topo_(topology), options_(options) {
+  const int n = topo_.num_vertices();
+  edges_ = mesh_edges(topo_.F);
+  const auto nbrs = vertex_neighbors(topo_.F, n);
+  std::vector<Triplet> smooth, graph;
+  for (int i = 0; i < n; ++i) {
+    const auto& ni = nbrs[static_cast<size_t>(i)];
+    const double deg = static_cast<double>(ni.size());
+    smooth.emplace_back(i, i, 1.0);
+    graph.emplace_back(i, i, deg);
+    for (int j : ni) {
+      smooth.emplace_back(i, j, -1.0 / deg);
+      graph.emplace_back(i, j, -1.0);
+    }
+  }
+  SpMat smoothing(n, n);
+  smoothing.setFromTriplets(smooth.begin(), smooth.end());
+  edge_laplacian_.resize(n, n);
+  edge_laplacian_.setFromTriplets(graph.begin(), graph.end());
+  shape_laplacian_ = edge_laplacian_;
+  num_ab_ = topo_.num_seam + topo_.num_side;
+  num_c_ = topo_.num_side;
+  // Folded Eq. 1 matrix F^T (L^T L + I) F, F mapping seam + one side onto all vertices.
+  const SpMat LtL = SpMat(smoothing.transpose()) * smoothing;
+  std::vector<Triplet> folded;
+  folded.reserve(static_cast<size_t>(LtL.nonZeros() + n));
+  for (int col = 0; col < LtL.outerSize(); ++col)
+    for (SpMat::InnerIterator it(LtL, col); it; ++it)
+      folded.emplace_back(fold(static_cast<int>(it.row())), fold(col), it.value());
+  for (int i = 0; i < n; ++i) folded.emplace_back(fold(i), fold(i), 1.0);
+  SpMat Q(num_ab_, num_ab_);
+  Q.setFromTriplets(folded.begin(), folded.end());
+  eq1_solver_.compute(Q);
+  failed_ = eq1_solver_.info() != Eigen::Success;
+  set_plane(Plane{});
+}
+
+int SymmetricFiberMeshSolver::fold(int v) const {
+  return v < topo_.num_seam + topo_.num_side ? v : v - topo_.num_side;
+}
+
+Eigen::VectorXd SymmetricFiberMeshSolver::smooth_symmetric(const Eigen::VectorXd& values) const {
+  Eigen::VectorXd folded = Eigen::VectorXd::Zero(num_ab_);
+  for (Eigen::Index v = 0; v < values.size(); ++v) folded[fold(static_cast<int>(v))] += values[v];
+  const Eigen::VectorXd solved = eq1_solver_.solve(folded);
+  Eigen::VectorXd out(values.size());
+  for (Eigen::Index v = 0; v < values.size(); ++v) out[v] = solved[fold(static_cast<int>(v))];
+  return out;
+}
+
+void SymmetricFiberMeshSolver::set_plane(const Plane& plane) {
+  plane_ = plane;
+  plane_.normal.normalize();
+  const Eigen::Vector3d n = plane_.normal;
+  const Eigen::Vector3d horizontal(-n.y(), n.x(), 0.0);
+  e1_ = horizontal.norm() > 1e-12 ? Eigen::Vector3d(horizontal.normalized()) : Eigen::Vector3d::UnitX();
+  e2_ = n.cross(e1_);
+  origin_ = plane_.point_on_plane();
+  e1_xy_ = e1_.head<2>();
+  f_xy_ = Eigen::Vector2d(-e1_xy_.y(), e1_xy_.x());
+  beta_ = e2_.head<2>().dot(f_xy_);
+  gamma_ = n.head<2>().dot(f_xy_);
+  system_dirty_ = true;
+}
+
+void SymmetricFiberMeshSolver::set_constraints(const std::vector<ProjectionConstraint>& c) {
+  bool same_set = c.size() == constraints_.size();
+  for (size_t i = 0; same_set && i < c.size(); ++i) same_set = c[i].vertex == constraints_[i].vertex;
+  constraints_ = c;
+  if (!same_set) {
+    system_dirty_ = true;
+    constraint_bias_.assign(c.size(), Eigen::Vector2d::Zero());
+  }
+}
+
+void SymmetricFiberMeshSolver::set_thickness(double k) {
+  if (k == options_.thickness) return;
+  options_.thickness = k;
+  system_dirty_ = true;
+}
+
+void SymmetricFiberMeshSolver::set_reference_shape(const Eigen::MatrixX3d& V) {
+  const int n = topo_.num_vertices();
+  std::vector<Triplet> t;
+  t.reserve(static_cast<size_t>(topo_.F.rows()) * 6);
+  for (Eigen::Index f = 0; f < topo_.F.rows(); ++f) {
+    for (int k = 0; k < 3; ++k) {
+      const int i = topo_.F(f, k), j = topo_.F(f, (k + 1) % 3), o = topo_.F(f, (k + 2) % 3);
+      const Eigen::Vector3d a = V.row(i) - V.row(o), b = V.row(j) - V.row(o);
+      const double cross = a.cross(b).norm();
+      const double cot = cross > 1e-12 ? a.dot(b) / cross : 0.0;
+      const double w = std::max(0.5 * cot, 1e-3);  // obtuse angles clamped: weights stay positive
+      t.emplace_back(i, j, w);
+      t.emplace_back(j, i, w);
+    }
+  }
+  SpMat W(n, n);
+  W.setFromTriplets(t.begin(), t.end());
+  const Eigen::VectorXd row_sum = W * Eigen::VectorXd::Ones(n);
+  std::vector<Triplet> l;
+  l.reserve(static_cast<size_t>(W.nonZeros() + n));
+  for (int k = 0; k < W.outerSize(); ++k)
+    for (SpMat::InnerIterator it(W, k); it; ++it) {
+      const double deg = edge_laplacian_.coeff(it.row(), it.row());
+      l.emplace_back(static_cast<int>(it.row()), static_cast<int>(it.col()),
+                     -deg * it.value() / row_sum[it.row()]);
+    }
+  for (int i = 0; i < n; ++i) l.emplace_back(i, i, edge_laplacian_.coeff(i, i));
+  shape_laplacian_.resize(n, n);
+  shape_laplacian_.setFromTriplets(l.begin(), l.end());
+  rebuild_scalar_matrices();
+}
+
+void SymmetricFiberMeshSolver::rebuild_scalar_matrices() {
+  // The 2-ring pattern of Lc^T Lc contains the 1-ring pattern of D - A.
+  SpMat LtL = SpMat(shape_laplacian_.transpose()) * shape_laplacian_;
+  LtL.makeCompressed();
+  const bool same = patterns_built_ && LtL.nonZeros() == scalar_pattern_.nonZeros();
+  ltl_values_.assign(LtL.valuePtr(), LtL.valuePtr() + LtL.nonZeros());
+  edge_values_.assign(static_cast<size_t>(LtL.nonZeros()), 0.0);
+  for (int col = 0; col < LtL.outerSize(); ++col) {
+    SpMat::InnerIterator e(edge_laplacian_, col);
+    for (int k = LtL.outerIndexPtr()[col]; k < LtL.outerIndexPtr()[col + 1]; ++k) {
+      while (e && e.row() < LtL.innerIndexPtr()[k]) ++e;
+      if (e && e.row() == LtL.innerIndexPtr()[k]) edge_values_[static_cast<size_t>(k)] = e.value();
+    }
+  }
+  scalar_pattern_ = std::move(LtL);
+  if (!same) build_patterns();
+  system_dirty_ = true;
+}
+
+// Reduced indices: a and b of vertex v at ab(v); c at c(v) with sign s(v) (+1 on the first
+// side, -1 on its mirror, none on the symmetry curve).
+void SymmetricFiberMeshSolver::build_patterns() {
+  const int ns = topo_.num_seam, nside = topo_.num_side;
+  auto cidx = [&](int v) { return topo_.is_seam(v) ? -1 : (topo_.is_front(v) ? v - ns : v - ns - nside); };
+  // b and c of a vertex are numbered next to each other; the factorisation orders the rest.
+  std::vector<int> order(static_cast<size_t>(num_ab_));
+  for (int k = 0; k < num_ab_; ++k) order[static_cast<size_t>(k)] = k;
+  a_index_.assign(static_cast<size_t>(num_ab_), -1);
+  b_index_.assign(static_cast<size_t>(num_ab_), -1);
+  c_index_.assign(static_cast<size_t>(num_c_), -1);
+  int next_bc = 0;
+  for (int k = 0; k < num_ab_; ++k) {
+    const int p = order[static_cast<size_t>(k)];
+    a_index_[static_cast<size_t>(p)] = k;
+    b_index_[static_cast<size_t>(p)] = next_bc++;
+    if (p >= ns) c_index_[static_cast<size_t>(p - ns)] = next_bc++;
+  }
+  auto ia = [&](int v) { return a_index_[static_cast<size_t>(fold(v))]; };
+  auto ib = [&](int v) { return b_index_[static_cast<size_t>(fold(v))]; };
+  auto ic = [&](int v) { const int q = cidx(v); return q < 0 ? -1 : c_index_[static_cast<size_t>(q)]; };
+
+  std::vector<Triplet> ta, tbc;
+  ta.reserve(static_cast<size_t>(scalar_pattern_.nonZeros()));
+  tbc.reserve(static_cast<size_t>(scalar_pattern_.nonZeros()) * 2);
+  for (int col = 0; col < scalar_pattern_.outerSize(); ++col)
+    for (SpMat::InnerIterator it(scalar_pattern_, col); it; ++it) {
+      const int i = static_cast<int>(it.row()), j = static_cast<int>(it.col());
+      ta.emplace_back(ia(i), ia(j), 1.0);
+      tbc.emplace_back(ib(i), ib(j), 1.0);
+      if (ic(i) >= 0 && ic(j) >= 0) tbc.emplace_back(ic(i), ic(j), 1.0);
+    }
+  for (int q = 0; q < num_c_; ++q) {
+    const int b = b_index_[static_cast<size_t>(ns + q)], c = c_index_[static_cast<size_t>(q)];
+    tbc.emplace_back(b, c, 1.0);
+    tbc.emplace_back(c, b, 1.0);
+  }
+  a_system_.resize(num_ab_, num_ab_);
+  a_system_.setFromTriplets(ta.begin(), ta.end());
+  a_system_.makeCompressed();
+  bc_system_.resize(num_ab_ + num_c_, num_ab_ + num_c_);
+  bc_system_.setFromTriplets(tbc.begin(), tbc.end());
+  bc_system_.makeCompressed();
+
+  const size_t nnz = static_cast<size_t>(scalar_pattern_.nonZeros());
+  a_slot_.assign(nnz, -1);
+  bb_slot_.assign(nnz, -1);
+  cc_slot_.assign(nnz, -1);
+  size_t k = 0;
+  for (int col = 0; col < scalar_pattern_.outerSize(); ++col)
+    for (SpMat::InnerIterator it(scalar_pattern_, col); it; ++it, ++k) {
+      const int i = static_cast<int>(it.row()), j = static_cast<int>(it.col());
+      a_slot_[k] = value_slot(a_system_, ia(i), ia(j));
+      bb_slot_[k] = value_slot(bc_system_, ib(i), ib(j));
+      if (ic(i) >= 0 && ic(j) >= 0) cc_slot_[k] = value_slot(bc_system_, ic(i), ic(j));
+    }
+  a_diag_.resize(static_cast<size_t>(num_ab_));
+  bb_diag_.resize(static_cast<size_t>(num_ab_));
+  for (int p = 0; p < num_ab_; ++p) {
+    a_diag_[static_cast<size_t>(p)] = value_slot(a_system_, a_index_[static_cast<size_t>(p)], a_index_[static_cast<size_t>(p)]);
+    bb_diag_[static_cast<size_t>(p)] = value_slot(bc_system_, b_index_[static_cast<size_t>(p)], b_index_[static_cast<size_t>(p)]);
+  }
+  cc_diag_.resize(static_cast<size_t>(num_c_));
+  bc_slot_.resize(static_cast<size_t>(num_c_));
+  cb_slot_.resize(static_cast<size_t>(num_c_));
+  for (int q = 0; q < num_c_; ++q) {
+    const int b = b_index_[static_cast<size_t>(ns + q)], c = c_index_[static_cast<size_t>(q)];
+    cc_diag_[static_cast<size_t>(q)] = value_slot(bc_system_, c, c);
+    bc_slot_[static_cast<size_t>(q)] = value_slot(bc_system_, b, c);
+    cb_slot_[static_cast<size_t>(q)] = value_slot(bc_system_, c, b);
+  }
+  a_solver_.analyzePattern(a_system_);
+  bc_solver_.analyzePattern(bc_system_);
+  patterns_built_ = true;
+}
+
+void SymmetricFiberMeshSolver::rebuild_system() {
+  if (!patterns_built_) rebuild_scalar_matrices();
+  const double num_b = static_cast<double>(std::max<size_t>(1, constraints_.size()));
+  alpha_c_ = options_.thickness * static_cast<double>(edges_.rows()) / num_b;
+  const int ns = topo_.num_seam;
+  double* av = a_system_.valuePtr();
+  double* bv = bc_system_.valuePtr();
+  std::fill(av, av + a_system_.nonZeros(), 0.0);
+  std::fill(bv, bv + bc_system_.nonZeros(), 0.0);
+  size_t k = 0;
+  for (int col = 0; col < scalar_pattern_.outerSize(); ++col)
+    for (SpMat::InnerIterator it(scalar_pattern_, col); it; ++it, ++k) {
+      const double m = alpha_c_ * ltl_values_[k] + options_.alpha_e * edge_values_[k];
+      av[a_slot_[k]] += m;
+      bv[bb_slot_[k]] += m;
+      if (cc_slot_[k] >= 0) {
+        const double si = topo_.is_front(static_cast<int>(it.row())) ? 1.0 : -1.0;
+        const double sj = topo_.is_front(static_cast<int>(it.col())) ? 1.0 : -1.0;
+        bv[cc_slot_[k]] += si * sj * m;
+      }
+    }
+  const double ap = options_.alpha_p;
+  for (const auto& pc : constraints_) {
+    const int v = pc.vertex;
+    const int p = fold(v);
+    av[a_diag_[static_cast<size_t>(p)]] += ap;
+    bv[bb_diag_[static_cast<size_t>(p)]] += ap * beta_ * beta_;
+    if (!topo_.is_seam(v)) {
+      const int q = p - ns;
+      const double s = topo_.is_front(v) ? 1.0 : -1.0;
+      bv[cc_diag_[static_cast<size_t>(q)]] += ap * gamma_ * gamma_;
+      bv[bc_slot_[static_cast<size_t>(q)]] += ap * beta_ * gamma_ * s;
+      bv[cb_slot_[static_cast<size_t>(q)]] += ap * beta_ * gamma_ * s;
+    }
+  }
+  a_solver_.factorize(a_system_);
+  bc_solver_.factorize(bc_system_);
+  failed_ = failed_ || a_solver_.info() != Eigen::Success || bc_solver_.info() != Eigen::Success;
+  ++factorizations_;
+  system_dirty_ = false;
+}
+
+void SymmetricFiberMeshSolver::add_constraint_terms(Eigen::VectorXd& rhs_a, Eigen::VectorXd& rhs_bc) const {
+  const int ns = topo_.num_seam;
+  for (size_t k = 0; k < constraints_.size(); ++k) {
+    const auto& pc = constraints_[k];
+    const int v = pc.vertex;
+    const int p = fold(v);
+    const Eigen::Vector2d r = pc.target + constraint_bias_[k] - origin_.head<2>();
+    const double t1 = r.dot(e1_xy_), t2 = r.dot(f_xy_);
+    rhs_a[a_index_[static_cast<size_t>(p)]] += options_.alpha_p * t1;
+    rhs_bc[b_index_[static_cast<size_t>(p)]] += options_.alpha_p * beta_ * t2;
+    if (!topo_.is_seam(v))
+    rhs_bc[c_index_[static_cast<size_t>(p - ns)]] +=
+      options_.alpha_p * gamma_ * t2 * (topo_.is_front(v) ? 1.0 : -1.0);
+  }
+}
+
+Eigen::MatrixX3d SymmetricFiberMeshSolver::solve(const Eigen::MatrixX3d& start, int iterations) {
+  if (iterations <= 0) iterations = options_.iterations;
+  Eigen::MatrixX3d V = start;
+  if (failed_) return V;
+  if (system_dirty_) rebuild_system();
+  if (failed_) return V;
+  const int nv = topo_.num_vertices(), ns = topo_.num_seam;
+  const Eigen::Index ne = edges_.rows();
+  Eigen::Matrix3d frame;
+  frame << e1_, e2_, plane_.normal;
+  Eigen::MatrixX3d normals, delta(nv, 3), g(nv, 3);
+  Eigen::VectorXd areas, c_now(nv), e_now(nv), e_count(nv);
+  Eigen::VectorXd rhs_a(num_ab_), rhs_bc(num_ab_ + num_c_);
+  for (int iter = 0; iter < iterations; ++iter) {
+    // Eq. 1: current Laplacian magnitudes (signed along the normal, per unit area) and mean
+    // incident edge lengths, smoothed with the graph Laplacian.
+    vertex_normals_and_areas(V, topo_.F, normals, areas);
+    const Eigen::MatrixX3d LV = shape_laplacian_ * V;
+    for (int i = 0; i < nv; ++i)
+      c_now[i] = areas[i] > 0 ? LV.row(i).dot(normals.row(i)) / areas[i] : 0.0;
+    e_now.setZero();
+    e_count.setZero();
+    for (Eigen::Index e = 0; e < ne; ++e) {
+      const double len = (V.row(edges_(e, 0)) - V.row(edges_(e, 1))).norm();
+      e_now[edges_(e, 0)] += len;
+      e_now[edges_(e, 1)] += len;
+      e_count[edges_(e, 0)] += 1;
+      e_count[edges_(e, 1)] += 1;
+    }
+    e_now = e_now.cwiseQuotient(e_count.cwiseMax(1.0));
+    const Eigen::VectorXd c = smooth_symmetric(c_now);
+    const Eigen::VectorXd e_len = smooth_symmetric(e_now);
+
+    // Eq. 2: gradient terms of E_c and E_e in the drawing frame, then in the plane frame.
+    for (int i = 0; i < nv; ++i) delta.row(i) = areas[i] * c[i] * normals.row(i);
+    g = alpha_c_ * (SpMat(shape_laplacian_.transpose()) * delta);
+    for (Eigen::Index e = 0; e < ne; ++e) {
+      const int a = edges_(e, 0), b = edges_(e, 1);
+      Eigen::RowVector3d d = V.row(a) - V.row(b);
+      const double len = d.norm();
+      if (len > 0) d /= len;
+      const Eigen::RowVector3d eta = options_.alpha_e * 0.5 * (e_len[a] + e_len[b]) * d;
+      g.row(a) += eta;
+      g.row(b) -= eta;
+    }
+    const Eigen::MatrixX3d gl = g * frame;
+    rhs_a.setZero();
+    rhs_bc.setZero();
+    for (int v = 0; v < nv; ++v) {
+      const int p = fold(v);
+      rhs_a[a_index_[static_cast<size_t>(p)]] += gl(v, 0);
+      rhs_bc[b_index_[static_cast<size_t>(p)]] += gl(v, 1);
+      if (!topo_.is_seam(v))
+        rhs_bc[c_index_[static_cast<size_t>(p - ns)]] += (topo_.is_front(v) ? 1.0 : -1.0) * gl(v, 2);
+    }
+    // Method of multipliers: the penalty alpha_p alone leaves each projection short of its
+    // target by what the other terms pull; carrying the residual over as a target offset drives
+    // it to zero geometrically with the same factorisation. The last iteration takes extra steps.
+    const int steps = 1 + (iter + 1 == iterations ? options_.multiplier_steps : 0);
+    for (int step = 0; step < steps; ++step) {
+      Eigen::VectorXd ra = rhs_a, rbc = rhs_bc;
+      add_constraint_terms(ra, rbc);
+      const Eigen::VectorXd a = a_solver_.solve(ra);
+      const Eigen::VectorXd bc = bc_solver_.solve(rbc);
+      for (int v = 0; v < nv; ++v) {
+        const int p = fold(v);
+        double cn = 0.0;
+        if (!topo_.is_seam(v))
+          cn = (topo_.is_front(v) ? 1.0 : -1.0) * bc[c_index_[static_cast<size_t>(p - ns)]];
+        V.row(v) = (origin_ + a[a_index_[static_cast<size_t>(p)]] * e1_ +
+                    bc[b_index_[static_cast<size_t>(p)]] * e2_ + cn * plane_.normal)
+                       .transpose();
+      }
+      for (size_t k = 0; k < constraints_.size(); ++k)
+        constraint_bias_[k] += constraints_[k].target - V.row(constraints_[k].vertex).head<2>().transpose();
+    }
+  }
+  return V;
+}
+
+}  // namespace cs

@@ -1,0 +1,114 @@
+// Paper 4.1, Eq. 1 and Eq. 2: FiberMesh-style shape optimisation with symmetry terms.
+//
+// A small stateful solver on a fixed SymmetricPartMesh connectivity. Each iteration solves
+//   Eq. 1: smooth Laplacian magnitudes c and edge lengths e (graph Laplacian, factorised once),
+//   Eq. 2: positions minimising alpha_c E_c + alpha_e E_e + alpha_p E_p,
+// where E_s and E_m are enforced exactly by construction (their limit at infinite weight): the
+// unknowns are one side's vertices (3 DOF each) and the symmetry-curve vertices inside the plane
+// (2 DOF each); the other side is their mirror image. The Eq. 2 matrix depends only on the plane,
+// on the thickness k and on which vertices carry projection constraints, so it is factorised
+// once (symbolic analysis once per connectivity) and reused while only targets change.
+//
+// E_c uses the graph Laplacian D - A with neighbour averages weighted by the cotangent weights of
+// a reference shape (the initial inflation): the same scale as D - A, but without the tangential
+// bias that uniform weights have on unevenly sampled surfaces, which made E_c deflate the part.
+// Cotangent weights are invariant under rigid motions, so a rotated part keeps them.
+// Projection constraints are met exactly in the limit by the method of multipliers (the residual
+// is carried over as a target offset each iteration), with the paper's penalty weight.
+//
+// Frame: the drawing frame (pixels); the projection P drops Z.
+#pragma once
+
+#include "pipeline/core/plane.h"
+#include "pipeline/modeling/symmetric_mesh.h"
+
+#include <Eigen/OrderingMethods>
+#include <Eigen/SparseCholesky>
+#include <Eigen/SparseCore>
+
+#include <vector>
+
+namespace cs {
+
+struct FiberMeshOptions {
+  int iterations = 5;       // alternations of Eq. 1 and Eq. 2 (paper: about 5)
+  double alpha_e = 1.0;     // edge-length term
+  double alpha_p = 1000.0;  // projection constraints
+  double thickness = 1.0;   // k in alpha_c = k * #E / #B
+  int multiplier_steps = 20; // extra constraint-residual steps in the last iteration (back-substitutions)
+};
+
+struct ProjectionConstraint {
+  int vertex = -1;
+  Eigen::Vector2d target;  // drawing frame (X, Y)
+};
+
+class SymmetricFiberMeshSolver {
+ public:
+  SymmetricFiberMeshSolver(const SymmetricPartMesh& topology, const FiberMeshOptions& options);
+
+  // Changing the plane refactorises on the next solve.
+  void set_plane(const Plane& plane);
+  // Changing the constrained vertex set (or its order) refactorises; changing only the targets
+  // reuses the factorisation.
+  void set_constraints(const std::vector<ProjectionConstraint>& constraints);
+  void set_thickness(double k);
+  // Cotangent weights of E_c from `reference` (#V x 3). Until called, E_c uses D - A.
+  void set_reference_shape(const Eigen::MatrixX3d& reference);
+
+  // Runs `iterations` alternations (default options.iterations) from `start` (#V x 3) and returns
+  // the new positions, exactly symmetric about the plane.
+  Eigen::MatrixX3d solve(const Eigen::MatrixX3d& start, int iterations = 0);
+
+  const Plane& plane() const { return plane_; }
+  const std::vector<ProjectionConstraint>& constraints() const { return constraints_; }
+  int factorization_count() const { return factorizations_; }
+  bool failed() const { return failed_; }
+
+ private:
+  void add_constraint_terms(Eigen::VectorXd& rhs_a, Eigen::VectorXd& rhs_bc) const;
+  int fold(int v) const;  // vertex -> its seam-or-first-side representative
+  Eigen::VectorXd smooth_symmetric(const Eigen::VectorXd& values) const;  // Eq. 1 solve
+  void rebuild_scalar_matrices();
+  void rebuild_system();
+  void build_patterns();
+
+  const SymmetricPartMesh& topo_;
+  FiberMeshOptions options_;
+  Plane plane_;
+  // Plane frame: e1 is horizontal (perpendicular to Z), so that a vertex's drawing-frame
+  // projection is (a, beta * b + gamma * c) in the basis (e1_xy, f) of the drawing plane.
+  Eigen::Vector3d e1_, e2_, origin_;
+  Eigen::Vector2d e1_xy_, f_xy_;
+  double beta_ = 1.0, gamma_ = 0.0;
+  std::vector<ProjectionConstraint> constraints_;
+  std::vector<Eigen::Vector2d> constraint_bias_;  // accumulated residuals (method of multipliers)
+
+  Eigen::MatrixX2i edges_;
+  using Factorization = Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>>;
+  // Eq. 1 on one side and the symmetry curve: c and e are mirror-symmetric, so the system is
+  // folded onto seam + one side (I - D^-1 A, graph Laplacian).
+  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> eq1_solver_;
+  Eigen::SparseMatrix<double> shape_laplacian_;  // N x N, E_c
+  Eigen::SparseMatrix<double> edge_laplacian_;   // N x N, D - A (normal matrix of E_e)
+  Eigen::SparseMatrix<double> scalar_pattern_;   // union pattern of Lc^T Lc and D - A
+  std::vector<double> ltl_values_, edge_values_;  // aligned with scalar_pattern_
+  // In the plane frame the unknowns split into an in-plane coordinate a (symmetry-curve and
+  // one-side vertices), and the pair (b, c): b like a, c (normal) for one-side vertices only.
+  // E_c and E_e act on each coordinate alike; only E_p couples b and c, vertex by vertex.
+  Eigen::SparseMatrix<double> a_system_, bc_system_;
+  std::vector<int> a_slot_, bb_slot_, cc_slot_;  // per scalar_pattern_ entry (-1: none)
+  std::vector<int> a_diag_, bb_diag_, cc_diag_, bc_slot_, cb_slot_;  // per reduced index
+  // Positions of each folded vertex's a, b and c in the two systems.
+  std::vector<int> a_index_, b_index_, c_index_;
+  Factorization a_solver_, bc_solver_;
+  int num_ab_ = 0;  // seam + one side
+  int num_c_ = 0;   // one side
+  bool patterns_built_ = false;
+  bool system_dirty_ = true;
+  bool failed_ = false;
+  int factorizations_ = 0;
+  double alpha_c_ = 0;
+};
+
+}  // namespace cs

@@ -1,0 +1,412 @@
+#include "pipeline/modeling/model_part.h"
+
+#include "pipeline/core/polygon.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+
+namespace cs {
+namespace {
+
+double segment_distance(const Eigen::Vector2d& p, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+  const Eigen::Vector2d ab = b - a;
+  const double len2 = ab.squaredNorm();
+  const double t = len2 > 0 ? std::clamp((p - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
+  return (a + t * ab - p).norm();
+}
+
+// Point at arc-length fraction f of an open polyline.
+Eigen::Vector2d polyline_point(const std::vector<Eigen::Vector2d>& line, double f) {
+  double total = 0;
+  for (size_t i = 0; i + 1 < line.size(); ++i) total += (line[i + 1] - line[i]).norm();
+  double s = std::clamp(f, 0.0, 1.0) * total;
+  for (size_t i = 0; i + 1 < line.size(); ++i) {
+    const double len = (line[i + 1] - line[i]).norm();
+    if (s <= len || i + 2 == line.size()) {
+      const double t = len > 0 ? std::clamp(s / len, 0.0, 1.0) : 0.0;
+      return line[i] + t * (line[i + 1] - line[i]);
+    }
+    s -= len;
+  }
+  return line.back();
+}
+
+std::vector<ProjectionConstraint> seam_constraints(const SymmetricPartMesh& topo) {
+  std::vector<ProjectionConstraint> c;
+  c.reserve(static_cast<size_t>(topo.num_seam));
+  for (int s = 0; s < topo.num_seam; ++s) c.push_back({s, topo.domain.row(s).transpose()});
+  return c;
+}
+
+}  // namespace
+
+Eigen::MatrixX3d initial_inflation(const SymmetricPartMesh& topo, double plane_z,
+                                   const InflationOptions& options) {
+  const int ns = topo.num_seam, n = ns + topo.num_side;
+  Eigen::VectorXd d = Eigen::VectorXd::Zero(n);
+  for (int i = ns; i < n; ++i) {
+    const Eigen::Vector2d p = topo.domain.row(i);
+    double best = std::numeric_limits<double>::infinity();
+    for (int s = 0; s < ns; ++s)
+      best = std::min(best, segment_distance(p, topo.domain.row(s), topo.domain.row((s + 1) % ns)));
+    d[i] = best;
+  }
+  // Height: the upper envelope of the inscribed balls centred on the domain vertices,
+  // max_j sqrt(d_j^2 - |p_i - p_j|^2); owner[i] is the ball that attains it.
+  std::vector<int> by_radius(static_cast<size_t>(n - ns));
+  for (int i = ns; i < n; ++i) by_radius[static_cast<size_t>(i - ns)] = i;
+  std::sort(by_radius.begin(), by_radius.end(), [&](int a, int b) { return d[a] > d[b]; });
+  std::vector<int> owner(static_cast<size_t>(n), -1);
+  Eigen::MatrixX3d V(n, 3);
+  for (int i = 0; i < n; ++i) V.row(i) << topo.domain(i, 0), topo.domain(i, 1), plane_z;
+  for (int i = ns; i < n; ++i) {
+    const Eigen::Vector2d p = topo.domain.row(i);
+    double best2 = d[i] * d[i];
+    owner[static_cast<size_t>(i)] = i;
+    for (int j : by_radius) {
+      if (d[j] * d[j] <= best2) break;  // no smaller ball can rise higher
+      const double h2 = d[j] * d[j] - (topo.domain.row(j).transpose() - p).squaredNorm();
+      if (h2 > best2) {
+        best2 = h2;
+        owner[static_cast<size_t>(i)] = j;
+      }
+    }
+    V(i, 2) = plane_z + std::sqrt(best2);
+  }
+
+  // Tangential relaxation on the union of balls: the lifted planar triangulation is stretched
+  // near the outline, where the surface is steep. Moving each vertex to its neighbours' centroid
+  // and back onto the ball that owns it makes the triangles nearly equilateral in 3D, which the
+  // Laplacian and edge-length terms of the optimisation assume.
+  const auto nbrs = vertex_neighbors(topo.F, topo.num_vertices());
+  auto side_index = [&](int v) { return topo.is_back(v) ? v - topo.num_side : v; };
+  // Gauss-Seidel sweeps with over-relaxation: in-place updates converge several times faster
+  // than Jacobi sweeps on this diffusion-like problem.
+  for (int iter = 0; iter < options.relaxation_iterations; ++iter) {
+    for (int i = ns; i < n; ++i) {
+      Eigen::Vector3d q = Eigen::Vector3d::Zero();
+      int count = 0;
+      for (int w : nbrs[static_cast<size_t>(i)]) {
+        if (topo.is_back(w)) continue;  // a front vertex's neighbours are front or seam
+        q += V.row(side_index(w)).transpose();
+        ++count;
+      }
+      if (count == 0) continue;
+      q = V.row(i).transpose() + options.over_relaxation * (q / count - V.row(i).transpose());
+      // The ball that contains q most deeply, among the owners of the vertex and its neighbours.
+      int best_ball = owner[static_cast<size_t>(i)];
+      double best_depth = -std::numeric_limits<double>::infinity();
+      auto consider = [&](int j) {
+        if (j < ns) return;
+        const Eigen::Vector3d c(topo.domain(j, 0), topo.domain(j, 1), plane_z);
+        const double depth = d[j] - (q - c).norm();
+        if (depth > best_depth) {
+          best_depth = depth;
+          best_ball = j;
+        }
+      };
+      consider(owner[static_cast<size_t>(i)]);
+      for (int w : nbrs[static_cast<size_t>(i)]) consider(owner[static_cast<size_t>(side_index(w))]);
+      const Eigen::Vector3d c(topo.domain(best_ball, 0), topo.domain(best_ball, 1), plane_z);
+      Eigen::Vector3d r = q - c;
+      if (r.z() < 0) r.z() = 0;
+      const double len = r.norm();
+      if (len <= 0) continue;
+      V.row(i) = (c + d[best_ball] * r / len).transpose();
+      owner[static_cast<size_t>(i)] = best_ball;
+    }
+  }
+  Eigen::MatrixX3d full(topo.num_vertices(), 3);
+  full.topRows(n) = V;
+  for (int f = 0; f < topo.num_side; ++f) {
+    const int v = ns + f;
+    full.row(v + topo.num_side) << V(v, 0), V(v, 1), 2 * plane_z - V(v, 2);
+  }
+  return full;
+}
+
+PartModeler::PartModeler(const ModelPartOptions& options) : options_(options) {}
+
+int PartModeler::factorization_count() const {
+  return solver_ ? solver_->factorization_count() : 0;
+}
+
+bool PartModeler::build(const PartInput& input) {
+  input_ = input;
+  error_.clear();
+  model_ = PartModel{};
+  solver_.reset();
+  topology_.reset();
+
+  outline_ccw_ = input.outline;
+  if (polygon::signed_area(outline_ccw_) < 0) std::reverse(outline_ccw_.begin(), outline_ccw_.end());
+  const OutlineTriangulation tri = triangulate_outline(outline_ccw_, options_.triangulation);
+  if (!tri.ok()) {
+    error_ = tri.error.empty() ? "outline could not be triangulated" : tri.error;
+    return false;
+  }
+  topology_ = std::make_unique<SymmetricPartMesh>(make_symmetric_mesh(tri));
+  FiberMeshOptions fm = options_.fibermesh;
+  fm.thickness = input.thickness;
+  solver_ = std::make_unique<SymmetricFiberMeshSolver>(*topology_, fm);
+  if (solver_->failed()) {
+    error_ = "could not factorise the part's Laplacian";
+    return false;
+  }
+  const Eigen::Vector2d c = polygon::centroid(outline_ccw_);
+  pivot_ = input.pivot.value_or(Eigen::Vector3d(c.x(), c.y(), 0.0));
+
+  double perimeter = 0;
+  for (size_t i = 0; i < outline_ccw_.size(); ++i)
+    perimeter += (outline_ccw_[(i + 1) % outline_ccw_.size()] - outline_ccw_[i]).norm();
+  const int count = std::max(8, static_cast<int>(std::lround(options_.sample_ratio * topology_->num_seam)));
+  samples_ = resample_closed_polygon(outline_ccw_, perimeter / count);
+
+  // Base shape: symmetry plane z = pivot.z, the outline as symmetry curve.
+  const SymmetricPartMesh& topo = *topology_;
+  const Eigen::MatrixX3d V = initial_inflation(topo, pivot_.z(), options_.inflation);
+  Plane base_plane;
+  base_plane.offset = -pivot_.z();
+  solver_->set_plane(base_plane);
+  solver_->set_reference_shape(V);
+  solver_->set_constraints(seam_constraints(topo));
+  base_V_ = solver_->solve(V);
+  if (solver_->failed() || !base_V_.allFinite()) {
+    error_ = "the base shape optimisation failed";
+    return false;
+  }
+  if (!orient(input.orientation, oriented_V_, model_.silhouette_constraints)) return false;
+  return refine();
+}
+
+bool PartModeler::orient(const SymmetryOrientation& o, Eigen::MatrixX3d& V,
+                         std::vector<ProjectionConstraint>& silhouette) {
+  model_.plane = symmetry_plane(o, pivot_);
+  solver_->set_plane(model_.plane);
+  if (std::abs(o.angle_rad) < 1e-9) {
+    V = base_V_;
+    silhouette = seam_constraints(*topology_);
+    return true;
+  }
+  V = (symmetry_rotation(o, pivot_) * base_V_.transpose()).transpose();
+  return match_silhouette(V, silhouette);
+}
+
+bool PartModeler::match_silhouette(const Eigen::MatrixX3d& V,
+                                   std::vector<ProjectionConstraint>& silhouette) {
+  const SilhouetteMatch match = match_outline_to_silhouette({V, topology_->F}, samples_, options_.matching);
+  if (!match.ok()) {
+    error_ = "silhouette matching failed: " + match.error;
+    return false;
+  }
+  silhouette.clear();
+  silhouette.reserve(match.vertices.size());
+  for (size_t k = 0; k < match.vertices.size(); ++k) silhouette.push_back({match.vertices[k], samples_[k]});
+  return true;
+}
+
+void PartModeler::apply_landmark_targets(
+    const std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>>& lm, bool reselect) {
+  const TriMesh current{model_.mesh.V, topology_->F};
+  if (reselect) model_.landmark_vertices.clear();
+  model_.landmark_constraints.clear();
+  for (size_t i = 0; i < lm.size(); ++i) {
+    SymmetricLandmarkSolution s;
+    if (reselect) {
+      s = solve_symmetric_landmarks(current, topology_->mirror, model_.plane, lm[i].first,
+                                    lm[i].second, options_.landmarks);
+      if (!s.ok()) {
+        model_.warnings.push_back("landmark pair " + std::to_string(i) + " found no vertex pair");
+        continue;
+      }
+      model_.landmark_vertices.emplace_back(s.vertex_first, s.vertex_second);
+    } else {
+      if (i >= model_.landmark_vertices.size()) break;
+      const auto [a, b] = model_.landmark_vertices[i];
+      s = solve_symmetric_landmarks_for_pair(current, model_.plane, a, b, lm[i].first, lm[i].second,
+                                             options_.landmarks);
+    }
+    model_.landmark_constraints.push_back({s.vertex_first, s.position_first.head<2>()});
+    model_.landmark_constraints.push_back({s.vertex_second, s.position_second.head<2>()});
+  }
+}
+
+void PartModeler::apply_midline_targets(bool reselect) {
+  model_.midline_constraints.clear();
+  const auto& m = input_.midline;
+  if (m.size() < 2) return;
+  if (std::abs(input_.orientation.angle_rad) < options_.min_midline_angle_deg * M_PI / 180.0) {
+    if (reselect)
+      model_.warnings.push_back("midline ignored: at angle 0 the symmetry curve is the outline");
+    return;
+  }
+  const Eigen::MatrixX3d& V = model_.mesh.V;
+  const int ns = topology_->num_seam;
+  if (reselect) {
+    auto nearest = [&](const Eigen::Vector2d& p) {
+      int arg = 0;
+      double best = std::numeric_limits<double>::infinity();
+      for (int s = 0; s < ns; ++s) {
+        const double d = (V.row(s).head<2>().transpose() - p).squaredNorm();
+        if (d < best) {
+          best = d;
+          arg = s;
+        }
+      }
+      return arg;
+    };
+    const int i0 = nearest(m.front()), i1 = nearest(m.back());
+    midline_arc_.clear();
+    if (i0 == i1) {
+      model_.warnings.push_back("midline end points meet the same symmetry-curve vertex; ignored");
+      return;
+    }
+    // The near half of the symmetry curve is the arc between the end points closer to the viewer.
+    std::vector<int> fwd, bwd;
+    for (int s = i0;; s = (s + 1) % ns) {
+      fwd.push_back(s);
+      if (s == i1) break;
+    }
+    for (int s = i0;; s = (s + ns - 1) % ns) {
+      bwd.push_back(s);
+      if (s == i1) break;
+    }
+    auto mean_z = [&](const std::vector<int>& arc) {
+      double z = 0;
+      for (int s : arc) z += V(s, 2);
+      return z / static_cast<double>(arc.size());
+    };
+    midline_arc_ = mean_z(fwd) >= mean_z(bwd) ? fwd : bwd;
+  }
+  if (midline_arc_.size() < 2) return;
+  // Targets by projected arc length: the arc's drawing-plane spacing is kept along the midline.
+  std::vector<double> cum(midline_arc_.size(), 0.0);
+  for (size_t i = 1; i < midline_arc_.size(); ++i)
+    cum[i] = cum[i - 1] + (V.row(midline_arc_[i]).head<2>() - V.row(midline_arc_[i - 1]).head<2>()).norm();
+  // The arc's end vertices sit on the silhouette, where the outline already places them.
+  for (size_t i = 1; i + 1 < midline_arc_.size(); ++i)
+    model_.midline_constraints.push_back(
+        {midline_arc_[i], polyline_point(m, cum.back() > 0 ? cum[i] / cum.back() : 0.0)});
+}
+
+std::vector<ProjectionConstraint> PartModeler::merged_constraints(bool with_refinements) const {
+  // Later kinds override earlier ones on the same vertex. A vertex and its mirror partner share
+  // their unknowns, so both may carry targets only when these are mirror images (a landmark
+  // pair); otherwise the later kind, or else the first constraint, wins.
+  struct Entry {
+    Eigen::Vector2d target;
+    int priority;
+    int pair;  // landmark pair index, -1 otherwise
+  };
+  std::map<int, Entry> merged;
+  auto add = [&](const std::vector<ProjectionConstraint>& list, int priority, bool pairs) {
+    for (size_t k = 0; k < list.size(); ++k) {
+      const int v = list[k].vertex;
+      const int w = topology_->mirror[static_cast<size_t>(v)];
+      const int pair = pairs ? static_cast<int>(k / 2) : -1;
+      if (w != v) {
+        auto twin = merged.find(w);
+        if (twin != merged.end() && !(pair >= 0 && twin->second.pair == pair)) {
+          if (twin->second.priority >= priority) continue;
+          merged.erase(twin);
+        }
+      }
+      merged[v] = {list[k].target, priority, pair};
+    }
+  };
+  add(model_.silhouette_constraints, 0, false);
+  if (with_refinements) {
+    add(model_.landmark_constraints, 1, true);
+    add(model_.midline_constraints, 2, false);
+  }
+  std::vector<ProjectionConstraint> all;
+  all.reserve(merged.size());
+  for (const auto& [v, e] : merged) all.push_back({v, e.target});
+  return all;
+}
+
+bool PartModeler::solve_refined(const Eigen::MatrixX3d& start, int iterations) {
+  model_.active_constraints = merged_constraints(true);
+  solver_->set_constraints(model_.active_constraints);
+  model_.mesh.V = solver_->solve(start, iterations);
+  model_.mesh.F = topology_->F;
+  if (solver_->failed() || !model_.mesh.V.allFinite()) {
+    error_ = "the part optimisation failed";
+    return false;
+  }
+  return true;
+}
+
+bool PartModeler::refine() {
+  const bool rotated = std::abs(input_.orientation.angle_rad) >= 1e-9;
+  model_.mesh.F = topology_->F;
+  model_.active_constraints = model_.silhouette_constraints;
+  if (rotated) {
+    // Fit the rotated base shape to the outline first: landmark pairs and the near half of the
+    // symmetry curve are then chosen on a surface that already matches the drawing.
+    model_.landmark_constraints.clear();
+    model_.midline_constraints.clear();
+    if (!solve_refined(oriented_V_)) return false;
+  } else {
+    model_.mesh.V = oriented_V_;  // the base shape is already optimised for its constraints
+  }
+  apply_landmark_targets(input_.landmarks, true);
+  apply_midline_targets(true);
+  if (model_.landmark_constraints.empty() && model_.midline_constraints.empty()) return true;
+  if (!solve_refined(model_.mesh.V)) return false;
+  // Further rounds re-match the outline to the optimised silhouette.
+  for (int round = 1; rotated && round < options_.silhouette_rounds; ++round) {
+    std::vector<ProjectionConstraint> next;
+    if (!match_silhouette(model_.mesh.V, next)) return false;
+    bool same = next.size() == model_.silhouette_constraints.size();
+    for (size_t k = 0; same && k < next.size(); ++k)
+      same = next[k].vertex == model_.silhouette_constraints[k].vertex;
+    if (same) break;
+    model_.silhouette_constraints = std::move(next);
+    if (!solve_refined(model_.mesh.V)) return false;
+  }
+  return true;
+}
+
+bool PartModeler::move_landmarks(
+    const std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>>& landmarks) {
+  if (!solver_ || landmarks.size() != input_.landmarks.size()) return false;
+  input_.landmarks = landmarks;
+  apply_landmark_targets(landmarks, false);
+  apply_midline_targets(false);
+  return solve_refined(model_.mesh.V, options_.interactive_iterations);
+}
+
+bool PartModeler::move_midline(const std::vector<Eigen::Vector2d>& midline) {
+  if (!solver_ || midline.size() < 2 || midline_arc_.empty()) return false;
+  input_.midline = midline;
+  apply_landmark_targets(input_.landmarks, false);
+  apply_midline_targets(false);
+  return solve_refined(model_.mesh.V, options_.interactive_iterations);
+}
+
+bool PartModeler::set_orientation(const SymmetryOrientation& orientation) {
+  if (!solver_) return false;
+  input_.orientation = orientation;
+  model_.warnings.clear();
+  if (!orient(orientation, oriented_V_, model_.silhouette_constraints)) return false;
+  return refine();
+}
+
+std::optional<TriMesh> PartModeler::oriented_base(const SymmetryOrientation& orientation) {
+  if (!solver_) return std::nullopt;
+  Eigen::MatrixX3d V;
+  std::vector<ProjectionConstraint> silhouette;
+  if (!orient(orientation, V, silhouette)) return std::nullopt;
+  if (std::abs(orientation.angle_rad) >= 1e-9) {
+    std::swap(model_.silhouette_constraints, silhouette);
+    solver_->set_constraints(merged_constraints(false));
+    std::swap(model_.silhouette_constraints, silhouette);
+    V = solver_->solve(V);
+  }
+  return TriMesh{V, topology_->F};
+}
+
+}  // namespace cs

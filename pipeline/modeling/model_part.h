@@ -1,0 +1,127 @@
+// Paper 4.1-4.2: modelling one body part from its annotations.
+//
+// In (drawing frame, pixels): the outline, the symmetry orientation, landmark pairs, the midline
+// and the thickness k. Out: a closed, manifold, exactly mirror-symmetric triangle mesh whose
+// silhouette projects onto the outline, with its symmetry plane and the constraints it honours.
+//
+// Steps: quality triangulation of the outline; mirrored two-sided mesh; base shape at angle 0
+// (FiberMesh inflation, the outline as symmetry curve); rotation of the base shape into the
+// symmetry plane about the axis through the pivot; HMM matching of the outline to the rotated
+// silhouette (projection constraints B); symmetric landmarks (Eq. 10) and midline constraints;
+// FiberMesh re-optimisation with exact symmetry.
+//
+// PartModeler keeps the triangulation, the base shape and the factorisations, so that moving a
+// landmark or the midline (targets only) and rotating the plane reuse what they can.
+#pragma once
+
+#include "pipeline/modeling/fibermesh_solver.h"
+#include "pipeline/modeling/silhouette_matching.h"
+#include "pipeline/modeling/symmetric_landmarks.h"
+#include "pipeline/modeling/symmetric_mesh.h"
+#include "pipeline/modeling/symmetry_plane.h"
+#include "pipeline/modeling/triangulate_outline.h"
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace cs {
+
+struct PartInput {
+  std::vector<Eigen::Vector2d> outline;  // drawing frame, closed, either orientation
+  SymmetryOrientation orientation;
+  std::optional<Eigen::Vector3d> pivot;  // rotation centre; default: outline centroid at Z = 0
+  std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>> landmarks;  // drawing frame
+  std::vector<Eigen::Vector2d> midline;  // drawing frame; empty when absent
+  double thickness = 1.0;                // k
+};
+
+struct InflationOptions {
+  int relaxation_iterations = 100;  // Gauss-Seidel sweeps along the surface
+  double over_relaxation = 1.6;
+};
+
+struct ModelPartOptions {
+  TriangulateOutlineOptions triangulation;
+  InflationOptions inflation;
+  FiberMeshOptions fibermesh;
+  SilhouetteMatchingOptions matching;
+  SymmetricLandmarkOptions landmarks;
+  double sample_ratio = 0.8;   // outline samples matched per symmetry-curve vertex
+  int silhouette_rounds = 1;   // match -> optimise rounds after a rotation
+  double min_midline_angle_deg = 1.0;  // below it the midline is the outline itself
+  // Alternations after a landmark or midline move: the shape starts from the converged one.
+  int interactive_iterations = 2;
+};
+
+struct PartModel {
+  TriMesh mesh;  // drawing frame
+  Plane plane;
+  std::vector<ProjectionConstraint> silhouette_constraints;
+  std::vector<ProjectionConstraint> landmark_constraints;
+  std::vector<ProjectionConstraint> midline_constraints;
+  std::vector<std::pair<int, int>> landmark_vertices;
+  // What the optimisation enforced: the three kinds merged, a vertex and its mirror partner
+  // constrained together only by a landmark pair (their targets are mirror images).
+  std::vector<ProjectionConstraint> active_constraints;
+  std::vector<std::string> warnings;
+};
+
+// Initial inflation of the base shape, before optimisation (drawing frame, symmetry plane
+// z = plane_z): the upper envelope of the balls inscribed in the outline and centred on the
+// domain's vertices (exact for discs and capsules, a rounded union of medial balls elsewhere),
+// with the vertices relaxed along that surface into nearly equilateral triangles. #V x 3.
+Eigen::MatrixX3d initial_inflation(const SymmetricPartMesh& topology, double plane_z,
+                                   const InflationOptions& options = {});
+
+class PartModeler {
+ public:
+  explicit PartModeler(const ModelPartOptions& options = {});
+
+  // Full build from scratch. Returns false with error() set when the outline cannot be modelled.
+  bool build(const PartInput& input);
+  // Moves landmark targets (same pairs in the same order): reuses the factorisation.
+  bool move_landmarks(const std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>>& landmarks);
+  // Moves the midline's points (same end points region): reuses the factorisation.
+  bool move_midline(const std::vector<Eigen::Vector2d>& midline);
+  // Rotates the plane: re-rotates the cached base shape, re-matches and re-optimises.
+  bool set_orientation(const SymmetryOrientation& orientation);
+
+  // The base shape rotated into `orientation` and fitted to the outline, without landmark or
+  // midline refinement (used to estimate the orientation from landmarks).
+  std::optional<TriMesh> oriented_base(const SymmetryOrientation& orientation);
+
+  const PartModel& model() const { return model_; }
+  const SymmetricPartMesh& topology() const { return *topology_; }
+  const std::string& error() const { return error_; }
+  const Eigen::Vector3d& pivot() const { return pivot_; }
+  int factorization_count() const;
+
+ private:
+  bool orient(const SymmetryOrientation& orientation, Eigen::MatrixX3d& V,
+              std::vector<ProjectionConstraint>& silhouette);
+  bool match_silhouette(const Eigen::MatrixX3d& V, std::vector<ProjectionConstraint>& silhouette);
+  bool refine();
+  void apply_landmark_targets(const std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>>& lm,
+                              bool reselect);
+  void apply_midline_targets(bool reselect);
+  std::vector<ProjectionConstraint> merged_constraints(bool with_refinements) const;
+  bool solve_refined(const Eigen::MatrixX3d& start, int iterations = 0);
+
+  ModelPartOptions options_;
+  PartInput input_;
+  std::string error_;
+  std::unique_ptr<SymmetricPartMesh> topology_;
+  std::unique_ptr<SymmetricFiberMeshSolver> solver_;
+  std::vector<Eigen::Vector2d> outline_ccw_;
+  std::vector<Eigen::Vector2d> samples_;
+  Eigen::Vector3d pivot_ = Eigen::Vector3d::Zero();
+  Eigen::MatrixX3d base_V_;
+  Eigen::MatrixX3d oriented_V_;
+  std::vector<int> midline_arc_;
+  PartModel model_;
+};
+
+}  // namespace cs

@@ -1,0 +1,266 @@
+#include "pipeline/modeling/silhouette_matching.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+
+namespace cs {
+namespace {
+
+struct OutlineFrame {
+  std::vector<Eigen::Vector2d> pts;
+  std::vector<double> cum;  // arc length at each point
+  double perimeter = 0;
+
+  explicit OutlineFrame(const std::vector<Eigen::Vector2d>& p) : pts(p), cum(p.size() + 1, 0) {
+    for (size_t i = 0; i < p.size(); ++i) cum[i + 1] = cum[i] + (p[(i + 1) % p.size()] - p[i]).norm();
+    perimeter = cum.back();
+  }
+  // Arc-length parameter and outward normal of the closest point of the polygon.
+  void closest(const Eigen::Vector2d& q, double& param, Eigen::Vector2d& normal,
+               double& dist) const {
+    dist = std::numeric_limits<double>::infinity();
+    for (size_t i = 0; i < pts.size(); ++i) {
+      const Eigen::Vector2d a = pts[i], b = pts[(i + 1) % pts.size()];
+      const Eigen::Vector2d ab = b - a;
+      const double len2 = ab.squaredNorm();
+      const double t = len2 > 0 ? std::clamp((q - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
+      const double d = (a + t * ab - q).norm();
+      if (d < dist) {
+        dist = d;
+        param = cum[i] + t * std::sqrt(len2);
+        // Counter-clockwise loop: the outward normal is the edge direction turned clockwise.
+        normal = len2 > 0 ? Eigen::Vector2d(ab.y(), -ab.x()) / std::sqrt(len2) : Eigen::Vector2d(0, 0);
+      }
+    }
+  }
+  double wrap(double d) const {  // into (-P/2, P/2]
+    d = std::fmod(d, perimeter);
+    if (d > perimeter / 2) d -= perimeter;
+    if (d <= -perimeter / 2) d += perimeter;
+    return d;
+  }
+};
+
+}  // namespace
+
+std::vector<int> silhouette_vertices(const TriMesh& mesh) {
+  const Eigen::MatrixX3d N = face_normals(mesh.V, mesh.F);
+  std::map<std::pair<int, int>, std::vector<int>> edge_faces;
+  for (Eigen::Index f = 0; f < mesh.F.rows(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      const int a = mesh.F(f, k), b = mesh.F(f, (k + 1) % 3);
+      edge_faces[{std::min(a, b), std::max(a, b)}].push_back(static_cast<int>(f));
+    }
+  std::vector<char> on(static_cast<size_t>(mesh.V.rows()), 0);
+  for (const auto& [edge, faces] : edge_faces) {
+    if (faces.size() != 2) continue;
+    const double z0 = N(faces[0], 2), z1 = N(faces[1], 2);
+    if ((z0 >= 0) != (z1 >= 0)) on[static_cast<size_t>(edge.first)] = on[static_cast<size_t>(edge.second)] = 1;
+  }
+  std::vector<int> out;
+  for (size_t i = 0; i < on.size(); ++i)
+    if (on[i]) out.push_back(static_cast<int>(i));
+  return out;
+}
+
+namespace {
+
+SilhouetteMatch match_in_window(const TriMesh& mesh, const std::vector<Eigen::Vector2d>& samples,
+                                const SilhouetteMatchingOptions& options) {
+  SilhouetteMatch result;
+  const int K = static_cast<int>(samples.size());
+  if (K < 3) {
+    result.error = "too few outline samples";
+    return result;
+  }
+  const double sigma = options.sigma > 0 ? options.sigma : mean_edge_length(mesh.V, mesh.F);
+  const OutlineFrame outline(samples);
+
+  // Candidate states: silhouette vertices grown by band_rings rings.
+  const auto nbrs = vertex_neighbors(mesh.F, static_cast<int>(mesh.V.rows()));
+  std::vector<char> in(static_cast<size_t>(mesh.V.rows()), 0);
+  std::vector<int> cand = silhouette_vertices(mesh);
+  for (int v : cand) in[static_cast<size_t>(v)] = 1;
+  for (int ring = 0; ring < options.band_rings; ++ring) {
+    std::vector<int> grown = cand;
+    for (int v : cand)
+      for (int w : nbrs[static_cast<size_t>(v)])
+        if (!in[static_cast<size_t>(w)]) {
+          in[static_cast<size_t>(w)] = 1;
+          grown.push_back(w);
+        }
+    cand.swap(grown);
+  }
+  if (static_cast<int>(cand.size()) < K) {
+    result.error = "silhouette has fewer vertices than outline samples";
+    return result;
+  }
+
+  Eigen::MatrixX3d vn;
+  Eigen::VectorXd va;
+  vertex_normals_and_areas(mesh.V, mesh.F, vn, va);
+  struct State {
+    int vertex;
+    double param;     // arc-length position of the closest outline point
+    Eigen::Vector2d p;
+    Eigen::Vector2d n2;  // projected vertex normal (not normalised)
+  };
+  std::vector<State> states;
+  states.reserve(cand.size());
+  for (int v : cand) {
+    State s{};
+    s.vertex = v;
+    s.p = mesh.V.row(v).head<2>().transpose();
+    s.n2 = vn.row(v).head<2>().transpose();
+    Eigen::Vector2d normal;
+    double dist;
+    outline.closest(s.p, s.param, normal, dist);
+    states.push_back(s);
+  }
+  std::sort(states.begin(), states.end(), [](const State& a, const State& b) {
+    return a.param != b.param ? a.param < b.param : a.vertex < b.vertex;
+  });
+
+  // Per-sample candidate lists: states whose parameter lies within the window.
+  const double window = options.window * sigma;
+  std::vector<std::vector<int>> lists(static_cast<size_t>(K));
+  std::vector<std::vector<double>> emit(static_cast<size_t>(K));
+  std::vector<std::vector<double>> unwrapped(static_cast<size_t>(K));
+  for (int k = 0; k < K; ++k) {
+    const double sk = outline.cum[static_cast<size_t>(k)];
+    const Eigen::Vector2d a = samples[static_cast<size_t>(k)];
+    const Eigen::Vector2d prev = samples[static_cast<size_t>((k + K - 1) % K)];
+    const Eigen::Vector2d next = samples[static_cast<size_t>((k + 1) % K)];
+    const Eigen::Vector2d tangent = (next - prev).normalized();
+    const Eigen::Vector2d out_normal(tangent.y(), -tangent.x());
+    for (size_t i = 0; i < states.size(); ++i) {
+      const double d = outline.wrap(states[i].param - sk);
+      if (std::abs(d) > window) continue;
+      const double dist2 = (states[i].p - a).squaredNorm() / (sigma * sigma);
+      const double normal_cost = options.normal_weight * (1.0 - states[i].n2.dot(out_normal));
+      lists[static_cast<size_t>(k)].push_back(static_cast<int>(i));
+      emit[static_cast<size_t>(k)].push_back(dist2 + normal_cost);
+      unwrapped[static_cast<size_t>(k)].push_back(sk + d);
+    }
+    if (lists[static_cast<size_t>(k)].empty()) {
+      result.error = "no silhouette vertex near outline point " + std::to_string(k);
+      return result;
+    }
+  }
+
+  // Total order along the outline, unwrapped relative to each sample's own position. Sample 0
+  // is unwrapped to [start, start + P) by the cyclic closure check below.
+  auto spacing_cost = [&](int k, size_t a, size_t b) {
+    const double want = outline.cum[static_cast<size_t>(k + 1)] - outline.cum[static_cast<size_t>(k)];
+    const double got = (states[b].p - states[a].p).norm();
+    const double r = (got - want) / sigma;
+    return options.spacing_weight * r * r;
+  };
+  auto precedes = [&](size_t a, double ua, size_t b, double ub) {
+    return ub > ua || (ub == ua && states[b].vertex > states[a].vertex);
+  };
+
+  std::vector<int> order(lists[0].size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
+  std::sort(order.begin(), order.end(), [&](int a, int b) { return emit[0][static_cast<size_t>(a)] < emit[0][static_cast<size_t>(b)]; });
+  const int tries = std::min<int>(options.start_candidates, static_cast<int>(order.size()));
+
+  double best_total = std::numeric_limits<double>::infinity();
+  std::vector<int> best_path;
+  const double inf = std::numeric_limits<double>::infinity();
+  for (int t = 0; t < tries; ++t) {
+    const size_t start_idx = static_cast<size_t>(order[static_cast<size_t>(t)]);
+    const size_t start_state = static_cast<size_t>(lists[0][start_idx]);
+    const double start_u = unwrapped[0][start_idx];
+    std::vector<std::vector<double>> cost(static_cast<size_t>(K));
+    std::vector<std::vector<int>> back(static_cast<size_t>(K));
+    cost[0].assign(lists[0].size(), inf);
+    back[0].assign(lists[0].size(), -1);
+    cost[0][start_idx] = emit[0][start_idx];
+    for (int k = 1; k < K; ++k) {
+      const auto& L = lists[static_cast<size_t>(k)];
+      const auto& Lp = lists[static_cast<size_t>(k - 1)];
+      cost[static_cast<size_t>(k)].assign(L.size(), inf);
+      back[static_cast<size_t>(k)].assign(L.size(), -1);
+      for (size_t j = 0; j < L.size(); ++j) {
+        const size_t sj = static_cast<size_t>(L[j]);
+        const double uj = unwrapped[static_cast<size_t>(k)][j];
+        // Closure: the last state stays before the start state, one loop later.
+        if (k == K - 1 && (sj == start_state || uj >= start_u + outline.perimeter)) continue;
+        double best = inf;
+        int arg = -1;
+        for (size_t i = 0; i < Lp.size(); ++i) {
+          const double ci = cost[static_cast<size_t>(k - 1)][i];
+          if (ci == inf) continue;
+          const size_t si = static_cast<size_t>(Lp[i]);
+          const double ui = unwrapped[static_cast<size_t>(k - 1)][i];
+          // Both parameters are unwrapped near consecutive samples, so they compare directly
+          // except across the seam of the parameterisation.
+          double uj_cmp = uj;
+          if (uj_cmp - ui > outline.perimeter / 2) uj_cmp -= outline.perimeter;
+          if (ui - uj_cmp > outline.perimeter / 2) uj_cmp += outline.perimeter;
+          if (!precedes(si, ui, sj, uj_cmp) || si == sj) continue;
+          const double c = ci + spacing_cost(k - 1, si, sj);
+          if (c < best) {
+            best = c;
+            arg = static_cast<int>(i);
+          }
+        }
+        if (arg >= 0) {
+          cost[static_cast<size_t>(k)][j] = best + emit[static_cast<size_t>(k)][j];
+          back[static_cast<size_t>(k)][j] = arg;
+        }
+      }
+    }
+    // Close the loop: spacing from the last state back to the start.
+    const auto& last = lists[static_cast<size_t>(K - 1)];
+    for (size_t j = 0; j < last.size(); ++j) {
+      double c = cost[static_cast<size_t>(K - 1)][j];
+      if (c == inf) continue;
+      const double want = outline.perimeter - outline.cum[static_cast<size_t>(K - 1)];
+      const double got = (states[start_state].p - states[static_cast<size_t>(last[j])].p).norm();
+      c += options.spacing_weight * ((got - want) / sigma) * ((got - want) / sigma);
+      if (c < best_total) {
+        best_total = c;
+        best_path.assign(static_cast<size_t>(K), -1);
+        int idx = static_cast<int>(j);
+        for (int k = K - 1; k >= 0; --k) {
+          best_path[static_cast<size_t>(k)] = lists[static_cast<size_t>(k)][static_cast<size_t>(idx)];
+          idx = back[static_cast<size_t>(k)][static_cast<size_t>(idx)];
+          if (k > 0 && idx < 0) {
+            best_path.clear();
+            break;
+          }
+        }
+      }
+    }
+  }
+  if (best_path.empty()) {
+    result.error = "no order-preserving match between outline and silhouette";
+    return result;
+  }
+  result.cost = best_total;
+  result.vertices.reserve(static_cast<size_t>(K));
+  for (int s : best_path) result.vertices.push_back(states[static_cast<size_t>(s)].vertex);
+  return result;
+}
+
+}  // namespace
+
+SilhouetteMatch match_outline_to_silhouette(const TriMesh& mesh,
+                                            const std::vector<Eigen::Vector2d>& samples,
+                                            const SilhouetteMatchingOptions& options) {
+  // A strongly rotated flat part can have its silhouette far inside the outline; widen the
+  // window along the outline until every sample has candidates and an ordered match exists.
+  SilhouetteMatchingOptions o = options;
+  SilhouetteMatch result;
+  for (int attempt = 0; attempt < 5; ++attempt, o.window *= 2) {
+    result = match_in_window(mesh, samples, o);
+    if (result.ok()) return result;
+  }
+  return result;
+}
+
+}  // namespace cs

@@ -1,0 +1,17 @@
+# printer_link: USB transport (libusb + fake), IPP-over-USB bridge, IPP driver, job queue.
+find_package(PkgConfig REQUIRED)
+find_package(Cups REQUIRED)
+pkg_check_modules(LIBUSB REQUIRED IMPORTED_TARGET libusb-1.0)
+find_package(SQLite3 REQUIRED)
+
+add_library(cs_printer_link STATIC
+  usb_backend.cpp
+  libusb_backend.cpp
+  fake_usb_backend.cpp
+  usb_http_bridge.cpp
+  ipp_driver.cpp
+  job_queue.cpp
+  print_spooler.cpp)
+target_include_directories(cs_printer_link PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(cs_printer_link PUBLIC Cups::Cups Threads::Threads
+                      PRIVATE PkgConfig::LIBUSB SQLite::SQLite3 cs_warnings)

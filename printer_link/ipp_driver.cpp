@@ -1,0 +1,408 @@
+// IPP driver over libcups: libcups encodes and decodes IPP (ippWriteIO/ippReadIO inside
+// cupsDoIORequest) and speaks HTTP over whatever socket the transport provides.
+#include <cups/cups.h>
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <iterator>
+
+#include "printer_link/printer_driver.h"
+
+namespace cs::printer {
+
+const char* to_string(PrinterCondition condition) {
+  switch (condition) {
+    case PrinterCondition::kReady:
+      return "ready";
+    case PrinterCondition::kBusy:
+      return "busy";
+    case PrinterCondition::kOutOfMaterial:
+      return "out of material";
+    case PrinterCondition::kDoorOpen:
+      return "door open";
+    case PrinterCondition::kJammed:
+      return "jammed";
+    case PrinterCondition::kOffline:
+      return "offline";
+    case PrinterCondition::kError:
+      return "error";
+  }
+  return "unknown";
+}
+
+const char* to_string(JobPhase phase) {
+  switch (phase) {
+    case JobPhase::kPending:
+      return "pending";
+    case JobPhase::kHeld:
+      return "held";
+    case JobPhase::kProcessing:
+      return "processing";
+    case JobPhase::kStopped:
+      return "stopped";
+    case JobPhase::kCanceled:
+      return "canceled";
+    case JobPhase::kAborted:
+      return "aborted";
+    case JobPhase::kCompleted:
+      return "completed";
+  }
+  return "unknown";
+}
+
+namespace {
+// "media-empty-error" -> "media-empty". The severity suffix does not change what staff must
+// do (ippeveprinter itself reports media-empty as -warning while printing and -report when
+// idle); it only decides whether an unknown reason counts as an error.
+std::string base_reason(const std::string& reason, std::string* severity) {
+  for (const char* suffix : {"-error", "-warning", "-report"}) {
+    const std::size_t n = std::strlen(suffix);
+    if (reason.size() > n && reason.compare(reason.size() - n, n, suffix) == 0) {
+      *severity = suffix + 1;
+      return reason.substr(0, reason.size() - n);
+    }
+  }
+  *severity = "";
+  return reason;
+}
+
+}  // namespace
+
+PrinterCondition classify_printer(int state, const std::vector<std::string>& reasons,
+                                  std::string* staff_message) {
+  struct Rule {
+    const char* reason;
+    PrinterCondition condition;
+    const char* message;
+  };
+  // First match wins, most actionable first. PWG 5100.21 adds the material-* and extruder-*
+  // reasons for 3D printers; PWG 5100.9 the media and marker ones.
+  static const Rule kRules[] = {
+      {"material-empty", PrinterCondition::kOutOfMaterial, "Out of material: load filament"},
+      {"material-needed", PrinterCondition::kOutOfMaterial, "Out of material: load filament"},
+      {"media-empty", PrinterCondition::kOutOfMaterial, "Out of material: load filament"},
+      {"media-needed", PrinterCondition::kOutOfMaterial, "Out of material: load filament"},
+      {"marker-supply-empty", PrinterCondition::kOutOfMaterial, "Out of material: load filament"},
+      {"toner-empty", PrinterCondition::kOutOfMaterial, "Out of material: load filament"},
+      {"door-open", PrinterCondition::kDoorOpen, "Printer door is open: close it"},
+      {"cover-open", PrinterCondition::kDoorOpen, "Printer cover is open: close it"},
+      {"interlock-open", PrinterCondition::kDoorOpen, "Printer door is open: close it"},
+      {"media-jam", PrinterCondition::kJammed, "Material jam: clear the feeder"},
+      {"extruder-jam", PrinterCondition::kJammed, "Extruder jam: clear the nozzle"},
+      {"offline", PrinterCondition::kOffline, "Printer is offline: check power and cable"},
+      {"shutdown", PrinterCondition::kOffline, "Printer is shutting down"},
+      {"paused", PrinterCondition::kOffline, "Printer is paused: resume it on its panel"},
+      {"moving-to-paused", PrinterCondition::kOffline, "Printer is pausing"},
+      {"timed-out", PrinterCondition::kOffline, "Printer does not answer: check the cable"},
+  };
+  std::string fallback;
+  for (const std::string& reason : reasons) {
+    std::string severity;
+    const std::string base = base_reason(reason, &severity);
+    if (base == "none") continue;
+    for (const Rule& rule : kRules) {
+      if (base == rule.reason) {
+        if (staff_message) *staff_message = rule.message;
+        return rule.condition;
+      }
+    }
+    if (severity == "error" && fallback.empty()) fallback = base;
+  }
+  if (!fallback.empty() || state == IPP_PSTATE_STOPPED) {
+    if (staff_message)
+      *staff_message =
+          "Printer stopped: " + (fallback.empty() ? std::string("unknown reason") : fallback);
+    return PrinterCondition::kError;
+  }
+  if (state == IPP_PSTATE_PROCESSING) {
+    if (staff_message) *staff_message = "Printer is busy printing";
+    return PrinterCondition::kBusy;
+  }
+  if (state == IPP_PSTATE_IDLE) {
+    if (staff_message) *staff_message = "Printer ready";
+    return PrinterCondition::kReady;
+  }
+  if (staff_message) *staff_message = "Printer state unknown";
+  return PrinterCondition::kOffline;
+}
+
+std::string sha256_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return {};
+  const std::string data((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (in.bad()) return {};
+  unsigned char hash[32];
+  if (cupsHashData("sha2-256", data.data(), data.size(), hash, sizeof hash) != 32) return {};
+  char hex[65];
+  for (int i = 0; i < 32; ++i) std::snprintf(hex + 2 * i, 3, "%02x", hash[i]);
+  return std::string(hex, 64);
+}
+
+namespace {
+
+std::vector<std::string> strings_of(ipp_t* response, const char* name) {
+  std::vector<std::string> out;
+  ipp_attribute_t* attr = ippFindAttribute(response, name, IPP_TAG_ZERO);
+  for (int i = 0; attr && i < ippGetCount(attr); ++i)
+    if (const char* s = ippGetString(attr, i, nullptr)) out.emplace_back(s);
+  return out;
+}
+
+class IppDriver final : public PrinterDriver {
+ public:
+  IppDriver(std::shared_ptr<IppTransport> transport, IppDriverOptions options)
+      : transport_(std::move(transport)), options_(options) {}
+
+  DriverError query(PrinterStatus* status) override {
+    static const char* const kAttrs[] = {"printer-state",
+                                         "printer-state-reasons",
+                                         "printer-state-message",
+                                         "document-format-supported",
+                                         "printer-is-accepting-jobs",
+                                         "printer-make-and-model"};
+    ipp_t* request = ippNewRequest(IPP_OP_GET_PRINTER_ATTRIBUTES);
+    ippAddStrings(request, IPP_TAG_OPERATION, IPP_TAG_KEYWORD, "requested-attributes",
+                  static_cast<int>(std::size(kAttrs)), nullptr, kAttrs);
+    ipp_t* response = nullptr;
+    DriverError err = exchange(request, -1, &response);
+    if (err) return err;
+    *status = {};
+    status->state = ippGetInteger(ippFindAttribute(response, "printer-state", IPP_TAG_ENUM), 0);
+    status->reasons = strings_of(response, "printer-state-reasons");
+    auto msg = strings_of(response, "printer-state-message");
+    if (!msg.empty()) status->state_message = msg.front();
+    auto model = strings_of(response, "printer-make-and-model");
+    if (!model.empty()) status->make_and_model = model.front();
+    status->accepting_jobs =
+        ippGetBoolean(ippFindAttribute(response, "printer-is-accepting-jobs", IPP_TAG_BOOLEAN), 0);
+    auto formats = strings_of(response, "document-format-supported");
+    status->supports_3mf = std::find(formats.begin(), formats.end(), "model/3mf") != formats.end();
+    status->condition = classify_printer(status->state, status->reasons, &status->staff_message);
+    ippDelete(response);
+    return {};
+  }
+
+  DriverError validate(const JobTicket& ticket) override {
+    ipp_t* request = ippNewRequest(IPP_OP_VALIDATE_JOB);
+    add_job_attributes(request, ticket);
+    ipp_t* response = nullptr;
+    DriverError err = exchange(request, -1, &response);
+    ippDelete(response);
+    return err;
+  }
+
+  DriverError submit(const JobTicket& ticket, int* job_id) override {
+    const int fd = ::open(ticket.document_path.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd < 0) return {DriverError::kFile, "cannot open the model file", 0};
+    ipp_t* request = ippNewRequest(IPP_OP_PRINT_JOB);
+    add_job_attributes(request, ticket);
+    ippAddString(request, IPP_TAG_OPERATION, IPP_TAG_NAME, "document-name", nullptr,
+                 "creature.3mf");
+    ipp_t* response = nullptr;
+    DriverError err = exchange(request, fd, &response);
+    ::close(fd);
+    if (!err) {
+      *job_id = ippGetInteger(ippFindAttribute(response, "job-id", IPP_TAG_INTEGER), 0);
+      if (*job_id <= 0) err = {DriverError::kRefused, "Print-Job response without a job-id", 0};
+    }
+    ippDelete(response);
+    return err;
+  }
+
+  DriverError job_status(int job_id, PrinterJobStatus* status) override {
+    static const char* const kAttrs[] = {"job-state", "job-state-reasons", "job-state-message"};
+    ipp_t* request = ippNewRequest(IPP_OP_GET_JOB_ATTRIBUTES);
+    ippAddInteger(request, IPP_TAG_OPERATION, IPP_TAG_INTEGER, "job-id", job_id);
+    ippAddStrings(request, IPP_TAG_OPERATION, IPP_TAG_KEYWORD, "requested-attributes",
+                  static_cast<int>(std::size(kAttrs)), nullptr, kAttrs);
+    ipp_t* response = nullptr;
+    DriverError err = exchange(request, -1, &response);
+    if (err) return err;
+    *status = {};
+    status->job_id = job_id;
+    const int state = ippGetInteger(ippFindAttribute(response, "job-state", IPP_TAG_ENUM), 0);
+    switch (state) {
+      case IPP_JSTATE_PENDING:
+        status->phase = JobPhase::kPending;
+        break;
+      case IPP_JSTATE_HELD:
+        status->phase = JobPhase::kHeld;
+        break;
+      case IPP_JSTATE_PROCESSING:
+        status->phase = JobPhase::kProcessing;
+        break;
+      case IPP_JSTATE_STOPPED:
+        status->phase = JobPhase::kStopped;
+        break;
+      case IPP_JSTATE_CANCELED:
+        status->phase = JobPhase::kCanceled;
+        break;
+      case IPP_JSTATE_ABORTED:
+        status->phase = JobPhase::kAborted;
+        break;
+      case IPP_JSTATE_COMPLETED:
+        status->phase = JobPhase::kCompleted;
+        break;
+      default:
+        err = {DriverError::kRefused, "job-state missing or unknown", 0};
+    }
+    status->reasons = strings_of(response, "job-state-reasons");
+    auto msg = strings_of(response, "job-state-message");
+    if (!msg.empty()) status->message = msg.front();
+    ippDelete(response);
+    return err;
+  }
+
+  DriverError cancel(int job_id) override {
+    ipp_t* request = ippNewRequest(IPP_OP_CANCEL_JOB);
+    ippAddInteger(request, IPP_TAG_OPERATION, IPP_TAG_INTEGER, "job-id", job_id);
+    ipp_t* response = nullptr;
+    DriverError err = exchange(request, -1, &response);
+    ippDelete(response);
+    return err;
+  }
+
+ private:
+  void add_job_attributes(ipp_t* request, const JobTicket& ticket) {
+    ippAddString(request, IPP_TAG_OPERATION, IPP_TAG_NAME, "job-name", nullptr,
+                 ticket.job_name.c_str());
+    ippAddString(request, IPP_TAG_OPERATION, IPP_TAG_MIMETYPE, "document-format", nullptr,
+                 "model/3mf");
+    user_ = ticket.user;
+  }
+
+  static int on_timeout(http_t*, void*) { return 0; }  // 0: give up instead of waiting more
+
+  // Adds printer-uri and the user, connects, sends, and reads the response. Consumes
+  // `request`. On success `*response` is set and must be ippDelete'd.
+  DriverError exchange(ipp_t* request, int infile, ipp_t** response) {
+    IppTarget target;
+    DriverError err = transport_->acquire(&target);
+    if (err) {
+      ippDelete(request);
+      return err;
+    }
+    const bool local = !target.host.empty() && target.host.front() == '/';
+    char uri[1024];
+    httpAssembleURI(HTTP_URI_CODING_ALL, uri, sizeof uri, "ipp", nullptr,
+                    local ? "localhost" : target.host.c_str(), local ? 0 : target.port,
+                    target.resource.c_str());
+    ippAddString(request, IPP_TAG_OPERATION, IPP_TAG_URI, "printer-uri", nullptr, uri);
+    ippAddString(request, IPP_TAG_OPERATION, IPP_TAG_NAME, "requesting-user-name", nullptr,
+                 user_.c_str());
+    http_t* http =
+        httpConnect2(target.host.c_str(), target.port, nullptr, AF_UNSPEC, HTTP_ENCRYPTION_NEVER, 1,
+                     static_cast<int>(options_.io_timeout.count()), nullptr);
+    if (!http) {
+      ippDelete(request);
+      transport_->exchange_failed();
+      return {DriverError::kNoPrinter, std::string("cannot connect: ") + cupsLastErrorString(), 0};
+    }
+    httpSetTimeout(http, static_cast<double>(options_.io_timeout.count()) / 1000.0, on_timeout,
+                   nullptr);
+    // cupsDoIORequest frees the request and writes it with ippWriteIO, reads with ippReadIO.
+    ipp_t* reply = cupsDoIORequest(http, request, target.resource.c_str(), infile, -1);
+    httpClose(http);
+    if (!reply) {
+      transport_->exchange_failed();
+      const bool reached = transport_->last_exchange_reached_printer();
+      return {reached ? DriverError::kTransport : DriverError::kNoPrinter,
+              std::string(reached ? "no IPP response" : "printer gone before the request") + ": " +
+                  cupsLastErrorString(),
+              static_cast<int>(cupsLastError())};
+    }
+    const int status = ippGetStatusCode(reply);
+    if (status >= IPP_STATUS_ERROR_BAD_REQUEST) {
+      const char* text = ippErrorString(static_cast<ipp_status_t>(status));
+      DriverError refused{
+          status == IPP_STATUS_ERROR_BUSY || status == IPP_STATUS_ERROR_NOT_ACCEPTING_JOBS
+              ? DriverError::kNotReady
+          : status == IPP_STATUS_ERROR_DOCUMENT_FORMAT_NOT_SUPPORTED ? DriverError::kUnsupported
+                                                                     : DriverError::kRefused,
+          std::string("printer refused: ") + text, status};
+      ippDelete(reply);
+      return refused;
+    }
+    *response = reply;
+    return {};
+  }
+
+  std::shared_ptr<IppTransport> transport_;
+  IppDriverOptions options_;
+  std::string user_ = "creatureshop";
+};
+
+}  // namespace
+
+std::unique_ptr<PrinterDriver> make_ipp_driver(std::shared_ptr<IppTransport> transport,
+                                               IppDriverOptions options) {
+  return std::make_unique<IppDriver>(std::move(transport), options);
+}
+
+// ---- UsbPrinterPort
+
+UsbPrinterPort::UsbPrinterPort(std::shared_ptr<UsbBackend> backend, std::string socket_dir,
+                               std::string usb_id, UsbHttpBridge::Options options)
+    : backend_(std::move(backend)),
+      socket_dir_(std::move(socket_dir)),
+      usb_id_(std::move(usb_id)),
+      options_(options) {}
+
+UsbPrinterPort::~UsbPrinterPort() = default;
+
+bool UsbPrinterPort::matches(const UsbDeviceId& device) const {
+  if (usb_id_.empty()) return true;
+  std::string id = usb_id_;  // the VVVV:PPPP part is hex: compare it case-insensitively
+  for (std::size_t i = 0; i < id.size() && i < 9; ++i)
+    id[i] = static_cast<char>(std::tolower(static_cast<unsigned char>(id[i])));
+  char want[64];
+  std::snprintf(want, sizeof want, "%04x:%04x", device.vendor, device.product);
+  if (id.size() == 9) return id == want;
+  return id == std::string(want) + ":" + device.serial;
+}
+
+DriverError UsbPrinterPort::acquire(IppTarget* target) {
+  if (bridge_ && bridge_->failure() != UsbStatus::kOk) bridge_.reset();
+  if (!bridge_) {
+    if (!backend_) return {DriverError::kNoPrinter, "no USB backend", 0};
+    std::vector<UsbDeviceId> found = backend_->enumerate();
+    auto it = std::find_if(found.begin(), found.end(),
+                           [&](const UsbDeviceId& id) { return matches(id); });
+    if (it == found.end()) {
+      std::string why = "no IPP-over-USB printer found";
+      auto rejected = backend_->rejected();
+      if (!rejected.empty()) why += " (refused: " + rejected.front() + ")";
+      return {DriverError::kNoPrinter, why, 0};
+    }
+    UsbStatus status = UsbStatus::kOk;
+    std::unique_ptr<UsbDevice> device = backend_->open(*it, &status);
+    if (!device)
+      return {DriverError::kNoPrinter, "cannot claim " + it->describe() + ": " + to_string(status),
+              0};
+    std::string error;
+    const std::string path = socket_dir_ + "/ipp-usb.sock";
+    bridge_ =
+        UsbHttpBridge::start(std::shared_ptr<UsbDevice>(std::move(device)), path, options_, &error);
+    if (!bridge_) return {DriverError::kNoPrinter, "bridge: " + error, 0};
+    ++opens_;
+  }
+  target->host = bridge_->socket_path();
+  target->port = 0;
+  target->resource = "/ipp/print";
+  return {};
+}
+
+void UsbPrinterPort::exchange_failed() {
+  // Whatever broke (NO_DEVICE, a fatal stall or timeout, a half-sent request), the HTTP
+  // stream on the bulk endpoints is no longer in a known place: close the device; the next
+  // acquire rediscovers and claims it afresh.
+  last_reached_ = bridge_ == nullptr || bridge_->connection_bytes_to_device() > 0;
+  bridge_.reset();
+}
+
+}  // namespace cs::printer

@@ -1,0 +1,105 @@
+// The print job queue: one SQLite database in the daemon's state directory (WAL mode,
+// synchronous=FULL), every state change one transaction, checked against the transition
+// graph below. Jobs carry the SHA-256 of their model; (session, hash) is unique among
+// original jobs, so a session's model is never queued twice by accident. Only staff reprint
+// creates a second job for the same model.
+//
+//   queued -> sending -> sent -> printing -> done
+//      |         |         |        |
+//      |         |         +--------+--> failed | cancelled | interrupted
+//      |         +--> queued (nothing reached the printer) | failed | interrupted
+//      +--> cancelled | failed
+//   interrupted -> cancelled (staff dismiss); reprint = a new job
+//
+// `interrupted` means the printer may or may not have the job (connection lost mid-send,
+// daemon killed while sending, printer forgot the job): never resent automatically.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+struct sqlite3;
+
+namespace cs::printer {
+
+enum class JobState {
+  kQueued,
+  kSending,
+  kSent,
+  kPrinting,
+  kDone,
+  kFailed,
+  kCancelled,
+  kInterrupted
+};
+const char* to_string(JobState state);
+std::optional<JobState> parse_job_state(const std::string& name);
+bool job_transition_allowed(JobState from, JobState to);
+bool job_state_final(JobState state);  // done, failed, cancelled
+
+struct Job {
+  int64_t id = 0;
+  std::string session;
+  std::string claim_code;
+  std::string model_path;
+  std::string sha256;
+  JobState state = JobState::kQueued;
+  int printer_job_id = 0;
+  std::string message;               // last reason, for staff
+  int64_t created = 0, updated = 0;  // unix seconds
+  bool approved = true;
+  int64_t reprint_of = 0;  // 0 for an original job
+};
+
+struct QueueResult {
+  enum Code { kOk, kDuplicate, kIllegal, kNotFound, kDiskFull, kBadInput, kIo };
+  Code code = kOk;
+  std::string message;
+  int64_t job_id = 0;
+  explicit operator bool() const { return code != kOk; }  // true on error
+};
+
+class JobQueue {
+ public:
+  struct Options {
+    int64_t max_page_count = 0;  // caps the database size (pages of 4 KiB); 0 = no cap
+  };
+  static std::unique_ptr<JobQueue> open(const std::string& db_path, std::string* error,
+                                        Options options);
+  static std::unique_ptr<JobQueue> open(const std::string& db_path, std::string* error) {
+    return open(db_path, error, Options{});
+  }
+  ~JobQueue();
+
+  // Hashes the model and inserts a queued job. kDuplicate (with the existing job id) when
+  // the session already has an original job for the same model.
+  QueueResult enqueue(const std::string& session, const std::string& claim_code,
+                      const std::string& model_path, bool approved = true);
+  // Guarded state change, one transaction. `printer_job_id` > 0 is stored with the change.
+  QueueResult transition(int64_t id, JobState to, const std::string& message = {},
+                         int printer_job_id = 0);
+  QueueResult approve(int64_t id);
+  // Staff: a new queued job for the same model (after failed, cancelled, interrupted, done).
+  QueueResult reprint(int64_t id);
+
+  std::optional<Job> get(int64_t id) const;
+  std::vector<Job> list() const;                       // all jobs, oldest first
+  std::optional<Job> next_to_send() const;             // oldest approved queued job
+  std::optional<Job> in_flight() const;                // a job in sent/printing, if any
+  int jobs_ahead_of(int64_t id) const;                 // active jobs created before it
+  int jobs_created_since(int64_t unix_seconds) const;  // for the daily cap
+
+  // After a restart: a job left in `sending` may be half-received: it becomes interrupted.
+  // sent/printing jobs keep their state (the printer job id is known: tracking resumes).
+  int recover_after_restart();
+
+ private:
+  explicit JobQueue(sqlite3* db) : db_(db) {}
+  QueueResult exec_error(const char* what) const;
+  sqlite3* db_;
+};
+
+}  // namespace cs::printer

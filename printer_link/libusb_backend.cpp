@@ -1,0 +1,243 @@
+// libusb 1.0 backend: enumeration and hotplug of IPP-USB interfaces, claim with kernel
+// driver auto-detach, synchronous bulk transfers with timeouts.
+#include <libusb.h>
+
+#include <mutex>
+
+#include "printer_link/builtin_backends.h"
+
+namespace cs::printer {
+namespace {
+
+UsbStatus map_status(int rc) {
+  switch (rc) {
+    case LIBUSB_SUCCESS:
+      return UsbStatus::kOk;
+    case LIBUSB_ERROR_TIMEOUT:
+      return UsbStatus::kTimeout;
+    case LIBUSB_ERROR_PIPE:
+      return UsbStatus::kStall;
+    case LIBUSB_ERROR_NO_DEVICE:
+      return UsbStatus::kNoDevice;
+    case LIBUSB_ERROR_ACCESS:
+      return UsbStatus::kAccess;
+    case LIBUSB_ERROR_BUSY:
+      return UsbStatus::kBusy;
+    case LIBUSB_ERROR_NOT_FOUND:
+      return UsbStatus::kNotFound;
+    case LIBUSB_ERROR_INVALID_PARAM:
+      return UsbStatus::kInvalid;
+    default:
+      return UsbStatus::kIo;
+  }
+}
+
+// Converts libusb's parsed configuration into ours, so the same validator runs on it.
+ConfigDescriptor convert(const libusb_config_descriptor& cfg) {
+  ConfigDescriptor out;
+  out.value = cfg.bConfigurationValue;
+  out.declared_interfaces = cfg.bNumInterfaces;
+  for (int i = 0; i < cfg.bNumInterfaces; ++i) {
+    const libusb_interface& intf = cfg.interface[i];
+    for (int a = 0; a < intf.num_altsetting; ++a) {
+      const libusb_interface_descriptor& alt = intf.altsetting[a];
+      InterfaceDescriptor d;
+      d.number = alt.bInterfaceNumber;
+      d.alt_setting = alt.bAlternateSetting;
+      d.interface_class = alt.bInterfaceClass;
+      d.interface_subclass = alt.bInterfaceSubClass;
+      d.interface_protocol = alt.bInterfaceProtocol;
+      d.declared_endpoints = alt.bNumEndpoints;
+      for (int e = 0; e < alt.bNumEndpoints; ++e)
+        d.endpoints.push_back({alt.endpoint[e].bEndpointAddress, alt.endpoint[e].bmAttributes,
+                               alt.endpoint[e].wMaxPacketSize});
+      out.interfaces.push_back(std::move(d));
+    }
+  }
+  return out;
+}
+
+class LibusbDevice final : public UsbDevice {
+ public:
+  LibusbDevice(libusb_device_handle* handle, UsbDeviceId id) : handle_(handle), id_(id) {}
+  ~LibusbDevice() override {
+    libusb_release_interface(handle_, id_.interface.number);
+    libusb_close(handle_);  // the kernel driver is re-attached by auto-detach
+  }
+  const UsbDeviceId& id() const override { return id_; }
+  UsbTransfer bulk_write(std::span<const uint8_t> data,
+                         std::chrono::milliseconds timeout) override {
+    return transfer(id_.interface.bulk_out, const_cast<uint8_t*>(data.data()), data.size(),
+                    timeout);
+  }
+  UsbTransfer bulk_read(std::span<uint8_t> buffer, std::chrono::milliseconds timeout) override {
+    return transfer(id_.interface.bulk_in, buffer.data(), buffer.size(), timeout);
+  }
+  UsbStatus clear_halt(uint8_t endpoint) override {
+    // Synchronous transfers leave nothing pending on our side once they returned;
+    // clear_halt also makes the host controller drop what is queued on the endpoint.
+    return map_status(libusb_clear_halt(handle_, endpoint));
+  }
+
+ private:
+  UsbTransfer transfer(uint8_t endpoint, uint8_t* data, std::size_t size,
+                       std::chrono::milliseconds timeout) {
+    int actual = 0;
+    const int len = static_cast<int>(std::min<std::size_t>(size, 1 << 20));
+    const int rc = libusb_bulk_transfer(handle_, endpoint, data, len, &actual,
+                                        static_cast<unsigned>(timeout.count()));
+    return {map_status(rc), static_cast<std::size_t>(actual < 0 ? 0 : actual)};
+  }
+  libusb_device_handle* handle_;
+  UsbDeviceId id_;
+};
+
+class LibusbBackend final : public UsbBackend {
+ public:
+  explicit LibusbBackend(libusb_context* ctx) : ctx_(ctx) {}
+  ~LibusbBackend() override {
+    if (hotplug_handle_) libusb_hotplug_deregister_callback(ctx_, hotplug_handle_);
+    libusb_exit(ctx_);
+  }
+
+  std::vector<UsbDeviceId> enumerate() override {
+    std::vector<UsbDeviceId> found;
+    std::vector<std::string> rejected;
+    libusb_device** list = nullptr;
+    const ssize_t n = libusb_get_device_list(ctx_, &list);
+    for (ssize_t i = 0; i < n; ++i) {
+      UsbDeviceId id;
+      if (describe(list[i], &id, &rejected)) found.push_back(id);
+    }
+    if (list) libusb_free_device_list(list, 1);
+    std::lock_guard lock(mutex_);
+    rejected_ = std::move(rejected);
+    return found;
+  }
+
+  std::vector<std::string> rejected() const override {
+    std::lock_guard lock(mutex_);
+    return rejected_;
+  }
+
+  std::unique_ptr<UsbDevice> open(const UsbDeviceId& id, UsbStatus* status) override {
+    libusb_device** list = nullptr;
+    const ssize_t n = libusb_get_device_list(ctx_, &list);
+    libusb_device* match = nullptr;
+    for (ssize_t i = 0; i < n; ++i)
+      if (libusb_get_bus_number(list[i]) == id.bus &&
+          libusb_get_device_address(list[i]) == id.address)
+        match = list[i];
+    std::unique_ptr<UsbDevice> result;
+    *status = UsbStatus::kNotFound;
+    libusb_device_handle* handle = nullptr;
+    if (match) {
+      int rc = libusb_open(match, &handle);
+      if (rc == 0) {
+        // Auto-detach: usblp (or any kernel driver) is detached on claim, re-attached on release.
+        libusb_set_auto_detach_kernel_driver(handle, 1);
+        int current = 0;
+        rc = libusb_get_configuration(handle, &current);
+        if (rc == 0 && current != id.interface.config_value)
+          rc = libusb_set_configuration(handle, id.interface.config_value);
+        if (rc == 0) rc = libusb_claim_interface(handle, id.interface.number);
+        if (rc == 0 && id.interface.alt_setting != 0)
+          rc = libusb_set_interface_alt_setting(handle, id.interface.number,
+                                                id.interface.alt_setting);
+        if (rc == 0) {
+          result = std::make_unique<LibusbDevice>(handle, id);
+          handle = nullptr;
+        }
+      }
+      *status = map_status(rc);
+    }
+    if (handle) libusb_close(handle);
+    if (list) libusb_free_device_list(list, 1);
+    return result;
+  }
+
+  bool set_hotplug_callback(HotplugCallback callback) override {
+    if (!libusb_has_capability(LIBUSB_CAP_HAS_HOTPLUG)) return false;
+    callback_ = std::move(callback);
+    if (hotplug_handle_) return true;
+    const int rc = libusb_hotplug_register_callback(
+        ctx_,
+        static_cast<libusb_hotplug_event>(LIBUSB_HOTPLUG_EVENT_DEVICE_ARRIVED |
+                                          LIBUSB_HOTPLUG_EVENT_DEVICE_LEFT),
+        LIBUSB_HOTPLUG_NO_FLAGS, LIBUSB_HOTPLUG_MATCH_ANY, LIBUSB_HOTPLUG_MATCH_ANY,
+        LIBUSB_HOTPLUG_MATCH_ANY, &LibusbBackend::on_hotplug, this, &hotplug_handle_);
+    return rc == LIBUSB_SUCCESS;
+  }
+
+  void handle_events(std::chrono::milliseconds timeout) override {
+    timeval tv{static_cast<time_t>(timeout.count() / 1000),
+               static_cast<suseconds_t>((timeout.count() % 1000) * 1000)};
+    libusb_handle_events_timeout_completed(ctx_, &tv, nullptr);
+  }
+
+ private:
+  // Fills `id` if the device has a valid IPP-USB interface.
+  static bool describe(libusb_device* dev, UsbDeviceId* id, std::vector<std::string>* rejected) {
+    libusb_device_descriptor dd{};
+    if (libusb_get_device_descriptor(dev, &dd) != 0) return false;
+    id->bus = libusb_get_bus_number(dev);
+    id->address = libusb_get_device_address(dev);
+    id->vendor = dd.idVendor;
+    id->product = dd.idProduct;
+    if (dd.bLength != LIBUSB_DT_DEVICE_SIZE || dd.bDescriptorType != LIBUSB_DT_DEVICE) {
+      rejected->push_back(id->describe() + ": bad device descriptor");
+      return false;
+    }
+    for (uint8_t c = 0; c < dd.bNumConfigurations; ++c) {
+      libusb_config_descriptor* cfg = nullptr;
+      const int rc = libusb_get_config_descriptor(dev, c, &cfg);
+      if (rc != 0) {
+        rejected->push_back(id->describe() + ": unreadable configuration descriptor (" +
+                            libusb_error_name(rc) + ")");
+        continue;
+      }
+      std::vector<std::string> why;
+      auto found = find_ipp_usb_interfaces(convert(*cfg), &why);
+      libusb_free_config_descriptor(cfg);
+      for (auto& w : why) rejected->push_back(id->describe() + ": " + w);
+      if (!found.empty()) {
+        id->interface = found.front();
+        return true;
+      }
+    }
+    return false;
+  }
+
+  static int LIBUSB_CALL on_hotplug(libusb_context*, libusb_device* dev, libusb_hotplug_event event,
+                                    void* self_ptr) {
+    auto* self = static_cast<LibusbBackend*>(self_ptr);
+    UsbDeviceId id;
+    std::vector<std::string> rejected;
+    if (event == LIBUSB_HOTPLUG_EVENT_DEVICE_ARRIVED) {
+      if (describe(dev, &id, &rejected) && self->callback_)
+        self->callback_(HotplugEvent::kArrived, id);
+    } else {
+      // Descriptors may be gone already; report the bus position, callers match on it.
+      id.bus = libusb_get_bus_number(dev);
+      id.address = libusb_get_device_address(dev);
+      if (self->callback_) self->callback_(HotplugEvent::kLeft, id);
+    }
+    return 0;  // stay registered
+  }
+
+  libusb_context* ctx_;
+  mutable std::mutex mutex_;
+  std::vector<std::string> rejected_;
+  HotplugCallback callback_;
+  libusb_hotplug_callback_handle hotplug_handle_ = 0;
+};
+
+}  // namespace
+
+std::unique_ptr<UsbBackend> make_libusb_backend(const std::string& /*options*/) {
+  libusb_context* ctx = nullptr;
+  if (libusb_init(&ctx) != 0) return nullptr;
+  return std::make_unique<LibusbBackend>(ctx);
+}
+
+}  // namespace cs::printer

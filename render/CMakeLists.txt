@@ -1,0 +1,1 @@
+# render: see the issue tracker; the component's library target is added with its first code.

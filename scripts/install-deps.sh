@@ -1,0 +1,42 @@
+#!/usr/bin/env bash
+# Installs every Debian 12 package CreatureShop Kiosk needs to build, test and run.
+# The single source of truth for dependencies: the README and .ci/run both call it.
+# Idempotent: packages already installed are left alone.
+set -euo pipefail
+
+packages=(
+  # toolchain and test tools
+  build-essential cmake ninja-build pkg-config git clang libclang-rt-14-dev
+  libgtest-dev libgmock-dev libbenchmark-dev
+  # pipeline
+  libcgal-dev libboost-dev libgmp-dev libmpfr-dev libeigen3-dev libsuitesparse-dev libglm-dev
+  libopencv-dev libopencv-contrib-dev nlohmann-json3-dev libpng-dev
+  libdraco-dev lib3mf-dev libzip-dev
+  # rendering: EGL + GLES 3 on Mesa (llvmpipe headless, KMS/GBM on the kiosk)
+  libegl-dev libgles-dev libegl1-mesa-dev libgbm-dev libdrm-dev libegl-mesa0 libgl1-mesa-dri
+  libfreetype-dev fonts-dejavu-core libinput-dev libudev-dev
+  # hardware and host
+  libusb-1.0-0-dev libcamera-dev libsystemd-dev libsqlite3-dev libcups2-dev
+  cups-ipp-utils umockdev libumockdev-dev libqrencode-dev systemd dbus-daemon
+  # round-trip consumers used by tests
+  prusa-slicer
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q 'install ok installed' || missing+=("$p")
+done
+
+if ((${#missing[@]})); then
+  SUDO=""
+  [[ $(id -u) -eq 0 ]] || SUDO="sudo"
+  export DEBIAN_FRONTEND=noninteractive
+  $SUDO apt-get update -qq
+  $SUDO apt-get install -y --no-install-recommends "${missing[@]}"
+fi
+
+# Debian's ipp-usb would claim an IPP-over-USB printer before the kiosk can.
+if systemctl list-unit-files ipp-usb.service >/dev/null 2>&1; then
+  ${SUDO:-} systemctl mask ipp-usb.service >/dev/null 2>&1 || true
+fi
+echo "install-deps: all ${#packages[@]} packages present"

@@ -1,0 +1,17 @@
+find_package(PNG REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(QRENCODE_T REQUIRED IMPORTED_TARGET libqrencode)
+
+add_library(cs_kiosk_test_util STATIC kiosk_test_util.cpp)
+target_include_directories(cs_kiosk_test_util PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(cs_kiosk_test_util PUBLIC cs_ipp_test_printer PRIVATE PNG::PNG cs_warnings)
+target_compile_definitions(cs_kiosk_test_util PRIVATE
+  CS_SOURCE_DIR="${PROJECT_SOURCE_DIR}" CS_BINARY_DIR="${PROJECT_BINARY_DIR}")
+
+cs_add_test(kiosk_session_state_test SOURCES session_state_test.cpp LIBS cs_kiosk)
+cs_add_test(kiosk_config_test SOURCES kiosk_config_test.cpp LIBS cs_kiosk)
+cs_add_test(kiosk_worker_test SOURCES pipeline_worker_test.cpp LIBS cs_kiosk cs_ipp_test_printer)
+cs_add_test(kiosk_store_test SOURCES session_store_test.cpp
+            LIBS cs_kiosk cs_kiosk_test_util PNG::PNG PkgConfig::QRENCODE_T)
+cs_add_test(kiosk_daemon_test SOURCES kiosk_daemon_test.cpp LIBS cs_kiosk cs_kiosk_test_util)
+add_dependencies(kiosk_daemon_test creatureshop-kiosk)

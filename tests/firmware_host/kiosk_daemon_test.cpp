@@ -1,0 +1,348 @@
+// The creatureshop-kiosk binary end to end: --simulate against the fake USB printer bridged
+// to a real ippeveprinter; SIGKILL at every job state and restart; a soak run; sd_notify.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/socket.h>
+#include <sys/un.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdlib>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "printer_link/job_queue.h"
+#include "tests/firmware_host/kiosk_test_util.h"
+#include "tests/printer_link/ipp_test_printer.h"
+
+using namespace std::chrono_literals;
+using cs::printer::JobState;
+using cs::testing::read_file;
+namespace fs = std::filesystem;
+
+namespace {
+
+class KioskDaemon : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    work_ = cs::testing::make_temp_dir("kiosk");
+    state_ = work_ + "/state";
+    ASSERT_TRUE(cs::testing::write_test_drawing(work_ + "/drawing.png", 600, 424));
+    std::ofstream(work_ + "/annotations.json")
+        << R"({"format":"creatureshop.annotations","version":1,"parts":[]})";
+    std::ofstream(work_ + "/kiosk.conf") << "print.daily_cap = 0\nprint.minutes_per_job = 90\n";
+  }
+  void TearDown() override {
+    peer_.reset();
+    if (!std::getenv("CS_KEEP_TEST_DIRS")) cs::testing::remove_tree(work_);
+  }
+  void start_printer(const std::string& script_body = "") {
+    std::string command = "/bin/true";
+    if (!script_body.empty()) {
+      command = work_ + "/job.sh";
+      std::ofstream(command) << "#!/bin/sh\n" << script_body << "\n";
+      fs::permissions(command, fs::perms::owner_all);
+    }
+    peer_ = std::make_unique<cs::testing::IppTestPrinter>(command);
+    ASSERT_TRUE(peer_->running()) << peer_->error();
+  }
+  std::vector<std::string> simulate_args(int sessions, const std::string& extra_peer = "") {
+    return {cs::testing::kiosk_binary(),
+            "--config",
+            work_ + "/kiosk.conf",
+            "--state-dir",
+            state_,
+            "--simulate",
+            "--drawing",
+            work_ + "/drawing.png",
+            "--annotations",
+            work_ + "/annotations.json",
+            "--prebuilt-model",
+            cs::testing::kiosk_data("cube.3mf"),
+            "--printer-peer",
+            "127.0.0.1:" + std::to_string(peer_->port()) + extra_peer,
+            "--sessions",
+            std::to_string(sessions),
+            "--wait-print",
+            "30",
+            "--report",
+            work_ + "/report.json"};
+  }
+  int complete_copies(const std::string& model) const {
+    const std::string want = read_file(model);
+    int n = 0;
+    for (const auto& doc : peer_->documents()) n += read_file(doc) == want;
+    return n;
+  }
+  nlohmann::json report() const {
+    return nlohmann::json::parse(read_file(work_ + "/report.json"), nullptr, false);
+  }
+
+  std::string work_, state_;
+  std::unique_ptr<cs::testing::IppTestPrinter> peer_;
+};
+
+TEST_F(KioskDaemon, SimulatedSessionPrintsTheBuiltModelByteForByte) {
+  start_printer();
+  auto run = cs::testing::run_process(simulate_args(1), 60);
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  const auto r = report();
+  ASSERT_TRUE(r.is_object()) << run.output;
+  ASSERT_EQ(r["sessions"].size(), 1u);
+  const auto& s = r["sessions"][0];
+  EXPECT_EQ(s["job_state"], "done");
+  const std::string session = s["session"];
+  const std::string claim = s["claim_code"];
+  const std::string built = state_ + "/sessions/" + session + "/build/creature.3mf";
+  ASSERT_TRUE(fs::exists(built));
+  auto docs = peer_->documents();
+  ASSERT_EQ(docs.size(), 1u);
+  EXPECT_EQ(read_file(docs[0]), read_file(built));  // what the printer got is the model
+  std::string lower = claim;  // ippeveprinter names the file after the job, lowercased
+  std::transform(lower.begin(), lower.end(), lower.begin(), ::tolower);
+  EXPECT_NE(docs[0].find(lower), std::string::npos) << docs[0];  // job name = claim code
+  // The ticket the child takes home.
+  const std::string dir = state_ + "/sessions/" + session;
+  EXPECT_TRUE(fs::exists(dir + "/ticket_qr.png"));
+  EXPECT_TRUE(fs::exists(dir + "/thumbnail.png"));
+  EXPECT_NE(read_file(dir + "/ticket.json").find(claim), std::string::npos);
+  EXPECT_NE(read_file(dir + "/autosave.json").find("\"state\": \"attract\""), std::string::npos);
+  // The child's drawing never appears in the daemon's output.
+  EXPECT_EQ(run.output.find("drawing.png"), std::string::npos) << run.output;
+}
+
+TEST_F(KioskDaemon, StaffListAndReprintFromTheCommandLine) {
+  start_printer();
+  ASSERT_EQ(cs::testing::run_process(simulate_args(1), 60).exit_code, 0);
+  auto list =
+      cs::testing::run_process({cs::testing::kiosk_binary(), "--config", work_ + "/kiosk.conf",
+                                "--state-dir", state_, "--staff-list"},
+                               10);
+  ASSERT_EQ(list.exit_code, 0) << list.output;
+  EXPECT_NE(list.output.find("\tdone\t"), std::string::npos) << list.output;
+  auto reprint =
+      cs::testing::run_process({cs::testing::kiosk_binary(), "--config", work_ + "/kiosk.conf",
+                                "--state-dir", state_, "--staff-reprint", "1"},
+                               10);
+  ASSERT_EQ(reprint.exit_code, 0) << reprint.output;
+  auto cancel =
+      cs::testing::run_process({cs::testing::kiosk_binary(), "--config", work_ + "/kiosk.conf",
+                                "--state-dir", state_, "--staff-cancel", "2"},
+                               10);
+  EXPECT_EQ(cancel.exit_code, 0) << cancel.output;
+  std::string error;
+  auto queue = cs::printer::JobQueue::open(state_ + "/jobs.sqlite", &error);
+  ASSERT_NE(queue, nullptr);
+  EXPECT_EQ(queue->get(2)->state, JobState::kCancelled);
+  EXPECT_EQ(queue->get(2)->reprint_of, 1);
+}
+
+TEST_F(KioskDaemon, DailyCapRefusesTheSecondPrintAndStaffApprovalHoldsJobs) {
+  start_printer();
+  std::ofstream(work_ + "/kiosk.conf") << "print.daily_cap = 1\n";
+  auto run = cs::testing::run_process(simulate_args(2), 60);
+  EXPECT_EQ(run.exit_code, 1) << run.output;  // one session did not print
+  auto r = report();
+  ASSERT_EQ(r["sessions"].size(), 2u);
+  EXPECT_EQ(r["sessions"][0]["job_state"], "done");
+  EXPECT_EQ(r["sessions"][1]["job_id"], 0);
+  EXPECT_EQ(r["sessions"][1]["message"], "daily print limit reached");
+  EXPECT_EQ(peer_->documents().size(), 1u);
+  // With staff approval the job waits, unsent, until staff approve it.
+  std::ofstream(work_ + "/kiosk.conf") << "print.daily_cap = 0\nprint.staff_approval = true\n";
+  run = cs::testing::run_process(simulate_args(1), 60);
+  r = report();
+  ASSERT_EQ(r["sessions"].size(), 1u);
+  EXPECT_EQ(r["sessions"][0]["job_state"], "queued") << run.output;
+  EXPECT_EQ(peer_->documents().size(), 1u);
+  const std::string id = std::to_string(r["sessions"][0]["job_id"].get<int>());
+  EXPECT_EQ(
+      cs::testing::run_process({cs::testing::kiosk_binary(), "--config", work_ + "/kiosk.conf",
+                                "--state-dir", state_, "--staff-approve", id},
+                               10)
+          .exit_code,
+      0);
+  run = cs::testing::run_process(simulate_args(0), 60);
+  EXPECT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_EQ(peer_->documents().size(), 2u);
+}
+
+TEST_F(KioskDaemon, APipelineCrashEndsTheSessionNotTheDaemon) {
+  start_printer();
+  const std::string pipeline = work_ + "/creatureshop";
+  std::ofstream(pipeline) << "#!/bin/sh\nkill -SEGV $$\n";
+  fs::permissions(pipeline, fs::perms::owner_all);
+  std::ofstream(work_ + "/kiosk.conf")
+      << "print.daily_cap = 0\npipeline.command = " << pipeline << "\n";
+  auto args = simulate_args(2);
+  // No prebuilt model: the worker runs (and crashes) for both sessions.
+  const auto pre = std::find(args.begin(), args.end(), "--prebuilt-model");
+  args.erase(pre, pre + 2);
+  auto run = cs::testing::run_process(args, 60);
+  EXPECT_EQ(run.signal, 0) << run.output;
+  EXPECT_EQ(run.exit_code, 1) << run.output;  // no session printed, but it ran to the end
+  const auto r = report();
+  ASSERT_EQ(r["sessions"].size(), 2u) << run.output;
+  for (const auto& session : r["sessions"]) {
+    EXPECT_EQ(session["job_id"], 0);
+    EXPECT_NE(session["message"].get<std::string>().find("crashed"), std::string::npos);
+    const std::string dir = state_ + "/sessions/" + session["session"].get<std::string>();
+    // Back to attract; the drawing and annotations are kept for a retry.
+    EXPECT_NE(read_file(dir + "/autosave.json").find("\"state\": \"attract\""), std::string::npos);
+    EXPECT_TRUE(fs::exists(dir + "/drawing.png"));
+  }
+  EXPECT_TRUE(peer_->documents().empty());
+}
+
+TEST_F(KioskDaemon, RestartResumesASessionLeftInPreview) {
+  start_printer();
+  // What a daemon killed on the preview screen leaves behind.
+  const std::string id = "0123456789abcdef0123456789abcdef";
+  const std::string dir = state_ + "/sessions/" + id;
+  fs::create_directories(dir + "/build");
+  fs::copy_file(work_ + "/drawing.png", dir + "/drawing.png");
+  fs::copy_file(cs::testing::kiosk_data("cube.3mf"), dir + "/build/creature.3mf");
+  std::ofstream(dir + "/autosave.json")
+      << R"({"format":"creatureshop.session","version":1,"id":")" << id
+      << R"(","state":"preview","created":1,"updated":)" << std::time(nullptr)
+      << R"(,"claim_code":"","job_id":null})";
+  auto run = cs::testing::run_process(simulate_args(0), 60);
+  EXPECT_EQ(run.exit_code, 0) << run.output;
+  const auto r = report();
+  EXPECT_NE(r["restore"].get<std::string>().find("from preview"), std::string::npos)
+      << r["restore"];
+  ASSERT_EQ(r["jobs"].size(), 1u);
+  EXPECT_EQ(r["jobs"][0]["session"], id);
+  EXPECT_EQ(r["jobs"][0]["state"], "done");
+  EXPECT_TRUE(fs::exists(dir + "/ticket.json"));
+  // A second restart finds nothing left to do and prints nothing more.
+  run = cs::testing::run_process(simulate_args(0), 60);
+  EXPECT_EQ(report()["jobs"].size(), 1u);
+  EXPECT_EQ(complete_copies(cs::testing::kiosk_data("cube.3mf")), 1);
+}
+
+// SIGKILL when the job reaches each state, then restart: one print, never two.
+class KioskKill : public KioskDaemon, public ::testing::WithParamInterface<JobState> {};
+
+TEST_P(KioskKill, RestartRestoresTheQueueAndPrintsOnce) {
+  const JobState target = GetParam();
+  start_printer("sleep 1");
+  const std::string log = work_ + "/first.log";
+  // A slow USB link (60 ms per bulk transfer) so that `sending` lasts long enough to hit.
+  const int pid = cs::testing::start_process(simulate_args(1, ",delay_ms=60"), log);
+  ASSERT_GT(pid, 0);
+  bool reached = false;
+  std::string last = "none";
+  for (int i = 0; i < 5000 && !reached; ++i) {
+    if (fs::exists(state_ + "/jobs.sqlite")) {
+      std::string error;
+      auto queue = cs::printer::JobQueue::open(state_ + "/jobs.sqlite", &error);
+      if (queue && queue->get(1)) {
+        last = cs::printer::to_string(queue->get(1)->state);
+        reached = queue->get(1)->state == target;
+      }
+    }
+    if (!reached) std::this_thread::sleep_for(2ms);
+  }
+  ::kill(pid, SIGKILL);
+  ::waitpid(pid, nullptr, 0);
+  ASSERT_TRUE(reached) << "never saw " << to_string(target) << ", last " << last << "\n"
+                       << read_file(log);
+  // Restart: no new session, only what the dead daemon left.
+  auto again = cs::testing::run_process(simulate_args(0), 60);
+  const auto r = report();
+  ASSERT_TRUE(r.is_object()) << again.output;
+  ASSERT_GE(r["jobs"].size(), 1u) << again.output;
+  EXPECT_EQ(r["jobs"].size(), 1u) << "the restored session was queued twice";
+  const std::string state = r["jobs"][0]["state"];
+  const std::string model = cs::testing::kiosk_data("cube.3mf");
+  if (target == JobState::kSending) {
+    EXPECT_EQ(state, "interrupted") << again.output;  // maybe half-sent: staff decide
+    EXPECT_EQ(complete_copies(model), 0);
+  } else {
+    EXPECT_EQ(state, "done") << again.output;
+    EXPECT_EQ(again.exit_code, 0) << again.output;
+    EXPECT_EQ(complete_copies(model), 1);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(EveryState, KioskKill,
+                         ::testing::Values(JobState::kQueued, JobState::kSending, JobState::kSent,
+                                           JobState::kPrinting, JobState::kDone),
+                         [](const auto& param_info) {
+                           return std::string(cs::printer::to_string(param_info.param));
+                         });
+
+TEST_F(KioskDaemon, SoakSessionsBackToBackDoNotGrowMemoryOrDescriptors) {
+  const char* env = std::getenv("CS_SOAK_SESSIONS");
+  const int sessions = env ? std::max(3, std::atoi(env)) : 20;
+  start_printer();
+  auto run = cs::testing::run_process(simulate_args(sessions), 30 + sessions * 5);
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  const auto r = report();
+  ASSERT_EQ(static_cast<int>(r["sessions"].size()), sessions);
+  for (const auto& s : r["sessions"]) EXPECT_EQ(s["job_state"], "done");
+  EXPECT_EQ(complete_copies(cs::testing::kiosk_data("cube.3mf")), sessions);
+  // Steady state from the second session on: descriptors exactly flat, memory within 2 MiB.
+  const auto& second = r["sessions"][1];
+  const auto& last = r["sessions"][sessions - 1];
+  EXPECT_EQ(last["open_fds"].get<int>(), second["open_fds"].get<int>());
+  EXPECT_LT(last["rss_kib"].get<long>() - second["rss_kib"].get<long>(), 2048)
+      << "rss " << second["rss_kib"] << " -> " << last["rss_kib"] << " KiB";
+  std::printf("soak: %d sessions, rss %ld -> %ld KiB, fds %d -> %d\n", sessions,
+              second["rss_kib"].get<long>(), last["rss_kib"].get<long>(),
+              second["open_fds"].get<int>(), last["open_fds"].get<int>());
+}
+
+TEST_F(KioskDaemon, NotifiesReadyStatusAndWatchdogAtHalfTheInterval) {
+  start_printer();
+  const std::string sock = work_ + "/notify.sock";
+  const int fd = ::socket(AF_UNIX, SOCK_DGRAM | SOCK_CLOEXEC, 0);
+  sockaddr_un addr{};
+  addr.sun_family = AF_UNIX;
+  std::snprintf(addr.sun_path, sizeof addr.sun_path, "%s", sock.c_str());
+  ASSERT_EQ(::bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr), 0);
+  timeval tv{0, 100000};
+  setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
+  const int pid = cs::testing::start_process(
+      {cs::testing::kiosk_binary(), "--config", work_ + "/kiosk.conf", "--state-dir", state_,
+       "--printer-peer", "127.0.0.1:" + std::to_string(peer_->port())},
+      work_ + "/daemon.log", {"NOTIFY_SOCKET=" + sock, "WATCHDOG_USEC=400000"});
+  ASSERT_GT(pid, 0);
+  bool ready = false, status = false;
+  std::vector<std::chrono::steady_clock::time_point> pings;
+  const auto end = std::chrono::steady_clock::now() + 3s;
+  while (std::chrono::steady_clock::now() < end) {
+    char buf[4096];
+    const ssize_t n = ::recv(fd, buf, sizeof buf - 1, 0);
+    if (n <= 0) continue;
+    const std::string msg(buf, static_cast<std::size_t>(n));
+    ready |= msg.find("READY=1") != std::string::npos;
+    status |= msg.find("STATUS=") != std::string::npos;
+    if (msg.find("WATCHDOG=1") != std::string::npos)
+      pings.push_back(std::chrono::steady_clock::now());
+  }
+  ::kill(pid, SIGTERM);
+  int wstatus = 0;
+  ::waitpid(pid, &wstatus, 0);
+  ::close(fd);
+  EXPECT_TRUE(ready);
+  EXPECT_TRUE(status);
+  ASSERT_GE(pings.size(), 4u);
+  std::vector<double> gaps;
+  for (std::size_t i = 1; i < pings.size(); ++i)
+    gaps.push_back(std::chrono::duration<double, std::milli>(pings[i] - pings[i - 1]).count());
+  std::sort(gaps.begin(), gaps.end());
+  const double median = gaps[gaps.size() / 2];
+  std::printf("watchdog: %zu pings, median gap %.1f ms (WATCHDOG_USEC=400000)\n", pings.size(),
+              median);
+  EXPECT_NEAR(median, 200.0, 60.0) << "WATCHDOG=1 should come every WatchdogSec/2";
+  EXPECT_TRUE(WIFEXITED(wstatus) && WEXITSTATUS(wstatus) == 0) << read_file(work_ + "/daemon.log");
+}
+
+}  // namespace

@@ -1,0 +1,50 @@
+#include "pipeline/io/atomic_file.h"
+#include "pipeline/io/obj_io.h"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+namespace cs {
+namespace {
+
+namespace fs = std::filesystem;
+
+TEST(ObjIo, WritesObjectsAndReadsThemBackMerged) {
+  TriMesh tri;
+  tri.V.resize(3, 3);
+  tri.V << 0, 0, 0, 1, 0, 0, 0, 1, 0.25;
+  tri.F.resize(1, 3);
+  tri.F << 0, 1, 2;
+  const fs::path dir = fs::temp_directory_path() / ("cs_obj_io_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  ASSERT_EQ(write_file_atomically(dir / "a.obj", obj_text({{"first", tri}, {"second", tri}})), "");
+  const ObjReadResult r = read_obj(dir / "a.obj");
+  ASSERT_EQ(r.error, "");
+  EXPECT_EQ(r.objects, 2);
+  ASSERT_EQ(r.mesh.V.rows(), 6);
+  ASSERT_EQ(r.mesh.F.rows(), 2);
+  EXPECT_EQ(r.mesh.F(1, 0), 3);
+  EXPECT_NEAR(r.mesh.V(5, 2), 0.25, 1e-9);
+  for (const auto& e : fs::directory_iterator(dir)) EXPECT_EQ(e.path().filename(), "a.obj");
+  fs::remove_all(dir);
+}
+
+TEST(ObjIo, ReportsBrokenFilesInsteadOfCrashing) {
+  const fs::path file = fs::temp_directory_path() / ("cs_obj_bad_" + std::to_string(::getpid()) + ".obj");
+  std::ofstream(file) << "v 0 0 0\nv 1 0 0\nf 1 2 9\n";
+  EXPECT_NE(read_obj(file).error.find("out of range"), std::string::npos);
+  std::ofstream(file) << "v 0 zero 0\n";
+  EXPECT_NE(read_obj(file).error.find("bad vertex"), std::string::npos);
+  fs::remove(file);
+  EXPECT_FALSE(read_obj(file).error.empty());
+}
+
+TEST(AtomicFile, FailureLeavesNoFileBehind) {
+  const std::string err = write_file_atomically("/nonexistent-dir/x.txt", "data");
+  EXPECT_FALSE(err.empty());
+  EXPECT_FALSE(fs::exists("/nonexistent-dir/x.txt"));
+}
+
+}  // namespace
+}  // namespace cs

@@ -1,0 +1,215 @@
+// The IPP driver over the fake USB device, bridged to a real ippeveprinter on loopback.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <thread>
+
+#include "printer_link/fake_usb_backend.h"
+#include "printer_link/printer_driver.h"
+#include "tests/printer_link/ipp_test_printer.h"
+
+using namespace cs::printer;
+using cs::testing::IppTestPrinter;
+using cs::testing::read_file;
+
+namespace {
+
+class IppOverUsb : public ::testing::Test {
+ protected:
+  void SetUp() override { start("/bin/true"); }
+  void TearDown() override {
+    driver_.reset();
+    port_.reset();
+    peer_.reset();
+    cs::testing::remove_tree(work_);
+    for (auto& d : old_dirs_) cs::testing::remove_tree(d);
+  }
+
+  void start(const std::string& command) {
+    driver_.reset();
+    port_.reset();
+    peer_ = std::make_unique<IppTestPrinter>(command);
+    ASSERT_TRUE(peer_->running()) << peer_->error();
+    work_ = cs::testing::make_temp_dir("usb");
+    printer_ = std::make_shared<FakePrinter>("127.0.0.1", peer_->port());
+    backend_ = std::make_shared<FakeUsbBackend>();
+    backend_->add_printer(printer_);
+    UsbHttpBridge::Options opts;
+    opts.write_timeout = std::chrono::milliseconds(200);
+    opts.write_deadline = std::chrono::milliseconds(3000);
+    port_ = std::make_shared<UsbPrinterPort>(backend_, work_, "", opts);
+    IppDriverOptions dopts;
+    dopts.io_timeout = std::chrono::milliseconds(5000);
+    driver_ = make_ipp_driver(port_, dopts);
+    document_ = work_ + "/creature.3mf";
+    std::mt19937 rng(42);
+    std::string data(300 * 1024, '\0');
+    for (auto& c : data) c = static_cast<char>(rng());
+    std::ofstream(document_, std::ios::binary) << data;
+  }
+
+  // Polls Get-Job-Attributes until the job is in a final state (bounded).
+  PrinterJobStatus wait_final(int job_id, int max_ms = 10000) {
+    PrinterJobStatus st;
+    for (int waited = 0; waited < max_ms; waited += 50) {
+      DriverError err = driver_->job_status(job_id, &st);
+      if (!err && (st.phase == JobPhase::kCompleted || st.phase == JobPhase::kAborted ||
+                   st.phase == JobPhase::kCanceled))
+        return st;
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+    return st;
+  }
+
+  JobTicket ticket() const { return {"K7Q-4M2", document_, "creatureshop"}; }
+
+  std::unique_ptr<IppTestPrinter> peer_;
+  std::string work_, document_;
+  std::vector<std::string> old_dirs_;
+  std::shared_ptr<FakePrinter> printer_;
+  std::shared_ptr<FakeUsbBackend> backend_;
+  std::shared_ptr<UsbPrinterPort> port_;
+  std::unique_ptr<PrinterDriver> driver_;
+};
+
+TEST_F(IppOverUsb, PrinterTakes3mfAndIsReady) {
+  PrinterStatus status;
+  DriverError err = driver_->query(&status);
+  ASSERT_FALSE(err) << err.message;
+  EXPECT_TRUE(status.supports_3mf);
+  EXPECT_EQ(status.state, 3);
+  EXPECT_TRUE(status.accepting_jobs);
+  EXPECT_EQ(status.condition, PrinterCondition::kReady);
+  EXPECT_GT(printer_->bytes_out(), 0u);  // it really went over the fake bulk endpoints
+  EXPECT_GT(printer_->bytes_in(), 0u);
+}
+
+TEST_F(IppOverUsb, ValidatePrintAndTrackToCompletionByteIdentical) {
+  ASSERT_FALSE(driver_->validate(ticket()));
+  int job_id = 0;
+  DriverError err = driver_->submit(ticket(), &job_id);
+  ASSERT_FALSE(err) << err.message;
+  EXPECT_GT(job_id, 0);
+  PrinterJobStatus st = wait_final(job_id);
+  EXPECT_EQ(st.phase, JobPhase::kCompleted);
+  auto docs = peer_->documents();
+  ASSERT_EQ(docs.size(), 1u);
+  EXPECT_EQ(read_file(docs[0]), read_file(document_));
+  EXPECT_GT(printer_->bytes_out(), 300u * 1024);
+  EXPECT_EQ(port_->reconnects(), 1);
+}
+
+TEST_F(IppOverUsb, UnplugBeforeSendSendsNothingAndRecoversAfterReplug) {
+  printer_->unplug();
+  int job_id = 0;
+  DriverError err = driver_->submit(ticket(), &job_id);
+  EXPECT_EQ(err.code, DriverError::kNoPrinter) << err.message;
+  EXPECT_TRUE(peer_->documents().empty());
+  printer_->plug();
+  err = driver_->submit(ticket(), &job_id);
+  ASSERT_FALSE(err) << err.message;
+  EXPECT_EQ(wait_final(job_id).phase, JobPhase::kCompleted);
+  ASSERT_EQ(peer_->documents().size(), 1u);
+}
+
+TEST_F(IppOverUsb, UnplugDuringSendIsATransportErrorNeverAPrint) {
+  PrinterStatus status;
+  ASSERT_FALSE(driver_->query(&status));
+  printer_->unplug_at_out_byte(printer_->bytes_out() + 100 * 1024);  // mid-document
+  int job_id = 0;
+  DriverError err = driver_->submit(ticket(), &job_id);
+  EXPECT_EQ(err.code, DriverError::kTransport) << err.message;
+  EXPECT_FALSE(printer_->plugged());
+  EXPECT_FALSE(port_->connected());  // closed, to be rediscovered
+  // Whatever ippeveprinter kept, it is not a complete copy of the model.
+  for (const auto& doc : peer_->documents()) EXPECT_NE(read_file(doc), read_file(document_));
+  printer_->plug();
+  ASSERT_FALSE(driver_->query(&status));
+  EXPECT_EQ(port_->reconnects(), 2);
+}
+
+TEST_F(IppOverUsb, UnplugAfterSendThenJobIsTrackedAfterReplug) {
+  int job_id = 0;
+  ASSERT_FALSE(driver_->submit(ticket(), &job_id));
+  printer_->unplug();
+  PrinterJobStatus st;
+  DriverError err = driver_->job_status(job_id, &st);
+  EXPECT_EQ(err.code, DriverError::kNoPrinter) << err.message;
+  printer_->plug();
+  EXPECT_EQ(wait_final(job_id).phase, JobPhase::kCompleted);
+  EXPECT_EQ(peer_->documents().size(), 1u);  // printed once
+}
+
+TEST_F(IppOverUsb, StallAndPartialTimeoutDuringSendAreRecovered) {
+  PrinterStatus status;
+  ASSERT_FALSE(driver_->query(&status));
+  printer_->stall_at_out_byte(printer_->bytes_out() + 50 * 1024);
+  printer_->timeout_at_out_byte(printer_->bytes_out() + 200 * 1024 + 7);
+  printer_->stall_next_read();
+  int job_id = 0;
+  DriverError err = driver_->submit(ticket(), &job_id);
+  ASSERT_FALSE(err) << err.message;
+  EXPECT_GE(printer_->halts_cleared(), 2);  // OUT stall and IN stall
+  EXPECT_EQ(wait_final(job_id).phase, JobPhase::kCompleted);
+  auto docs = peer_->documents();
+  ASSERT_EQ(docs.size(), 1u);
+  EXPECT_EQ(read_file(docs[0]), read_file(document_));  // no byte lost or doubled
+}
+
+TEST_F(IppOverUsb, GarbageDescriptorsMeanNoPrinter) {
+  auto raw = ipp_usb_config_descriptor();
+  raw[9 + 4] = 5;  // claims 5 endpoints, has 2
+  printer_->set_descriptors(raw);
+  PrinterStatus status;
+  DriverError err = driver_->query(&status);
+  EXPECT_EQ(err.code, DriverError::kNoPrinter);
+  EXPECT_NE(err.message.find("refused"), std::string::npos) << err.message;
+  EXPECT_EQ(printer_->bytes_out(), 0u);
+}
+
+TEST_F(IppOverUsb, OutOfMaterialAbortsTheJobAndTellsStaff) {
+  const std::string script = work_ + "/empty.sh";
+  std::ofstream(script) << "#!/bin/sh\necho 'STATE: +media-empty-error' >&2\nexit 1\n";
+  std::filesystem::permissions(script, std::filesystem::perms::owner_all);
+  old_dirs_.push_back(work_);  // holds the script
+  start(script);
+  int job_id = 0;
+  ASSERT_FALSE(driver_->submit(ticket(), &job_id));
+  EXPECT_EQ(wait_final(job_id).phase, JobPhase::kAborted);
+  PrinterStatus status;
+  ASSERT_FALSE(driver_->query(&status));
+  EXPECT_EQ(status.condition, PrinterCondition::kOutOfMaterial) << status.staff_message;
+}
+
+TEST_F(IppOverUsb, BusyPrinterIsReportedBusy) {
+  const std::string script = work_ + "/slow.sh";
+  std::ofstream(script) << "#!/bin/sh\nsleep 2\nexit 0\n";
+  std::filesystem::permissions(script, std::filesystem::perms::owner_all);
+  old_dirs_.push_back(work_);  // holds the script
+  start(script);
+  int job_id = 0;
+  ASSERT_FALSE(driver_->submit(ticket(), &job_id));
+  PrinterStatus status;
+  bool saw_busy = false;
+  for (int i = 0; i < 20 && !saw_busy; ++i) {
+    ASSERT_FALSE(driver_->query(&status));
+    saw_busy = status.condition == PrinterCondition::kBusy;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  EXPECT_TRUE(saw_busy);
+  EXPECT_EQ(wait_final(job_id).phase, JobPhase::kCompleted);
+}
+
+TEST(Sha256, MatchesKnownVector) {
+  const std::string dir = cs::testing::make_temp_dir("sha");
+  std::ofstream(dir + "/abc", std::ios::binary) << "abc";
+  EXPECT_EQ(sha256_file(dir + "/abc"),
+            "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
+  EXPECT_EQ(sha256_file(dir + "/missing"), "");
+  cs::testing::remove_tree(dir);
+}
+
+}  // namespace

@@ -1,0 +1,40 @@
+// Test peer: a real CUPS ippeveprinter on a free loopback port, accepting model/3mf, with a
+// private D-Bus daemon (ippeveprinter needs one for Avahi even with -r off). Everything it
+// starts is killed and reaped in the destructor; its spool directory is kept (-k) so a test
+// can compare the received document byte for byte.
+#pragma once
+
+#include <sys/types.h>
+
+#include <string>
+#include <vector>
+
+namespace cs::testing {
+
+class IppTestPrinter {
+ public:
+  // `command`: the -c program run per job (default /bin/true: jobs finish at once).
+  explicit IppTestPrinter(std::string command = "/bin/true");
+  ~IppTestPrinter();
+  IppTestPrinter(const IppTestPrinter&) = delete;
+  IppTestPrinter& operator=(const IppTestPrinter&) = delete;
+
+  bool running() const { return port_ > 0; }
+  int port() const { return port_; }
+  const std::string& dir() const { return dir_; }
+  std::string spool_dir() const { return dir_ + "/spool"; }
+  // Documents the printer received ("N-NAME.dat"), sorted by job id.
+  std::vector<std::string> documents() const;
+  const std::string& error() const { return error_; }
+
+ private:
+  std::string dir_, error_;
+  int port_ = 0;
+  pid_t dbus_ = -1, printer_ = -1;
+};
+
+std::string read_file(const std::string& path);
+std::string make_temp_dir(const std::string& tag);
+void remove_tree(const std::string& path);
+
+}  // namespace cs::testing

@@ -1,0 +1,286 @@
+#include <gtest/gtest.h>
+#include <sqlite3.h>
+
+#include <filesystem>
+#include <fstream>
+#include <set>
+
+#include "printer_link/job_queue.h"
+#include "printer_link/printer_driver.h"
+#include "tests/printer_link/ipp_test_printer.h"
+
+using namespace cs::printer;
+
+namespace {
+
+constexpr JobState kAll[] = {JobState::kQueued,    JobState::kSending,    JobState::kSent,
+                             JobState::kPrinting,  JobState::kDone,       JobState::kFailed,
+                             JobState::kCancelled, JobState::kInterrupted};
+
+class JobQueueTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = cs::testing::make_temp_dir("queue");
+    db_ = dir_ + "/jobs.sqlite";
+    model_ = write_model("a.3mf", "model A");
+    std::string error;
+    queue_ = JobQueue::open(db_, &error);
+    ASSERT_NE(queue_, nullptr) << error;
+  }
+  void TearDown() override {
+    queue_.reset();
+    cs::testing::remove_tree(dir_);
+  }
+  std::string write_model(const std::string& name, const std::string& content) {
+    const std::string path = dir_ + "/" + name;
+    std::ofstream(path, std::ios::binary) << content;
+    return path;
+  }
+  // A fresh job driven along legal edges into `state`.
+  int64_t job_in(JobState state, const std::string& session) {
+    QueueResult r = queue_->enqueue(session, "ABC-123", model_);
+    EXPECT_FALSE(r) << r.message;
+    const int64_t id = r.job_id;
+    std::vector<JobState> path;
+    switch (state) {
+      case JobState::kQueued:
+        break;
+      case JobState::kSending:
+        path = {JobState::kSending};
+        break;
+      case JobState::kSent:
+        path = {JobState::kSending, JobState::kSent};
+        break;
+      case JobState::kPrinting:
+        path = {JobState::kSending, JobState::kSent, JobState::kPrinting};
+        break;
+      case JobState::kDone:
+        path = {JobState::kSending, JobState::kSent, JobState::kPrinting, JobState::kDone};
+        break;
+      case JobState::kFailed:
+        path = {JobState::kFailed};
+        break;
+      case JobState::kCancelled:
+        path = {JobState::kCancelled};
+        break;
+      case JobState::kInterrupted:
+        path = {JobState::kSending, JobState::kInterrupted};
+        break;
+    }
+    for (JobState s : path) EXPECT_FALSE(queue_->transition(id, s, "", 7));
+    EXPECT_EQ(queue_->get(id)->state, state);
+    return id;
+  }
+
+  std::string dir_, db_, model_;
+  std::unique_ptr<JobQueue> queue_;
+};
+
+TEST_F(JobQueueTest, OnlyTheDocumentedTransitionsAreAccepted) {
+  // The graph of job_queue.h, written out independently of the code's table.
+  const std::set<std::pair<JobState, JobState>> legal = {
+      {JobState::kQueued, JobState::kSending},
+      {JobState::kQueued, JobState::kCancelled},
+      {JobState::kQueued, JobState::kFailed},
+      {JobState::kSending, JobState::kSent},
+      {JobState::kSending, JobState::kQueued},
+      {JobState::kSending, JobState::kFailed},
+      {JobState::kSending, JobState::kInterrupted},
+      {JobState::kSent, JobState::kPrinting},
+      {JobState::kSent, JobState::kDone},
+      {JobState::kSent, JobState::kFailed},
+      {JobState::kSent, JobState::kCancelled},
+      {JobState::kSent, JobState::kInterrupted},
+      {JobState::kPrinting, JobState::kDone},
+      {JobState::kPrinting, JobState::kFailed},
+      {JobState::kPrinting, JobState::kCancelled},
+      {JobState::kPrinting, JobState::kInterrupted},
+      {JobState::kInterrupted, JobState::kCancelled}};
+  int session = 0;
+  int refused = 0;
+  for (JobState from : kAll) {
+    for (JobState to : kAll) {
+      std::string name = std::to_string(session++);
+      name += "s";
+      const int64_t id = job_in(from, name);
+      QueueResult r = queue_->transition(id, to);
+      const bool expect_ok = legal.count({from, to}) > 0;
+      EXPECT_EQ(!r, expect_ok) << to_string(from) << " -> " << to_string(to) << ": " << r.message;
+      EXPECT_EQ(job_transition_allowed(from, to), expect_ok);
+      if (!expect_ok) {
+        ++refused;
+        EXPECT_EQ(r.code, QueueResult::kIllegal);
+        EXPECT_EQ(queue_->get(id)->state, from);  // refused: nothing changed
+      } else {
+        EXPECT_EQ(queue_->get(id)->state, to);
+      }
+    }
+  }
+  EXPECT_EQ(refused, 64 - 17);
+}
+
+TEST_F(JobQueueTest, DatabaseIsInWalModeAndSurvivesReopen) {
+  const int64_t id = job_in(JobState::kSent, "s1");
+  queue_.reset();
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open(db_.c_str(), &db), SQLITE_OK);
+  sqlite3_stmt* st = nullptr;
+  sqlite3_prepare_v2(db, "PRAGMA journal_mode", -1, &st, nullptr);
+  ASSERT_EQ(sqlite3_step(st), SQLITE_ROW);
+  EXPECT_STREQ(reinterpret_cast<const char*>(sqlite3_column_text(st, 0)), "wal");
+  sqlite3_finalize(st);
+  sqlite3_close(db);
+  std::string error;
+  queue_ = JobQueue::open(db_, &error);
+  ASSERT_NE(queue_, nullptr);
+  auto job = queue_->get(id);
+  ASSERT_TRUE(job);
+  EXPECT_EQ(job->state, JobState::kSent);
+  EXPECT_EQ(job->printer_job_id, 7);
+  EXPECT_EQ(job->claim_code, "ABC-123");
+}
+
+TEST_F(JobQueueTest, HashIsStoredAndDedupeIsPerSessionAndModel) {
+  QueueResult first = queue_->enqueue("s1", "AAA-111", model_);
+  ASSERT_FALSE(first);
+  EXPECT_EQ(queue_->get(first.job_id)->sha256, sha256_file(model_));
+  EXPECT_EQ(queue_->get(first.job_id)->sha256.size(), 64u);
+  QueueResult again = queue_->enqueue("s1", "AAA-111", model_);
+  EXPECT_EQ(again.code, QueueResult::kDuplicate);
+  EXPECT_EQ(again.job_id, first.job_id);
+  // Another child drew the same creature: a different session prints it too.
+  EXPECT_FALSE(queue_->enqueue("s2", "BBB-222", model_));
+  // The same session with a changed model is a new job.
+  EXPECT_FALSE(queue_->enqueue("s1", "AAA-111", write_model("b.3mf", "model B")));
+  // A copy of the same bytes under another name is still the same model.
+  EXPECT_EQ(queue_->enqueue("s1", "AAA-111", write_model("c.3mf", "model A")).code,
+            QueueResult::kDuplicate);
+  EXPECT_EQ(queue_->list().size(), 3u);
+  EXPECT_EQ(queue_->enqueue("s3", "CCC-333", dir_ + "/missing.3mf").code, QueueResult::kBadInput);
+}
+
+TEST_F(JobQueueTest, RestartTurnsSendingIntoInterruptedAndKeepsTheRest) {
+  const int64_t sending = job_in(JobState::kSending, "s1");
+  const int64_t sent = job_in(JobState::kSent, "s2");
+  const int64_t queued = job_in(JobState::kQueued, "s3");
+  EXPECT_EQ(queue_->recover_after_restart(), 1);
+  EXPECT_EQ(queue_->get(sending)->state, JobState::kInterrupted);
+  EXPECT_EQ(queue_->get(sent)->state, JobState::kSent);
+  EXPECT_EQ(queue_->get(queued)->state, JobState::kQueued);
+  // Interrupted jobs are never picked up again by the sender.
+  EXPECT_EQ(queue_->next_to_send()->id, queued);
+}
+
+TEST_F(JobQueueTest, StaffReprintMakesANewJobOnlyForFinishedOnes) {
+  const int64_t interrupted = job_in(JobState::kInterrupted, "s1");
+  const int64_t active = job_in(JobState::kPrinting, "s2");
+  EXPECT_EQ(queue_->reprint(active).code, QueueResult::kIllegal);
+  QueueResult r = queue_->reprint(interrupted);
+  ASSERT_FALSE(r) << r.message;
+  auto copy = queue_->get(r.job_id);
+  EXPECT_EQ(copy->state, JobState::kQueued);
+  EXPECT_EQ(copy->reprint_of, interrupted);
+  EXPECT_EQ(copy->sha256, queue_->get(interrupted)->sha256);
+  std::filesystem::remove(model_);  // retention deleted the model
+  EXPECT_EQ(queue_->reprint(interrupted).code, QueueResult::kBadInput);
+}
+
+TEST_F(JobQueueTest, ApprovalHoldsAJobBack) {
+  QueueResult r = queue_->enqueue("s1", "AAA-111", model_, /*approved=*/false);
+  ASSERT_FALSE(r);
+  EXPECT_FALSE(queue_->next_to_send());
+  EXPECT_FALSE(queue_->approve(r.job_id));
+  EXPECT_EQ(queue_->next_to_send()->id, r.job_id);
+  EXPECT_EQ(queue_->jobs_created_since(0), 1);
+}
+
+TEST_F(JobQueueTest, FullDiskOnEnqueueLosesNothing) {
+  const int64_t existing = job_in(JobState::kQueued, "s0");
+  queue_.reset();
+  // Cap the database at its current size: the next insert needs a page it cannot get,
+  // exactly the SQLITE_FULL a full file system gives.
+  sqlite3* db = nullptr;
+  sqlite3_open(db_.c_str(), &db);
+  sqlite3_exec(db, "PRAGMA wal_checkpoint(TRUNCATE)", nullptr, nullptr, nullptr);
+  sqlite3_stmt* st = nullptr;
+  sqlite3_prepare_v2(db, "PRAGMA page_count", -1, &st, nullptr);
+  sqlite3_step(st);
+  const int64_t pages = sqlite3_column_int64(st, 0);
+  sqlite3_finalize(st);
+  sqlite3_close(db);
+  std::string error;
+  queue_ = JobQueue::open(db_, &error, {pages});
+  ASSERT_NE(queue_, nullptr) << error;
+  int full = 0;
+  for (int i = 0; i < 200 && full == 0; ++i) {
+    std::string session(400, 'x');  // long keys fill pages fast
+    session += std::to_string(i);
+    QueueResult r = queue_->enqueue(session, "ZZZ-999", model_);
+    if (r.code == QueueResult::kDiskFull) {
+      ++full;
+    } else {
+      ASSERT_FALSE(r) << r.message;
+    }
+  }
+  ASSERT_EQ(full, 1) << "the capped database never filled";
+  const auto before = queue_->list();
+  EXPECT_EQ(queue_->get(existing)->state, JobState::kQueued);  // earlier jobs intact
+  queue_.reset();
+  queue_ = JobQueue::open(db_, &error);  // space is back
+  ASSERT_NE(queue_, nullptr);
+  EXPECT_EQ(queue_->list().size(), before.size());  // the failed insert left nothing behind
+  EXPECT_FALSE(queue_->enqueue("after", "YYY-888", model_));
+}
+
+}  // namespace
+
+#include <sys/mount.h>
+
+namespace {
+
+// The same on a real full file system: a 512 KiB tmpfs (needs CAP_SYS_ADMIN; skipped without).
+TEST(JobQueueDisk, FullTmpfsOnEnqueueLosesNothing) {
+  const std::string dir = cs::testing::make_temp_dir("tmpfs");
+  const std::string mnt = dir + "/mnt";
+  std::filesystem::create_directories(mnt);
+  if (::mount("tmpfs", mnt.c_str(), "tmpfs", 0, "size=512k") != 0) {
+    cs::testing::remove_tree(dir);
+    GTEST_SKIP() << "cannot mount a tmpfs here (not root / no CAP_SYS_ADMIN)";
+  }
+  const std::string model = dir + "/model.3mf";
+  std::ofstream(model, std::ios::binary) << "model";
+  std::string error;
+  {
+    auto queue = JobQueue::open(mnt + "/jobs.sqlite", &error);
+    ASSERT_NE(queue, nullptr) << error;
+    ASSERT_FALSE(queue->enqueue("first", "AAA-111", model));
+    {  // fill the file system to the last byte
+      std::ofstream filler(mnt + "/filler", std::ios::binary);
+      const std::string block(4096, 'f');
+      for (int i = 0; i < 1024 && filler; ++i) filler.write(block.data(), block.size());
+    }
+    QueueResult r{};
+    for (int i = 0; i < 50 && r.code != QueueResult::kDiskFull; ++i) {
+      std::string session(2000, 's');
+      session += std::to_string(i);
+      r = queue->enqueue(session, "BBB-222", model);
+      if (r.code != QueueResult::kDiskFull) {
+        ASSERT_FALSE(r) << r.message;
+      }
+    }
+    EXPECT_EQ(r.code, QueueResult::kDiskFull) << r.message;
+    ASSERT_TRUE(queue->get(1));
+    EXPECT_EQ(queue->get(1)->session, "first");
+    std::filesystem::remove(mnt + "/filler");
+    EXPECT_FALSE(queue->enqueue("after", "CCC-333", model));  // works again, same handle
+  }
+  auto reopened = JobQueue::open(mnt + "/jobs.sqlite", &error);
+  ASSERT_NE(reopened, nullptr) << error;
+  EXPECT_EQ(reopened->list().front().session, "first");
+  EXPECT_EQ(reopened->list().back().session, "after");
+  reopened.reset();
+  ::umount(mnt.c_str());
+  cs::testing::remove_tree(dir);
+}
+
+}  // namespace

@@ -1,0 +1,265 @@
+// The spooler drives queued jobs through the IPP driver over the fake USB device to a real
+// ippeveprinter, with faults: unplug before/during/after the send, busy and failing printer,
+// staff cancel, and SIGKILL of the sending process at every job state.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <thread>
+
+#include "printer_link/fake_usb_backend.h"
+#include "printer_link/print_spooler.h"
+#include "tests/printer_link/ipp_test_printer.h"
+
+using namespace cs::printer;
+using namespace std::chrono_literals;
+using cs::testing::read_file;
+
+namespace {
+
+struct Link {
+  std::shared_ptr<FakePrinter> printer;
+  std::shared_ptr<UsbPrinterPort> port;
+  std::unique_ptr<PrinterDriver> driver;
+};
+
+Link make_link(int peer_port, const std::string& socket_dir) {
+  Link link;
+  link.printer = std::make_shared<FakePrinter>("127.0.0.1", peer_port);
+  auto backend = std::make_shared<FakeUsbBackend>();
+  backend->add_printer(link.printer);
+  UsbHttpBridge::Options opts;
+  opts.write_deadline = 3000ms;
+  link.port = std::make_shared<UsbPrinterPort>(backend, socket_dir, "", opts);
+  link.driver = make_ipp_driver(link.port, {5000ms});
+  return link;
+}
+
+class SpoolerTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    work_ = cs::testing::make_temp_dir("spool");
+    model_ = work_ + "/creature.3mf";
+    std::mt19937 rng(7);
+    std::string data(300 * 1024, '\0');
+    for (auto& c : data) c = static_cast<char>(rng());
+    std::ofstream(model_, std::ios::binary) << data;
+  }
+  void TearDown() override {
+    spooler_.reset();
+    link_ = {};
+    queue_.reset();
+    peer_.reset();
+    cs::testing::remove_tree(work_);
+  }
+  // Starts the printer with a per-job command; "" = /bin/true, else a shell script body.
+  void start(const std::string& script_body = "") {
+    std::string command = "/bin/true";
+    if (!script_body.empty()) {
+      command = work_ + "/job.sh";
+      std::ofstream(command) << "#!/bin/sh\n" << script_body << "\n";
+      std::filesystem::permissions(command, std::filesystem::perms::owner_all);
+    }
+    peer_ = std::make_unique<IppTestPrinterHolder::element_type>(command);
+    ASSERT_TRUE(peer_->running()) << peer_->error();
+    open_queue();
+    link_ = make_link(peer_->port(), work_);
+    spooler_ = std::make_unique<PrintSpooler>(*queue_, *link_.driver, PrintSpooler::Options{20});
+  }
+  void open_queue() {
+    std::string error;
+    queue_ = JobQueue::open(work_ + "/jobs.sqlite", &error);
+    ASSERT_NE(queue_, nullptr) << error;
+  }
+  // Steps until the job is final or interrupted (bounded); returns its state.
+  JobState run_until_settled(int64_t id, int max_steps = 400) {
+    for (int i = 0; i < max_steps; ++i) {
+      const JobState s = queue_->get(id)->state;
+      if (job_state_final(s) || s == JobState::kInterrupted) return s;
+      spooler_->step();
+      std::this_thread::sleep_for(20ms);
+    }
+    return queue_->get(id)->state;
+  }
+  int complete_copies() const {
+    int n = 0;
+    const std::string want = read_file(model_);
+    for (const auto& doc : peer_->documents()) n += read_file(doc) == want;
+    return n;
+  }
+  int64_t enqueue(const std::string& session = "session-1") {
+    QueueResult r = queue_->enqueue(session, "K7Q-4M2", model_);
+    EXPECT_FALSE(r) << r.message;
+    return r.job_id;
+  }
+
+  using IppTestPrinterHolder = std::unique_ptr<cs::testing::IppTestPrinter>;
+  IppTestPrinterHolder peer_;
+  std::string work_, model_;
+  std::unique_ptr<JobQueue> queue_;
+  Link link_;
+  std::unique_ptr<PrintSpooler> spooler_;
+};
+
+TEST_F(SpoolerTest, QueuedJobPrintsOnceByteIdentical) {
+  start();
+  const int64_t id = enqueue();
+  EXPECT_EQ(run_until_settled(id), JobState::kDone);
+  for (int i = 0; i < 5; ++i) EXPECT_EQ(spooler_->step(), PrintSpooler::Step::kIdle);
+  ASSERT_EQ(peer_->documents().size(), 1u);
+  EXPECT_EQ(complete_copies(), 1);
+  EXPECT_GT(queue_->get(id)->printer_job_id, 0);
+}
+
+TEST_F(SpoolerTest, UnplugBeforeSendKeepsTheJobQueued) {
+  start();
+  const int64_t id = enqueue();
+  link_.printer->unplug();
+  for (int i = 0; i < 3; ++i) EXPECT_EQ(spooler_->step(), PrintSpooler::Step::kWaitingForPrinter);
+  EXPECT_EQ(queue_->get(id)->state, JobState::kQueued);
+  EXPECT_NE(spooler_->staff_message().find("not reachable"), std::string::npos);
+  link_.printer->plug();
+  EXPECT_EQ(run_until_settled(id), JobState::kDone);
+  EXPECT_EQ(complete_copies(), 1);
+}
+
+TEST_F(SpoolerTest, UnplugDuringSendInterruptsAndIsNeverResent) {
+  start();
+  const int64_t id = enqueue();
+  link_.printer->unplug_at_out_byte(150 * 1024);
+  EXPECT_EQ(run_until_settled(id), JobState::kInterrupted);
+  link_.printer->plug();
+  for (int i = 0; i < 5; ++i) spooler_->step();
+  EXPECT_EQ(queue_->get(id)->state, JobState::kInterrupted);
+  EXPECT_EQ(complete_copies(), 0);
+  // Staff checked the printer and ask for a reprint.
+  QueueResult again = queue_->reprint(id);
+  ASSERT_FALSE(again) << again.message;
+  EXPECT_EQ(run_until_settled(again.job_id), JobState::kDone);
+  EXPECT_EQ(complete_copies(), 1);
+}
+
+TEST_F(SpoolerTest, UnplugWhilePrintingKeepsTrackingAfterReplug) {
+  start("sleep 1");
+  const int64_t id = enqueue();
+  for (int i = 0; i < 100 && queue_->get(id)->state != JobState::kPrinting; ++i) {
+    spooler_->step();
+    std::this_thread::sleep_for(10ms);
+  }
+  ASSERT_EQ(queue_->get(id)->state, JobState::kPrinting);
+  link_.printer->unplug();
+  for (int i = 0; i < 3; ++i) EXPECT_EQ(spooler_->step(), PrintSpooler::Step::kTracking);
+  EXPECT_EQ(queue_->get(id)->state, JobState::kPrinting);
+  link_.printer->plug();
+  EXPECT_EQ(run_until_settled(id), JobState::kDone);
+  EXPECT_EQ(complete_copies(), 1);
+}
+
+TEST_F(SpoolerTest, OutOfMaterialFailsTheJobWithAStaffMessage) {
+  start("echo 'STATE: +media-empty-error' >&2\nexit 1");
+  const int64_t id = enqueue();
+  EXPECT_EQ(run_until_settled(id), JobState::kFailed);
+  EXPECT_NE(queue_->get(id)->message.find("Out of material"), std::string::npos)
+      << queue_->get(id)->message;
+  EXPECT_EQ(spooler_->condition(), PrinterCondition::kOutOfMaterial);
+}
+
+TEST_F(SpoolerTest, BusyPrinterMakesTheJobWait) {
+  start("sleep 1");
+  // Someone else's job keeps the printer busy.
+  int other = 0;
+  ASSERT_FALSE(link_.driver->submit({"other", model_, "staff"}, &other));
+  const int64_t id = enqueue();
+  bool waited = false;
+  for (int i = 0; i < 20 && !waited; ++i) {
+    waited = spooler_->step() == PrintSpooler::Step::kWaitingForPrinter &&
+             spooler_->condition() == PrinterCondition::kBusy;
+    std::this_thread::sleep_for(20ms);
+  }
+  EXPECT_TRUE(waited);
+  EXPECT_EQ(queue_->get(id)->state, JobState::kQueued);
+  EXPECT_EQ(run_until_settled(id), JobState::kDone);
+}
+
+TEST_F(SpoolerTest, StaffCancelWhilePrintingCancelsAtThePrinter) {
+  start("sleep 3");
+  const int64_t id = enqueue();
+  for (int i = 0; i < 100 && queue_->get(id)->state != JobState::kPrinting; ++i) {
+    spooler_->step();
+    std::this_thread::sleep_for(10ms);
+  }
+  ASSERT_EQ(queue_->get(id)->state, JobState::kPrinting);
+  ASSERT_FALSE(spooler_->cancel(id));
+  EXPECT_EQ(queue_->get(id)->state, JobState::kCancelled);
+  PrinterJobStatus st;
+  for (int i = 0; i < 250; ++i) {  // ippeveprinter stops the job when its command returns
+    ASSERT_FALSE(link_.driver->job_status(queue_->get(id)->printer_job_id, &st));
+    if (st.phase == JobPhase::kCanceled) break;
+    std::this_thread::sleep_for(20ms);
+  }
+  EXPECT_EQ(st.phase, JobPhase::kCanceled);
+}
+
+// SIGKILL of the sending process when the job reaches `target`, then a restart.
+class SpoolerKillTest : public SpoolerTest, public ::testing::WithParamInterface<JobState> {};
+
+TEST_P(SpoolerKillTest, RestartEndsInAKnownStateAndNeverPrintsTwice) {
+  const JobState target = GetParam();
+  start("sleep 1");
+  const int64_t id = enqueue();
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {  // the "daemon": its own queue connection and printer link
+    std::string error;
+    auto queue = JobQueue::open(work_ + "/jobs.sqlite", &error);
+    Link link = make_link(peer_->port(), work_ + "");
+    link.printer->set_write_delay(60ms);  // a slow link: "sending" lasts a while
+    PrintSpooler spooler(*queue, *link.driver);
+    for (int i = 0; i < 400; ++i) {
+      spooler.step();
+      std::this_thread::sleep_for(150ms);
+    }
+    _exit(0);
+  }
+  bool reached = target == JobState::kQueued;
+  for (int i = 0; i < 4000 && !reached; ++i) {
+    reached = queue_->get(id)->state == target;
+    if (!reached) std::this_thread::sleep_for(2ms);
+  }
+  ::kill(child, SIGKILL);
+  ::waitpid(child, nullptr, 0);
+  ASSERT_TRUE(reached) << "never saw " << to_string(target) << ", last "
+                       << to_string(queue_->get(id)->state);
+  EXPECT_EQ(queue_->get(id)->state, target);  // the kill came while it was there
+  // Restart: a new process opens the same database.
+  queue_.reset();
+  open_queue();
+  spooler_ = std::make_unique<PrintSpooler>(*queue_, *link_.driver, PrintSpooler::Options{20});
+  queue_->recover_after_restart();
+  const JobState settled = run_until_settled(id);
+  if (target == JobState::kSending) {
+    EXPECT_EQ(settled, JobState::kInterrupted);  // maybe half-sent: staff decide
+    EXPECT_EQ(complete_copies(), 0);
+    QueueResult again = queue_->reprint(id);
+    ASSERT_FALSE(again);
+    EXPECT_EQ(run_until_settled(again.job_id), JobState::kDone);
+  } else {
+    EXPECT_EQ(settled, JobState::kDone);
+  }
+  for (int i = 0; i < 3; ++i) spooler_->step();
+  EXPECT_EQ(complete_copies(), 1);  // exactly one toy, whatever the kill hit
+}
+
+INSTANTIATE_TEST_SUITE_P(EveryState, SpoolerKillTest,
+                         ::testing::Values(JobState::kQueued, JobState::kSending, JobState::kSent,
+                                           JobState::kPrinting, JobState::kDone),
+                         [](const auto& param_info) {
+                           return std::string(to_string(param_info.param));
+                         });
+
+}  // namespace
