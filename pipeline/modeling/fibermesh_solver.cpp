@@ -284,8 +284,10 @@ void SymmetricFiberMeshSolver::add_constraint_terms(Eigen::VectorXd& rhs_a, Eige
   }
 }
 
-Eigen::MatrixX3d SymmetricFiberMeshSolver::solve(const Eigen::MatrixX3d& start, int iterations) {
+Eigen::MatrixX3d SymmetricFiberMeshSolver::solve(const Eigen::MatrixX3d& start, int iterations,
+                                                 int multiplier_steps) {
   if (iterations <= 0) iterations = options_.iterations;
+  if (multiplier_steps < 0) multiplier_steps = options_.multiplier_steps;
   Eigen::MatrixX3d V = start;
   if (failed_) return V;
   if (system_dirty_) rebuild_system();
@@ -342,7 +344,7 @@ Eigen::MatrixX3d SymmetricFiberMeshSolver::solve(const Eigen::MatrixX3d& start, 
     // Method of multipliers: the penalty alpha_p alone leaves each projection short of its
     // target by what the other terms pull; carrying the residual over as a target offset drives
     // it to zero geometrically with the same factorisation. The last iteration takes extra steps.
-    const int steps = 1 + (iter + 1 == iterations ? options_.multiplier_steps : 0);
+    const int steps = 1 + (iter + 1 == iterations ? multiplier_steps : 0);
     for (int step = 0; step < steps; ++step) {
       Eigen::VectorXd ra = rhs_a, rbc = rhs_bc;
       add_constraint_terms(ra, rbc);

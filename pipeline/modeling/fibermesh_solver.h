@@ -58,7 +58,8 @@ class SymmetricFiberMeshSolver {
 
   // Runs `iterations` alternations (default options.iterations) from `start` (#V x 3) and returns
   // the new positions, exactly symmetric about the plane.
-  Eigen::MatrixX3d solve(const Eigen::MatrixX3d& start, int iterations = 0);
+  // `multiplier_steps` < 0 uses options.multiplier_steps; a warm start needs fewer.
+  Eigen::MatrixX3d solve(const Eigen::MatrixX3d& start, int iterations = 0, int multiplier_steps = -1);
 
   const Plane& plane() const { return plane_; }
   const std::vector<ProjectionConstraint>& constraints() const { return constraints_; }

@@ -327,10 +327,10 @@ std::vector<ProjectionConstraint> PartModeler::merged_constraints(bool with_refi
   return all;
 }
 
-bool PartModeler::solve_refined(const Eigen::MatrixX3d& start, int iterations) {
+bool PartModeler::solve_refined(const Eigen::MatrixX3d& start, int iterations, int multiplier_steps) {
   model_.active_constraints = merged_constraints(true);
   solver_->set_constraints(model_.active_constraints);
-  model_.mesh.V = solver_->solve(start, iterations);
+  model_.mesh.V = solver_->solve(start, iterations, multiplier_steps);
   model_.mesh.F = topology_->F;
   if (solver_->failed() || !model_.mesh.V.allFinite()) {
     error_ = "the part optimisation failed";
@@ -348,7 +348,7 @@ bool PartModeler::refine() {
     // symmetry curve are then chosen on a surface that already matches the drawing.
     model_.landmark_constraints.clear();
     model_.midline_constraints.clear();
-    if (!solve_refined(oriented_V_)) return false;
+    if (!solve_refined(oriented_V_, options_.fit_iterations)) return false;
   } else {
     model_.mesh.V = oriented_V_;  // the base shape is already optimised for its constraints
   }
@@ -376,7 +376,8 @@ bool PartModeler::move_landmarks(
   input_.landmarks = landmarks;
   apply_landmark_targets(landmarks, false);
   apply_midline_targets(false);
-  return solve_refined(model_.mesh.V, options_.interactive_iterations);
+  return solve_refined(model_.mesh.V, options_.interactive_iterations,
+                       options_.interactive_multiplier_steps);
 }
 
 bool PartModeler::move_midline(const std::vector<Eigen::Vector2d>& midline) {
@@ -384,7 +385,8 @@ bool PartModeler::move_midline(const std::vector<Eigen::Vector2d>& midline) {
   input_.midline = midline;
   apply_landmark_targets(input_.landmarks, false);
   apply_midline_targets(false);
-  return solve_refined(model_.mesh.V, options_.interactive_iterations);
+  return solve_refined(model_.mesh.V, options_.interactive_iterations,
+                       options_.interactive_multiplier_steps);
 }
 
 bool PartModeler::set_orientation(const SymmetryOrientation& orientation) {

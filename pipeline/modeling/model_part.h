@@ -51,9 +51,11 @@ struct ModelPartOptions {
   SymmetricLandmarkOptions landmarks;
   double sample_ratio = 0.8;   // outline samples matched per symmetry-curve vertex
   int silhouette_rounds = 1;   // match -> optimise rounds after a rotation
+  int fit_iterations = 5;      // fitting the rotated base to the outline, before refinements
   double min_midline_angle_deg = 1.0;  // below it the midline is the outline itself
   // Alternations after a landmark or midline move: the shape starts from the converged one.
   int interactive_iterations = 2;
+  int interactive_multiplier_steps = 3;  // the constraint offsets carry over from the last solve
 };
 
 struct PartModel {
@@ -108,7 +110,7 @@ class PartModeler {
                               bool reselect);
   void apply_midline_targets(bool reselect);
   std::vector<ProjectionConstraint> merged_constraints(bool with_refinements) const;
-  bool solve_refined(const Eigen::MatrixX3d& start, int iterations = 0);
+  bool solve_refined(const Eigen::MatrixX3d& start, int iterations = 0, int multiplier_steps = -1);
 
   ModelPartOptions options_;
   PartInput input_;

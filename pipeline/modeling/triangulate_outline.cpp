@@ -130,8 +130,8 @@ OutlineTriangulation triangulate_outline(const std::vector<Eigen::Vector2d>& out
     }
     const double rad = options.min_angle_deg * M_PI / 180.0;
     const double shape_bound = std::sin(rad) * std::sin(rad);
-    // The mesher refines below its edge bound; 1.45 h lands close to the requested count.
-    CGAL::refine_Delaunay_mesh_2(cdt, Criteria(shape_bound, 1.45 * h));
+    // The mesher refines below its edge bound; 1.5 h lands close to the requested count.
+    CGAL::refine_Delaunay_mesh_2(cdt, Criteria(shape_bound, 1.5 * h));
     mark_inside(cdt);
     for (int round = 0; round < 8 && split_chords(cdt) > 0; ++round) {
     }
