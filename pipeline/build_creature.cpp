@@ -37,7 +37,8 @@ CreatureBuild build_creature(const Annotations& ann, const BuildOptions& options
   CreatureBuild out;
   for (int i = 0; i < static_cast<int>(ann.parts.size()); ++i) {
     const PartAnnotation& part = ann.parts[static_cast<size_t>(i)];
-    PartModeler modeler(options.modeling);
+    ModelPartOptions modeler_options = options.modeling;
+    PartModeler modeler(modeler_options);
     PartResult r;
     r.name = part.name;
     r.mirrored_from = part.mirror_of;
@@ -61,25 +62,37 @@ CreatureBuild build_creature(const Annotations& ann, const BuildOptions& options
     } else {
       r.orientation = in.orientation;
     }
-    // A midline or landmark that contradicts the outline at this plane can fold the surface.
-    // Drop the refinements one at a time rather than print a broken part, and say so.
-    for (int attempt = 0; attempt < 2 && check_mesh(modeler.model().mesh).self_intersections > 0; ++attempt) {
-      const bool drop_midline = !in.midline.empty();
-      if (!drop_midline && in.landmarks.empty()) break;
-      if (drop_midline)
+    // A midline or landmark that contradicts the outline at this plane can fold the surface, and
+    // so can a sharp corner matched too tightly. Drop the refinements one at a time, then match
+    // the outline more loosely, rather than print a broken part; and say so.
+    auto folded = [&] { return check_mesh(modeler.model().mesh).self_intersections > 0; };
+    for (int attempt = 0; attempt < 5 && folded(); ++attempt) {
+      std::string change;
+      if (!in.midline.empty()) {
         in.midline.clear();
-      else
+        change = "midline ignored";
+      } else if (!in.landmarks.empty()) {
         in.landmarks.clear();
+        change = "landmark pairs ignored";
+      } else {
+        const double looser[] = {0.65, 0.5, 0.4};
+        size_t step = 0;
+        while (step < 3 && looser[step] >= modeler_options.sample_ratio) ++step;
+        if (step == 3) break;
+        modeler_options.sample_ratio = looser[step];
+        modeler = PartModeler(modeler_options);
+        change = "outline matched at " + std::to_string(static_cast<int>(100 * looser[step])) +
+                 "% of the samples";
+      }
       in.orientation = r.orientation;
       if (!modeler.build(in)) {
         out.failed_stage = "model";
         out.error = "part \"" + part.name + "\": " + modeler.error();
         return out;
       }
-      out.warnings.push_back("part \"" + part.name + "\": " +
-                             (drop_midline ? "midline" : "landmark pairs") +
-                             " ignored: with them the surface folded onto itself at this "
-                             "symmetry plane; check that they match the drawing");
+      out.warnings.push_back("part \"" + part.name + "\": " + change +
+                             ": otherwise the surface folds onto itself at this symmetry plane; "
+                             "check that the annotations match the drawing");
     }
     const PartModel& m = modeler.model();
     r.mesh = m.mesh;

@@ -137,7 +137,10 @@ TEST_F(IppOverUsb, UnplugAfterSendThenJobIsTrackedAfterReplug) {
   printer_->unplug();
   PrinterJobStatus st;
   DriverError err = driver_->job_status(job_id, &st);
-  EXPECT_EQ(err.code, DriverError::kNoPrinter) << err.message;
+  // The unplug lands either before the query (no printer) or while the bridge still holds the
+  // old connection (it breaks mid-exchange); both are clean failures. Seen under CI load.
+  EXPECT_TRUE(err.code == DriverError::kNoPrinter || err.code == DriverError::kTransport)
+      << err.code << ": " << err.message;
   printer_->plug();
   EXPECT_EQ(wait_final(job_id).phase, JobPhase::kCompleted);
   EXPECT_EQ(peer_->documents().size(), 1u);  // printed once
