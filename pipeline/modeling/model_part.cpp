@@ -172,7 +172,9 @@ bool PartModeler::build(const PartInput& input) {
   solver_->set_plane(base_plane);
   solver_->set_reference_shape(V);
   solver_->set_constraints(seam_constraints(topo));
-  base_V_ = solver_->solve(V);
+  // Exact outline targets matter only when the base shape is the result (angle 0).
+  const bool rotated = std::abs(input.orientation.angle_rad) >= 1e-9;
+  base_V_ = solver_->solve(V, 0, rotated ? 0 : -1);
   if (solver_->failed() || !base_V_.allFinite()) {
     error_ = "the base shape optimisation failed";
     return false;
@@ -348,7 +350,11 @@ bool PartModeler::refine() {
     // symmetry curve are then chosen on a surface that already matches the drawing.
     model_.landmark_constraints.clear();
     model_.midline_constraints.clear();
-    if (!solve_refined(oriented_V_, options_.fit_iterations)) return false;
+    // When landmarks or a midline follow, this fit is an intermediate shape: skip the extra
+    // multiplier steps that make its projections exact.
+    const bool refinements_follow = !input_.landmarks.empty() || input_.midline.size() >= 2;
+    if (!solve_refined(oriented_V_, options_.fit_iterations, refinements_follow ? 0 : -1))
+      return false;
   } else {
     model_.mesh.V = oriented_V_;  // the base shape is already optimised for its constraints
   }
