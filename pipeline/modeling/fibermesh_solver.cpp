@@ -182,7 +182,9 @@ void SymmetricFiberMeshSolver::build_patterns() {
       tbc.emplace_back(ib(i), ib(j), 1.0);
       if (ic(i) >= 0 && ic(j) >= 0) tbc.emplace_back(ic(i), ic(j), 1.0);
     }
+  coupled_.resize(static_cast<size_t>(num_c_), 0);
   for (int q = 0; q < num_c_; ++q) {
+    if (!coupled_[static_cast<size_t>(q)]) continue;
     const int b = b_index_[static_cast<size_t>(ns + q)], c = c_index_[static_cast<size_t>(q)];
     tbc.emplace_back(b, c, 1.0);
     tbc.emplace_back(c, b, 1.0);
@@ -218,8 +220,9 @@ void SymmetricFiberMeshSolver::build_patterns() {
   for (int q = 0; q < num_c_; ++q) {
     const int b = b_index_[static_cast<size_t>(ns + q)], c = c_index_[static_cast<size_t>(q)];
     cc_diag_[static_cast<size_t>(q)] = value_slot(bc_system_, c, c);
-    bc_slot_[static_cast<size_t>(q)] = value_slot(bc_system_, b, c);
-    cb_slot_[static_cast<size_t>(q)] = value_slot(bc_system_, c, b);
+    const bool coupled = coupled_[static_cast<size_t>(q)] != 0;
+    bc_slot_[static_cast<size_t>(q)] = coupled ? value_slot(bc_system_, b, c) : -1;
+    cb_slot_[static_cast<size_t>(q)] = coupled ? value_slot(bc_system_, c, b) : -1;
   }
   a_solver_.analyzePattern(a_system_);
   bc_solver_.analyzePattern(bc_system_);
@@ -228,6 +231,17 @@ void SymmetricFiberMeshSolver::build_patterns() {
 
 void SymmetricFiberMeshSolver::rebuild_system() {
   if (!patterns_built_) rebuild_scalar_matrices();
+  // E_p couples b and c only at constrained vertices, and not at all in the drawing plane
+  // (gamma = 0). Keeping only those couplings in the pattern leaves two sheets joined along the
+  // silhouette, far cheaper to factorise than a pattern coupled everywhere.
+  std::vector<char> needed(static_cast<size_t>(num_c_), 0);
+  if (std::abs(gamma_) > 1e-12)
+    for (const auto& pc : constraints_)
+      if (!topo_.is_seam(pc.vertex)) needed[static_cast<size_t>(fold(pc.vertex) - topo_.num_seam)] = 1;
+  if (needed != coupled_) {
+    coupled_ = std::move(needed);
+    build_patterns();
+  }
   const double num_b = static_cast<double>(std::max<size_t>(1, constraints_.size()));
   alpha_c_ = options_.thickness * static_cast<double>(edges_.rows()) / num_b;
   const int ns = topo_.num_seam;
@@ -257,8 +271,10 @@ void SymmetricFiberMeshSolver::rebuild_system() {
       const int q = p - ns;
       const double s = topo_.is_front(v) ? 1.0 : -1.0;
       bv[cc_diag_[static_cast<size_t>(q)]] += ap * gamma_ * gamma_;
-      bv[bc_slot_[static_cast<size_t>(q)]] += ap * beta_ * gamma_ * s;
-      bv[cb_slot_[static_cast<size_t>(q)]] += ap * beta_ * gamma_ * s;
+      if (bc_slot_[static_cast<size_t>(q)] >= 0) {
+        bv[bc_slot_[static_cast<size_t>(q)]] += ap * beta_ * gamma_ * s;
+        bv[cb_slot_[static_cast<size_t>(q)]] += ap * beta_ * gamma_ * s;
+      }
     }
   }
   a_solver_.factorize(a_system_);

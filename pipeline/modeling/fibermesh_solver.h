@@ -99,6 +99,7 @@ class SymmetricFiberMeshSolver {
   // E_c and E_e act on each coordinate alike; only E_p couples b and c, vertex by vertex.
   Eigen::SparseMatrix<double> a_system_, bc_system_;
   std::vector<int> a_slot_, bb_slot_, cc_slot_;  // per scalar_pattern_ entry (-1: none)
+  std::vector<char> coupled_;  // per one-side vertex: b and c coupled in the pattern
   std::vector<int> a_diag_, bb_diag_, cc_diag_, bc_slot_, cb_slot_;  // per reduced index
   // Positions of each folded vertex's a, b and c in the two systems.
   std::vector<int> a_index_, b_index_, c_index_;
