@@ -76,8 +76,13 @@ void BM_RotatePlane(benchmark::State& state) {
   state.counters["vertices"] = static_cast<double>(m.model().mesh.V.rows());
 }
 
-#define CS_MODELING_BENCH(fn) \
-  BENCHMARK(fn)->Arg(2000)->Arg(8000)->Unit(benchmark::kMillisecond)->Repetitions(5)->ReportAggregatesOnly(true)
+#define CS_MODELING_BENCH(fn)         \
+  BENCHMARK(fn)                       \
+      ->Arg(2000)                     \
+      ->Arg(8000)                     \
+      ->Unit(benchmark::kMillisecond) \
+      ->Repetitions(5)                \
+      ->ReportAggregatesOnly(true)
 
 CS_MODELING_BENCH(BM_BuildPartFromScratch);
 CS_MODELING_BENCH(BM_MoveLandmark);

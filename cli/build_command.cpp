@@ -61,7 +61,8 @@ std::vector<std::string> parse_args(int argc, char** argv, BuildArgs& a) {
       if (const char* v = value()) a.out = v;
     } else if (opt == "--print-height-mm") {
       if (const char* v = value()) {
-        if (!parse_number(v, a.print_height_mm) || a.print_height_mm < 5 || a.print_height_mm > 1000)
+        if (!parse_number(v, a.print_height_mm) || a.print_height_mm < 5 ||
+            a.print_height_mm > 1000)
           problems.push_back("--print-height-mm must be a number from 5 to 1000");
       }
     } else if (opt == "--texture-size") {
@@ -141,9 +142,10 @@ int run_build(int argc, char** argv) {
     rp.plane = p.plane;
     rp.vertices = static_cast<int>(p.mesh.V.rows());
     rp.mirrored_from = p.mirrored_from;
-    rp.orientation_source = p.orientation_estimated ? "auto"
+    rp.orientation_source = p.orientation_estimated                                  ? "auto"
                             : a.symmetry.kind == SymmetryAnnotation::Kind::kExplicit ? "annotation"
-                            : a.parent >= 0 ? "inherited" : "default";
+                            : a.parent >= 0                                          ? "inherited"
+                                                                                     : "default";
     rp.auto_asymmetry_px = p.auto_asymmetry_px;
     rp.silhouette_constraints = p.silhouette_constraints;
     rp.landmark_constraints = p.landmark_constraints;
@@ -167,10 +169,12 @@ int run_build(int argc, char** argv) {
     report.warnings.push_back(
         "parts are written as separate closed objects: positioning and the union of parts are "
         "not built yet, so the objects may overlap");
-  for (const char* missing : {"creature.mtl", "creature_texture.png", "creature.3mf", "creature.glb",
-                              "preview.png"})
-    report.warnings.push_back(std::string(missing) + " not written: texturing and export are not built yet");
-  if (!args.inpaint) report.warnings.push_back("--no-inpaint: inpainting is not built yet either way");
+  for (const char* missing :
+       {"creature.mtl", "creature_texture.png", "creature.3mf", "creature.glb", "preview.png"})
+    report.warnings.push_back(std::string(missing) +
+                              " not written: texturing and export are not built yet");
+  if (!args.inpaint)
+    report.warnings.push_back("--no-inpaint: inpainting is not built yet either way");
 
   // Stage: export. Temporary files first; the report is renamed last, so its presence means the
   // run succeeded.
@@ -197,8 +201,8 @@ int run_build(int argc, char** argv) {
   report.mesh = check_mesh(written.mesh);
   report.objects = written.objects;
   const double export_ms = ms_since(t);
-  report.timings_ms = {{"load", load_ms}, {"model", model_ms}, {"export", export_ms},
-                       {"total", ms_since(t_total)}};
+  report.timings_ms = {
+      {"load", load_ms}, {"model", model_ms}, {"export", export_ms}, {"total", ms_since(t_total)}};
   const fs::path report_tmp = temporary_path_for(report_path);
   std::string err = write_file_atomically(report_tmp, report_json(report));
   if (err.empty()) err = commit_temporary(obj_tmp, obj_path);

@@ -51,7 +51,8 @@ inline Eigen::Vector2d to_drawing_frame(const Eigen::Vector2d& uv, int image_hei
 
 // The modelling input of one part (drawing frame), given the already-modelled earlier parts
 // (for inherited orientations and junctions).
-PartInput part_input(const Annotations& annotations, int index, const std::vector<PartResult>& done);
+PartInput part_input(const Annotations& annotations, int index,
+                     const std::vector<PartResult>& done);
 
 CreatureBuild build_creature(const Annotations& annotations, const BuildOptions& options = {});
 

@@ -25,7 +25,8 @@ DrawingImage load_drawing(const std::filesystem::path& file) {
     out.error = "cannot read the file";
     return out;
   }
-  const bool png = size >= 8 && bytes[0] == 0x89 && bytes[1] == 'P' && bytes[2] == 'N' && bytes[3] == 'G';
+  const bool png =
+      size >= 8 && bytes[0] == 0x89 && bytes[1] == 'P' && bytes[2] == 'N' && bytes[3] == 'G';
   const bool jpeg = size >= 3 && bytes[0] == 0xFF && bytes[1] == 0xD8 && bytes[2] == 0xFF;
   if (!png && !jpeg) {
     out.error = "not a PNG or JPEG image";
@@ -38,8 +39,9 @@ DrawingImage load_drawing(const std::filesystem::path& file) {
       return out;
     }
     if (decoded.depth() != CV_8U || (decoded.channels() != 3 && decoded.channels() != 4)) {
-      out.error = "must be 8-bit RGB or RGBA (this image has " + std::to_string(decoded.channels()) +
-                  " channel(s) of " + (decoded.depth() == CV_8U ? "8" : "16 or more") + " bits)";
+      out.error = "must be 8-bit RGB or RGBA (this image has " +
+                  std::to_string(decoded.channels()) + " channel(s) of " +
+                  (decoded.depth() == CV_8U ? "8" : "16 or more") + " bits)";
       return out;
     }
     out.pixels = decoded;

@@ -8,18 +8,20 @@
 namespace cs {
 
 std::string obj_text(const std::vector<NamedMesh>& objects) {
-  std::string out = "# CreatureShop Kiosk: drawing frame, X right, Y up, Z toward the viewer, pixels\n";
+  std::string out =
+      "# CreatureShop Kiosk: drawing frame, X right, Y up, Z toward the viewer, pixels\n";
   char line[128];
   int base = 1;
   for (const auto& obj : objects) {
     out += "o " + obj.name + "\n";
     for (Eigen::Index v = 0; v < obj.mesh.V.rows(); ++v) {
-      std::snprintf(line, sizeof line, "v %.6f %.6f %.6f\n", obj.mesh.V(v, 0), obj.mesh.V(v, 1), obj.mesh.V(v, 2));
+      std::snprintf(line, sizeof line, "v %.6f %.6f %.6f\n", obj.mesh.V(v, 0), obj.mesh.V(v, 1),
+                    obj.mesh.V(v, 2));
       out += line;
     }
     for (Eigen::Index f = 0; f < obj.mesh.F.rows(); ++f) {
-      std::snprintf(line, sizeof line, "f %d %d %d\n", obj.mesh.F(f, 0) + base, obj.mesh.F(f, 1) + base,
-                    obj.mesh.F(f, 2) + base);
+      std::snprintf(line, sizeof line, "f %d %d %d\n", obj.mesh.F(f, 0) + base,
+                    obj.mesh.F(f, 1) + base, obj.mesh.F(f, 2) + base);
       out += line;
     }
     base += static_cast<int>(obj.mesh.V.rows());

@@ -32,12 +32,14 @@ std::string report_json(const BuildReport& r) {
     nlohmann::ordered_json jp;
     jp["name"] = p.name;
     // "+ 0.0" turns -0 into 0.
-    jp["plane"]["normal"] = {p.plane.normal.x() + 0.0, p.plane.normal.y() + 0.0, p.plane.normal.z() + 0.0};
+    jp["plane"]["normal"] = {p.plane.normal.x() + 0.0, p.plane.normal.y() + 0.0,
+                             p.plane.normal.z() + 0.0};
     jp["plane"]["offset"] = p.plane.offset + 0.0;
     jp["vertices"] = p.vertices;
     jp["mirrored_from"] = p.mirrored_from ? nlohmann::ordered_json(*p.mirrored_from) : nullptr;
     jp["orientation_source"] = p.orientation_source;
-    if (p.orientation_source == "auto") jp["auto_asymmetry_px"] = rounded(p.auto_asymmetry_px, 1e-3);
+    if (p.orientation_source == "auto")
+      jp["auto_asymmetry_px"] = rounded(p.auto_asymmetry_px, 1e-3);
     jp["constraints"] = {{"silhouette", p.silhouette_constraints},
                          {"landmark", p.landmark_constraints},
                          {"midline", p.midline_constraints}};

@@ -31,7 +31,8 @@ bool vertex_fans_are_single(const TriMesh& mesh) {
   std::vector<std::vector<std::pair<int, int>>> wedges(static_cast<size_t>(nv));
   for (Eigen::Index f = 0; f < mesh.F.rows(); ++f)
     for (int k = 0; k < 3; ++k)
-      wedges[static_cast<size_t>(mesh.F(f, k))].emplace_back(mesh.F(f, (k + 1) % 3), mesh.F(f, (k + 2) % 3));
+      wedges[static_cast<size_t>(mesh.F(f, k))].emplace_back(mesh.F(f, (k + 1) % 3),
+                                                             mesh.F(f, (k + 2) % 3));
   for (int v = 0; v < nv; ++v) {
     const auto& w = wedges[static_cast<size_t>(v)];
     if (w.empty()) continue;
@@ -102,8 +103,9 @@ MeshChecks check_mesh(const TriMesh& mesh, const MeshCheckOptions& options) {
       vi.push_back(sm.add_vertex(Kernel::Point_3(mesh.V(v, 0), mesh.V(v, 1), mesh.V(v, 2))));
     long long degenerate_or_unadded = 0;
     for (Eigen::Index f = 0; f < mesh.F.rows(); ++f) {
-      const auto face = sm.add_face(vi[static_cast<size_t>(mesh.F(f, 0))], vi[static_cast<size_t>(mesh.F(f, 1))],
-                                    vi[static_cast<size_t>(mesh.F(f, 2))]);
+      const auto face =
+          sm.add_face(vi[static_cast<size_t>(mesh.F(f, 0))], vi[static_cast<size_t>(mesh.F(f, 1))],
+                      vi[static_cast<size_t>(mesh.F(f, 2))]);
       if (face == SurfaceMesh::null_face()) ++degenerate_or_unadded;
     }
     if (degenerate_or_unadded > 0) {

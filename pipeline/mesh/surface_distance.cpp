@@ -21,7 +21,8 @@ std::vector<Triangle> triangles(const TriMesh& m) {
   std::vector<Triangle> t;
   t.reserve(static_cast<size_t>(m.F.rows()));
   auto p = [&](int v) { return K::Point_3(m.V(v, 0), m.V(v, 1), m.V(v, 2)); };
-  for (Eigen::Index f = 0; f < m.F.rows(); ++f) t.emplace_back(p(m.F(f, 0)), p(m.F(f, 1)), p(m.F(f, 2)));
+  for (Eigen::Index f = 0; f < m.F.rows(); ++f)
+    t.emplace_back(p(m.F(f, 0)), p(m.F(f, 1)), p(m.F(f, 2)));
   return t;
 }
 
@@ -33,7 +34,8 @@ std::vector<K::Point_3> sample(const std::vector<Triangle>& tris, int count, std
   std::vector<K::Point_3> out;
   out.reserve(static_cast<size_t>(count));
   for (int s = 0; s < count && total > 0; ++s) {
-    const size_t i = static_cast<size_t>(std::lower_bound(cum.begin(), cum.end(), u(rng) * total) - cum.begin());
+    const size_t i =
+        static_cast<size_t>(std::lower_bound(cum.begin(), cum.end(), u(rng) * total) - cum.begin());
     const Triangle& t = tris[std::min(i, tris.size() - 1)];
     double r1 = u(rng), r2 = u(rng);
     if (r1 + r2 > 1) {
@@ -58,8 +60,9 @@ SurfaceDistance symmetric_surface_distance(const TriMesh& a, const TriMesh& b,
   std::mt19937 rng(options.seed);
   double sum = 0;
   long count = 0;
-  for (const auto& [samples, tree] : {std::pair{sample(ta, options.samples_per_mesh, rng), &tree_b},
-                                      std::pair{sample(tb, options.samples_per_mesh, rng), &tree_a}}) {
+  for (const auto& [samples, tree] :
+       {std::pair{sample(ta, options.samples_per_mesh, rng), &tree_b},
+        std::pair{sample(tb, options.samples_per_mesh, rng), &tree_a}}) {
     for (const auto& p : samples) {
       const double dist = std::sqrt(tree->squared_distance(p));
       sum += dist;

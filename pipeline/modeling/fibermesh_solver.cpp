@@ -73,7 +73,8 @@ void SymmetricFiberMeshSolver::set_plane(const Plane& plane) {
   plane_.normal.normalize();
   const Eigen::Vector3d n = plane_.normal;
   const Eigen::Vector3d horizontal(-n.y(), n.x(), 0.0);
-  e1_ = horizontal.norm() > 1e-12 ? Eigen::Vector3d(horizontal.normalized()) : Eigen::Vector3d::UnitX();
+  e1_ = horizontal.norm() > 1e-12 ? Eigen::Vector3d(horizontal.normalized())
+                                  : Eigen::Vector3d::UnitX();
   e2_ = n.cross(e1_);
   origin_ = plane_.point_on_plane();
   e1_xy_ = e1_.head<2>();
@@ -85,7 +86,8 @@ void SymmetricFiberMeshSolver::set_plane(const Plane& plane) {
 
 void SymmetricFiberMeshSolver::set_constraints(const std::vector<ProjectionConstraint>& c) {
   bool same_set = c.size() == constraints_.size();
-  for (size_t i = 0; same_set && i < c.size(); ++i) same_set = c[i].vertex == constraints_[i].vertex;
+  for (size_t i = 0; same_set && i < c.size(); ++i)
+    same_set = c[i].vertex == constraints_[i].vertex;
   constraints_ = c;
   if (!same_set) {
     system_dirty_ = true;
@@ -154,7 +156,9 @@ void SymmetricFiberMeshSolver::rebuild_scalar_matrices() {
 // side, -1 on its mirror, none on the symmetry curve).
 void SymmetricFiberMeshSolver::build_patterns() {
   const int ns = topo_.num_seam, nside = topo_.num_side;
-  auto cidx = [&](int v) { return topo_.is_seam(v) ? -1 : (topo_.is_front(v) ? v - ns : v - ns - nside); };
+  auto cidx = [&](int v) {
+    return topo_.is_seam(v) ? -1 : (topo_.is_front(v) ? v - ns : v - ns - nside);
+  };
   // b and c of a vertex are numbered next to each other; the factorisation orders the rest.
   std::vector<int> order(static_cast<size_t>(num_ab_));
   for (int k = 0; k < num_ab_; ++k) order[static_cast<size_t>(k)] = k;
@@ -170,7 +174,10 @@ void SymmetricFiberMeshSolver::build_patterns() {
   }
   auto ia = [&](int v) { return a_index_[static_cast<size_t>(fold(v))]; };
   auto ib = [&](int v) { return b_index_[static_cast<size_t>(fold(v))]; };
-  auto ic = [&](int v) { const int q = cidx(v); return q < 0 ? -1 : c_index_[static_cast<size_t>(q)]; };
+  auto ic = [&](int v) {
+    const int q = cidx(v);
+    return q < 0 ? -1 : c_index_[static_cast<size_t>(q)];
+  };
 
   std::vector<Triplet> ta, tbc;
   ta.reserve(static_cast<size_t>(scalar_pattern_.nonZeros()));
@@ -211,8 +218,10 @@ void SymmetricFiberMeshSolver::build_patterns() {
   a_diag_.resize(static_cast<size_t>(num_ab_));
   bb_diag_.resize(static_cast<size_t>(num_ab_));
   for (int p = 0; p < num_ab_; ++p) {
-    a_diag_[static_cast<size_t>(p)] = value_slot(a_system_, a_index_[static_cast<size_t>(p)], a_index_[static_cast<size_t>(p)]);
-    bb_diag_[static_cast<size_t>(p)] = value_slot(bc_system_, b_index_[static_cast<size_t>(p)], b_index_[static_cast<size_t>(p)]);
+    a_diag_[static_cast<size_t>(p)] =
+        value_slot(a_system_, a_index_[static_cast<size_t>(p)], a_index_[static_cast<size_t>(p)]);
+    bb_diag_[static_cast<size_t>(p)] =
+        value_slot(bc_system_, b_index_[static_cast<size_t>(p)], b_index_[static_cast<size_t>(p)]);
   }
   cc_diag_.resize(static_cast<size_t>(num_c_));
   bc_slot_.resize(static_cast<size_t>(num_c_));
@@ -237,7 +246,8 @@ void SymmetricFiberMeshSolver::rebuild_system() {
   std::vector<char> needed(static_cast<size_t>(num_c_), 0);
   if (std::abs(gamma_) > 1e-12)
     for (const auto& pc : constraints_)
-      if (!topo_.is_seam(pc.vertex)) needed[static_cast<size_t>(fold(pc.vertex) - topo_.num_seam)] = 1;
+      if (!topo_.is_seam(pc.vertex))
+        needed[static_cast<size_t>(fold(pc.vertex) - topo_.num_seam)] = 1;
   if (needed != coupled_) {
     coupled_ = std::move(needed);
     build_patterns();
@@ -284,7 +294,8 @@ void SymmetricFiberMeshSolver::rebuild_system() {
   system_dirty_ = false;
 }
 
-void SymmetricFiberMeshSolver::add_constraint_terms(Eigen::VectorXd& rhs_a, Eigen::VectorXd& rhs_bc) const {
+void SymmetricFiberMeshSolver::add_constraint_terms(Eigen::VectorXd& rhs_a,
+                                                    Eigen::VectorXd& rhs_bc) const {
   const int ns = topo_.num_seam;
   for (size_t k = 0; k < constraints_.size(); ++k) {
     const auto& pc = constraints_[k];
@@ -295,8 +306,8 @@ void SymmetricFiberMeshSolver::add_constraint_terms(Eigen::VectorXd& rhs_a, Eige
     rhs_a[a_index_[static_cast<size_t>(p)]] += options_.alpha_p * t1;
     rhs_bc[b_index_[static_cast<size_t>(p)]] += options_.alpha_p * beta_ * t2;
     if (!topo_.is_seam(v))
-    rhs_bc[c_index_[static_cast<size_t>(p - ns)]] +=
-      options_.alpha_p * gamma_ * t2 * (topo_.is_front(v) ? 1.0 : -1.0);
+      rhs_bc[c_index_[static_cast<size_t>(p - ns)]] +=
+          options_.alpha_p * gamma_ * t2 * (topo_.is_front(v) ? 1.0 : -1.0);
   }
 }
 
@@ -355,7 +366,8 @@ Eigen::MatrixX3d SymmetricFiberMeshSolver::solve(const Eigen::MatrixX3d& start, 
       rhs_a[a_index_[static_cast<size_t>(p)]] += gl(v, 0);
       rhs_bc[b_index_[static_cast<size_t>(p)]] += gl(v, 1);
       if (!topo_.is_seam(v))
-        rhs_bc[c_index_[static_cast<size_t>(p - ns)]] += (topo_.is_front(v) ? 1.0 : -1.0) * gl(v, 2);
+        rhs_bc[c_index_[static_cast<size_t>(p - ns)]] +=
+            (topo_.is_front(v) ? 1.0 : -1.0) * gl(v, 2);
     }
     // Method of multipliers: the penalty alpha_p alone leaves each projection short of its
     // target by what the other terms pull; carrying the residual over as a target offset drives
@@ -376,7 +388,8 @@ Eigen::MatrixX3d SymmetricFiberMeshSolver::solve(const Eigen::MatrixX3d& start, 
                        .transpose();
       }
       for (size_t k = 0; k < constraints_.size(); ++k)
-        constraint_bias_[k] += constraints_[k].target - V.row(constraints_[k].vertex).head<2>().transpose();
+        constraint_bias_[k] +=
+            constraints_[k].target - V.row(constraints_[k].vertex).head<2>().transpose();
     }
   }
   return V;

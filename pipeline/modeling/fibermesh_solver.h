@@ -35,7 +35,8 @@ struct FiberMeshOptions {
   double alpha_e = 1.0;     // edge-length term
   double alpha_p = 1000.0;  // projection constraints
   double thickness = 1.0;   // k in alpha_c = k * #E / #B
-  int multiplier_steps = 20; // extra constraint-residual steps in the last iteration (back-substitutions)
+  int multiplier_steps =
+      20;  // extra constraint-residual steps in the last iteration (back-substitutions)
 };
 
 struct ProjectionConstraint {
@@ -59,7 +60,8 @@ class SymmetricFiberMeshSolver {
   // Runs `iterations` alternations (default options.iterations) from `start` (#V x 3) and returns
   // the new positions, exactly symmetric about the plane.
   // `multiplier_steps` < 0 uses options.multiplier_steps; a warm start needs fewer.
-  Eigen::MatrixX3d solve(const Eigen::MatrixX3d& start, int iterations = 0, int multiplier_steps = -1);
+  Eigen::MatrixX3d solve(const Eigen::MatrixX3d& start, int iterations = 0,
+                         int multiplier_steps = -1);
 
   const Plane& plane() const { return plane_; }
   const std::vector<ProjectionConstraint>& constraints() const { return constraints_; }
@@ -90,9 +92,9 @@ class SymmetricFiberMeshSolver {
   // Eq. 1 on one side and the symmetry curve: c and e are mirror-symmetric, so the system is
   // folded onto seam + one side (I - D^-1 A, graph Laplacian).
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> eq1_solver_;
-  Eigen::SparseMatrix<double> shape_laplacian_;  // N x N, E_c
-  Eigen::SparseMatrix<double> edge_laplacian_;   // N x N, D - A (normal matrix of E_e)
-  Eigen::SparseMatrix<double> scalar_pattern_;   // union pattern of Lc^T Lc and D - A
+  Eigen::SparseMatrix<double> shape_laplacian_;   // N x N, E_c
+  Eigen::SparseMatrix<double> edge_laplacian_;    // N x N, D - A (normal matrix of E_e)
+  Eigen::SparseMatrix<double> scalar_pattern_;    // union pattern of Lc^T Lc and D - A
   std::vector<double> ltl_values_, edge_values_;  // aligned with scalar_pattern_
   // In the plane frame the unknowns split into an in-plane coordinate a (symmetry-curve and
   // one-side vertices), and the pair (b, c): b like a, c (normal) for one-side vertices only.

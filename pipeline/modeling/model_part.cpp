@@ -10,7 +10,8 @@
 namespace cs {
 namespace {
 
-double segment_distance(const Eigen::Vector2d& p, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+double segment_distance(const Eigen::Vector2d& p, const Eigen::Vector2d& a,
+                        const Eigen::Vector2d& b) {
   const Eigen::Vector2d ab = b - a;
   const double len2 = ab.squaredNorm();
   const double t = len2 > 0 ? std::clamp((p - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
@@ -108,7 +109,8 @@ Eigen::MatrixX3d initial_inflation(const SymmetricPartMesh& topo, double plane_z
         }
       };
       consider(owner[static_cast<size_t>(i)]);
-      for (int w : nbrs[static_cast<size_t>(i)]) consider(owner[static_cast<size_t>(side_index(w))]);
+      for (int w : nbrs[static_cast<size_t>(i)])
+        consider(owner[static_cast<size_t>(side_index(w))]);
       const Eigen::Vector3d c(topo.domain(best_ball, 0), topo.domain(best_ball, 1), plane_z);
       Eigen::Vector3d r = q - c;
       if (r.z() < 0) r.z() = 0;
@@ -141,7 +143,8 @@ bool PartModeler::build(const PartInput& input) {
   topology_.reset();
 
   outline_ccw_ = input.outline;
-  if (polygon::signed_area(outline_ccw_) < 0) std::reverse(outline_ccw_.begin(), outline_ccw_.end());
+  if (polygon::signed_area(outline_ccw_) < 0)
+    std::reverse(outline_ccw_.begin(), outline_ccw_.end());
   const OutlineTriangulation tri = triangulate_outline(outline_ccw_, options_.triangulation);
   if (!tri.ok()) {
     error_ = tri.error.empty() ? "outline could not be triangulated" : tri.error;
@@ -161,7 +164,8 @@ bool PartModeler::build(const PartInput& input) {
   double perimeter = 0;
   for (size_t i = 0; i < outline_ccw_.size(); ++i)
     perimeter += (outline_ccw_[(i + 1) % outline_ccw_.size()] - outline_ccw_[i]).norm();
-  const int count = std::max(8, static_cast<int>(std::lround(options_.sample_ratio * topology_->num_seam)));
+  const int count =
+      std::max(8, static_cast<int>(std::lround(options_.sample_ratio * topology_->num_seam)));
   samples_ = resample_closed_polygon(outline_ccw_, perimeter / count);
 
   // Base shape: symmetry plane z = pivot.z, the outline as symmetry curve.
@@ -198,14 +202,16 @@ bool PartModeler::orient(const SymmetryOrientation& o, Eigen::MatrixX3d& V,
 
 bool PartModeler::match_silhouette(const Eigen::MatrixX3d& V,
                                    std::vector<ProjectionConstraint>& silhouette) {
-  const SilhouetteMatch match = match_outline_to_silhouette({V, topology_->F}, samples_, options_.matching);
+  const SilhouetteMatch match =
+      match_outline_to_silhouette({V, topology_->F}, samples_, options_.matching);
   if (!match.ok()) {
     error_ = "silhouette matching failed: " + match.error;
     return false;
   }
   silhouette.clear();
   silhouette.reserve(match.vertices.size());
-  for (size_t k = 0; k < match.vertices.size(); ++k) silhouette.push_back({match.vertices[k], samples_[k]});
+  for (size_t k = 0; k < match.vertices.size(); ++k)
+    silhouette.push_back({match.vertices[k], samples_[k]});
   return true;
 }
 
@@ -286,7 +292,8 @@ void PartModeler::apply_midline_targets(bool reselect) {
   // Targets by projected arc length: the arc's drawing-plane spacing is kept along the midline.
   std::vector<double> cum(midline_arc_.size(), 0.0);
   for (size_t i = 1; i < midline_arc_.size(); ++i)
-    cum[i] = cum[i - 1] + (V.row(midline_arc_[i]).head<2>() - V.row(midline_arc_[i - 1]).head<2>()).norm();
+    cum[i] = cum[i - 1] +
+             (V.row(midline_arc_[i]).head<2>() - V.row(midline_arc_[i - 1]).head<2>()).norm();
   // The arc's end vertices sit on the silhouette, where the outline already places them.
   for (size_t i = 1; i + 1 < midline_arc_.size(); ++i)
     model_.midline_constraints.push_back(
@@ -329,7 +336,8 @@ std::vector<ProjectionConstraint> PartModeler::merged_constraints(bool with_refi
   return all;
 }
 
-bool PartModeler::solve_refined(const Eigen::MatrixX3d& start, int iterations, int multiplier_steps) {
+bool PartModeler::solve_refined(const Eigen::MatrixX3d& start, int iterations,
+                                int multiplier_steps) {
   model_.active_constraints = merged_constraints(true);
   solver_->set_constraints(model_.active_constraints);
   model_.mesh.V = solver_->solve(start, iterations, multiplier_steps);

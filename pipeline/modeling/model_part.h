@@ -49,9 +49,9 @@ struct ModelPartOptions {
   FiberMeshOptions fibermesh;
   SilhouetteMatchingOptions matching;
   SymmetricLandmarkOptions landmarks;
-  double sample_ratio = 0.8;   // outline samples matched per symmetry-curve vertex
-  int silhouette_rounds = 1;   // match -> optimise rounds after a rotation
-  int fit_iterations = 5;      // fitting the rotated base to the outline, before refinements
+  double sample_ratio = 0.8;  // outline samples matched per symmetry-curve vertex
+  int silhouette_rounds = 1;  // match -> optimise rounds after a rotation
+  int fit_iterations = 5;     // fitting the rotated base to the outline, before refinements
   double min_midline_angle_deg = 1.0;  // below it the midline is the outline itself
   // Alternations after a landmark or midline move: the shape starts from the converged one.
   int interactive_iterations = 2;

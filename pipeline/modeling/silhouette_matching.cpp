@@ -14,7 +14,8 @@ struct OutlineFrame {
   double perimeter = 0;
 
   explicit OutlineFrame(const std::vector<Eigen::Vector2d>& p) : pts(p), cum(p.size() + 1, 0) {
-    for (size_t i = 0; i < p.size(); ++i) cum[i + 1] = cum[i] + (p[(i + 1) % p.size()] - p[i]).norm();
+    for (size_t i = 0; i < p.size(); ++i)
+      cum[i + 1] = cum[i] + (p[(i + 1) % p.size()] - p[i]).norm();
     perimeter = cum.back();
   }
   // Arc-length parameter and outward normal of the closest point of the polygon.
@@ -31,7 +32,8 @@ struct OutlineFrame {
         dist = d;
         param = cum[i] + t * std::sqrt(len2);
         // Counter-clockwise loop: the outward normal is the edge direction turned clockwise.
-        normal = len2 > 0 ? Eigen::Vector2d(ab.y(), -ab.x()) / std::sqrt(len2) : Eigen::Vector2d(0, 0);
+        normal =
+            len2 > 0 ? Eigen::Vector2d(ab.y(), -ab.x()) / std::sqrt(len2) : Eigen::Vector2d(0, 0);
       }
     }
   }
@@ -57,7 +59,8 @@ std::vector<int> silhouette_vertices(const TriMesh& mesh) {
   for (const auto& [edge, faces] : edge_faces) {
     if (faces.size() != 2) continue;
     const double z0 = N(faces[0], 2), z1 = N(faces[1], 2);
-    if ((z0 >= 0) != (z1 >= 0)) on[static_cast<size_t>(edge.first)] = on[static_cast<size_t>(edge.second)] = 1;
+    if ((z0 >= 0) != (z1 >= 0))
+      on[static_cast<size_t>(edge.first)] = on[static_cast<size_t>(edge.second)] = 1;
   }
   std::vector<int> out;
   for (size_t i = 0; i < on.size(); ++i)
@@ -103,7 +106,7 @@ SilhouetteMatch match_in_window(const TriMesh& mesh, const std::vector<Eigen::Ve
   vertex_normals_and_areas(mesh.V, mesh.F, vn, va);
   struct State {
     int vertex;
-    double param;     // arc-length position of the closest outline point
+    double param;  // arc-length position of the closest outline point
     Eigen::Vector2d p;
     Eigen::Vector2d n2;  // projected vertex normal (not normalised)
   };
@@ -153,7 +156,8 @@ SilhouetteMatch match_in_window(const TriMesh& mesh, const std::vector<Eigen::Ve
   // Total order along the outline, unwrapped relative to each sample's own position. Sample 0
   // is unwrapped to [start, start + P) by the cyclic closure check below.
   auto spacing_cost = [&](int k, size_t a, size_t b) {
-    const double want = outline.cum[static_cast<size_t>(k + 1)] - outline.cum[static_cast<size_t>(k)];
+    const double want =
+        outline.cum[static_cast<size_t>(k + 1)] - outline.cum[static_cast<size_t>(k)];
     const double got = (states[b].p - states[a].p).norm();
     const double r = (got - want) / sigma;
     return options.spacing_weight * r * r;
@@ -164,7 +168,9 @@ SilhouetteMatch match_in_window(const TriMesh& mesh, const std::vector<Eigen::Ve
 
   std::vector<int> order(lists[0].size());
   for (size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
-  std::sort(order.begin(), order.end(), [&](int a, int b) { return emit[0][static_cast<size_t>(a)] < emit[0][static_cast<size_t>(b)]; });
+  std::sort(order.begin(), order.end(), [&](int a, int b) {
+    return emit[0][static_cast<size_t>(a)] < emit[0][static_cast<size_t>(b)];
+  });
   const int tries = std::min<int>(options.start_candidates, static_cast<int>(order.size()));
 
   double best_total = std::numeric_limits<double>::infinity();
@@ -227,7 +233,8 @@ SilhouetteMatch match_in_window(const TriMesh& mesh, const std::vector<Eigen::Ve
         best_path.assign(static_cast<size_t>(K), -1);
         int idx = static_cast<int>(j);
         for (int k = K - 1; k >= 0; --k) {
-          best_path[static_cast<size_t>(k)] = lists[static_cast<size_t>(k)][static_cast<size_t>(idx)];
+          best_path[static_cast<size_t>(k)] =
+              lists[static_cast<size_t>(k)][static_cast<size_t>(idx)];
           idx = back[static_cast<size_t>(k)][static_cast<size_t>(idx)];
           if (k > 0 && idx < 0) {
             best_path.clear();

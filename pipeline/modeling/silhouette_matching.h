@@ -26,8 +26,8 @@ struct SilhouetteMatchingOptions {
   double sigma = 0.0;           // distance scale in pixels (0: mean edge length)
   double normal_weight = 2.0;   // weight of the normal-disagreement term
   double spacing_weight = 1.0;  // weight of the spacing term
-  double window = 4.0;          // candidates of a sample lie within window * sigma along the outline
-  int start_candidates = 4;     // states tried for the first sample (the loop is cyclic)
+  double window = 4.0;       // candidates of a sample lie within window * sigma along the outline
+  int start_candidates = 4;  // states tried for the first sample (the loop is cyclic)
 };
 
 struct SilhouetteMatch {

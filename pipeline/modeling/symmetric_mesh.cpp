@@ -19,9 +19,12 @@ SymmetricPartMesh make_symmetric_mesh(const OutlineTriangulation& tri) {
   const int nv = out.num_vertices();
   out.mirror.resize(static_cast<size_t>(nv));
   for (int v = 0; v < nv; ++v) {
-    if (out.is_seam(v)) out.mirror[static_cast<size_t>(v)] = v;
-    else if (out.is_front(v)) out.mirror[static_cast<size_t>(v)] = v + out.num_side;
-    else out.mirror[static_cast<size_t>(v)] = v - out.num_side;
+    if (out.is_seam(v))
+      out.mirror[static_cast<size_t>(v)] = v;
+    else if (out.is_front(v))
+      out.mirror[static_cast<size_t>(v)] = v + out.num_side;
+    else
+      out.mirror[static_cast<size_t>(v)] = v - out.num_side;
   }
 
   const Eigen::Index nf = tri.F.rows();

@@ -17,7 +17,7 @@
 namespace cs {
 
 struct SymmetricPartMesh {
-  Eigen::MatrixX3i F;       // front faces first, then back faces; outward orientation
+  Eigen::MatrixX3i F;  // front faces first, then back faces; outward orientation
   int num_seam = 0;
   int num_side = 0;
   std::vector<int> mirror;  // #V

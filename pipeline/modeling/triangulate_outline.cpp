@@ -68,7 +68,8 @@ int split_chords(CDT& cdt) {
     auto f = e->first;
     if (!f->is_in_domain()) continue;
     auto a = f->vertex(CDT::cw(e->second)), b = f->vertex(CDT::ccw(e->second));
-    if (on_boundary(cdt, a) && on_boundary(cdt, b)) midpoints.push_back(CGAL::midpoint(a->point(), b->point()));
+    if (on_boundary(cdt, a) && on_boundary(cdt, b))
+      midpoints.push_back(CGAL::midpoint(a->point(), b->point()));
   }
   for (const auto& p : midpoints) cdt.insert(p);
   if (!midpoints.empty()) mark_inside(cdt);
@@ -115,7 +116,8 @@ OutlineTriangulation triangulate_outline(const std::vector<Eigen::Vector2d>& out
     return out;
   }
   // Edge length of an equilateral triangle such that target_triangles of them cover the area.
-  const double h = std::sqrt(4.0 * area / (std::sqrt(3.0) * std::max(16, options.target_triangles)));
+  const double h =
+      std::sqrt(4.0 * area / (std::sqrt(3.0) * std::max(16, options.target_triangles)));
   out.target_edge_length = h;
   const std::vector<Eigen::Vector2d> ring = resample_closed_polygon(outline, h);
 

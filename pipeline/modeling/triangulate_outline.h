@@ -19,11 +19,11 @@ struct TriangulateOutlineOptions {
 };
 
 struct OutlineTriangulation {
-  Eigen::MatrixX2d V;          // #V x 2, drawing frame (pixels)
-  Eigen::MatrixX3i F;          // #F x 3, counter-clockwise
-  std::vector<int> boundary;   // boundary loop, counter-clockwise, into V
+  Eigen::MatrixX2d V;         // #V x 2, drawing frame (pixels)
+  Eigen::MatrixX3i F;         // #F x 3, counter-clockwise
+  std::vector<int> boundary;  // boundary loop, counter-clockwise, into V
   double target_edge_length = 0;
-  std::string error;           // non-empty when the outline could not be triangulated
+  std::string error;  // non-empty when the outline could not be triangulated
   bool ok() const { return error.empty() && F.rows() > 0; }
 };
 

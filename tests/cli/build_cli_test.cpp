@@ -32,8 +32,9 @@ std::string read(const fs::path& p) {
 class BuildCli : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir = fs::temp_directory_path() / ("cs_build_cli_" + std::to_string(::getpid()) + "_" +
-                                       ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    dir = fs::temp_directory_path() /
+          ("cs_build_cli_" + std::to_string(::getpid()) + "_" +
+           ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::remove_all(dir);
     fs::create_directories(dir);
   }
@@ -63,8 +64,9 @@ const char* kOnePart = R"({"format": "creatureshop.annotations", "version": 1,
              "symmetry": {"direction": [1, 0.2], "angle_deg": 35}}]})";
 
 TEST_F(BuildCli, BundledExampleWritesAClosedObjAndAMeasuredReport) {
-  const CliRun r = run("--image " + image() + " --annotations " + (kExample / "annotations.json").string() +
-                    " --out " + (dir / "out").string());
+  const CliRun r =
+      run("--image " + image() + " --annotations " + (kExample / "annotations.json").string() +
+          " --out " + (dir / "out").string());
   ASSERT_EQ(r.status, 0) << r.err;
   ASSERT_TRUE(fs::exists(dir / "out" / "creature.obj"));
   const auto report = nlohmann::json::parse(read(dir / "out" / "report.json"));
@@ -86,15 +88,16 @@ TEST_F(BuildCli, BundledExampleWritesAClosedObjAndAMeasuredReport) {
   for (const char* stage : {"load", "model", "export", "total"})
     EXPECT_TRUE(report["timings_ms"].contains(stage)) << stage;
   bool names_3mf = false;
-  for (const auto& w : report["warnings"]) names_3mf |= w.get<std::string>().find("creature.3mf") != std::string::npos;
+  for (const auto& w : report["warnings"])
+    names_3mf |= w.get<std::string>().find("creature.3mf") != std::string::npos;
   EXPECT_TRUE(names_3mf);
   for (const auto& entry : fs::directory_iterator(dir / "out"))  // no temporary files left behind
     EXPECT_NE(entry.path().filename().string()[0], '.') << entry.path();
 }
 
 TEST_F(BuildCli, OnePartIsACompleteCreature) {
-  const CliRun r = run("--image " + image() + " --annotations " + write("a.json", kOnePart).string() +
-                    " --out " + (dir / "out").string());
+  const CliRun r = run("--image " + image() + " --annotations " +
+                       write("a.json", kOnePart).string() + " --out " + (dir / "out").string());
   ASSERT_EQ(r.status, 0) << r.err;
   const auto report = nlohmann::json::parse(read(dir / "out" / "report.json"));
   EXPECT_EQ(report["mesh"]["components"], 1);
@@ -108,9 +111,12 @@ TEST_F(BuildCli, MalformedAnnotationsAreRejectedWithExitTwoAndNothingWritten) {
   const fs::path bad = write("bad.json", R"({"format": "creatureshop.annotations", "version": 1,
     "image": {"width": 564, "height": 352},
     "parts": [{"name": "body", "outline": [[0, 0], [100, 100], [100, 0], [0, 100]], "thickness": 50}]})");
-  const CliRun r = run("--image " + image() + " --annotations " + bad.string() + " --out " + (dir / "out").string());
+  const CliRun r = run("--image " + image() + " --annotations " + bad.string() + " --out " +
+                       (dir / "out").string());
   EXPECT_EQ(r.status, 2);
-  EXPECT_NE(r.err.find(bad.string() + ": parts[0].outline: polygon intersects itself"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find(bad.string() + ": parts[0].outline: polygon intersects itself"),
+            std::string::npos)
+      << r.err;
   EXPECT_NE(r.err.find(bad.string() + ": parts[0].thickness"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(dir / "out"));
 }
@@ -118,23 +124,28 @@ TEST_F(BuildCli, MalformedAnnotationsAreRejectedWithExitTwoAndNothingWritten) {
 TEST_F(BuildCli, ImageSizeMismatchAndBrokenInputsExitTwo) {
   std::string mismatched = kOnePart;
   mismatched.replace(mismatched.find("564"), 3, "600");
-  CliRun r = run("--image " + image() + " --annotations " + write("m.json", mismatched).string() + " --out " + (dir / "o1").string());
+  CliRun r = run("--image " + image() + " --annotations " + write("m.json", mismatched).string() +
+                 " --out " + (dir / "o1").string());
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.err.find("image.width"), std::string::npos) << r.err;
 
   const fs::path not_image = write("drawing.png", "this is not a picture");
-  r = run("--image " + not_image.string() + " --annotations " + write("a.json", kOnePart).string() + " --out " + (dir / "o2").string());
+  r = run("--image " + not_image.string() + " --annotations " + write("a.json", kOnePart).string() +
+          " --out " + (dir / "o2").string());
   EXPECT_EQ(r.status, 2);
-  EXPECT_NE(r.err.find(not_image.string() + ": not a PNG or JPEG image"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find(not_image.string() + ": not a PNG or JPEG image"), std::string::npos)
+      << r.err;
 
-  r = run("--image " + image() + " --annotations " + write("e.json", "{").string() + " --out " + (dir / "o3").string());
+  r = run("--image " + image() + " --annotations " + write("e.json", "{").string() + " --out " +
+          (dir / "o3").string());
   EXPECT_EQ(r.status, 2);
-  r = run("--image " + image() + " --annotations " + (dir / "missing.json").string() + " --out " + (dir / "o4").string());
+  r = run("--image " + image() + " --annotations " + (dir / "missing.json").string() + " --out " +
+          (dir / "o4").string());
   EXPECT_EQ(r.status, 2);
   r = run("--image " + image());
   EXPECT_EQ(r.status, 2);
-  r = run("--image " + image() + " --annotations " + write("a.json", kOnePart).string() + " --out " +
-          (dir / "o5").string() + " --texture-size banana");
+  r = run("--image " + image() + " --annotations " + write("a.json", kOnePart).string() +
+          " --out " + (dir / "o5").string() + " --texture-size banana");
   EXPECT_EQ(r.status, 2);
   for (const char* out : {"o1", "o2", "o3", "o4", "o5"}) EXPECT_FALSE(fs::exists(dir / out)) << out;
 }

@@ -12,8 +12,8 @@ TriMesh cube(double size, Eigen::Vector3d origin = Eigen::Vector3d::Zero()) {
   for (int i = 0; i < 8; ++i)
     m.V.row(i) = (origin + size * Eigen::Vector3d(i & 1, (i >> 1) & 1, (i >> 2) & 1)).transpose();
   m.F.resize(12, 3);
-  m.F << 0, 2, 1, 1, 2, 3, 4, 5, 6, 5, 7, 6, 0, 1, 4, 1, 5, 4, 2, 6, 3, 3, 6, 7, 0, 4, 2, 2, 4, 6, 1, 3, 5,
-      3, 7, 5;
+  m.F << 0, 2, 1, 1, 2, 3, 4, 5, 6, 5, 7, 6, 0, 1, 4, 1, 5, 4, 2, 6, 3, 3, 6, 7, 0, 4, 2, 2, 4, 6,
+      1, 3, 5, 3, 7, 5;
   return m;
 }
 
@@ -72,7 +72,8 @@ TEST(MeshChecks, NonManifoldVertexIsDetected) {
 TEST(SurfaceDistance, IdenticalMeshesAreAtZeroAndShiftedOnesAtTheShift) {
   const TriMesh a = cube(10);
   EXPECT_NEAR(symmetric_surface_distance(a, a, {.samples_per_mesh = 2000}).max, 0.0, 1e-9);
-  const SurfaceDistance d = symmetric_surface_distance(a, cube(10, {0, 0, 0.5}), {.samples_per_mesh = 4000});
+  const SurfaceDistance d =
+      symmetric_surface_distance(a, cube(10, {0, 0, 0.5}), {.samples_per_mesh = 4000});
   EXPECT_GT(d.mean, 0.05);
   EXPECT_LE(d.max, 0.5 + 1e-9);
   EXPECT_NEAR(bounding_box_diagonal(a), std::sqrt(300.0), 1e-12);

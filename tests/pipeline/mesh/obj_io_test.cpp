@@ -1,5 +1,5 @@
-#include "pipeline/io/atomic_file.h"
 #include "pipeline/io/obj_io.h"
+#include "pipeline/io/atomic_file.h"
 
 #include <gtest/gtest.h>
 
@@ -31,7 +31,8 @@ TEST(ObjIo, WritesObjectsAndReadsThemBackMerged) {
 }
 
 TEST(ObjIo, ReportsBrokenFilesInsteadOfCrashing) {
-  const fs::path file = fs::temp_directory_path() / ("cs_obj_bad_" + std::to_string(::getpid()) + ".obj");
+  const fs::path file =
+      fs::temp_directory_path() / ("cs_obj_bad_" + std::to_string(::getpid()) + ".obj");
   std::ofstream(file) << "v 0 0 0\nv 1 0 0\nf 1 2 9\n";
   EXPECT_NE(read_obj(file).error.find("out of range"), std::string::npos);
   std::ofstream(file) << "v 0 zero 0\n";

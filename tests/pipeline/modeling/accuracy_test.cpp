@@ -45,7 +45,8 @@ TEST(AutoOrientation, RecoversTheSymmetryNormal) {
     Case pose;
     double bound_rad;
   };
-  for (const AutoCase ac : {AutoCase{{30, 20}, 0.08}, AutoCase{{45, -10}, 0.15}, AutoCase{{60, 35}, 0.2}}) {
+  for (const AutoCase ac :
+       {AutoCase{{30, 20}, 0.08}, AutoCase{{45, -10}, 0.15}, AutoCase{{60, 35}, 0.2}}) {
     const Case c = ac.pose;
     const auto truth = testing::Spheroid::oblique(c.tilt_deg, c.turn_deg);
     PartInput in = testing::spheroid_part_input(truth, true, false);

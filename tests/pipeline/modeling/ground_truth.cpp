@@ -38,7 +38,8 @@ TriMesh spheroid_mesh(const Spheroid& s, int rings, int segments) {
     for (int k = 0; k < segments; ++k) {
       const double th = M_PI * r / rings, ph = 2 * M_PI * k / segments;
       m.V.row(1 + (r - 1) * segments + k) =
-          s.point(std::cos(th), std::sin(th) * std::cos(ph), std::sin(th) * std::sin(ph)).transpose();
+          s.point(std::cos(th), std::sin(th) * std::cos(ph), std::sin(th) * std::sin(ph))
+              .transpose();
     }
   std::vector<Eigen::Vector3i> f;
   auto idx = [&](int r, int k) { return 1 + (r - 1) * segments + (k % segments); };
@@ -48,20 +49,23 @@ TriMesh spheroid_mesh(const Spheroid& s, int rings, int segments) {
       f.emplace_back(idx(r, k), idx(r + 1, k), idx(r + 1, k + 1));
       f.emplace_back(idx(r, k), idx(r + 1, k + 1), idx(r, k + 1));
     }
-  for (int k = 0; k < segments; ++k) f.emplace_back(nv - 1, idx(rings - 1, k + 1), idx(rings - 1, k));
+  for (int k = 0; k < segments; ++k)
+    f.emplace_back(nv - 1, idx(rings - 1, k + 1), idx(rings - 1, k));
   m.F.resize(static_cast<Eigen::Index>(f.size()), 3);
   for (size_t i = 0; i < f.size(); ++i) m.F.row(static_cast<Eigen::Index>(i)) = f[i];
   // Orient outward.
   double vol = 0;
   for (Eigen::Index i = 0; i < m.F.rows(); ++i)
-    vol += Eigen::Vector3d(m.V.row(m.F(i, 0))).dot(Eigen::Vector3d(m.V.row(m.F(i, 1))).cross(Eigen::Vector3d(m.V.row(m.F(i, 2)))));
+    vol += Eigen::Vector3d(m.V.row(m.F(i, 0)))
+               .dot(Eigen::Vector3d(m.V.row(m.F(i, 1))).cross(Eigen::Vector3d(m.V.row(m.F(i, 2)))));
   if (vol < 0) m.F.col(1).swap(m.F.col(2));
   return m;
 }
 
 std::vector<Eigen::Vector2d> spheroid_outline(const Spheroid& s, int points) {
   Eigen::Matrix3d M;
-  M << s.long_semi_axis * s.long_axis, s.short_semi_axis * s.side_axis(), s.short_semi_axis * s.normal;
+  M << s.long_semi_axis * s.long_axis, s.short_semi_axis * s.side_axis(),
+      s.short_semi_axis * s.normal;
   const Eigen::Matrix2d C = M.topRows<2>() * M.topRows<2>().transpose();
   const Eigen::Matrix2d L = C.llt().matrixL();
   std::vector<Eigen::Vector2d> out;
@@ -72,7 +76,8 @@ std::vector<Eigen::Vector2d> spheroid_outline(const Spheroid& s, int points) {
   return out;
 }
 
-std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>> spheroid_landmarks(const Spheroid& s, int count) {
+std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>> spheroid_landmarks(const Spheroid& s,
+                                                                            int count) {
   // Symmetric pairs (u, v, +w) and (u, v, -w) that are both visible, like a pair of eyes: among
   // pairs whose normals both face the viewer (z >= 0.05), the widest apart, at least 0.5 apart
   // from each other in (u, v).
@@ -85,7 +90,8 @@ std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>> spheroid_landmarks(cons
       const double facing = std::min(s.surface_normal(u, v, w).z(), s.surface_normal(u, v, -w).z());
       if (facing >= 0.05) candidates.push_back({w, Eigen::Vector3d(u, v, w)});
     }
-  std::sort(candidates.begin(), candidates.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+  std::sort(candidates.begin(), candidates.end(),
+            [](const auto& a, const auto& b) { return a.first > b.first; });
   std::vector<Eigen::Vector3d> chosen;
   for (const auto& [width, uvw] : candidates) {
     if (static_cast<int>(chosen.size()) == count) break;
@@ -95,7 +101,8 @@ std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>> spheroid_landmarks(cons
   }
   std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>> out;
   for (const auto& c : chosen)
-    out.emplace_back(s.point(c.x(), c.y(), c.z()).head<2>(), s.point(c.x(), c.y(), -c.z()).head<2>());
+    out.emplace_back(s.point(c.x(), c.y(), c.z()).head<2>(),
+                     s.point(c.x(), c.y(), -c.z()).head<2>());
   return out;
 }
 

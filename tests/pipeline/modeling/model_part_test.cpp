@@ -1,5 +1,5 @@
-#include "pipeline/mesh/mesh_checks.h"
 #include "pipeline/modeling/model_part.h"
+#include "pipeline/mesh/mesh_checks.h"
 #include "tests/pipeline/modeling/ground_truth.h"
 
 #include <gtest/gtest.h>
@@ -13,7 +13,8 @@ using testing::distance_to_polygon;
 
 std::vector<Eigen::Vector2d> circle(double cx, double cy, double r, int n = 200) {
   std::vector<Eigen::Vector2d> p;
-  for (int i = 0; i < n; ++i) p.emplace_back(cx + r * std::cos(2 * M_PI * i / n), cy + r * std::sin(2 * M_PI * i / n));
+  for (int i = 0; i < n; ++i)
+    p.emplace_back(cx + r * std::cos(2 * M_PI * i / n), cy + r * std::sin(2 * M_PI * i / n));
   return p;
 }
 
@@ -35,7 +36,8 @@ bool is_active(const PartModel& m, const ProjectionConstraint& c) {
 double max_mirror_error(const PartModel& m, const SymmetricPartMesh& topo) {
   double err = 0;
   for (int v = 0; v < topo.num_vertices(); ++v) {
-    const Eigen::Vector3d p = m.mesh.V.row(v), q = m.mesh.V.row(topo.mirror[static_cast<size_t>(v)]);
+    const Eigen::Vector3d p = m.mesh.V.row(v),
+                          q = m.mesh.V.row(topo.mirror[static_cast<size_t>(v)]);
     err = std::max(err, (m.plane.reflect(p) - q).norm());
   }
   return err;
@@ -156,7 +158,8 @@ TEST(ModelPart, ThicknessGrowsWithK) {
     in.outline = bean();
     in.thickness = k;
     ASSERT_TRUE(modeler.build(in)) << modeler.error();
-    const double thickness = modeler.model().mesh.V.col(2).maxCoeff() - modeler.model().mesh.V.col(2).minCoeff();
+    const double thickness =
+        modeler.model().mesh.V.col(2).maxCoeff() - modeler.model().mesh.V.col(2).minCoeff();
     EXPECT_GT(thickness, previous * 1.02) << "k = " << k;
     previous = thickness;
   }
@@ -179,7 +182,9 @@ TEST(ModelPart, NonConvexOutlineAtAnObliqueAngleIsAValidSolid) {
     EXPECT_LT(max_mirror_error(modeler.model(), modeler.topology()), 1e-3) << angle_deg;
     for (const auto& sc : modeler.model().silhouette_constraints)
       if (is_active(modeler.model(), sc)) {
-        EXPECT_LT(distance_to_polygon(in.outline, modeler.model().mesh.V.row(sc.vertex).head<2>().transpose()), 0.5);
+        EXPECT_LT(distance_to_polygon(in.outline,
+                                      modeler.model().mesh.V.row(sc.vertex).head<2>().transpose()),
+                  0.5);
       }
   }
 }

@@ -1,5 +1,5 @@
-#include "pipeline/modeling/model_part.h"
 #include "pipeline/modeling/silhouette_matching.h"
+#include "pipeline/modeling/model_part.h"
 #include "tests/pipeline/modeling/ground_truth.h"
 
 #include <gtest/gtest.h>
@@ -43,7 +43,9 @@ TEST(SilhouetteMatching, IsOneToOneAndKeepsTheOrderOfTheOutline) {
   int wraps = 0;
   for (size_t k = 0; k < match.vertices.size(); ++k) {
     const auto p = [&](size_t i) {
-      return outline_param(in.outline, rotated->V.row(match.vertices[i % match.vertices.size()]).head<2>().transpose());
+      return outline_param(
+          in.outline,
+          rotated->V.row(match.vertices[i % match.vertices.size()]).head<2>().transpose());
     };
     if (p(k + 1) < p(k)) ++wraps;
   }

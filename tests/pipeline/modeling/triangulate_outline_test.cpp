@@ -1,6 +1,6 @@
-#include "pipeline/modeling/symmetric_mesh.h"
 #include "pipeline/modeling/triangulate_outline.h"
 #include "pipeline/mesh/mesh_checks.h"
+#include "pipeline/modeling/symmetric_mesh.h"
 #include "tests/pipeline/modeling/ground_truth.h"
 
 #include <gtest/gtest.h>
@@ -27,7 +27,8 @@ TEST(TriangulateOutline, DenseNearlyEquilateralTrianglesInsideTheOutline) {
   EXPECT_GT(tri.F.rows(), 1600);  // paper: more than 1600 triangles per side
   double min_angle = 180, max_area = 0, sum_area = 0;
   for (Eigen::Index f = 0; f < tri.F.rows(); ++f) {
-    const Eigen::Vector2d a = tri.V.row(tri.F(f, 0)), b = tri.V.row(tri.F(f, 1)), c = tri.V.row(tri.F(f, 2));
+    const Eigen::Vector2d a = tri.V.row(tri.F(f, 0)), b = tri.V.row(tri.F(f, 1)),
+                          c = tri.V.row(tri.F(f, 2));
     const double area = 0.5 * ((b - a).x() * (c - a).y() - (c - a).x() * (b - a).y());
     EXPECT_GT(area, 0) << "face " << f << " is not counter-clockwise";
     max_area = std::max(max_area, area);
@@ -38,8 +39,8 @@ TEST(TriangulateOutline, DenseNearlyEquilateralTrianglesInsideTheOutline) {
       min_angle = std::min(min_angle, std::acos(u.dot(v) / (u.norm() * v.norm())) * 180 / M_PI);
     }
   }
-  EXPECT_GE(min_angle, 20.0);                                    // bounded in angle
-  EXPECT_LT(max_area, 3.0 * sum_area / tri.F.rows());            // capped by area
+  EXPECT_GE(min_angle, 20.0);                          // bounded in angle
+  EXPECT_LT(max_area, 3.0 * sum_area / tri.F.rows());  // capped by area
   // Boundary vertices lie on chords of the outline no longer than the target edge: within the
   // sagitta h^2 / (8 r) of it (here below 0.3 px for a minimum radius of curvature near 30 px).
   for (int b : tri.boundary)
@@ -60,7 +61,8 @@ TEST(TriangulateOutline, MirroredMeshIsClosedManifoldWithAnInvolutiveMirrorMap) 
   m.V.leftCols<2>().topRows(sym.num_seam + sym.num_side) = sym.domain;
   for (int f = 0; f < sym.num_side; ++f) {
     m.V.row(sym.num_seam + f).z() = 1;
-    m.V.row(sym.num_seam + sym.num_side + f) << sym.domain(sym.num_seam + f, 0), sym.domain(sym.num_seam + f, 1), -1;
+    m.V.row(sym.num_seam + sym.num_side + f) << sym.domain(sym.num_seam + f, 0),
+        sym.domain(sym.num_seam + f, 1), -1;
   }
   const MeshChecks c = check_mesh(m, {.count_self_intersections = false});
   EXPECT_TRUE(c.closed);
