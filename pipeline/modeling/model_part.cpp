@@ -184,7 +184,7 @@ bool PartModeler::build(const PartInput& input) {
     return false;
   }
   if (!orient(input.orientation, oriented_V_, model_.silhouette_constraints)) return false;
-  return refine();
+  return refine(options_.fit_iterations, options_.fibermesh.iterations);
 }
 
 bool PartModeler::orient(const SymmetryOrientation& o, Eigen::MatrixX3d& V,
@@ -349,7 +349,7 @@ bool PartModeler::solve_refined(const Eigen::MatrixX3d& start, int iterations,
   return true;
 }
 
-bool PartModeler::refine() {
+bool PartModeler::refine(int fit_iterations, int refine_iterations) {
   const bool rotated = std::abs(input_.orientation.angle_rad) >= 1e-9;
   model_.mesh.F = topology_->F;
   model_.active_constraints = model_.silhouette_constraints;
@@ -361,15 +361,14 @@ bool PartModeler::refine() {
     // When landmarks or a midline follow, this fit is an intermediate shape: skip the extra
     // multiplier steps that make its projections exact.
     const bool refinements_follow = !input_.landmarks.empty() || input_.midline.size() >= 2;
-    if (!solve_refined(oriented_V_, options_.fit_iterations, refinements_follow ? 0 : -1))
-      return false;
+    if (!solve_refined(oriented_V_, fit_iterations, refinements_follow ? 0 : -1)) return false;
   } else {
     model_.mesh.V = oriented_V_;  // the base shape is already optimised for its constraints
   }
   apply_landmark_targets(input_.landmarks, true);
   apply_midline_targets(true);
   if (model_.landmark_constraints.empty() && model_.midline_constraints.empty()) return true;
-  if (!solve_refined(model_.mesh.V)) return false;
+  if (!solve_refined(model_.mesh.V, refine_iterations)) return false;
   // Further rounds re-match the outline to the optimised silhouette.
   for (int round = 1; rotated && round < options_.silhouette_rounds; ++round) {
     std::vector<ProjectionConstraint> next;
@@ -408,7 +407,8 @@ bool PartModeler::set_orientation(const SymmetryOrientation& orientation) {
   input_.orientation = orientation;
   model_.warnings.clear();
   if (!orient(orientation, oriented_V_, model_.silhouette_constraints)) return false;
-  return refine();
+  // The finger is still on the plane: fewer alternations; build() gives the full result.
+  return refine(options_.interactive_rotation_iterations, options_.interactive_rotation_iterations);
 }
 
 std::optional<TriMesh> PartModeler::oriented_base(const SymmetryOrientation& orientation) {

@@ -55,7 +55,8 @@ struct ModelPartOptions {
   double min_midline_angle_deg = 1.0;  // below it the midline is the outline itself
   // Alternations after a landmark or midline move: the shape starts from the converged one.
   int interactive_iterations = 2;
-  int interactive_multiplier_steps = 3;  // the constraint offsets carry over from the last solve
+  int interactive_multiplier_steps = 3;     // the constraint offsets carry over from the last solve
+  int interactive_rotation_iterations = 3;  // per solve while the plane is being turned
 };
 
 struct PartModel {
@@ -105,7 +106,7 @@ class PartModeler {
   bool orient(const SymmetryOrientation& orientation, Eigen::MatrixX3d& V,
               std::vector<ProjectionConstraint>& silhouette);
   bool match_silhouette(const Eigen::MatrixX3d& V, std::vector<ProjectionConstraint>& silhouette);
-  bool refine();
+  bool refine(int fit_iterations, int refine_iterations);
   void apply_landmark_targets(const std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>>& lm,
                               bool reselect);
   void apply_midline_targets(bool reselect);
