@@ -150,7 +150,7 @@ int run_build(int argc, char** argv) {
     rp.silhouette_constraints = p.silhouette_constraints;
     rp.landmark_constraints = p.landmark_constraints;
     rp.midline_constraints = p.midline_constraints;
-    rp.checks = check_mesh(p.mesh);
+    rp.checks = p.checks;
     if (!rp.checks.closed || !rp.checks.manifold || rp.checks.self_intersections > 0 ||
         rp.checks.volume <= 0) {
       std::fprintf(stderr,

@@ -65,8 +65,8 @@ CreatureBuild build_creature(const Annotations& ann, const BuildOptions& options
     // A midline or landmark that contradicts the outline at this plane can fold the surface, and
     // so can a sharp corner matched too tightly. Drop the refinements one at a time, then match
     // the outline more loosely, rather than print a broken part; and say so.
-    auto folded = [&] { return check_mesh(modeler.model().mesh).self_intersections > 0; };
-    for (int attempt = 0; attempt < 5 && folded(); ++attempt) {
+    r.checks = check_mesh(modeler.model().mesh);
+    for (int attempt = 0; attempt < 5 && r.checks.self_intersections > 0; ++attempt) {
       std::string change;
       if (!in.midline.empty()) {
         in.midline.clear();
@@ -93,6 +93,7 @@ CreatureBuild build_creature(const Annotations& ann, const BuildOptions& options
       out.warnings.push_back("part \"" + part.name + "\": " + change +
                              ": otherwise the surface folds onto itself at this symmetry plane; "
                              "check that the annotations match the drawing");
+      r.checks = check_mesh(modeler.model().mesh);
     }
     const PartModel& m = modeler.model();
     r.mesh = m.mesh;

@@ -8,6 +8,7 @@
 #pragma once
 
 #include "pipeline/io/annotations.h"
+#include "pipeline/mesh/mesh_checks.h"
 #include "pipeline/modeling/auto_orientation.h"
 #include "pipeline/modeling/model_part.h"
 
@@ -30,6 +31,7 @@ struct PartResult {
   bool orientation_estimated = false;  // "auto"
   double auto_asymmetry_px = 0.0;
   std::optional<std::string> mirrored_from;
+  MeshChecks checks;  // of `mesh` (a translation by depth_offset changes none of them)
   int silhouette_constraints = 0;
   int landmark_constraints = 0;
   int midline_constraints = 0;

@@ -160,15 +160,12 @@ void SymmetricFiberMeshSolver::build_patterns() {
     return topo_.is_seam(v) ? -1 : (topo_.is_front(v) ? v - ns : v - ns - nside);
   };
   // b and c of a vertex are numbered next to each other; the factorisation orders the rest.
-  std::vector<int> order(static_cast<size_t>(num_ab_));
-  for (int k = 0; k < num_ab_; ++k) order[static_cast<size_t>(k)] = k;
   a_index_.assign(static_cast<size_t>(num_ab_), -1);
   b_index_.assign(static_cast<size_t>(num_ab_), -1);
   c_index_.assign(static_cast<size_t>(num_c_), -1);
   int next_bc = 0;
-  for (int k = 0; k < num_ab_; ++k) {
-    const int p = order[static_cast<size_t>(k)];
-    a_index_[static_cast<size_t>(p)] = k;
+  for (int p = 0; p < num_ab_; ++p) {
+    a_index_[static_cast<size_t>(p)] = p;
     b_index_[static_cast<size_t>(p)] = next_bc++;
     if (p >= ns) c_index_[static_cast<size_t>(p - ns)] = next_bc++;
   }

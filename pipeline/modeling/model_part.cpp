@@ -34,6 +34,9 @@ Eigen::Vector2d polyline_point(const std::vector<Eigen::Vector2d>& line, double 
   return line.back();
 }
 
+// At angle 0 the base shape is the result and the symmetry curve is the outline.
+bool in_drawing_plane(const SymmetryOrientation& o) { return std::abs(o.angle_rad) < 1e-9; }
+
 std::vector<ProjectionConstraint> seam_constraints(const SymmetricPartMesh& topo) {
   std::vector<ProjectionConstraint> c;
   c.reserve(static_cast<size_t>(topo.num_seam));
@@ -177,7 +180,7 @@ bool PartModeler::build(const PartInput& input) {
   solver_->set_reference_shape(V);
   solver_->set_constraints(seam_constraints(topo));
   // Exact outline targets matter only when the base shape is the result (angle 0).
-  const bool rotated = std::abs(input.orientation.angle_rad) >= 1e-9;
+  const bool rotated = !in_drawing_plane(input.orientation);
   base_V_ = solver_->solve(V, 0, rotated ? 0 : -1);
   if (solver_->failed() || !base_V_.allFinite()) {
     error_ = "the base shape optimisation failed";
@@ -191,7 +194,7 @@ bool PartModeler::orient(const SymmetryOrientation& o, Eigen::MatrixX3d& V,
                          std::vector<ProjectionConstraint>& silhouette) {
   model_.plane = symmetry_plane(o, pivot_);
   solver_->set_plane(model_.plane);
-  if (std::abs(o.angle_rad) < 1e-9) {
+  if (in_drawing_plane(o)) {
     V = base_V_;
     silhouette = seam_constraints(*topology_);
     return true;
@@ -245,7 +248,7 @@ void PartModeler::apply_midline_targets(bool reselect) {
   model_.midline_constraints.clear();
   const auto& m = input_.midline;
   if (m.size() < 2) return;
-  if (std::abs(input_.orientation.angle_rad) < options_.min_midline_angle_deg * M_PI / 180.0) {
+  if (!midline_applies()) {
     if (reselect)
       model_.warnings.push_back("midline ignored: at angle 0 the symmetry curve is the outline");
     return;
@@ -336,6 +339,11 @@ std::vector<ProjectionConstraint> PartModeler::merged_constraints(bool with_refi
   return all;
 }
 
+bool PartModeler::midline_applies() const {
+  return input_.midline.size() >= 2 &&
+         std::abs(input_.orientation.angle_rad) >= options_.min_midline_angle_deg * M_PI / 180.0;
+}
+
 bool PartModeler::solve_refined(const Eigen::MatrixX3d& start, int iterations,
                                 int multiplier_steps) {
   model_.active_constraints = merged_constraints(true);
@@ -350,7 +358,7 @@ bool PartModeler::solve_refined(const Eigen::MatrixX3d& start, int iterations,
 }
 
 bool PartModeler::refine(int fit_iterations, int refine_iterations) {
-  const bool rotated = std::abs(input_.orientation.angle_rad) >= 1e-9;
+  const bool rotated = !in_drawing_plane(input_.orientation);
   model_.mesh.F = topology_->F;
   model_.active_constraints = model_.silhouette_constraints;
   if (rotated) {
@@ -360,7 +368,7 @@ bool PartModeler::refine(int fit_iterations, int refine_iterations) {
     model_.midline_constraints.clear();
     // When landmarks or a midline follow, this fit is an intermediate shape: skip the extra
     // multiplier steps that make its projections exact.
-    const bool refinements_follow = !input_.landmarks.empty() || input_.midline.size() >= 2;
+    const bool refinements_follow = !input_.landmarks.empty() || midline_applies();
     if (!solve_refined(oriented_V_, fit_iterations, refinements_follow ? 0 : -1)) return false;
   } else {
     model_.mesh.V = oriented_V_;  // the base shape is already optimised for its constraints
@@ -416,7 +424,7 @@ std::optional<TriMesh> PartModeler::oriented_base(const SymmetryOrientation& ori
   Eigen::MatrixX3d V;
   std::vector<ProjectionConstraint> silhouette;
   if (!orient(orientation, V, silhouette)) return std::nullopt;
-  if (std::abs(orientation.angle_rad) >= 1e-9) {
+  if (!in_drawing_plane(orientation)) {
     std::swap(model_.silhouette_constraints, silhouette);
     solver_->set_constraints(merged_constraints(false));
     std::swap(model_.silhouette_constraints, silhouette);

@@ -105,6 +105,7 @@ class PartModeler {
  private:
   bool orient(const SymmetryOrientation& orientation, Eigen::MatrixX3d& V,
               std::vector<ProjectionConstraint>& silhouette);
+  bool midline_applies() const;  // a midline is given and the plane is off the drawing plane
   bool match_silhouette(const Eigen::MatrixX3d& V, std::vector<ProjectionConstraint>& silhouette);
   bool refine(int fit_iterations, int refine_iterations);
   void apply_landmark_targets(const std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>>& lm,
