@@ -8,7 +8,8 @@
 #                     seed corpus tests/fuzz/corpus (which is never modified), with
 #                     tests/fuzz/annotations.dict;
 #   polygon_fuzz      (tests/fuzz/polygon_fuzz.cpp, the Boost.Geometry predicates underneath)
-#                     for SECONDS/3 (at least 5 s) from an empty corpus.
+#                     for SECONDS/3 (at least 5 s) from tests/fuzz/polygon_corpus (inputs that
+#                     once failed, kept as regressions).
 # Exits non-zero if either finds a crash, a sanitizer report, a leak, a timeout or a broken
 # property; the failing input is then kept in build-fuzz/fuzz-artifacts/.
 set -euo pipefail
@@ -58,7 +59,7 @@ run() {
 cp -r tests/fuzz/corpus "$work/annotations-corpus"
 run annotations_fuzz "$seconds" "$work/annotations-corpus" -max_len=65536 \
   -dict=tests/fuzz/annotations.dict
-mkdir "$work/polygon-corpus"
+cp -r tests/fuzz/polygon_corpus "$work/polygon-corpus"
 run polygon_fuzz "$polygon_seconds" "$work/polygon-corpus" -max_len=4096
 
 for line in "${summary[@]}"; do echo "fuzz: $line"; done

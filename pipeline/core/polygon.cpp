@@ -9,6 +9,11 @@
 
 // GCC's flow analysis flags Boost.Geometry's rescaling code (rescale_policy.hpp) as possibly
 // using an uninitialised factor after inlining; it is assigned on every path that reads it.
+// Boost 1.74 snaps both inputs to an integer grid before overlaying them ("rescaling"), and on
+// needle-thin polygons sharing a vertex that gives gross errors (an overlap as large as the
+// bigger polygon). Later Boost releases drop the rescaling by default; this is the same switch.
+// This is the only translation unit that includes Boost.Geometry, so the setting is uniform.
+#define BOOST_GEOMETRY_NO_ROBUSTNESS
 #if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
@@ -95,6 +100,10 @@ BMultiPolygon intersection(const Polygon& a, const Polygon& b) {
   if (signed_area(a) == 0.0 || signed_area(b) == 0.0) return out;
   try {
     bg::intersection(to_boost(a), to_boost(b), out);
+    // An overlap can be no larger than either polygon; a result that is has gone wrong inside
+    // the overlay, and no answer is better than a wrong one.
+    const double limit = std::min(std::abs(signed_area(a)), std::abs(signed_area(b)));
+    if (!(bg::area(out) <= limit * (1 + 1e-9))) out.clear();
   } catch (...) {
     out.clear();
   }

@@ -200,5 +200,19 @@ TEST(PolygonOverlap, DegenerateInputNeverThrows) {
   });
 }
 
+// Found by polygon_fuzz: a needle triangle sharing a vertex with a large pentagon. Boost 1.74's
+// default rescaling returned the pentagon's whole area (427962 px^2) as the overlap.
+TEST(PolygonOverlap, NeedleSharingAVertexStaysWithinTheNeedle) {
+  const Polygon needle = {{0, -0.125}, {-0.125, -0.375}, {1458.75, 2912.125}};
+  const Polygon pentagon = {
+      {0, -0.125}, {-0.125, -288.125}, {130, 0}, {672, -2880}, {31.875, 1638.5}};
+  const double needle_area = std::abs(signed_area(needle));
+  for (const auto& [p, q] : {std::pair{needle, pentagon}, std::pair{pentagon, needle}}) {
+    const double area = overlap_area(p, q);
+    EXPECT_GE(area, 0.0);
+    EXPECT_LE(area, needle_area * (1 + 1e-9));
+  }
+}
+
 }  // namespace
 }  // namespace cs::polygon
