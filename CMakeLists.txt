@@ -8,6 +8,14 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 
+# Developers' machines share compiled objects across work trees when ccache is installed; CI
+# does not install it and builds as before.
+find_program(CS_CCACHE ccache)
+if(CS_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  set(CMAKE_C_COMPILER_LAUNCHER ${CS_CCACHE})
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CS_CCACHE})
+endif()
+
 option(CS_BUILD_TESTS "Build the test suite" ON)
 option(CS_BUILD_BENCHMARKS "Build the benchmarks" ON)
 option(CS_WARNINGS_AS_ERRORS "Treat warnings as errors" OFF)

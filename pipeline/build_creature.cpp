@@ -98,9 +98,14 @@ CreatureBuild build_creature(const Annotations& ann, const BuildOptions& options
     const PartModel& m = modeler.model();
     r.mesh = m.mesh;
     r.plane = m.plane;
+    r.mirror = modeler.topology().mirror;
+    r.constraints = m.active_constraints;
+    for (const auto& c : m.silhouette_constraints) r.silhouette_vertices.push_back(c.vertex);
+    r.pivot = modeler.pivot();
     if (part.depth_offset != 0.0) {
       r.mesh.V.col(2).array() += part.depth_offset;
       r.plane.offset -= r.plane.normal.z() * part.depth_offset;
+      r.pivot.z() += part.depth_offset;
     }
     r.silhouette_constraints = static_cast<int>(m.silhouette_constraints.size());
     r.landmark_constraints = static_cast<int>(m.landmark_constraints.size());

@@ -32,6 +32,11 @@ struct PartResult {
   double auto_asymmetry_px = 0.0;
   std::optional<std::string> mirrored_from;
   MeshChecks checks;  // of `mesh` (a translation by depth_offset changes none of them)
+  // What texturing needs from the modelling (drawing frame; vertex indices into `mesh`):
+  std::vector<int> mirror;  // #V: the vertex's mirror partner across `plane` (itself on the seam)
+  std::vector<ProjectionConstraint> constraints;  // silhouette, landmark and midline constraints
+  std::vector<int> silhouette_vertices;           // the seam/rim vertices on the outline
+  Eigen::Vector3d pivot = Eigen::Vector3d::Zero();
   int silhouette_constraints = 0;
   int landmark_constraints = 0;
   int midline_constraints = 0;
