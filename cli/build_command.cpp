@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "cli/commands.h"
+#include "pipeline/assemble_creature.h"
 #include "pipeline/build_creature.h"
 #include "pipeline/io/atomic_file.h"
 #include "pipeline/io/image_io.h"
@@ -133,7 +134,6 @@ int run_build(int argc, char** argv) {
   }
 
   BuildReport report;
-  std::vector<NamedMesh> objects;
   for (size_t i = 0; i < built.parts.size(); ++i) {
     const PartResult& p = built.parts[i];
     const PartAnnotation& a = annotations.parts[i];
@@ -162,13 +162,21 @@ int run_build(int argc, char** argv) {
       return 1;
     }
     report.parts.push_back(rp);
-    objects.push_back({p.name, p.mesh});
   }
   report.warnings = built.warnings;
-  if (objects.size() > 1)
-    report.warnings.push_back(
-        "parts are written as separate closed objects: positioning and the union of parts are "
-        "not built yet, so the objects may overlap");
+
+  // Stage: texture and assemble (paper 4.3, 5.2).
+  t = Clock::now();
+  const AssembledCreature assembled = assemble_creature(annotations, built);
+  const double assemble_ms = ms_since(t);
+  if (!assembled.ok()) {
+    std::fprintf(stderr, "creatureshop build: stage assemble failed: %s\n",
+                 assembled.error.c_str());
+    return 1;
+  }
+  report.warnings.insert(report.warnings.end(), assembled.warnings.begin(),
+                         assembled.warnings.end());
+  std::vector<NamedMesh> objects{{"creature", assembled.mesh}};
   for (const char* missing :
        {"creature.mtl", "creature_texture.png", "creature.3mf", "creature.glb", "preview.png"})
     report.warnings.push_back(std::string(missing) +
@@ -202,7 +210,9 @@ int run_build(int argc, char** argv) {
   report.objects = written.objects;
   const double export_ms = ms_since(t);
   report.timings_ms = {
-      {"load", load_ms}, {"model", model_ms}, {"export", export_ms}, {"total", ms_since(t_total)}};
+      {"load", load_ms},         {"model", model_ms},   {"texture", assembled.texture_ms},
+      {"assemble", assemble_ms - assembled.texture_ms}, {"export", export_ms},
+      {"total", ms_since(t_total)}};
   const fs::path report_tmp = temporary_path_for(report_path);
   std::string err = write_file_atomically(report_tmp, report_json(report));
   if (err.empty()) err = commit_temporary(obj_tmp, obj_path);

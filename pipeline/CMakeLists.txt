@@ -20,10 +20,13 @@ file(GLOB CS_PIPELINE_SOURCES CONFIGURE_DEPENDS
 list(REMOVE_ITEM CS_PIPELINE_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/core/polygon.cpp)  # in cs_annotations
 add_library(cs_pipeline STATIC ${CS_PIPELINE_SOURCES})
 target_include_directories(cs_pipeline PUBLIC ${PROJECT_SOURCE_DIR})
-target_include_directories(cs_pipeline SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+# OpenCV is public: cs::TexturedMesh holds its texture as a cv::Mat.
+target_include_directories(cs_pipeline SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(cs_pipeline
-  PUBLIC cs_annotations Eigen3::Eigen
-  PRIVATE CGAL::CGAL nlohmann_json::nlohmann_json ${OpenCV_LIBS} Threads::Threads cs_warnings)
+  PUBLIC cs_annotations Eigen3::Eigen ${OpenCV_LIBS}
+  PRIVATE CGAL::CGAL nlohmann_json::nlohmann_json Threads::Threads cs_warnings)
+# CGAL's sparse solvers (smooth_shape, fairing) run on Eigen.
+target_compile_definitions(cs_pipeline PRIVATE CGAL_EIGEN3_ENABLED)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/capture/CMakeLists.txt)
   add_subdirectory(capture)
 endif()

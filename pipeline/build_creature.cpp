@@ -1,5 +1,6 @@
 #include "pipeline/build_creature.h"
 
+#include "pipeline/assembly/position_parts.h"
 #include "pipeline/core/polygon.h"
 #include "pipeline/mesh/mesh_checks.h"
 #include "pipeline/modeling/symmetry_plane.h"
@@ -102,11 +103,6 @@ CreatureBuild build_creature(const Annotations& ann, const BuildOptions& options
     r.constraints = m.active_constraints;
     for (const auto& c : m.silhouette_constraints) r.silhouette_vertices.push_back(c.vertex);
     r.pivot = modeler.pivot();
-    if (part.depth_offset != 0.0) {
-      r.mesh.V.col(2).array() += part.depth_offset;
-      r.plane.offset -= r.plane.normal.z() * part.depth_offset;
-      r.pivot.z() += part.depth_offset;
-    }
     r.silhouette_constraints = static_cast<int>(m.silhouette_constraints.size());
     r.landmark_constraints = static_cast<int>(m.landmark_constraints.size());
     r.midline_constraints = static_cast<int>(m.midline_constraints.size());
@@ -114,6 +110,7 @@ CreatureBuild build_creature(const Annotations& ann, const BuildOptions& options
     out.warnings.insert(out.warnings.end(), r.warnings.begin(), r.warnings.end());
     out.parts.push_back(std::move(r));
   }
+  out.placements = position_parts(ann, out.parts, options.positioning);
   return out;
 }
 

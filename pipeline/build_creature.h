@@ -2,9 +2,8 @@
 //
 // In: validated annotations (image coordinates). Out: per part, the modelled closed mesh in the
 // drawing frame (X = u, Y = H - v, Z toward the viewer, pixels), its symmetry plane and what it
-// honours; or the stage and part at which building failed. Positioning, texturing and the union
-// of parts come with the assembly stages; until then each part keeps its own plane through its
-// outline (or junction) at Z = depth_offset.
+// honours, each part positioned in depth against its parent (pipeline/assembly/position_parts.h);
+// or the stage and part at which building failed.
 #pragma once
 
 #include "pipeline/io/annotations.h"
@@ -18,9 +17,23 @@
 
 namespace cs {
 
+struct PositionPartsOptions {
+  double min_normal_z = 0.05;  // see pipeline/assembly/position_parts.h
+};
+
+struct PartPlacement {
+  enum class Rule { kRoot, kIntersecting, kCentral, kBiasedNear, kBiasedFar, kNoOverlap };
+  Rule rule = Rule::kRoot;
+  double dz = 0.0;                        // translation along Z, depth_offset included
+  std::optional<Eigen::Vector3d> anchor;  // the point the plane was moved through
+  // A twin whose surface anchor left it apart from its parent, put at the parent's middle depth.
+  bool biased_fallback = false;
+};
+
 struct BuildOptions {
   ModelPartOptions modeling;
   AutoOrientationOptions auto_orientation;
+  PositionPartsOptions positioning;
 };
 
 struct PartResult {
@@ -44,7 +57,8 @@ struct PartResult {
 };
 
 struct CreatureBuild {
-  std::vector<PartResult> parts;
+  std::vector<PartResult> parts;  // positioned (paper 5.2), depth_offset applied
+  std::vector<PartPlacement> placements;
   std::vector<std::string> warnings;
   std::string error;         // empty on success
   std::string failed_stage;  // e.g. "model"

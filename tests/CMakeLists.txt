@@ -11,9 +11,14 @@ function(cs_add_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endfunction()
 
-foreach(dir pipeline/io pipeline/modeling pipeline/mesh pipeline/capture cli
-            printer_link firmware_host firmware_host/camera systemd touch_ui render)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+# Every test folder with a CMakeLists.txt, two levels deep (tests/ mirrors the source tree); the
+# fuzz targets build only in the fuzz preset.
+file(GLOB CS_TEST_DIRS RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} CONFIGURE_DEPENDS
+     ${CMAKE_CURRENT_SOURCE_DIR}/*/CMakeLists.txt ${CMAKE_CURRENT_SOURCE_DIR}/*/*/CMakeLists.txt)
+list(SORT CS_TEST_DIRS)
+foreach(file ${CS_TEST_DIRS})
+  get_filename_component(dir ${file} DIRECTORY)
+  if(NOT dir STREQUAL "fuzz")
     add_subdirectory(${dir})
   endif()
 endforeach()

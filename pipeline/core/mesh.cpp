@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 
 namespace cs {
 
@@ -72,8 +73,8 @@ Eigen::MatrixX3d face_normals(const Eigen::MatrixX3d& V, const Eigen::MatrixX3i&
   return N;
 }
 
-std::optional<Eigen::Vector3d> front_surface_point(const TriMesh& mesh, const Eigen::Vector2d& q) {
-  std::optional<Eigen::Vector3d> best;
+std::vector<double> surface_depths_along_z(const TriMesh& mesh, const Eigen::Vector2d& q) {
+  std::vector<double> depths;
   for (Eigen::Index f = 0; f < mesh.F.rows(); ++f) {
     const Eigen::Vector3d a = mesh.V.row(mesh.F(f, 0)), b = mesh.V.row(mesh.F(f, 1)),
                           c = mesh.V.row(mesh.F(f, 2));
@@ -85,10 +86,19 @@ std::optional<Eigen::Vector3d> front_surface_point(const TriMesh& mesh, const Ei
     const double l0 = 1.0 - l1 - l2;
     constexpr double eps = -1e-12;
     if (l0 < eps || l1 < eps || l2 < eps) continue;
-    const double z = l0 * a.z() + l1 * b.z() + l2 * c.z();
-    if (!best || z > best->z()) best = Eigen::Vector3d(q.x(), q.y(), z);
+    depths.push_back(l0 * a.z() + l1 * b.z() + l2 * c.z());
   }
-  return best;
+  std::sort(depths.begin(), depths.end(), std::greater<>());
+  depths.erase(std::unique(depths.begin(), depths.end(),
+                           [](double x, double y) { return std::abs(x - y) < 1e-9; }),
+               depths.end());
+  return depths;
+}
+
+std::optional<Eigen::Vector3d> front_surface_point(const TriMesh& mesh, const Eigen::Vector2d& q) {
+  const std::vector<double> depths = surface_depths_along_z(mesh, q);
+  if (depths.empty()) return std::nullopt;
+  return Eigen::Vector3d(q.x(), q.y(), depths.front());
 }
 
 double mean_edge_length(const Eigen::MatrixX3d& V, const Eigen::MatrixX3i& F) {

@@ -31,6 +31,11 @@ Eigen::MatrixX3d face_normals(const Eigen::MatrixX3d& V, const Eigen::MatrixX3i&
 // ray from +Z along -Z with the largest Z, or nullopt when the ray misses the mesh.
 std::optional<Eigen::Vector3d> front_surface_point(const TriMesh& mesh, const Eigen::Vector2d& xy);
 
+// The depths Z of every crossing of the line through drawing-frame point (X, Y) along Z with the
+// surface, nearest the viewer (largest Z) first; crossings closer than 1e-9 (a line through a
+// shared edge or vertex) count once.
+std::vector<double> surface_depths_along_z(const TriMesh& mesh, const Eigen::Vector2d& xy);
+
 // Mean length of the unique edges.
 double mean_edge_length(const Eigen::MatrixX3d& V, const Eigen::MatrixX3i& F);
 

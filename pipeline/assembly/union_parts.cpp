@@ -1,0 +1,473 @@
+// Boolean union of the parts on CGAL Polygon Mesh Processing (see union_parts.h). This is the
+// assembly's only CGAL-heavy translation unit: corefinement, AABB closest points, remeshing and
+// smoothing live here together so that the build pays for their templates once.
+#include "pipeline/assembly/union_parts.h"
+
+#include "pipeline/mesh/mesh_checks.h"
+
+#include <CGAL/AABB_traits.h>
+#include <CGAL/AABB_tree.h>
+#include <CGAL/AABB_triangle_primitive.h>
+#include <CGAL/Cartesian_converter.h>
+#include <CGAL/Exact_predicates_exact_constructions_kernel.h>
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Polygon_mesh_processing/connected_components.h>
+#include <CGAL/Polygon_mesh_processing/corefinement.h>
+#include <CGAL/Polygon_mesh_processing/intersection.h>
+#include <CGAL/Polygon_mesh_processing/remesh.h>
+#include <CGAL/Polygon_mesh_processing/smooth_shape.h>
+#include <CGAL/Surface_mesh.h>
+
+#include <Eigen/Sparse>
+#include <Eigen/SparseCholesky>
+
+#include <chrono>
+#include <limits>
+#include <map>
+#include <queue>
+
+namespace cs {
+namespace {
+
+namespace PMP = CGAL::Polygon_mesh_processing;
+namespace params = PMP::parameters;
+
+using K = CGAL::Exact_predicates_inexact_constructions_kernel;
+using EK = CGAL::Exact_predicates_exact_constructions_kernel;
+using Mesh = CGAL::Surface_mesh<K::Point_3>;
+using VertexIndex = Mesh::Vertex_index;
+using FaceIndex = Mesh::Face_index;
+using EdgeIndex = Mesh::Edge_index;
+using ExactPointMap = Mesh::Property_map<VertexIndex, EK::Point_3>;
+using ExactComputedMap = Mesh::Property_map<VertexIndex, bool>;
+using FaceIntMap = Mesh::Property_map<FaceIndex, int>;
+
+double ms_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// The vertex point map of CGAL's consecutive-booleans example: corefinement reads and writes
+// exact points, the mesh keeps their rounded copies, so a later union starts from the exact
+// intersection points of the earlier ones rather than from their rounding.
+struct CorefPointMap {
+  using value_type = EK::Point_3;
+  using reference = const EK::Point_3&;
+  using key_type = VertexIndex;
+  using category = boost::read_write_property_map_tag;
+
+  ExactPointMap* exact = nullptr;
+  ExactComputedMap* computed = nullptr;
+  Mesh* mesh = nullptr;
+
+  friend reference get(const CorefPointMap& map, key_type v) {
+    if (!(*map.computed)[v]) {
+      (*map.exact)[v] = CGAL::Cartesian_converter<K, EK>()(map.mesh->point(v));
+      (*map.computed)[v] = true;
+    }
+    return (*map.exact)[v];
+  }
+  friend void put(const CorefPointMap& map, key_type v, const EK::Point_3& p) {
+    (*map.computed)[v] = true;
+    (*map.exact)[v] = p;
+    map.mesh->point(v) = CGAL::Cartesian_converter<EK, K>()(p);
+  }
+};
+
+struct ExactMesh {
+  Mesh mesh;
+  ExactPointMap exact;
+  ExactComputedMap computed;
+  FaceIntMap part, face;
+
+  void attach() {
+    exact = mesh.add_property_map<VertexIndex, EK::Point_3>("v:exact").first;
+    computed = mesh.add_property_map<VertexIndex, bool>("v:exact_computed", false).first;
+    part = mesh.add_property_map<FaceIndex, int>("f:part", -1).first;
+    face = mesh.add_property_map<FaceIndex, int>("f:face", -1).first;
+  }
+  CorefPointMap point_map() { return CorefPointMap{&exact, &computed, &mesh}; }
+};
+
+// Carries each face's origin (part, face of that part) through corefinement.
+struct OriginVisitor : public PMP::Corefinement::Default_visitor<Mesh> {
+  std::map<const Mesh*, std::pair<FaceIntMap, FaceIntMap>>* maps = nullptr;
+  std::pair<int, int> current{-1, -1};
+
+  void before_subface_creations(FaceIndex f_old, Mesh& tm) {
+    auto& m = maps->at(&tm);
+    current = {m.first[f_old], m.second[f_old]};
+  }
+  void after_subface_created(FaceIndex f_new, Mesh& tm) {
+    auto& m = maps->at(&tm);
+    m.first[f_new] = current.first;
+    m.second[f_new] = current.second;
+  }
+  void after_face_copy(FaceIndex f_src, const Mesh& tm_src, FaceIndex f_tgt, Mesh& tm_tgt) {
+    auto& s = maps->at(&tm_src);
+    auto& t = maps->at(&tm_tgt);
+    t.first[f_tgt] = s.first[f_src];
+    t.second[f_tgt] = s.second[f_src];
+  }
+};
+
+bool to_surface_mesh(const TriMesh& in, Mesh& out) {
+  std::vector<VertexIndex> vi;
+  vi.reserve(static_cast<size_t>(in.V.rows()));
+  for (Eigen::Index v = 0; v < in.V.rows(); ++v)
+    vi.push_back(out.add_vertex(K::Point_3(in.V(v, 0), in.V(v, 1), in.V(v, 2))));
+  for (Eigen::Index f = 0; f < in.F.rows(); ++f) {
+    const FaceIndex face = out.add_face(vi[static_cast<size_t>(in.F(f, 0))],
+                                        vi[static_cast<size_t>(in.F(f, 1))],
+                                        vi[static_cast<size_t>(in.F(f, 2))]);
+    if (face == Mesh::null_face()) return false;
+  }
+  return true;
+}
+
+int count_components(const Mesh& mesh) {
+  auto fcc = std::vector<std::size_t>(mesh.number_of_faces());
+  std::map<FaceIndex, std::size_t> index;
+  std::size_t i = 0;
+  for (FaceIndex f : mesh.faces()) index[f] = i++;
+  auto map = boost::make_assoc_property_map(index);
+  std::map<FaceIndex, std::size_t> comp;
+  auto cmap = boost::make_assoc_property_map(comp);
+  return static_cast<int>(
+      PMP::connected_components(mesh, cmap, params::face_index_map(map)));
+}
+
+// Compacts the mesh and copies it out; `vertex_of` / `face_of` give the new index of each
+// element of the compacted mesh, in order.
+TriMesh to_tri_mesh(Mesh& mesh) {
+  mesh.collect_garbage();
+  TriMesh out;
+  out.V.resize(static_cast<Eigen::Index>(mesh.number_of_vertices()), 3);
+  for (VertexIndex v : mesh.vertices()) {
+    const auto& p = mesh.point(v);
+    out.V.row(static_cast<Eigen::Index>(v.idx())) << p.x(), p.y(), p.z();
+  }
+  out.F.resize(static_cast<Eigen::Index>(mesh.number_of_faces()), 3);
+  for (FaceIndex f : mesh.faces()) {
+    int k = 0;
+    for (VertexIndex v : CGAL::vertices_around_face(mesh.halfedge(f), mesh))
+      out.F(static_cast<Eigen::Index>(f.idx()), k++) = static_cast<int>(v.idx());
+  }
+  return out;
+}
+
+// Vertices within `radius` (along edges) of a vertex on a marked edge.
+std::vector<char> band_vertices(const Mesh& mesh, const Mesh::Property_map<EdgeIndex, bool>& marked,
+                                double radius) {
+  std::vector<double> dist(mesh.number_of_vertices() + mesh.number_of_removed_vertices(),
+                           std::numeric_limits<double>::infinity());
+  using Item = std::pair<double, VertexIndex>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<>> queue;
+  for (EdgeIndex e : mesh.edges()) {
+    if (!marked[e]) continue;
+    for (int k = 0; k < 2; ++k) {
+      const VertexIndex v = mesh.vertex(e, static_cast<unsigned>(k));
+      if (dist[v.idx()] > 0) {
+        dist[v.idx()] = 0;
+        queue.push({0.0, v});
+      }
+    }
+  }
+  while (!queue.empty()) {
+    const auto [d, v] = queue.top();
+    queue.pop();
+    if (d > dist[v.idx()]) continue;
+    for (auto h : CGAL::halfedges_around_target(mesh.halfedge(v), mesh)) {
+      const VertexIndex u = mesh.source(h);
+      const double nd = d + std::sqrt(CGAL::squared_distance(mesh.point(u), mesh.point(v)));
+      if (nd <= radius && nd < dist[u.idx()]) {
+        dist[u.idx()] = nd;
+        queue.push({nd, u});
+      }
+    }
+  }
+  std::vector<char> in(dist.size(), 0);
+  for (std::size_t i = 0; i < dist.size(); ++i) in[i] = std::isfinite(dist[i]) ? 1 : 0;
+  return in;
+}
+
+using Triangles = std::vector<K::Triangle_3>;
+using Primitive = CGAL::AABB_triangle_primitive<K, Triangles::const_iterator>;
+using Tree = CGAL::AABB_tree<CGAL::AABB_traits<K, Primitive>>;
+
+struct PartTree {
+  Triangles triangles;
+  std::unique_ptr<Tree> tree;
+};
+
+// Barycentric interpolation of per-vertex values of face f of `mesh` at point p (on or near it).
+Eigen::Vector2d interpolate(const TriMesh& mesh, const Eigen::MatrixX2d& values, int f,
+                            const Eigen::Vector3d& p) {
+  const Eigen::Vector3d a = mesh.V.row(mesh.F(f, 0)), b = mesh.V.row(mesh.F(f, 1)),
+                        c = mesh.V.row(mesh.F(f, 2));
+  const Eigen::Vector3d n = (b - a).cross(c - a);
+  const double area2 = n.squaredNorm();
+  Eigen::Vector3d w(1.0 / 3, 1.0 / 3, 1.0 / 3);
+  if (area2 > 0) {
+    w[0] = (b - p).cross(c - p).dot(n) / area2;
+    w[1] = (c - p).cross(a - p).dot(n) / area2;
+    w[2] = 1.0 - w[0] - w[1];
+  }
+  return w[0] * values.row(mesh.F(f, 0)).transpose() + w[1] * values.row(mesh.F(f, 1)).transpose() +
+         w[2] * values.row(mesh.F(f, 2)).transpose();
+}
+
+// Harmonic map of `coords` over the free vertices, the others fixed; cotangent weights clamped
+// to be positive so that the solution stays inside the convex hull of its boundary values.
+void harmonic_stitch(const TriMesh& mesh, const std::vector<std::uint8_t>& free_vertex,
+                     Eigen::MatrixX2d& coords) {
+  const int nv = static_cast<int>(mesh.V.rows());
+  std::vector<int> index(static_cast<size_t>(nv), -1);
+  int nf = 0;
+  for (int v = 0; v < nv; ++v)
+    if (free_vertex[static_cast<size_t>(v)]) index[static_cast<size_t>(v)] = nf++;
+  if (nf == 0) return;
+  std::vector<Eigen::Triplet<double>> triplets;
+  Eigen::MatrixX2d rhs = Eigen::MatrixX2d::Zero(nf, 2);
+  Eigen::VectorXd diagonal = Eigen::VectorXd::Zero(nf);
+  for (Eigen::Index f = 0; f < mesh.F.rows(); ++f) {
+    for (int k = 0; k < 3; ++k) {
+      const int i = mesh.F(f, k), j = mesh.F(f, (k + 1) % 3), o = mesh.F(f, (k + 2) % 3);
+      const Eigen::Vector3d u = mesh.V.row(i) - mesh.V.row(o), w = mesh.V.row(j) - mesh.V.row(o);
+      const double cross = u.cross(w).norm();
+      const double cot = cross > 1e-12 ? u.dot(w) / cross : 0.0;
+      const double weight = std::max(0.5 * cot, 1e-6);
+      for (const auto& [a, b] : {std::pair{i, j}, std::pair{j, i}}) {
+        const int ra = index[static_cast<size_t>(a)];
+        if (ra < 0) continue;
+        diagonal[ra] += weight;
+        const int rb = index[static_cast<size_t>(b)];
+        if (rb >= 0)
+          triplets.emplace_back(ra, rb, -weight);
+        else
+          rhs.row(ra) += weight * coords.row(b);
+      }
+    }
+  }
+  for (int r = 0; r < nf; ++r) triplets.emplace_back(r, r, diagonal[r]);
+  Eigen::SparseMatrix<double> L(nf, nf);
+  L.setFromTriplets(triplets.begin(), triplets.end());
+  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver(L);
+  if (solver.info() != Eigen::Success) return;
+  const Eigen::MatrixX2d x = solver.solve(rhs);
+  if (solver.info() != Eigen::Success || !x.allFinite()) return;
+  for (int v = 0; v < nv; ++v)
+    if (index[static_cast<size_t>(v)] >= 0) coords.row(v) = x.row(index[static_cast<size_t>(v)]);
+}
+
+}  // namespace
+
+bool solids_intersect(const TriMesh& a, const TriMesh& b) {
+  Mesh ma, mb;
+  if (!to_surface_mesh(a, ma) || !to_surface_mesh(b, mb)) return false;
+  try {
+    return PMP::do_intersect(ma, mb, params::do_overlap_test_of_bounded_sides(true),
+                             params::do_overlap_test_of_bounded_sides(true));
+  } catch (...) {
+    return false;
+  }
+}
+
+UnionResult union_parts(const std::vector<PartSurface>& parts, const UnionPartsOptions& options) {
+  UnionResult out;
+  if (parts.empty()) {
+    out.error = "no parts to join";
+    return out;
+  }
+  const auto t_union = std::chrono::steady_clock::now();
+  std::vector<ExactMesh> meshes(parts.size());
+  std::map<const Mesh*, std::pair<FaceIntMap, FaceIntMap>> origin_maps;
+  for (std::size_t i = 0; i < parts.size(); ++i) {
+    if (!to_surface_mesh(parts[i].mesh, meshes[i].mesh)) {
+      out.error = "part \"" + parts[i].name + "\" is not a valid closed surface";
+      out.parts_involved = {parts[i].name};
+      return out;
+    }
+    meshes[i].attach();
+    int f = 0;
+    for (FaceIndex face : meshes[i].mesh.faces()) {
+      meshes[i].part[face] = static_cast<int>(i);
+      meshes[i].face[face] = f++;
+    }
+    origin_maps[&meshes[i].mesh] = {meshes[i].part, meshes[i].face};
+  }
+  ExactMesh& result = meshes[0];
+  auto marked = result.mesh.add_property_map<EdgeIndex, bool>("e:junction", false).first;
+  for (std::size_t i = 1; i < parts.size(); ++i) {
+    OriginVisitor visitor;
+    visitor.maps = &origin_maps;
+    bool ok = false;
+    try {
+      ok = PMP::corefine_and_compute_union(
+          result.mesh, meshes[i].mesh, result.mesh,
+          params::vertex_point_map(result.point_map()).visitor(visitor),
+          params::vertex_point_map(meshes[i].point_map()),
+          params::vertex_point_map(result.point_map()).edge_is_constrained_map(marked));
+    } catch (const std::exception&) {
+      ok = false;
+    }
+    if (!ok) {
+      out.error = "the union of part \"" + parts[i].name +
+                  "\" with the parts before it is not a valid solid (the surfaces meet in a "
+                  "way the union cannot join, e.g. along a shared face or a single point)";
+      out.parts_involved = {parts[i].name};
+      return out;
+    }
+    if (count_components(result.mesh) > 1) {
+      out.error = "part \"" + parts[i].name +
+                  "\" does not touch the parts before it: it would print as a separate piece; "
+                  "move it (depth) so that it overlaps its parent";
+      out.parts_involved = {parts[i].name};
+      return out;
+    }
+  }
+  out.union_ms = ms_since(t_union);
+
+  // Junction band, remeshing and smoothing.
+  const auto t_smooth = std::chrono::steady_clock::now();
+  Mesh& mesh = result.mesh;
+  double edge_sum = 0;
+  for (EdgeIndex e : mesh.edges())
+    edge_sum += std::sqrt(CGAL::squared_distance(mesh.point(mesh.vertex(e, 0)),
+                                                 mesh.point(mesh.vertex(e, 1))));
+  const double mean_edge = edge_sum / std::max<std::size_t>(1, mesh.number_of_edges());
+  const double radius = options.band_radius_edges * mean_edge;
+  const bool has_junction = parts.size() > 1;
+  Mesh unsmoothed = mesh;
+  if (has_junction && (options.remesh_iterations > 0 || options.smoothing_iterations > 0)) {
+    try {
+      std::vector<char> band = band_vertices(mesh, marked, radius);
+      std::vector<FaceIndex> band_faces;
+      for (FaceIndex f : mesh.faces()) {
+        bool any = false;
+        for (VertexIndex v : CGAL::vertices_around_face(mesh.halfedge(f), mesh))
+          any = any || band[v.idx()];
+        if (any) band_faces.push_back(f);
+      }
+      if (options.remesh_iterations > 0 && !band_faces.empty()) {
+        // New faces get origin -1 and are placed by closest point below.
+        PMP::isotropic_remeshing(band_faces, mean_edge, mesh,
+                                 params::number_of_iterations(
+                                     static_cast<unsigned>(options.remesh_iterations))
+                                     .edge_is_constrained_map(marked)
+                                     .protect_constraints(false));
+        mesh.collect_garbage();
+        band = band_vertices(mesh, marked, radius);
+        band_faces.clear();
+        for (FaceIndex f : mesh.faces()) {
+          bool any = false;
+          for (VertexIndex v : CGAL::vertices_around_face(mesh.halfedge(f), mesh))
+            any = any || band[v.idx()];
+          if (any) band_faces.push_back(f);
+        }
+      }
+      if (options.smoothing_iterations > 0 && !band_faces.empty()) {
+        auto fixed = mesh.add_property_map<VertexIndex, bool>("v:fixed", false).first;
+        for (VertexIndex v : mesh.vertices()) fixed[v] = !band[v.idx()];
+        PMP::smooth_shape(band_faces, mesh, options.smoothing_time * mean_edge * mean_edge,
+                          params::number_of_iterations(
+                              static_cast<unsigned>(options.smoothing_iterations))
+                              .vertex_is_constrained_map(fixed));
+        mesh.remove_property_map(fixed);
+      }
+      out.smoothed = true;
+    } catch (const std::exception&) {
+      mesh = unsmoothed;
+      out.smoothed = false;
+    }
+  }
+  out.mesh = to_tri_mesh(mesh);
+  if (out.smoothed) {
+    const MeshChecks checks = check_mesh(out.mesh);
+    if (checks.self_intersections > 0 || !checks.closed || !checks.manifold) {
+      mesh = unsmoothed;
+      out.mesh = to_tri_mesh(mesh);
+      out.smoothed = false;
+    }
+  }
+  out.smooth_ms = ms_since(t_smooth);
+
+  // Texture coordinates: closest point on the part each vertex's faces came from.
+  const auto t_coords = std::chrono::steady_clock::now();
+  // Handles fetched again: restoring the unsmoothed copy replaced the property arrays.
+  FaceIntMap face_part = mesh.property_map<FaceIndex, int>("f:part").first;
+  FaceIntMap face_face = mesh.property_map<FaceIndex, int>("f:face").first;
+  marked = mesh.property_map<EdgeIndex, bool>("e:junction").first;
+  std::vector<PartTree> trees(parts.size());
+  for (std::size_t i = 0; i < parts.size(); ++i) {
+    const TriMesh& m = parts[i].mesh;
+    for (Eigen::Index f = 0; f < m.F.rows(); ++f) {
+      auto p = [&](int k) {
+        return K::Point_3(m.V(m.F(f, k), 0), m.V(m.F(f, k), 1), m.V(m.F(f, k), 2));
+      };
+      trees[i].triangles.emplace_back(p(0), p(1), p(2));
+    }
+    trees[i].tree = std::make_unique<Tree>(trees[i].triangles.begin(), trees[i].triangles.end());
+    trees[i].tree->accelerate_distance_queries();
+  }
+  // Closest point of q on part `only` (or on every part when only < 0): (part, face, point).
+  auto closest = [&](const Eigen::Vector3d& q, int only) {
+    const K::Point_3 query(q.x(), q.y(), q.z());
+    double best = std::numeric_limits<double>::infinity();
+    std::tuple<int, int, Eigen::Vector3d> hit{0, 0, q};
+    for (int i = 0; i < static_cast<int>(parts.size()); ++i) {
+      if (only >= 0 && i != only) continue;
+      const auto [point, primitive] =
+          trees[static_cast<size_t>(i)].tree->closest_point_and_primitive(query);
+      const double d = CGAL::squared_distance(point, query);
+      if (d < best) {
+        best = d;
+        hit = {i, static_cast<int>(primitive - trees[static_cast<size_t>(i)].triangles.begin()),
+               Eigen::Vector3d(point.x(), point.y(), point.z())};
+      }
+    }
+    return hit;
+  };
+  const Eigen::Index nv = out.mesh.V.rows(), nf = out.mesh.F.rows();
+  out.face_part.assign(static_cast<size_t>(nf), -1);
+  out.ill_textured.assign(static_cast<size_t>(nf), 0);
+  std::vector<int> vertex_part(static_cast<size_t>(nv), -1);
+  for (FaceIndex f : mesh.faces()) {
+    const auto fi = static_cast<size_t>(f.idx());
+    int part = face_part[f], face = face_face[f];
+    if (part < 0 || face < 0) {
+      const Eigen::Vector3d c = (out.mesh.V.row(out.mesh.F(f.idx(), 0)) +
+                                 out.mesh.V.row(out.mesh.F(f.idx(), 1)) +
+                                 out.mesh.V.row(out.mesh.F(f.idx(), 2))) /
+                                3.0;
+      const auto hit = closest(c, -1);
+      part = std::get<0>(hit);
+      face = std::get<1>(hit);
+    }
+    out.face_part[fi] = part;
+    const auto& ill = parts[static_cast<size_t>(part)].ill_textured;
+    out.ill_textured[fi] = ill.empty() ? 0 : ill[static_cast<size_t>(face)];
+    for (int k = 0; k < 3; ++k) {
+      int& vp = vertex_part[static_cast<size_t>(out.mesh.F(f.idx(), k))];
+      if (vp < 0) vp = part;
+    }
+  }
+  out.coords.resize(nv, 2);
+  for (Eigen::Index v = 0; v < nv; ++v) {
+    const auto [part, face, point] =
+        closest(out.mesh.V.row(v).transpose(), vertex_part[static_cast<size_t>(v)]);
+    out.coords.row(v) = interpolate(parts[static_cast<size_t>(part)].mesh,
+                                    parts[static_cast<size_t>(part)].coords, face, point)
+                            .transpose();
+  }
+  // Stitch across the junctions: a band a little wider than the smoothed one.
+  out.junction.assign(static_cast<size_t>(nv), 0);
+  if (has_junction) {
+    const std::vector<char> band = band_vertices(mesh, marked, radius);
+    for (VertexIndex v : mesh.vertices()) out.junction[v.idx()] = band[v.idx()] ? 1 : 0;
+    harmonic_stitch(out.mesh, out.junction, out.coords);
+  }
+  out.coords_ms = ms_since(t_coords);
+  return out;
+}
+
+}  // namespace cs
