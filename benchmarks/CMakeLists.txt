@@ -27,3 +27,9 @@ if(TARGET cs_pipeline AND TARGET cs_modeling_ground_truth)
   cs_add_benchmark(modeling_bench SOURCES modeling_bench.cpp
                    LIBS cs_pipeline cs_modeling_ground_truth)
 endif()
+
+# Texture transfer between mirror twins (issue #3, task twin).
+if(TARGET cs_pipeline AND TARGET cs_twin_fixtures)
+  cs_add_benchmark(twin_transfer_bench SOURCES twin_transfer_bench.cpp
+                   LIBS cs_pipeline cs_twin_fixtures)
+endif()
