@@ -1,8 +1,11 @@
 # Texture transfer between mirror twins (paper 5.2).
+find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc)
+
 add_library(cs_twin_fixtures STATIC twin_fixtures.cpp)
 target_link_libraries(cs_twin_fixtures PUBLIC cs_pipeline PRIVATE cs_warnings)
 target_include_directories(cs_twin_fixtures PUBLIC ${PROJECT_SOURCE_DIR})
 
 cs_add_test(twin_transfer_test
-  SOURCES twin_texture_transfer_test.cpp twin_idsc_disc_test.cpp
-  LIBS cs_pipeline cs_twin_fixtures)
+  SOURCES twin_texture_transfer_test.cpp twin_idsc_disc_test.cpp twin_drawing_test.cpp
+  LIBS cs_pipeline cs_twin_fixtures ${OpenCV_LIBS})
+target_include_directories(twin_transfer_test SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
