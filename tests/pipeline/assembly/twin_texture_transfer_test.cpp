@@ -138,13 +138,19 @@ TEST(TwinTransfer, DifferentTriangulationsAgreeAtCorrespondingPoints) {
   Eigen::MatrixX2d expected(far.mesh.V.rows(), 2);
   for (Eigen::Index v = 0; v < far.mesh.V.rows(); ++v)
     expected.row(v) = testing::drawing_coords_of(motion.inverse(far.mesh.V.row(v).transpose()));
-  const TwinTransfer t = transfer_twin_texture(near, far);
-  ASSERT_TRUE(t.ok()) << t.error;
-  // Measured: median 0.23 px, max 1.8 px (discretisation of two different meshes).
-  const ErrorStats s = coord_errors(t, expected);
-  EXPECT_LT(s.median, 0.6) << s.mean << " " << s.max;
-  EXPECT_LT(s.max, 4.0);
-  expect_no_flips(t);
+  // Measured (median, max px): mean-value 0.23, 1.8; cotangent 0.22, 1.6; uniform 0.30, 1.9.
+  for (DiscWeights weights :
+       {DiscWeights::kMeanValue, DiscWeights::kCotangent, DiscWeights::kUniform}) {
+    SCOPED_TRACE(static_cast<int>(weights));
+    TwinTransferOptions options;
+    options.disc.weights = weights;
+    const TwinTransfer t = transfer_twin_texture(near, far, options);
+    ASSERT_TRUE(t.ok()) << t.error;
+    const ErrorStats s = coord_errors(t, expected);
+    EXPECT_LT(s.median, 0.6) << s.mean << " " << s.max;
+    EXPECT_LT(s.max, 4.0);
+    expect_no_flips(t);
+  }
 }
 
 TEST(TwinTransfer, UpsideDownTwinStillMatchesTheJunctionTheRightWay) {
