@@ -1,4 +1,6 @@
 #include "pipeline/assembly/twin_texture_transfer.h"
+#include "pipeline/build_creature.h"
+#include "pipeline/modeling/model_part.h"
 #include "tests/pipeline/assembly/twin_fixtures.h"
 
 #include <gtest/gtest.h>
@@ -6,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <tuple>
 
 namespace cs {
 namespace {
@@ -227,6 +230,62 @@ TEST(MirrorHalves, SplitsALegIntoTwoMirroredDiscsAlongACounterClockwiseSeam) {
   // The front half (along the ccw seam) faces the viewer: its vertices have z >= 0.
   for (Eigen::Index f = 0; f < halves.faces[0].rows(); ++f)
     for (int c = 0; c < 3; ++c) EXPECT_GE(leg.mesh.V(halves.faces[0](f, c), 2), -1e-9);
+}
+
+}  // namespace
+}  // namespace cs
+
+namespace cs {
+namespace {
+
+// Twins modelled by the part modeller (FiberMesh, silhouette fit) through a PartResult; the far
+// one from the outline and plane direction turned by 40 degrees and scaled by 0.8.
+TwinSide modelled_twin(const std::vector<Eigen::Vector2d>& outline,
+                       const Eigen::Vector2d& direction, double angle,
+                       const Eigen::Vector2d& junction) {
+  ModelPartOptions options;
+  options.triangulation.target_triangles = 800;
+  PartModeler modeler(options);
+  PartInput input;
+  input.outline = outline;
+  input.orientation.direction = direction;
+  input.orientation.angle_rad = angle;
+  EXPECT_TRUE(modeler.build(input)) << modeler.error();
+  PartResult part;
+  part.mesh = modeler.model().mesh;
+  part.mirror = modeler.topology().mirror;
+  Eigen::MatrixX2d coords(part.mesh.V.rows(), 2);
+  for (Eigen::Index v = 0; v < part.mesh.V.rows(); ++v)
+    coords.row(v) = testing::drawing_coords_of(part.mesh.V.row(v).transpose());
+  return twin_side(part, coords, junction);
+}
+
+TEST(TwinTransfer, ModelledTwinsInAndOutOfTheDrawingPlane) {
+  const Similarity motion{40 * M_PI / 180, 0.8, {100, 50}};
+  std::vector<Eigen::Vector2d> far_outline;
+  for (const auto& p : testing::leg_outline())
+    far_outline.push_back(motion.apply({p.x(), p.y(), 0}).head<2>());
+  // Measured (median, max px): plane in the drawing plane 0.25, 1.3; turned by 0.5 rad 1.4, 5.1
+  // (the modeller's fit of the turned shape differs between the two outlines by about that).
+  for (const auto& [angle, median_px, max_px] :
+       {std::tuple{0.0, 0.6, 3.0}, std::tuple{0.5, 2.5, 8.0}}) {
+    SCOPED_TRACE(angle);
+    const TwinSide near =
+        modelled_twin(testing::leg_outline(), Eigen::Vector2d(0, 1), angle, {370, 600});
+    const TwinSide far =
+        modelled_twin(far_outline, Eigen::Rotation2Dd(motion.angle) * Eigen::Vector2d(0, 1), angle,
+                      motion.apply({370, 600, 0}).head<2>());
+    Eigen::MatrixX2d expected(far.mesh.V.rows(), 2);
+    for (Eigen::Index v = 0; v < far.mesh.V.rows(); ++v)
+      expected.row(v) = testing::drawing_coords_of(motion.inverse(far.mesh.V.row(v).transpose()));
+    const TwinTransfer t = transfer_twin_texture(near, far);
+    ASSERT_TRUE(t.ok()) << t.error;
+    expect_monotone(t, TwinTransferOptions{}.outline_samples);
+    const ErrorStats s = coord_errors(t, expected);
+    EXPECT_LT(s.median, median_px) << s.mean << " " << s.max;
+    EXPECT_LT(s.max, max_px);
+    expect_no_flips(t);
+  }
 }
 
 }  // namespace
