@@ -235,18 +235,19 @@ CyclicMatch match_cyclic_sequences(const Eigen::MatrixXd& cost,
     const int rows = i1 - i0 + 1, cols = j1 - j0 + 1;
     const bool closing = seg + 2 == stops.size();
     Eigen::MatrixXd acc = Eigen::MatrixXd::Constant(rows, cols, kInf);
-    Eigen::MatrixXi from = Eigen::MatrixXi::Constant(rows, cols, -1);  // 0 diag, 1 up, 2 left
+    Eigen::MatrixXi from = Eigen::MatrixXi::Constant(rows, cols, -1);
     acc(0, 0) = c(i0, j0);
     for (int a = 0; a < rows; ++a)
       for (int b = 0; b < cols; ++b) {
         if (a == 0 && b == 0) continue;
         // Back at the junction only together: (n, j) or (i, m) would wrap one index alone.
         if (closing && ((a == rows - 1) != (b == cols - 1))) continue;
-        double best = kInf;
-        int arg = -1;
-        if (a > 0 && b > 0 && acc(a - 1, b - 1) < best) best = acc(a - 1, b - 1), arg = 0;
-        if (a > 0 && acc(a - 1, b) + penalty < best) best = acc(a - 1, b) + penalty, arg = 1;
-        if (b > 0 && acc(a, b - 1) + penalty < best) best = acc(a, b - 1) + penalty, arg = 2;
+        // Predecessors: 0 both advance (a match), 1 only a, 2 only b (a point matched again).
+        const double steps[3] = {a > 0 && b > 0 ? acc(a - 1, b - 1) : kInf,
+                                 a > 0 ? acc(a - 1, b) + penalty : kInf,
+                                 b > 0 ? acc(a, b - 1) + penalty : kInf};
+        const int arg = static_cast<int>(std::min_element(steps, steps + 3) - steps);
+        const double best = steps[arg];
         acc(a, b) = best + c(i0 + a, j0 + b);
         from(a, b) = arg;
       }
@@ -255,12 +256,8 @@ CyclicMatch match_cyclic_sequences(const Eigen::MatrixXd& cost,
       path.emplace_back(i0 + a, j0 + b);
       if (a == 0 && b == 0) break;
       const int f = from(a, b);
-      if (f == 0)
-        --a, --b;
-      else if (f == 1)
-        --a;
-      else
-        --b;
+      if (f != 2) --a;
+      if (f != 1) --b;
     }
     std::reverse(path.begin(), path.end());
     // The segment's last pair is the next one's first; the very last is the junction again.
