@@ -209,6 +209,14 @@ TEST(TwinTransfer, BadInputIsAnErrorNotACrash) {
   far = near;
   far.mesh.F(0, 0) = static_cast<int>(far.mesh.V.rows());
   EXPECT_FALSE(transfer_twin_texture(near, far).ok());
+  // A seam vertex pulled across the tube to beyond its other side: the outline crosses itself.
+  far = near;
+  const MirrorHalves halves = split_mirror_halves(far.mesh, far.mirror);
+  ASSERT_TRUE(halves.ok());
+  const int spike = halves.seam[halves.seam.size() / 4];
+  far.mesh.V(spike, 0) += far.mesh.V(spike, 0) < 270 ? 80 : -80;
+  const TwinTransfer crossed = transfer_twin_texture(near, far);
+  EXPECT_NE(crossed.error.find("self-intersecting"), std::string::npos) << crossed.error;
 }
 
 TEST(MirrorHalves, SplitsALegIntoTwoMirroredDiscsAlongACounterClockwiseSeam) {
