@@ -7,6 +7,7 @@
 // inpainting target) and the part each face came from; or the stage and parts that failed.
 #pragma once
 
+#include "pipeline/assembly/twin_texture_transfer.h"
 #include "pipeline/assembly/union_parts.h"
 #include "pipeline/build_creature.h"
 #include "pipeline/mesh/mesh_checks.h"
@@ -17,6 +18,7 @@
 namespace cs {
 
 struct AssembleOptions {
+  TwinTransferOptions twin_transfer;
   UnionPartsOptions union_parts;
 };
 
