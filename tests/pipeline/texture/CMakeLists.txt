@@ -9,5 +9,11 @@ target_include_directories(cs_texture_test_parts PUBLIC ${PROJECT_SOURCE_DIR})
 
 cs_add_test(texture_test
   SOURCES harmonic_texture_test.cpp texture_visibility_test.cpp mirror_texture_test.cpp
-          texture_atlas_test.cpp
+          texture_atlas_test.cpp texture_check_test.cpp
   LIBS cs_pipeline cs_texture_test_parts ${OpenCV_LIBS})
+
+if(TARGET cs_modeling_ground_truth)
+  cs_add_test(texture_modelled_part_test
+    SOURCES texture_modelled_part_test.cpp
+    LIBS cs_pipeline cs_modeling_ground_truth cs_texture_test_parts)
+endif()
