@@ -27,3 +27,8 @@ if(TARGET cs_pipeline AND TARGET cs_modeling_ground_truth)
   cs_add_benchmark(modeling_bench SOURCES modeling_bench.cpp
                    LIBS cs_pipeline cs_modeling_ground_truth)
 endif()
+
+# Texturing (issue #3, texture part).
+if(TARGET cs_pipeline AND TARGET cs_texture_test_parts)
+  cs_add_benchmark(texture_bench SOURCES texture_bench.cpp LIBS cs_pipeline cs_texture_test_parts)
+endif()

@@ -5,7 +5,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <map>
 #include <queue>
 
 namespace cs {
@@ -16,8 +15,10 @@ using SpMat = Eigen::SparseMatrix<double>;
 
 SpMat texture_laplacian(const TriMesh& mesh, const HarmonicTextureOptions& options) {
   const int n = static_cast<int>(mesh.V.rows());
-  // Half the cotangent of the angle opposite each directed edge, summed per undirected edge.
-  std::map<std::pair<int, int>, double> weight;
+  // Half the cotangent of the angle opposite each edge, summed per undirected edge (i < j) by
+  // setFromTriplets.
+  std::vector<Triplet> half;
+  half.reserve(static_cast<size_t>(3 * mesh.F.rows()));
   for (int f = 0; f < mesh.F.rows(); ++f) {
     for (int k = 0; k < 3; ++k) {
       const int o = mesh.F(f, k), i = mesh.F(f, (k + 1) % 3), j = mesh.F(f, (k + 2) % 3);
@@ -26,22 +27,27 @@ SpMat texture_laplacian(const TriMesh& mesh, const HarmonicTextureOptions& optio
       double cot =
           sine > 0 ? cosine / sine : (cosine >= 0 ? options.max_cotangent : -options.max_cotangent);
       cot = std::clamp(cot, -options.max_cotangent, options.max_cotangent);
-      weight[{std::min(i, j), std::max(i, j)}] += 0.5 * cot;
+      half.emplace_back(std::min(i, j), std::max(i, j), 0.5 * cot);
     }
   }
+  SpMat upper(n, n);
+  upper.setFromTriplets(half.begin(), half.end());
   double mean = 0;
-  for (const auto& [edge, w] : weight) mean += std::abs(w);
-  mean = weight.empty() ? 1.0 : mean / static_cast<double>(weight.size());
+  for (int k = 0; k < upper.outerSize(); ++k)
+    for (SpMat::InnerIterator it(upper, k); it; ++it) mean += std::abs(it.value());
+  mean = upper.nonZeros() > 0 ? mean / static_cast<double>(upper.nonZeros()) : 1.0;
   const double floor = std::max(options.min_weight_fraction * mean, 1e-12);
   std::vector<Triplet> t;
-  t.reserve(weight.size() * 4);
-  for (const auto& [edge, w0] : weight) {
-    const double w = std::max(w0, floor);
-    t.emplace_back(edge.first, edge.second, -w);
-    t.emplace_back(edge.second, edge.first, -w);
-    t.emplace_back(edge.first, edge.first, w);
-    t.emplace_back(edge.second, edge.second, w);
-  }
+  t.reserve(static_cast<size_t>(upper.nonZeros()) * 4);
+  for (int k = 0; k < upper.outerSize(); ++k)
+    for (SpMat::InnerIterator it(upper, k); it; ++it) {
+      const int i = static_cast<int>(it.row()), j = static_cast<int>(it.col());
+      const double w = std::max(it.value(), floor);
+      t.emplace_back(i, j, -w);
+      t.emplace_back(j, i, -w);
+      t.emplace_back(i, i, w);
+      t.emplace_back(j, j, w);
+    }
   SpMat L(n, n);
   L.setFromTriplets(t.begin(), t.end());
   return L;

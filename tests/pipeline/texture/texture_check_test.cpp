@@ -9,8 +9,8 @@
 #include "pipeline/texture/texture_part.h"
 #include "tests/pipeline/texture/texture_test_parts.h"
 
-#include <Eigen/Geometry>
 #include <gtest/gtest.h>
+#include <Eigen/Geometry>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -35,8 +35,8 @@ cv::Mat render(const TexturedMesh& t, const Eigen::Vector3d& pivot, double yaw_d
                cv::Mat* coverage = nullptr, bool shade = true) {
   const Eigen::Matrix3d R =
       Eigen::AngleAxisd(yaw_deg * M_PI / 180, Eigen::Vector3d::UnitY()).toRotationMatrix();
-  const Eigen::MatrixX3d V = ((t.mesh.V.rowwise() - pivot.transpose()) * R.transpose()).rowwise() +
-                             pivot.transpose();
+  const Eigen::MatrixX3d V =
+      ((t.mesh.V.rowwise() - pivot.transpose()) * R.transpose()).rowwise() + pivot.transpose();
   cv::Mat img(H, W, CV_8UC3, cv::Scalar(255, 255, 255));
   cv::Mat depth(H, W, CV_64F, cv::Scalar(-std::numeric_limits<double>::infinity()));
   cv::Mat owner(H, W, CV_32S, cv::Scalar(-1));
@@ -45,13 +45,15 @@ cv::Mat render(const TexturedMesh& t, const Eigen::Vector3d& pivot, double yaw_d
                           c = V.row(t.mesh.F(f, 2));
     const Eigen::Vector3d n = (b - a).cross(c - a);
     if (n.z() <= 0) continue;
-    const double light = shade ? 0.35 + 0.65 * n.normalized().dot(Eigen::Vector3d(0.3, 0.4, 0.87).normalized())
-                               : 1.0;
+    const double light =
+        shade ? 0.35 + 0.65 * n.normalized().dot(Eigen::Vector3d(0.3, 0.4, 0.87).normalized())
+              : 1.0;
     const double area2 = n.z();
     const int c0 = std::max(0, static_cast<int>(std::floor(std::min({a.x(), b.x(), c.x()}))));
     const int c1 = std::min(W - 1, static_cast<int>(std::ceil(std::max({a.x(), b.x(), c.x()}))));
     const int r0 = std::max(0, static_cast<int>(std::floor(H - std::max({a.y(), b.y(), c.y()}))));
-    const int r1 = std::min(H - 1, static_cast<int>(std::ceil(H - std::min({a.y(), b.y(), c.y()}))));
+    const int r1 =
+        std::min(H - 1, static_cast<int>(std::ceil(H - std::min({a.y(), b.y(), c.y()}))));
     for (int row = r0; row <= r1; ++row)
       for (int col = c0; col <= c1; ++col) {
         const double x = col + 0.5, y = H - row - 0.5;
@@ -69,9 +71,9 @@ cv::Mat render(const TexturedMesh& t, const Eigen::Vector3d& pivot, double yaw_d
         cv::Vec3d colour = cv::Vec3d(sample_nearest(t.texture, uv)) * light;
         if (!t.ill_textured.empty() && t.ill_textured[static_cast<size_t>(f)])
           colour = 0.5 * colour + cv::Vec3d(0, 0, 127);
-        img.at<cv::Vec3b>(row, col) = cv::Vec3b(cv::saturate_cast<uchar>(colour[0]),
-                                                cv::saturate_cast<uchar>(colour[1]),
-                                                cv::saturate_cast<uchar>(colour[2]));
+        img.at<cv::Vec3b>(row, col) =
+            cv::Vec3b(cv::saturate_cast<uchar>(colour[0]), cv::saturate_cast<uchar>(colour[1]),
+                      cv::saturate_cast<uchar>(colour[2]));
       }
   }
   if (coverage) *coverage = owner;
@@ -126,7 +128,8 @@ TEST(TextureCheck, ThePigsTexturedPartsReproduceTheDrawingFromItsView) {
       const int f = coverage.at<int>(r, c);
       if (f < 0 || ill[static_cast<size_t>(f)]) continue;
       diff += cv::norm(cv::Vec3d(front.at<cv::Vec3b>(r, c)) - cv::Vec3d(bgr.at<cv::Vec3b>(r, c)),
-                       cv::NORM_L1) / 3;
+                       cv::NORM_L1) /
+              3;
       ++pixels;
     }
   ASSERT_GT(pixels, 1000);
@@ -142,7 +145,8 @@ TEST(TextureCheck, ThePigsTexturedPartsReproduceTheDrawingFromItsView) {
     std::vector<cv::Point> p;
     for (int k = 0; k < 3; ++k) {
       const Eigen::Vector2d uv = T.uv.row(T.face_uv(f, k));
-      p.emplace_back(static_cast<int>(uv.x() * uvcheck.cols), static_cast<int>((1 - uv.y()) * uvcheck.rows));
+      p.emplace_back(static_cast<int>(uv.x() * uvcheck.cols),
+                     static_cast<int>((1 - uv.y()) * uvcheck.rows));
     }
     if (ill[static_cast<size_t>(f)]) continue;
     cv::polylines(uvcheck, p, true, cv::Scalar(40, 160, 40), 1, cv::LINE_AA);

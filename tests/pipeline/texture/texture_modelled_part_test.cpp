@@ -16,8 +16,7 @@ TEST(TextureModelledPart, ObliqueSpheroidIsTexturedFromItsNearHalf) {
   ASSERT_TRUE(modeler.build(testing::spheroid_part_input(truth, true, true))) << modeler.error();
   const PartModel& m = modeler.model();
   const std::vector<int>& mirror = modeler.topology().mirror;
-  const TexturedPart t =
-      texture_part(m.mesh, m.plane, mirror, m.active_constraints, 600, 500);
+  const TexturedPart t = texture_part(m.mesh, m.plane, mirror, m.active_constraints, 600, 500);
   ASSERT_TRUE(t.ok()) << t.error;
   EXPECT_EQ(t.unanchored_vertices, 0);
 
