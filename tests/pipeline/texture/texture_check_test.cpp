@@ -165,5 +165,39 @@ TEST(TextureCheck, ThePigsTexturedPartsReproduceTheDrawingFromItsView) {
             << atlas.layout.reserved << ", mean diff " << mean_diff << " -> " << out << "\n";
 }
 
+TEST(TextureCheck, ACheckeredSphereSeenFromTheSide) {
+  // A 10-px checker drawing on a sphere part at 40 degrees: from the side, the harmonic map keeps
+  // the checks near the outline from smearing into streaks (written for a person to judge).
+  const auto part = testing::sphere_part({200, 200, 0}, 150, 40, 64, 128, 0.02);
+  const TexturedPart t =
+      texture_part(part.mesh, part.plane, part.mirror, part.constraints, 400, 400);
+  ASSERT_TRUE(t.ok()) << t.error;
+  cv::Mat checker(400, 400, CV_8UC3);
+  for (int r = 0; r < 400; ++r)
+    for (int c = 0; c < 400; ++c)
+      checker.at<cv::Vec3b>(r, c) =
+          ((r / 10 + c / 10) % 2) ? cv::Vec3b(230, 200, 60) : cv::Vec3b(40, 60, 200);
+  const TextureAtlas atlas =
+      pack_texture_atlas_corners(part.mesh, t.corner_coords, t.ill_textured, checker);
+  ASSERT_TRUE(atlas.ok()) << atlas.error;
+  // The projection instead of the harmonic map, for comparison.
+  Eigen::MatrixX2d projected(3 * part.mesh.F.rows(), 2);
+  for (int f = 0; f < part.mesh.F.rows(); ++f)
+    for (int k = 0; k < 3; ++k)
+      projected.row(3 * f + k) = part.mesh.V.row(part.mesh.F(f, k)).head<2>();
+  const TextureAtlas flat = pack_texture_atlas_corners(part.mesh, projected, {}, checker);
+  ASSERT_TRUE(flat.ok());
+  const Eigen::Vector3d pivot(200, 200, 0);
+  cv::Mat views;
+  cv::hconcat(std::vector<cv::Mat>{render(atlas.textured, pivot, 0, 400, 400),
+                                   render(atlas.textured, pivot, 70, 400, 400),
+                                   render(flat.textured, pivot, 70, 400, 400)},
+              views);
+  const fs::path out = fs::path(CS_BINARY_DIR) / "texture_check";
+  fs::create_directories(out);
+  cv::imwrite((out / "sphere_views.png").string(), views);
+  EXPECT_GT(t.mirroring.visible_area_positive, t.mirroring.visible_area_negative);
+}
+
 }  // namespace
 }  // namespace cs
