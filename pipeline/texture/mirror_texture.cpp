@@ -94,6 +94,8 @@ MirrorTexture mirror_texture_coords(const TriMesh& mesh, const Plane& plane,
   out.coords = coords;
   const int n = static_cast<int>(mesh.V.rows());
   out.error = check_mirror_map(mirror, n);
+  if (out.error.empty() && mesh.F.size() > 0 && (mesh.F.minCoeff() < 0 || mesh.F.maxCoeff() >= n))
+    out.error = "the mesh has faces with invalid vertex indices";
   if (out.error.empty() && coords.rows() != n) out.error = "texture coordinates are not #V x 2";
   if (out.error.empty() && static_cast<int>(visible.size()) != mesh.F.rows())
     out.error = "visibility flags are not #F";

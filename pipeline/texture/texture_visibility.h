@@ -9,7 +9,8 @@
 //
 // Texel (col, row) is drawing pixel (col, row): its centre is image point (col + 0.5, row + 0.5),
 // drawing frame (col + 0.5, H - row - 0.5). A face covers the texels whose centres lie in its
-// closed texture-space triangle.
+// closed texture-space triangle; equal Z (a shared edge) goes to the lower face index. Faces with
+// invalid indices or non-finite coordinates cover nothing and are not visible.
 //
 // Rule for a visible face:
 //  - a face whose texture-space triangle is clockwise or degenerate (signed area <= 0: turned away

@@ -39,6 +39,20 @@ TEST(MirrorTexture, MirrorFacesAreTheFacesOfThePartnerVertices) {
   EXPECT_FALSE(check_mirror_map(broken, static_cast<int>(part.mesh.V.rows())).empty());
   const TexturedPart bad = texture_part(part.mesh, part.plane, broken, part.constraints, 400, 300);
   EXPECT_FALSE(bad.ok());
+  // Steps 3-5 on their own refuse mismatched inputs instead of reading past them.
+  const Eigen::MatrixX2d coords = part.mesh.V.leftCols<2>();
+  const std::vector<std::uint8_t> visible(static_cast<size_t>(part.mesh.F.rows()), 1);
+  EXPECT_TRUE(
+      texture_part_from_visibility(part.mesh, part.plane, part.mirror, coords, visible).ok());
+  EXPECT_FALSE(
+      texture_part_from_visibility(part.mesh, part.plane, part.mirror, coords, {1, 0}).ok());
+  EXPECT_FALSE(
+      texture_part_from_visibility(part.mesh, part.plane, part.mirror, coords.topRows(5), visible)
+          .ok());
+  TriMesh broken_faces = part.mesh;
+  broken_faces.F(2, 1) = -4;
+  EXPECT_FALSE(
+      texture_part_from_visibility(broken_faces, part.plane, part.mirror, coords, visible).ok());
 }
 
 TEST(TexturePart, AtAngleZeroTheFrontIsSeenTheBackIsNotAndTheBackGetsTheMirroredFront) {
