@@ -33,3 +33,8 @@ if(TARGET cs_pipeline AND TARGET cs_twin_fixtures)
   cs_add_benchmark(twin_transfer_bench SOURCES twin_transfer_bench.cpp
                    LIBS cs_pipeline cs_twin_fixtures)
 endif()
+
+# Texturing (issue #3, texture part).
+if(TARGET cs_pipeline AND TARGET cs_texture_test_parts)
+  cs_add_benchmark(texture_bench SOURCES texture_bench.cpp LIBS cs_pipeline cs_texture_test_parts)
+endif()
