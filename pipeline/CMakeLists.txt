@@ -3,6 +3,10 @@ add_subdirectory(io)
 
 find_package(CGAL 5.5 REQUIRED)
 find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc imgcodecs)
+# Exporters: lib3mf 1.8 ships only a pkg-config file; Draco 1.5 a CMake package.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LIB3MF REQUIRED IMPORTED_TARGET lib3MF>=1.8)
+find_package(draco 1.5 REQUIRED)
 
 # Every stage is a .cpp beside its header; stage folders are listed here.
 file(GLOB CS_PIPELINE_SOURCES CONFIGURE_DEPENDS
@@ -23,7 +27,8 @@ target_include_directories(cs_pipeline PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(cs_pipeline SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(cs_pipeline
   PUBLIC cs_annotations Eigen3::Eigen
-  PRIVATE CGAL::CGAL nlohmann_json::nlohmann_json ${OpenCV_LIBS} Threads::Threads cs_warnings)
+  PRIVATE CGAL::CGAL nlohmann_json::nlohmann_json ${OpenCV_LIBS} Threads::Threads cs_warnings
+          PkgConfig::LIB3MF draco::draco)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/capture/CMakeLists.txt)
   add_subdirectory(capture)
 endif()

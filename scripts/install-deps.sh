@@ -39,4 +39,6 @@ fi
 if systemctl list-unit-files ipp-usb.service >/dev/null 2>&1; then
   ${SUDO:-} systemctl mask ipp-usb.service >/dev/null 2>&1 || true
 fi
+# The one npm step: the pinned Khronos glTF validator the exporter tests run (needs node 20).
+"$(dirname "${BASH_SOURCE[0]}")/validate-gltf/install.sh"
 echo "install-deps: all ${#packages[@]} packages present"

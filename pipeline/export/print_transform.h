@@ -1,0 +1,44 @@
+// The map from the drawing frame (pixels, Y up, Z toward the viewer) to the printer's frame
+// (millimetres, z up from the plate), as fixed by shared/contracts/cli.md:
+//   (x, y, z) = s * (X, -Z, Y) + t.
+// A proper rotation (det +1) and a uniform scale, so outward CCW faces stay outward CCW.
+#pragma once
+
+#include <Eigen/Core>
+
+#include <string>
+
+namespace cs {
+
+struct PrintTransformOptions {
+  double print_height_mm = 80.0;  // the solid's extent along z after the transform
+  // Where the centre of the solid's x-y bounding box lands. The default is the middle of a
+  // 250 x 210 mm plate (Prusa i3 MK3S, PrusaSlicer's reference bed); slicers that re-centre
+  // on import are unaffected by it.
+  Eigen::Vector2d plate_centre_mm{125.0, 105.0};
+};
+
+struct PrintTransform {
+  double scale = 1.0;                                     // s, millimetres per drawing pixel
+  Eigen::Vector3d translation = Eigen::Vector3d::Zero();  // t, millimetres
+  std::string error;                                      // empty on success
+
+  bool ok() const { return error.empty(); }
+  // Drawing-frame point (pixels) -> printer point (mm).
+  Eigen::Vector3d apply(const Eigen::Vector3d& drawing_point) const;
+  // #V x 3 drawing-frame positions -> #V x 3 printer positions.
+  Eigen::MatrixX3d apply(const Eigen::MatrixX3d& drawing_points) const;
+  // The same map as a 4 x 4 homogeneous matrix acting on column vectors.
+  Eigen::Matrix4d matrix() const;
+};
+
+// The rotation part (X, Y, Z) -> (X, -Z, Y) as a matrix acting on column vectors.
+Eigen::Matrix3d drawing_to_print_rotation();
+
+// s and t for the vertices V (#V x 3, drawing frame, pixels): s makes the extent along z equal
+// options.print_height_mm, t puts the lowest point on z = 0 and the x-y bounding-box centre on
+// options.plate_centre_mm. Fails (error set) for no vertices, non-finite coordinates, a
+// non-positive or non-finite height, or a solid with no extent along the drawing's Y.
+PrintTransform print_transform(const Eigen::MatrixX3d& V, const PrintTransformOptions& options);
+
+}  // namespace cs

@@ -1,0 +1,49 @@
+#include "pipeline/export/write_textured_obj.h"
+
+#include "pipeline/export/textured_mesh_checks.h"
+#include "pipeline/io/atomic_file.h"
+#include "pipeline/io/obj_io.h"
+
+#include <opencv2/imgcodecs.hpp>
+
+#include <vector>
+
+namespace cs {
+
+std::string write_textured_obj(const TexturedMesh& mesh, const WriteTexturedObjOptions& options,
+                               const std::filesystem::path& obj_path) {
+  if (std::string err = check_textured_mesh(mesh, obj_path.string()); !err.empty()) return err;
+  if (options.material.empty() || options.material.find_first_of(" \t\r\n") != std::string::npos)
+    return obj_path.string() + ": the material name must be one word";
+  const std::string stem = obj_path.stem().string();
+  const std::string mtl_name = stem + ".mtl";
+  const std::string png_name = stem + "_texture.png";
+  const std::filesystem::path dir = obj_path.parent_path();
+
+  std::vector<unsigned char> png;
+  try {
+    if (!cv::imencode(".png", mesh.texture, png))
+      return (dir / png_name).string() + ": PNG encoding failed";
+  } catch (const cv::Exception& e) {
+    return (dir / png_name).string() + ": PNG encoding failed: " + e.what();
+  }
+  if (std::string err = write_file_atomically(
+          dir / png_name, std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
+      !err.empty())
+    return err;
+
+  const std::string mtl = "# CreatureShop Kiosk\nnewmtl " + options.material +
+                          "\nKa 1 1 1\nKd 1 1 1\nKs 0 0 0\nd 1\nillum 1\nmap_Kd " + png_name + "\n";
+  if (std::string err = write_file_atomically(dir / mtl_name, mtl); !err.empty()) return err;
+
+  Eigen::MatrixX3d normals;
+  if (options.normals) {
+    Eigen::VectorXd areas;
+    vertex_normals_and_areas(mesh.mesh.V, mesh.mesh.F, normals, areas);
+  }
+  return write_file_atomically(
+      obj_path, textured_obj_text(stem, mesh.mesh, mesh.uv, mesh.face_uv, mtl_name,
+                                  options.material, options.normals ? &normals : nullptr));
+}
+
+}  // namespace cs

@@ -1,0 +1,25 @@
+// The viewer-side copy of the creature: Wavefront OBJ + MTL + PNG texture, in the drawing frame
+// (pixels, X right, Y up, Z toward the viewer), as named in shared/contracts/cli.md.
+#pragma once
+
+#include "pipeline/core/textured_mesh.h"
+
+#include <filesystem>
+#include <string>
+
+namespace cs {
+
+struct WriteTexturedObjOptions {
+  bool normals = false;               // also write area-weighted vertex normals (`vn`)
+  std::string material = "creature";  // the `newmtl` / `usemtl` name
+};
+
+// Writes `obj_path` (e.g. DIR/creature.obj) and, beside it, <stem>.mtl and <stem>_texture.png
+// (map_Kd). The OBJ carries mesh.V unchanged, uv as `vt` (OBJ's (0,0) = bottom-left, as in
+// TexturedMesh) and per-corner vt indices from face_uv. Each file is written to a temporary
+// name and renamed; the OBJ comes last, so a present OBJ means its MTL and PNG are there too.
+// Returns an empty string on success, else what failed (nothing is left half-written).
+std::string write_textured_obj(const TexturedMesh& mesh, const WriteTexturedObjOptions& options,
+                               const std::filesystem::path& obj_path);
+
+}  // namespace cs
