@@ -27,3 +27,8 @@ if(TARGET cs_pipeline AND TARGET cs_modeling_ground_truth)
   cs_add_benchmark(modeling_bench SOURCES modeling_bench.cpp
                    LIBS cs_pipeline cs_modeling_ground_truth)
 endif()
+
+# Exporters (issue #3): OBJ + MTL + PNG, 3MF, GLB; the generated solid comes from the tests.
+if(TARGET cs_pipeline AND TARGET cs_export_test_mesh)
+  cs_add_benchmark(export_bench SOURCES export_bench.cpp LIBS cs_export_test_mesh cs_pipeline)
+endif()

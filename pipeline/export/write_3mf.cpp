@@ -137,14 +137,14 @@ std::string write_3mf(const TexturedMesh& mesh, const Write3mfOptions& options,
   Handle writer;
   if ((r = NMR::lib3mf_model_querywriter(model.get(), "3mf", writer.out())) != 0)
     return fail("creating the writer", model.get(), r);
-  ULONG64 size = 0;
-  if ((r = NMR::lib3mf_writer_getstreamsize(writer.get(), &size)) != 0)
-    return fail("sizing the package", writer.get(), r);
-  std::vector<BYTE> bytes(static_cast<size_t>(size));
-  if ((r = NMR::lib3mf_writer_writetobuffer(writer.get(), bytes.data(), size)) != 0)
+  // lib3mf writes the package once, straight to a temporary beside the target.
+  const std::filesystem::path temporary = temporary_path_for(path);
+  if ((r = NMR::lib3mf_writer_writetofileutf8(writer.get(), temporary.c_str())) != 0) {
+    std::error_code ignore;
+    std::filesystem::remove(temporary, ignore);
     return fail("writing the package", writer.get(), r);
-  return write_file_atomically(
-      path, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
+  }
+  return commit_temporary(temporary, path);
 }
 
 }  // namespace cs

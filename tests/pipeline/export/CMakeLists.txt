@@ -13,7 +13,7 @@ target_link_libraries(cs_export_test_mesh PUBLIC cs_pipeline ${OpenCV_LIBS} PRIV
 
 cs_add_test(export_test
   SOURCES print_transform_test.cpp write_textured_obj_test.cpp write_3mf_test.cpp
-          write_glb_test.cpp
+          write_glb_test.cpp spot_export_test.cpp
   LIBS cs_export_test_mesh cs_pipeline PkgConfig::LIB3MF draco::draco nlohmann_json::nlohmann_json
        ${OpenCV_LIBS})
 target_compile_definitions(export_test PRIVATE

@@ -9,7 +9,6 @@
 
 #include <array>
 #include <cstdio>
-#include <regex>
 #include <vector>
 
 namespace cs {
@@ -139,24 +138,6 @@ TEST(Write3mf, LibReadsBackMillimetresTransformUvsAndTheSameImage) {
   fs::remove_all(dir);
 }
 
-// Runs `command`, returning its standard output (and error).
-std::string run(const std::string& command) {
-  std::string out;
-  FILE* pipe = ::popen((command + " 2>&1").c_str(), "r");
-  if (pipe == nullptr) return out;
-  std::array<char, 4096> buf;
-  size_t n;
-  while ((n = std::fread(buf.data(), 1, buf.size(), pipe)) > 0) out.append(buf.data(), n);
-  ::pclose(pipe);
-  return out;
-}
-
-double info_value(const std::string& info, const std::string& key) {
-  std::smatch match;
-  if (!std::regex_search(info, match, std::regex(key + R"( = ([-0-9.]+))"))) return -1;
-  return std::stod(match[1]);
-}
-
 TEST(Write3mf, PrusaSlicerSeesAManifoldSolidOfThePrintHeight) {
   const std::string slicer = CS_PRUSA_SLICER;
   ASSERT_FALSE(slicer.empty()) << "prusa-slicer not found (scripts/install-deps.sh installs it)";
@@ -165,15 +146,13 @@ TEST(Write3mf, PrusaSlicerSeesAManifoldSolidOfThePrintHeight) {
   Write3mfOptions options;
   options.print.print_height_mm = 64.0;
   ASSERT_EQ(write_3mf(m, options, dir / "creature.3mf"), "");
-  // --info needs no display; an empty DISPLAY keeps GTK from looking for one.
-  const std::string info = run("env -u DISPLAY -u WAYLAND_DISPLAY '" + slicer + "' --info '" +
-                               (dir / "creature.3mf").string() + "'");
+  const std::string info = testing::prusa_slicer_info(dir / "creature.3mf");
   EXPECT_NE(info.find("manifold = yes"), std::string::npos) << info;
-  EXPECT_NEAR(info_value(info, "size_z"), 64.0, 0.01) << info;
+  EXPECT_NEAR(testing::prusa_info_value(info, "size_z"), 64.0, 0.01) << info;
   const double s = 64.0 / 200.0;  // ellipsoid: 120 x 200 x 80 px
-  EXPECT_NEAR(info_value(info, "size_x"), 120.0 * s, 0.05) << info;
-  EXPECT_NEAR(info_value(info, "size_y"), 80.0 * s, 0.05) << info;
-  EXPECT_NEAR(info_value(info, "number_of_facets"), m.num_faces(), 0.5) << info;
+  EXPECT_NEAR(testing::prusa_info_value(info, "size_x"), 120.0 * s, 0.05) << info;
+  EXPECT_NEAR(testing::prusa_info_value(info, "size_y"), 80.0 * s, 0.05) << info;
+  EXPECT_NEAR(testing::prusa_info_value(info, "number_of_facets"), m.num_faces(), 0.5) << info;
   fs::remove_all(dir);
 }
 

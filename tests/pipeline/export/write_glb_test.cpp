@@ -198,19 +198,9 @@ TEST_F(WriteGlbTest, DracoDataDecodesToTheMeshWithinQuantisation) {
 TEST_F(WriteGlbTest, KhronosValidatorReportsNoErrors) {
   const std::string node = CS_NODE;
   ASSERT_FALSE(node.empty()) << "node (20) not found; scripts/install-deps.sh lists it";
-  const fs::path tool = fs::path(CS_SOURCE_DIR) / "scripts" / "validate-gltf";
-  ASSERT_EQ(std::system(("'" + (tool / "install.sh").string() + "'").c_str()), 0)
-      << "could not install the pinned gltf-validator (npm ci)";
-  std::string out;
-  FILE* pipe = ::popen(("'" + node + "' '" + (tool / "validate.mjs").string() + "' '" +
-                        (dir_ / "creature.glb").string() + "' 2>&1")
-                           .c_str(),
-                       "r");
-  ASSERT_NE(pipe, nullptr);
-  std::array<char, 4096> buf;
-  size_t n;
-  while ((n = std::fread(buf.data(), 1, buf.size(), pipe)) > 0) out.append(buf.data(), n);
-  const int status = ::pclose(pipe);
+  const testing::CommandResult result = testing::validate_gltf(dir_ / "creature.glb");
+  const std::string& out = result.output;
+  const int status = result.status;
   const json report = json::parse(out, nullptr, false);
   ASSERT_FALSE(report.is_discarded()) << out;
   EXPECT_EQ(report["errors"], 0) << out;
