@@ -34,16 +34,28 @@ std::string write_textured_obj(const TexturedMesh& mesh, const WriteTexturedObjO
 
   const std::string mtl = "# CreatureShop Kiosk\nnewmtl " + options.material +
                           "\nKa 1 1 1\nKd 1 1 1\nKs 0 0 0\nd 1\nillum 1\nmap_Kd " + png_name + "\n";
-  if (std::string err = write_file_atomically(dir / mtl_name, mtl); !err.empty()) return err;
+  // A failure after the PNG is written takes the companions away again: no set of files that
+  // looks complete is left without its OBJ.
+  const auto remove_companions = [&](std::string err) {
+    std::error_code ignore;
+    std::filesystem::remove(dir / png_name, ignore);
+    std::filesystem::remove(dir / mtl_name, ignore);
+    return err;
+  };
+  if (std::string err = write_file_atomically(dir / mtl_name, mtl); !err.empty())
+    return remove_companions(err);
 
   Eigen::MatrixX3d normals;
   if (options.normals) {
     Eigen::VectorXd areas;
     vertex_normals_and_areas(mesh.mesh.V, mesh.mesh.F, normals, areas);
   }
-  return write_file_atomically(
-      obj_path, textured_obj_text(stem, mesh.mesh, mesh.uv, mesh.face_uv, mtl_name,
-                                  options.material, options.normals ? &normals : nullptr));
+  if (std::string err = write_file_atomically(
+          obj_path, textured_obj_text(stem, mesh.mesh, mesh.uv, mesh.face_uv, mtl_name,
+                                      options.material, options.normals ? &normals : nullptr));
+      !err.empty())
+    return remove_companions(err);
+  return {};
 }
 
 }  // namespace cs

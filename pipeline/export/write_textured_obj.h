@@ -18,7 +18,8 @@ struct WriteTexturedObjOptions {
 // (map_Kd). The OBJ carries mesh.V unchanged, uv as `vt` (OBJ's (0,0) = bottom-left, as in
 // TexturedMesh) and per-corner vt indices from face_uv. Each file is written to a temporary
 // name and renamed; the OBJ comes last, so a present OBJ means its MTL and PNG are there too.
-// Returns an empty string on success, else what failed (nothing is left half-written).
+// Returns an empty string on success, else what failed; on failure the MTL and PNG this call
+// wrote are removed again (nothing is left half-written).
 std::string write_textured_obj(const TexturedMesh& mesh, const WriteTexturedObjOptions& options,
                                const std::filesystem::path& obj_path);
 

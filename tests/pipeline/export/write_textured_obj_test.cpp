@@ -90,6 +90,12 @@ TEST(WriteTexturedObj, BadMeshIsRefusedAndNothingIsWritten) {
   m.face_uv.resize(0, 3);
   EXPECT_FALSE(write_textured_obj(m, {}, dir / "creature.obj").empty());
   EXPECT_EQ(testing::count_files(dir), 0);
+  // The OBJ itself cannot be written (a folder is in its place): its MTL and PNG go too.
+  fs::create_directories(dir / "creature.obj");
+  EXPECT_FALSE(write_textured_obj(testing::textured_ellipsoid(), {}, dir / "creature.obj").empty());
+  EXPECT_FALSE(fs::exists(dir / "creature.mtl"));
+  EXPECT_FALSE(fs::exists(dir / "creature_texture.png"));
+  EXPECT_EQ(testing::count_files(dir), 1);  // only the folder that was in the way
   // A folder that does not exist: an error, not an exception.
   EXPECT_FALSE(
       write_textured_obj(testing::textured_ellipsoid(), {}, dir / "missing" / "creature.obj")
