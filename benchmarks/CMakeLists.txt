@@ -38,3 +38,8 @@ endif()
 if(TARGET cs_pipeline AND TARGET cs_texture_test_parts)
   cs_add_benchmark(texture_bench SOURCES texture_bench.cpp LIBS cs_pipeline cs_texture_test_parts)
 endif()
+
+# Exporters (issue #3): OBJ + MTL + PNG, 3MF, GLB; the generated solid comes from the tests.
+if(TARGET cs_pipeline AND TARGET cs_export_test_mesh)
+  cs_add_benchmark(export_bench SOURCES export_bench.cpp LIBS cs_export_test_mesh cs_pipeline)
+endif()
