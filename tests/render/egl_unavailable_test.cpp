@@ -1,0 +1,25 @@
+// A machine without an EGL driver: glvnd is pointed at a vendor file that does not exist before
+// anything touches EGL (this binary runs alone, so no other test has loaded a driver yet).
+#include "render/egl_context.h"
+
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+
+namespace {
+
+const bool kNoVendor =
+    setenv("__EGL_VENDOR_LIBRARY_FILENAMES", "/nonexistent/egl_vendor.json", 1) == 0;
+
+TEST(EglUnavailable, ContextCreationFailsWithAMessage) {
+  ASSERT_TRUE(kNoVendor);
+  auto context = cs::render::EglContext::create();
+  ASSERT_FALSE(context);
+  EXPECT_NE(context.error().find("no GLES 3 context"), std::string::npos) << context.error();
+  // Every platform was tried and says why it failed.
+  for (const char* name : {"surfaceless:", "device:", "gbm:"}) {
+    EXPECT_NE(context.error().find(name), std::string::npos) << context.error();
+  }
+}
+
+}  // namespace
