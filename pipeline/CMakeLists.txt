@@ -2,7 +2,8 @@
 add_subdirectory(io)
 
 find_package(CGAL 5.5 REQUIRED)
-find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc imgcodecs)
+# freetype (opencv-contrib) draws the preview's labels.
+find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc imgcodecs freetype)
 
 # Every stage is a .cpp beside its header; stage folders are listed here.
 file(GLOB CS_PIPELINE_SOURCES CONFIGURE_DEPENDS

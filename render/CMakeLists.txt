@@ -1,5 +1,6 @@
 # GPU work behind the interfaces that pipeline/ declares: an offscreen GLES 3 context on EGL
-# (surfaceless, device or GBM platform) and the helpers on it. Only this target links EGL/GLES.
+# (surfaceless, device or GBM platform), the helpers on it, and the "egl" MeshRenderer.
+# Only this target links EGL, GLES and gbm.
 find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(EGL REQUIRED IMPORTED_TARGET egl)
@@ -8,9 +9,10 @@ pkg_check_modules(GBM REQUIRED IMPORTED_TARGET gbm)
 
 add_library(cs_render STATIC
   egl_context.cpp
-  gl_resources.cpp)
+  gl_resources.cpp
+  gles_mesh_renderer.cpp)
 target_include_directories(cs_render PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(cs_render SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(cs_render
-  PUBLIC ${OpenCV_LIBS} PkgConfig::EGL PkgConfig::GLESV2
+  PUBLIC cs_pipeline ${OpenCV_LIBS} PkgConfig::EGL PkgConfig::GLESV2
   PRIVATE PkgConfig::GBM cs_warnings)

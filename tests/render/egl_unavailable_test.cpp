@@ -1,6 +1,8 @@
 // A machine without an EGL driver: glvnd is pointed at a vendor file that does not exist before
 // anything touches EGL (this binary runs alone, so no other test has loaded a driver yet).
+#include "pipeline/export/mesh_renderer.h"
 #include "render/egl_context.h"
+#include "render/gles_mesh_renderer.h"
 
 #include <gtest/gtest.h>
 
@@ -20,6 +22,14 @@ TEST(EglUnavailable, ContextCreationFailsWithAMessage) {
   for (const char* name : {"surfaceless:", "device:", "gbm:"}) {
     EXPECT_NE(context.error().find(name), std::string::npos) << context.error();
   }
+}
+
+TEST(EglUnavailable, MeshRendererFactoryReturnsNullAndTheReason) {
+  ASSERT_TRUE(kNoVendor);
+  cs::render::register_mesh_renderers();
+  cs::MeshRendererCreateResult created = cs::create_mesh_renderer("egl");
+  EXPECT_EQ(created.renderer, nullptr);
+  EXPECT_NE(created.error.find("no GLES 3 context"), std::string::npos) << created.error;
 }
 
 }  // namespace

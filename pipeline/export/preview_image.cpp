@@ -1,0 +1,183 @@
+#include "pipeline/export/preview_image.h"
+
+#include "pipeline/io/atomic_file.h"
+
+#include <opencv2/freetype.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+
+namespace cs {
+namespace {
+
+// A soft elliptical shadow under the covered pixels, darkening `panel` in place.
+void draw_contact_shadow(cv::Mat& panel, const cv::Mat& mask) {
+  cv::Mat points;
+  cv::findNonZero(mask, points);
+  if (points.empty()) return;
+  const cv::Rect box = cv::boundingRect(points);
+  const int size = panel.cols;
+  const cv::Point centre(box.x + box.width / 2, std::min(box.y + box.height, size - 1));
+  const cv::Size axes(std::max(box.width * 45 / 100, 2), std::max(box.width / 14, 2));
+  cv::Mat shade(panel.size(), CV_32F, cv::Scalar(0));
+  cv::ellipse(shade, centre, axes, 0, 0, 360, cv::Scalar(1), cv::FILLED, cv::LINE_AA);
+  const int blur = std::max(3, (axes.height * 2) | 1);
+  cv::GaussianBlur(shade, shade, cv::Size(blur * 2 + 1, blur * 2 + 1), 0);
+  cv::Mat panel_f;
+  panel.convertTo(panel_f, CV_32FC3);
+  cv::Mat factor;
+  cv::merge(std::vector<cv::Mat>(3, 1.0f - 0.22f * shade), factor);
+  panel_f = panel_f.mul(factor);
+  panel_f.convertTo(panel, CV_8UC3);
+}
+
+// The render (BGR already blended into `background` at the edges, alpha = coverage) over a panel
+// that may differ from that background (the shadow): out = render + (1 - a) (panel - bg).
+void composite(cv::Mat& panel, const cv::Mat& render_bgra, const cv::Scalar& background) {
+  for (int r = 0; r < panel.rows; ++r) {
+    auto* out = panel.ptr<cv::Vec3b>(r);
+    const auto* in = render_bgra.ptr<cv::Vec4b>(r);
+    for (int c = 0; c < panel.cols; ++c) {
+      const float keep = 1.0f - in[c][3] / 255.0f;
+      for (int k = 0; k < 3; ++k) {
+        const float v = in[c][k] + keep * (out[c][k] - static_cast<float>(background[k]));
+        out[c][k] = cv::saturate_cast<uchar>(v);
+      }
+    }
+  }
+}
+
+void draw_label(cv::Mat& canvas, const std::string& text, cv::Rect band, const cv::Scalar& colour,
+                cv::freetype::FreeType2* font) {
+  if (text.empty()) return;
+  const int height = std::max(10, band.height * 9 / 20);
+  if (font != nullptr) {
+    int baseline = 0;
+    const cv::Size size = font->getTextSize(text, height, -1, &baseline);
+    const cv::Point origin(band.x + (band.width - size.width) / 2,
+                           band.y + (band.height + size.height) / 2 - baseline / 2);
+    font->putText(canvas, text, origin, height, colour, -1, cv::LINE_AA, true);
+    return;
+  }
+  const double font_scale = height / 30.0;
+  int baseline = 0;
+  const cv::Size size = cv::getTextSize(text, cv::FONT_HERSHEY_DUPLEX, font_scale, 1, &baseline);
+  cv::putText(
+      canvas, text,
+      cv::Point(band.x + (band.width - size.width) / 2, band.y + (band.height + size.height) / 2),
+      cv::FONT_HERSHEY_DUPLEX, font_scale, colour, 1, cv::LINE_AA);
+}
+
+}  // namespace
+
+std::vector<PreviewView> default_preview_views() {
+  std::vector<PreviewView> views(3);
+  views[0].label = "As drawn";
+  views[1].label = "From the left";
+  views[1].orbit.yaw_degrees = -40;
+  views[1].orbit.pitch_degrees = 15;
+  views[2].label = "From the right";
+  views[2].orbit.yaw_degrees = 40;
+  views[2].orbit.pitch_degrees = 15;
+  return views;
+}
+
+PreviewResult compose_preview(MeshRenderer& renderer, const TexturedMesh& mesh,
+                              const PreviewOptions& options) {
+  PreviewResult result;
+  if (options.views.empty()) {
+    result.error = "preview: no views asked for";
+    return result;
+  }
+  if (options.panel_size < 32 || options.panel_size > 4096 || options.gutter < 0 ||
+      options.gutter > options.panel_size) {
+    result.error = "preview: panel size " + std::to_string(options.panel_size) + " / gutter " +
+                   std::to_string(options.gutter) + " out of range";
+    return result;
+  }
+  if (std::string why = check_renderable(mesh); !why.empty()) {
+    result.error = "preview: " + why;
+    return result;
+  }
+  const int panel = options.panel_size;
+  const cv::Size panel_size(panel, panel);
+
+  // Views with the same shading go to the renderer together (one upload each group).
+  std::vector<MeshRenderResult> renders(options.views.size());
+  for (size_t i = 0; i < options.views.size(); ++i) {
+    if (!renders[i].image.empty()) continue;
+    std::vector<size_t> group;
+    std::vector<MeshCamera> cameras;
+    for (size_t j = i; j < options.views.size(); ++j) {
+      if (options.views[j].shading != options.views[i].shading ||
+          options.views[j].ambient != options.views[i].ambient) {
+        continue;
+      }
+      group.push_back(j);
+      cameras.push_back(orbit_camera(mesh.mesh, panel_size, options.views[j].orbit));
+    }
+    MeshRenderOptions render_options;
+    render_options.shading = options.views[i].shading;
+    render_options.ambient = options.views[i].ambient;
+    render_options.background = options.background;
+    std::vector<MeshRenderResult> out = renderer.render(mesh, cameras, render_options);
+    if (out.size() != group.size()) {
+      result.error = "preview: the renderer returned " + std::to_string(out.size()) +
+                     " images for " + std::to_string(group.size()) + " views";
+      return result;
+    }
+    for (size_t k = 0; k < group.size(); ++k) {
+      if (!out[k].ok()) {
+        result.error = "preview: view '" + options.views[group[k]].label + "': " + out[k].error;
+        return result;
+      }
+      renders[group[k]] = std::move(out[k]);
+    }
+  }
+
+  const int gutter = options.gutter;
+  const int label_band = options.labels ? std::max(24, panel / 12) : 0;
+  const int n = static_cast<int>(options.views.size());
+  const int width = n * panel + (n + 1) * gutter;
+  const int height = panel + label_band + 2 * gutter;
+  cv::Mat canvas(height, width, CV_8UC3, options.background);
+
+  cv::Ptr<cv::freetype::FreeType2> font;
+  if (options.labels && !options.font_file.empty()) {
+    try {  // OpenCV reports a missing or bad font file by throwing
+      font = cv::freetype::createFreeType2();
+      font->loadFontData(options.font_file, 0);
+    } catch (const cv::Exception&) {
+      font.release();
+    }
+  }
+  for (int i = 0; i < n; ++i) {
+    const cv::Rect area(gutter + i * (panel + gutter), gutter, panel, panel);
+    cv::Mat view(panel_size, CV_8UC3, options.background);
+    if (options.contact_shadow) draw_contact_shadow(view, renders[i].mask);
+    composite(view, renders[i].image, options.background);
+    view.copyTo(canvas(area));
+    if (options.labels) {
+      draw_label(canvas, options.views[i].label,
+                 cv::Rect(area.x, area.y + panel, panel, label_band), options.label_colour,
+                 font.get());
+    }
+  }
+  result.image = canvas;
+  return result;
+}
+
+std::string write_preview_png(const std::filesystem::path& file, const cv::Mat& image) {
+  if (image.empty()) return "preview: nothing to write to " + file.string();
+  std::vector<uchar> bytes;
+  try {
+    if (!cv::imencode(".png", image, bytes)) return "preview: PNG encoding failed";
+  } catch (const cv::Exception& e) {
+    return std::string("preview: PNG encoding failed: ") + e.what();
+  }
+  return write_file_atomically(
+      file, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
+}
+
+}  // namespace cs
