@@ -11,25 +11,25 @@
 namespace cs {
 namespace {
 
-// A soft elliptical shadow under the covered pixels, darkening `panel` in place.
-void draw_contact_shadow(cv::Mat& panel, const cv::Mat& mask) {
+// A soft elliptical shadow under the covered pixels of `mask`, darkening `area` (the panel and
+// the space below it, where the shadow may fade out) in place.
+void draw_contact_shadow(cv::Mat area, const cv::Mat& mask) {
   cv::Mat points;
   cv::findNonZero(mask, points);
   if (points.empty()) return;
   const cv::Rect box = cv::boundingRect(points);
-  const int size = panel.cols;
-  const cv::Point centre(box.x + box.width / 2, std::min(box.y + box.height, size - 1));
-  const cv::Size axes(std::max(box.width * 45 / 100, 2), std::max(box.width / 14, 2));
-  cv::Mat shade(panel.size(), CV_32F, cv::Scalar(0));
+  const cv::Size axes(std::max(box.width * 42 / 100, 2), std::max(box.width / 18, 2));
+  const cv::Point centre(box.x + box.width / 2, box.y + box.height - axes.height / 2);
+  cv::Mat shade(area.size(), CV_32F, cv::Scalar(0));
   cv::ellipse(shade, centre, axes, 0, 0, 360, cv::Scalar(1), cv::FILLED, cv::LINE_AA);
-  const int blur = std::max(3, (axes.height * 2) | 1);
+  const int blur = std::max(3, axes.height | 1);
   cv::GaussianBlur(shade, shade, cv::Size(blur * 2 + 1, blur * 2 + 1), 0);
-  cv::Mat panel_f;
-  panel.convertTo(panel_f, CV_32FC3);
+  cv::Mat area_f;
+  area.convertTo(area_f, CV_32FC3);
   cv::Mat factor;
-  cv::merge(std::vector<cv::Mat>(3, 1.0f - 0.22f * shade), factor);
-  panel_f = panel_f.mul(factor);
-  panel_f.convertTo(panel, CV_8UC3);
+  cv::merge(std::vector<cv::Mat>(3, 1.0f - 0.25f * shade), factor);
+  area_f = area_f.mul(factor);
+  area_f.convertTo(area, CV_8UC3);
 }
 
 // The render (BGR already blended into `background` at the edges, alpha = coverage) over a panel
@@ -52,21 +52,28 @@ void draw_label(cv::Mat& canvas, const std::string& text, cv::Rect band, const c
                 cv::freetype::FreeType2* font) {
   if (text.empty()) return;
   const int height = std::max(10, band.height * 9 / 20);
+  // The vertical placement comes from a fixed reference string so that all labels share one
+  // baseline whatever their descenders.
+  int baseline = 0;
   if (font != nullptr) {
-    int baseline = 0;
-    const cv::Size size = font->getTextSize(text, height, -1, &baseline);
+    const cv::Size reference = font->getTextSize("Hg", height, -1, &baseline);
+    int text_baseline = 0;
+    const cv::Size size = font->getTextSize(text, height, -1, &text_baseline);
     const cv::Point origin(band.x + (band.width - size.width) / 2,
-                           band.y + (band.height + size.height) / 2 - baseline / 2);
+                           band.y + (band.height + reference.height) / 2 - baseline / 2);
     font->putText(canvas, text, origin, height, colour, -1, cv::LINE_AA, true);
     return;
   }
   const double font_scale = height / 30.0;
-  int baseline = 0;
-  const cv::Size size = cv::getTextSize(text, cv::FONT_HERSHEY_DUPLEX, font_scale, 1, &baseline);
-  cv::putText(
-      canvas, text,
-      cv::Point(band.x + (band.width - size.width) / 2, band.y + (band.height + size.height) / 2),
-      cv::FONT_HERSHEY_DUPLEX, font_scale, colour, 1, cv::LINE_AA);
+  const cv::Size reference =
+      cv::getTextSize("H", cv::FONT_HERSHEY_DUPLEX, font_scale, 1, &baseline);
+  int text_baseline = 0;
+  const cv::Size size =
+      cv::getTextSize(text, cv::FONT_HERSHEY_DUPLEX, font_scale, 1, &text_baseline);
+  cv::putText(canvas, text,
+              cv::Point(band.x + (band.width - size.width) / 2,
+                        band.y + (band.height + reference.height) / 2),
+              cv::FONT_HERSHEY_DUPLEX, font_scale, colour, 1, cv::LINE_AA);
 }
 
 }  // namespace
@@ -154,10 +161,13 @@ PreviewResult compose_preview(MeshRenderer& renderer, const TexturedMesh& mesh,
   }
   for (int i = 0; i < n; ++i) {
     const cv::Rect area(gutter + i * (panel + gutter), gutter, panel, panel);
-    cv::Mat view(panel_size, CV_8UC3, options.background);
-    if (options.contact_shadow) draw_contact_shadow(view, renders[i].mask);
+    if (options.contact_shadow) {
+      // Over the panel and its gutter below, so that the shadow never ends in a hard edge.
+      const cv::Rect shadow_area(area.x, area.y, panel, std::min(panel + gutter, height - area.y));
+      draw_contact_shadow(canvas(shadow_area), renders[i].mask);
+    }
+    cv::Mat view = canvas(area);
     composite(view, renders[i].image, options.background);
-    view.copyTo(canvas(area));
     if (options.labels) {
       draw_label(canvas, options.views[i].label,
                  cv::Rect(area.x, area.y + panel, panel, label_band), options.label_colour,

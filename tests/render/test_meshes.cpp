@@ -1,8 +1,13 @@
 #include "tests/render/test_meshes.h"
 
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <fstream>
+#include <sstream>
+
 #include <cmath>
+#include <cstdio>
 #include <limits>
 
 namespace cs::render::testing {
@@ -176,6 +181,84 @@ cv::Mat drawing_like_texture(cv::Size size) {
   cv::rectangle(t, {size.width / 10, size.height / 10}, {size.width / 5, size.height / 4},
                 cv::Scalar(200, 90, 40), cv::FILLED);
   return t;
+}
+
+TexturedMesh read_textured_obj(const std::string& obj_file, const std::string& texture_png,
+                               double scale, std::string& error) {
+  std::ifstream in(obj_file);
+  if (!in) {
+    error = "cannot open " + obj_file;
+    return {};
+  }
+  std::vector<Eigen::Vector3d> positions;
+  std::vector<Eigen::Vector2d> uvs;
+  std::vector<Eigen::Vector3i> faces, face_uvs;
+  std::string line;
+  while (std::getline(in, line)) {
+    std::istringstream ls(line);
+    std::string tag;
+    ls >> tag;
+    if (tag == "v") {
+      Eigen::Vector3d p;
+      ls >> p.x() >> p.y() >> p.z();
+      positions.push_back(scale * p);
+    } else if (tag == "vt") {
+      Eigen::Vector2d t;
+      ls >> t.x() >> t.y();
+      uvs.push_back(t);
+    } else if (tag == "f") {
+      Eigen::Vector3i f, t;
+      for (int k = 0; k < 3; ++k) {
+        std::string corner;
+        ls >> corner;
+        if (std::sscanf(corner.c_str(), "%d/%d", &f[k], &t[k]) != 2) {
+          error = "face corner '" + corner + "' has no vt";
+          return {};
+        }
+      }
+      faces.push_back(f.array() - 1);
+      face_uvs.push_back(t.array() - 1);
+    }
+  }
+  TexturedMesh m;
+  m.mesh.V.resize(static_cast<Eigen::Index>(positions.size()), 3);
+  for (size_t i = 0; i < positions.size(); ++i)
+    m.mesh.V.row(static_cast<Eigen::Index>(i)) = positions[i];
+  m.uv.resize(static_cast<Eigen::Index>(uvs.size()), 2);
+  for (size_t i = 0; i < uvs.size(); ++i) m.uv.row(static_cast<Eigen::Index>(i)) = uvs[i];
+  m.mesh.F.resize(static_cast<Eigen::Index>(faces.size()), 3);
+  m.face_uv.resize(static_cast<Eigen::Index>(faces.size()), 3);
+  for (size_t i = 0; i < faces.size(); ++i) {
+    m.mesh.F.row(static_cast<Eigen::Index>(i)) = faces[i];
+    m.face_uv.row(static_cast<Eigen::Index>(i)) = face_uvs[i];
+  }
+  m.texture = cv::imread(texture_png, cv::IMREAD_COLOR);
+  if (m.texture.empty()) {
+    error = "cannot read " + texture_png;
+    return {};
+  }
+  return m;
+}
+
+TexturedMesh two_sphere_creature(cv::Size drawing_size, const cv::Mat& drawing) {
+  const double w = drawing_size.width, h = drawing_size.height;
+  TexturedMesh body =
+      projected_sphere({0.45 * w, 0.4 * h, 0}, 0.3 * h, 40, 80, drawing_size, drawing);
+  body.mesh.V.col(2) *= 0.6;  // flatter than round, like a modelled drawing
+  body.mesh.V.col(0) = 0.45 * w + 1.3 * (body.mesh.V.col(0).array() - 0.45 * w);
+  body.uv.col(0) = body.mesh.V.col(0) / w;
+  TexturedMesh head =
+      projected_sphere({0.72 * w, 0.68 * h, 0.05 * h}, 0.2 * h, 32, 64, drawing_size, drawing);
+  TexturedMesh both = body;
+  const Eigen::Index nv = body.mesh.V.rows(), nf = body.mesh.F.rows();
+  both.mesh.V.conservativeResize(nv + head.mesh.V.rows(), 3);
+  both.mesh.V.bottomRows(head.mesh.V.rows()) = head.mesh.V;
+  both.mesh.F.conservativeResize(nf + head.mesh.F.rows(), 3);
+  both.mesh.F.bottomRows(head.mesh.F.rows()) = head.mesh.F.array() + static_cast<int>(nv);
+  both.uv.conservativeResize(nv + head.uv.rows(), 2);
+  both.uv.bottomRows(head.uv.rows()) = head.uv;
+  both.face_uv = both.mesh.F;
+  return both;
 }
 
 cv::Mat reference_render(const TexturedMesh& mesh, const MeshCamera& camera, cv::Mat& covered) {

@@ -32,6 +32,15 @@ cv::Mat smooth_texture(cv::Size size);
 // A drawing-like test image: white paper, filled shapes with dark outlines, CV_8UC3.
 cv::Mat drawing_like_texture(cv::Size size);
 
+// A triangulated OBJ with `vt` texture coordinates (v, vt, f v/vt[/vn] only), scaled by `scale`
+// about the origin, textured by `texture_png`. Empty mesh and a message in `error` on failure.
+TexturedMesh read_textured_obj(const std::string& obj_file, const std::string& texture_png,
+                               double scale, std::string& error);
+
+// A creature-like test model in the drawing frame of a drawing of drawing_size: a body and a
+// head (spheres), textured by the drawing's projection.
+TexturedMesh two_sphere_creature(cv::Size drawing_size, const cv::Mat& drawing);
+
 // CPU reference: unlit, one sample per pixel centre, bilinear texture lookup with GL's
 // conventions (clamp to edge, no mipmaps). Returns CV_8UC3 (background white) and `covered`.
 cv::Mat reference_render(const TexturedMesh& mesh, const MeshCamera& camera, cv::Mat& covered);
