@@ -27,3 +27,8 @@ if(TARGET cs_pipeline AND TARGET cs_modeling_ground_truth)
   cs_add_benchmark(modeling_bench SOURCES modeling_bench.cpp
                    LIBS cs_pipeline cs_modeling_ground_truth)
 endif()
+
+# Offscreen rendering and preview.png (issue #3, render); the meshes come from the test helpers.
+if(TARGET cs_render AND TARGET cs_render_test_meshes)
+  cs_add_benchmark(render_bench SOURCES render_bench.cpp LIBS cs_render cs_render_test_meshes)
+endif()

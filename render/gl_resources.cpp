@@ -172,33 +172,50 @@ Expected<GlTexture> upload_texture(const cv::Mat& image, const TextureOptions& o
                       std::to_string(image.rows) + " is larger than GL_MAX_TEXTURE_SIZE " +
                       std::to_string(max_size)};
   }
+  // 8-bit colour goes up as RGBA (what the GL stores anyway; uploads skip a conversion).
+  const bool is_float = depth == CV_32F;
   cv::Mat rgb;
   if (channels == 3) {
-    cv::cvtColor(image, rgb, cv::COLOR_BGR2RGB);
+    cv::cvtColor(image, rgb, is_float ? cv::COLOR_BGR2RGB : cv::COLOR_BGR2RGBA);
   } else if (channels == 4) {
     cv::cvtColor(image, rgb, cv::COLOR_BGRA2RGBA);
   } else {
     rgb = image;
   }
-  cv::Mat flipped;
-  cv::flip(rgb, flipped, 0);  // GL's first row is t = 0, the image's bottom
-  if (!flipped.isContinuous()) flipped = flipped.clone();
+  cv::Mat level;
+  cv::flip(rgb, level, 0);  // GL's first row is t = 0, the image's bottom
 
-  const bool is_float = depth == CV_32F;
-  const GLenum format = channels == 1 ? GL_RED : channels == 3 ? GL_RGB : GL_RGBA;
-  const GLenum internal = is_float ? (channels == 1   ? GL_R32F
-                                      : channels == 3 ? GL_RGB32F
-                                                      : GL_RGBA32F)
-                                   : (channels == 1   ? GL_R8
-                                      : channels == 3 ? GL_RGB8
-                                                      : GL_RGBA8);
+  const int uploaded_channels = rgb.channels();
+  const GLenum format = uploaded_channels == 1 ? GL_RED : uploaded_channels == 3 ? GL_RGB : GL_RGBA;
+  const GLenum internal = is_float ? (uploaded_channels == 1   ? GL_R32F
+                                      : uploaded_channels == 3 ? GL_RGB32F
+                                                               : GL_RGBA32F)
+                                   : (uploaded_channels == 1 ? GL_R8 : GL_RGBA8);
   GlTexture texture = make_texture();
   glBindTexture(GL_TEXTURE_2D, texture.get());
   glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
-  glTexImage2D(GL_TEXTURE_2D, 0, static_cast<GLint>(internal), flipped.cols, flipped.rows, 0,
-               format, is_float ? GL_FLOAT : GL_UNSIGNED_BYTE, flipped.data);
   const bool mipmaps = options.mipmaps && !is_float;
-  if (mipmaps) glGenerateMipmap(GL_TEXTURE_2D);
+  // Mipmaps are box-filtered here (cv::INTER_AREA, GL's level sizes): llvmpipe's
+  // glGenerateMipmap takes ~100x longer.
+  int levels = 1;
+  if (mipmaps) {
+    for (int w = level.cols, h = level.rows; w > 1 || h > 1;
+         w = std::max(1, w / 2), h = std::max(1, h / 2)) {
+      ++levels;
+    }
+  }
+  glTexStorage2D(GL_TEXTURE_2D, levels, internal, level.cols, level.rows);  // allocated once
+  for (int lod = 0; lod < levels; ++lod) {
+    if (lod > 0) {
+      cv::Mat next;
+      cv::resize(level, next, cv::Size(std::max(1, level.cols / 2), std::max(1, level.rows / 2)), 0,
+                 0, cv::INTER_AREA);
+      level = next;
+    }
+    if (!level.isContinuous()) level = level.clone();
+    glTexSubImage2D(GL_TEXTURE_2D, lod, 0, 0, level.cols, level.rows, format,
+                    is_float ? GL_FLOAT : GL_UNSIGNED_BYTE, level.data);
+  }
   const GLint mag = options.linear_filter ? GL_LINEAR : GL_NEAREST;
   const GLint min =
       mipmaps ? (options.linear_filter ? GL_LINEAR_MIPMAP_LINEAR : GL_NEAREST_MIPMAP_NEAREST) : mag;

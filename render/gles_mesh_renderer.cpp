@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <optional>
 
 namespace cs::render {
@@ -58,7 +59,7 @@ void main() {
 }
 )";
 
-struct Corner {
+struct Vertex {
   float position[3];
   float normal[3];
   float uv[2];
@@ -108,7 +109,8 @@ class GlesMeshRenderer final : public MeshRenderer {
     const bool textured = !mesh.texture.empty();
     GlVertexArray vao = make_vertex_array();
     GlBuffer vbo = make_buffer();
-    upload_corners(mesh, textured, vao, vbo);
+    GlBuffer ibo = make_buffer();
+    const GLsizei index_count = upload_vertices(mesh, textured, vao, vbo, ibo);
     std::optional<GlTexture> texture;
     if (textured) {
       auto uploaded = upload_texture(mesh.texture, {.linear_filter = true, .mipmaps = true});
@@ -117,7 +119,7 @@ class GlesMeshRenderer final : public MeshRenderer {
     }
 
     for (size_t i = 0; i < cameras.size(); ++i) {
-      results[i] = render_view(mesh, cameras[i], options, textured, vao, texture);
+      results[i] = render_view(mesh, cameras[i], options, textured, vao, index_count, texture);
     }
     glBindVertexArray(0);
     glBindTexture(GL_TEXTURE_2D, 0);
@@ -127,49 +129,66 @@ class GlesMeshRenderer final : public MeshRenderer {
  private:
   GlesMeshRenderer() = default;
 
-  static void upload_corners(const TexturedMesh& mesh, bool textured, const GlVertexArray& vao,
-                             const GlBuffer& vbo) {
+  // One GL vertex per distinct (position, uv) corner pair, so that vertices are shaded once
+  // however many faces share them; UV seams split. Returns the index count.
+  static GLsizei upload_vertices(const TexturedMesh& mesh, bool textured, const GlVertexArray& vao,
+                                 const GlBuffer& vbo, const GlBuffer& ibo) {
     Eigen::MatrixX3d normals;
     Eigen::VectorXd areas;
     vertex_normals_and_areas(mesh.mesh.V, mesh.mesh.F, normals, areas);
     const Eigen::Index nf = mesh.mesh.F.rows();
-    std::vector<Corner> corners(static_cast<size_t>(nf * 3));
+    std::vector<std::uint64_t> keys(static_cast<size_t>(nf * 3));
     for (Eigen::Index f = 0; f < nf; ++f) {
       for (int k = 0; k < 3; ++k) {
-        Corner& c = corners[static_cast<size_t>(3 * f + k)];
-        const int v = mesh.mesh.F(f, k);
-        for (int d = 0; d < 3; ++d) {
-          c.position[d] = static_cast<float>(mesh.mesh.V(v, d));
-          c.normal[d] = static_cast<float>(normals(v, d));
-        }
-        if (textured) {
-          const int t = mesh.face_uv(f, k);
-          c.uv[0] = static_cast<float>(mesh.uv(t, 0));
-          c.uv[1] = static_cast<float>(mesh.uv(t, 1));
-        } else {
-          c.uv[0] = c.uv[1] = 0.0f;
-        }
+        const auto v = static_cast<std::uint64_t>(mesh.mesh.F(f, k));
+        const auto t = textured ? static_cast<std::uint64_t>(mesh.face_uv(f, k)) : 0u;
+        keys[static_cast<size_t>(3 * f + k)] = (v << 32) | t;
       }
+    }
+    std::vector<std::uint64_t> unique_keys = keys;
+    std::sort(unique_keys.begin(), unique_keys.end());
+    unique_keys.erase(std::unique(unique_keys.begin(), unique_keys.end()), unique_keys.end());
+    std::vector<Vertex> vertices(unique_keys.size());
+    for (size_t i = 0; i < unique_keys.size(); ++i) {
+      const auto v = static_cast<Eigen::Index>(unique_keys[i] >> 32);
+      const auto t = static_cast<Eigen::Index>(unique_keys[i] & 0xffffffffu);
+      Vertex& out = vertices[i];
+      for (int d = 0; d < 3; ++d) {
+        out.position[d] = static_cast<float>(mesh.mesh.V(v, d));
+        out.normal[d] = static_cast<float>(normals(v, d));
+      }
+      out.uv[0] = textured ? static_cast<float>(mesh.uv(t, 0)) : 0.0f;
+      out.uv[1] = textured ? static_cast<float>(mesh.uv(t, 1)) : 0.0f;
+    }
+    std::vector<GLuint> indices(keys.size());
+    for (size_t i = 0; i < keys.size(); ++i) {
+      indices[i] = static_cast<GLuint>(
+          std::lower_bound(unique_keys.begin(), unique_keys.end(), keys[i]) - unique_keys.begin());
     }
     glBindVertexArray(vao.get());
     glBindBuffer(GL_ARRAY_BUFFER, vbo.get());
-    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(corners.size() * sizeof(Corner)),
-                 corners.data(), GL_STATIC_DRAW);
-    const auto stride = static_cast<GLsizei>(sizeof(Corner));
+    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(vertices.size() * sizeof(Vertex)),
+                 vertices.data(), GL_STATIC_DRAW);
+    glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, ibo.get());  // recorded in the vertex array
+    glBufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(indices.size() * sizeof(GLuint)),
+                 indices.data(), GL_STATIC_DRAW);
+    const auto stride = static_cast<GLsizei>(sizeof(Vertex));
     glEnableVertexAttribArray(0);
     glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, stride,
-                          reinterpret_cast<const void*>(offsetof(Corner, position)));
+                          reinterpret_cast<const void*>(offsetof(Vertex, position)));
     glEnableVertexAttribArray(1);
     glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, stride,
-                          reinterpret_cast<const void*>(offsetof(Corner, normal)));
+                          reinterpret_cast<const void*>(offsetof(Vertex, normal)));
     glEnableVertexAttribArray(2);
     glVertexAttribPointer(2, 2, GL_FLOAT, GL_FALSE, stride,
-                          reinterpret_cast<const void*>(offsetof(Corner, uv)));
+                          reinterpret_cast<const void*>(offsetof(Vertex, uv)));
+    return static_cast<GLsizei>(indices.size());
   }
 
   MeshRenderResult render_view(const TexturedMesh& mesh, const MeshCamera& camera,
                                const MeshRenderOptions& options, bool textured,
-                               const GlVertexArray& vao, const std::optional<GlTexture>& texture) {
+                               const GlVertexArray& vao, GLsizei index_count,
+                               const std::optional<GlTexture>& texture) {
     MeshRenderResult result;
     const cv::Size size = camera.image_size;
     const int limit = std::min(context_->capabilities().max_renderbuffer_size,
@@ -261,7 +280,7 @@ class GlesMeshRenderer final : public MeshRenderer {
     glBindTexture(GL_TEXTURE_2D, texture ? texture->get() : 0);
 
     glBindVertexArray(vao.get());
-    glDrawArrays(GL_TRIANGLES, 0, static_cast<GLsizei>(mesh.mesh.F.rows() * 3));
+    glDrawElements(GL_TRIANGLES, index_count, GL_UNSIGNED_INT, nullptr);
     glDisable(GL_DEPTH_TEST);
 
     auto image = framebuffer_->read_color();

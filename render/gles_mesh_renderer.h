@@ -1,6 +1,6 @@
 // The "egl" MeshRenderer: GLES 3 on an offscreen EGL context (render/egl_context.h).
-// Per face corner vertex buffers (positions, smooth normals, uv), a textured shader with optional
-// headlight, a depth test, 4x MSAA (or what the context allows) and a trilinear texture
+// Indexed vertex buffers (positions, smooth normals, uv; split at UV seams), a textured shader with
+// optional headlight, a depth test, 4x MSAA (or what the context allows) and a trilinear texture
 // (not anisotropic: llvmpipe's anisotropic filter blurs even head-on views). Texture coordinates
 // follow cs::TexturedMesh (texel centres at (c + 0.5) / width), the image is uploaded flipped so
 // GL's t axis matches, and output pixel centres sit at +0.5, so the drawing view at scale 1 samples
