@@ -43,3 +43,8 @@ endif()
 if(TARGET cs_pipeline AND TARGET cs_export_test_mesh)
   cs_add_benchmark(export_bench SOURCES export_bench.cpp LIBS cs_export_test_mesh cs_pipeline)
 endif()
+
+# Offscreen rendering and preview.png (issue #3, render); the meshes come from the test helpers.
+if(TARGET cs_render AND TARGET cs_render_test_meshes)
+  cs_add_benchmark(render_bench SOURCES render_bench.cpp LIBS cs_render cs_render_test_meshes)
+endif()

@@ -2,7 +2,8 @@
 add_subdirectory(io)
 
 find_package(CGAL 5.5 REQUIRED)
-find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc imgcodecs)
+# freetype (opencv-contrib) draws the preview's labels.
+find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc imgcodecs freetype)
 # Exporters: lib3mf 1.8 ships only a pkg-config file; Draco 1.5 a CMake package.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LIB3MF REQUIRED IMPORTED_TARGET lib3MF>=1.8)

@@ -18,3 +18,7 @@ cs_add_test(export_test
        ${OpenCV_LIBS})
 target_compile_definitions(export_test PRIVATE
   CS_PRUSA_SLICER="${CS_PRUSA_SLICER}" CS_NODE="${CS_NODE}")
+
+# preview.png composition, rendered offscreen through the "egl" MeshRenderer (llvmpipe on CI).
+cs_add_test(preview_image_test SOURCES preview_image_test.cpp
+            LIBS cs_pipeline cs_render cs_render_test_meshes)
