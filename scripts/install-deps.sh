@@ -27,6 +27,11 @@ for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q 'install ok installed' || missing+=("$p")
 done
 
+# node + npm for the glTF validator (scripts/validate-gltf). Only when npm is missing: a machine
+# with NodeSource's node 20 (which bundles npm and conflicts with Debian's npm) is left alone;
+# a fresh Debian 12 gets its own nodejs 18 and npm.
+command -v npm >/dev/null 2>&1 || missing+=(nodejs npm)
+
 if ((${#missing[@]})); then
   SUDO=""
   [[ $(id -u) -eq 0 ]] || SUDO="sudo"
