@@ -10,12 +10,18 @@
 
 #include "cli/commands.h"
 #include "pipeline/assemble_creature.h"
+#include "pipeline/assembly/position_parts.h"
 #include "pipeline/build_creature.h"
+#include "pipeline/export/preview_image.h"
+#include "pipeline/export/write_3mf.h"
+#include "pipeline/export/write_glb.h"
+#include "pipeline/export/write_textured_obj.h"
 #include "pipeline/io/atomic_file.h"
 #include "pipeline/io/image_io.h"
 #include "pipeline/io/obj_io.h"
 #include "pipeline/io/report_writer.h"
 #include "pipeline/mesh/mesh_checks.h"
+#include "render/gles_mesh_renderer.h"
 
 namespace cs::cli {
 namespace {
@@ -31,6 +37,20 @@ struct BuildArgs {
   int threads = 1;
   bool quiet = false;
 };
+
+// Share of the surface area on faces flagged ill-textured.
+double ill_textured_area_fraction(const TexturedMesh& m) {
+  double ill = 0, total = 0;
+  for (Eigen::Index f = 0; f < m.mesh.F.rows(); ++f) {
+    const Eigen::Vector3d a = m.mesh.V.row(m.mesh.F(f, 0)), b = m.mesh.V.row(m.mesh.F(f, 1)),
+                          c = m.mesh.V.row(m.mesh.F(f, 2));
+    const double area = 0.5 * (b - a).cross(c - a).norm();
+    total += area;
+    if (static_cast<size_t>(f) < m.ill_textured.size() && m.ill_textured[static_cast<size_t>(f)])
+      ill += area;
+  }
+  return total > 0 ? ill / total : 0.0;
+}
 
 double ms_since(Clock::time_point t) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t).count();
@@ -151,6 +171,8 @@ int run_build(int argc, char** argv) {
     rp.landmark_constraints = p.landmark_constraints;
     rp.midline_constraints = p.midline_constraints;
     rp.checks = p.checks;
+    if (i < built.placements.size())
+      rp.placement = {to_string(built.placements[i].rule), built.placements[i].dz};
     if (!rp.checks.closed || !rp.checks.manifold || rp.checks.self_intersections > 0 ||
         rp.checks.volume <= 0) {
       std::fprintf(stderr,
@@ -167,7 +189,10 @@ int run_build(int argc, char** argv) {
 
   // Stage: texture and assemble (paper 4.3, 5.2).
   t = Clock::now();
-  const AssembledCreature assembled = assemble_creature(annotations, built);
+  AssembleOptions assemble_options;
+  assemble_options.atlas.max_edge = args.texture_size;
+  const AssembledCreature assembled =
+      assemble_creature(annotations, image.pixels, built, assemble_options);
   const double assemble_ms = ms_since(t);
   if (!assembled.ok()) {
     std::fprintf(stderr, "creatureshop build: stage assemble failed: %s\n",
@@ -176,16 +201,16 @@ int run_build(int argc, char** argv) {
   }
   report.warnings.insert(report.warnings.end(), assembled.warnings.begin(),
                          assembled.warnings.end());
-  std::vector<NamedMesh> objects{{"creature", assembled.mesh}};
-  for (const char* missing :
-       {"creature.mtl", "creature_texture.png", "creature.3mf", "creature.glb", "preview.png"})
-    report.warnings.push_back(std::string(missing) +
-                              " not written: texturing and export are not built yet");
-  if (!args.inpaint)
-    report.warnings.push_back("--no-inpaint: inpainting is not built yet either way");
+  const TexturedMesh& creature = assembled.textured;
+  report.texture = ReportTexture{creature.texture.cols, creature.texture.rows,
+                                 assembled.atlas.density, 0.0,
+                                 ill_textured_area_fraction(creature)};
+  if (args.inpaint)
+    report.warnings.push_back(
+        "inpainting is not built yet: ill-textured regions keep their mirrored drawing pixels");
 
-  // Stage: export. Temporary files first; the report is renamed last, so its presence means the
-  // run succeeded.
+  // Stage: export. Each file is written under a temporary name and renamed into place; the
+  // report is renamed last, so its presence means the run succeeded.
   t = Clock::now();
   std::error_code ec;
   fs::create_directories(args.out, ec);
@@ -195,33 +220,54 @@ int run_build(int argc, char** argv) {
     return 1;
   }
   const fs::path obj_path = args.out / "creature.obj", report_path = args.out / "report.json";
-  const fs::path obj_tmp = temporary_path_for(obj_path);
-  if (std::string err = write_file_atomically(obj_tmp, obj_text(objects)); !err.empty()) {
-    std::fprintf(stderr, "creatureshop build: stage export failed: %s\n", err.c_str());
+  auto fail_export = [](const std::string& what) {
+    std::fprintf(stderr, "creatureshop build: stage export failed: %s\n", what.c_str());
     return 1;
-  }
-  const ObjReadResult written = read_obj(obj_tmp);
-  if (!written.error.empty()) {
-    fs::remove(obj_tmp, ec);
-    std::fprintf(stderr, "creatureshop build: stage export failed: %s\n", written.error.c_str());
-    return 1;
-  }
+  };
+  if (std::string err = write_textured_obj(creature, {}, obj_path); !err.empty())
+    return fail_export(err);
+  const ObjReadResult written = read_obj(obj_path);
+  if (!written.error.empty()) return fail_export(written.error);
   report.mesh = check_mesh(written.mesh);
   report.objects = written.objects;
+  Write3mfOptions print_options;
+  print_options.print.print_height_mm = args.print_height_mm;
+  if (std::string err = write_3mf(creature, print_options, args.out / "creature.3mf");
+      !err.empty())
+    return fail_export(err);
+  WriteGlbOptions glb_options;
+  glb_options.print = print_options.print;
+  if (std::string err = write_glb(creature, glb_options, args.out / "creature.glb"); !err.empty())
+    return fail_export(err);
   const double export_ms = ms_since(t);
-  report.timings_ms = {
-      {"load", load_ms},         {"model", model_ms},   {"texture", assembled.texture_ms},
-      {"assemble", assemble_ms - assembled.texture_ms}, {"export", export_ms},
-      {"total", ms_since(t_total)}};
+
+  // Stage: preview (offscreen EGL; without a device the build still succeeds, and says so).
+  t = Clock::now();
+  render::register_mesh_renderers();
+  MeshRendererCreateResult renderer = create_mesh_renderer("egl");
+  if (!renderer.renderer) {
+    report.warnings.push_back("preview.png not written: no EGL device: " + renderer.error);
+  } else {
+    const PreviewResult preview = compose_preview(*renderer.renderer, creature);
+    std::string err = preview.ok() ? write_preview_png(args.out / "preview.png", preview.image)
+                                   : preview.error;
+    if (!err.empty()) report.warnings.push_back("preview.png not written: " + err);
+  }
+  const double preview_ms = ms_since(t);
+
+  report.timings_ms = {{"load", load_ms},
+                       {"model", model_ms},
+                       {"texture", assembled.texture_ms},
+                       {"assemble", assemble_ms - assembled.texture_ms},
+                       {"export", export_ms},
+                       {"preview", preview_ms},
+                       {"total", ms_since(t_total)}};
   const fs::path report_tmp = temporary_path_for(report_path);
   std::string err = write_file_atomically(report_tmp, report_json(report));
-  if (err.empty()) err = commit_temporary(obj_tmp, obj_path);
   if (err.empty()) err = commit_temporary(report_tmp, report_path);
   if (!err.empty()) {
-    fs::remove(obj_tmp, ec);
     fs::remove(report_tmp, ec);
-    std::fprintf(stderr, "creatureshop build: stage export failed: %s\n", err.c_str());
-    return 1;
+    return fail_export(err);
   }
   if (!args.quiet) {
     std::printf("creatureshop build: %zu part(s), %d vertices, %d faces, closed=%s -> %s\n",

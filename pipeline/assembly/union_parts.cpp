@@ -199,9 +199,8 @@ struct PartTree {
   std::unique_ptr<Tree> tree;
 };
 
-// Barycentric interpolation of per-vertex values of face f of `mesh` at point p (on or near it).
-Eigen::Vector2d interpolate(const TriMesh& mesh, const Eigen::MatrixX2d& values, int f,
-                            const Eigen::Vector3d& p) {
+// Barycentric weights of point p (on or near the plane of face f of `mesh`).
+Eigen::Vector3d barycentric(const TriMesh& mesh, int f, const Eigen::Vector3d& p) {
   const Eigen::Vector3d a = mesh.V.row(mesh.F(f, 0)), b = mesh.V.row(mesh.F(f, 1)),
                         c = mesh.V.row(mesh.F(f, 2));
   const Eigen::Vector3d n = (b - a).cross(c - a);
@@ -212,8 +211,20 @@ Eigen::Vector2d interpolate(const TriMesh& mesh, const Eigen::MatrixX2d& values,
     w[1] = (c - p).cross(a - p).dot(n) / area2;
     w[2] = 1.0 - w[0] - w[1];
   }
-  return w[0] * values.row(mesh.F(f, 0)).transpose() + w[1] * values.row(mesh.F(f, 1)).transpose() +
-         w[2] * values.row(mesh.F(f, 2)).transpose();
+  return w;
+}
+
+// The coordinates of corner k of face f: per-vertex or per-corner values.
+Eigen::Vector2d corner_value(const TriMesh& mesh, const Eigen::MatrixX2d& values, int f, int k) {
+  const bool per_corner = values.rows() == 3 * mesh.F.rows() && values.rows() != mesh.V.rows();
+  return per_corner ? values.row(3 * f + k).transpose() : values.row(mesh.F(f, k)).transpose();
+}
+
+Eigen::Vector2d interpolate(const TriMesh& mesh, const Eigen::MatrixX2d& values, int f,
+                            const Eigen::Vector3d& p) {
+  const Eigen::Vector3d w = barycentric(mesh, f, p);
+  return w[0] * corner_value(mesh, values, f, 0) + w[1] * corner_value(mesh, values, f, 1) +
+         w[2] * corner_value(mesh, values, f, 2);
 }
 
 // Harmonic map of `coords` over the free vertices, the others fixed; cotangent weights clamped
@@ -282,6 +293,12 @@ UnionResult union_parts(const std::vector<PartSurface>& parts, const UnionPartsO
   std::vector<ExactMesh> meshes(parts.size());
   std::map<const Mesh*, std::pair<FaceIntMap, FaceIntMap>> origin_maps;
   for (std::size_t i = 0; i < parts.size(); ++i) {
+    const Eigen::Index rows = parts[i].coords.rows();
+    if (rows != parts[i].mesh.V.rows() && rows != 3 * parts[i].mesh.F.rows()) {
+      out.error = "part \"" + parts[i].name + "\": texture coordinates do not match its mesh";
+      out.parts_involved = {parts[i].name};
+      return out;
+    }
     if (!to_surface_mesh(parts[i].mesh, meshes[i].mesh)) {
       out.error = "part \"" + parts[i].name + "\" is not a valid closed surface";
       out.parts_involved = {parts[i].name};
@@ -430,41 +447,49 @@ UnionResult union_parts(const std::vector<PartSurface>& parts, const UnionPartsO
   const Eigen::Index nv = out.mesh.V.rows(), nf = out.mesh.F.rows();
   out.face_part.assign(static_cast<size_t>(nf), -1);
   out.ill_textured.assign(static_cast<size_t>(nf), 0);
-  std::vector<int> vertex_part(static_cast<size_t>(nv), -1);
+  out.corner_coords.resize(3 * nf, 2);
   for (FaceIndex f : mesh.faces()) {
-    const auto fi = static_cast<size_t>(f.idx());
+    const int fi = static_cast<int>(f.idx());
     int part = face_part[f], face = face_face[f];
     if (part < 0 || face < 0) {
-      const Eigen::Vector3d c = (out.mesh.V.row(out.mesh.F(f.idx(), 0)) +
-                                 out.mesh.V.row(out.mesh.F(f.idx(), 1)) +
-                                 out.mesh.V.row(out.mesh.F(f.idx(), 2))) /
+      const Eigen::Vector3d c = (out.mesh.V.row(out.mesh.F(fi, 0)) +
+                                 out.mesh.V.row(out.mesh.F(fi, 1)) +
+                                 out.mesh.V.row(out.mesh.F(fi, 2))) /
                                 3.0;
       const auto hit = closest(c, -1);
       part = std::get<0>(hit);
       face = std::get<1>(hit);
     }
-    out.face_part[fi] = part;
-    const auto& ill = parts[static_cast<size_t>(part)].ill_textured;
-    out.ill_textured[fi] = ill.empty() ? 0 : ill[static_cast<size_t>(face)];
-    for (int k = 0; k < 3; ++k) {
-      int& vp = vertex_part[static_cast<size_t>(out.mesh.F(f.idx(), k))];
-      if (vp < 0) vp = part;
-    }
+    out.face_part[static_cast<size_t>(fi)] = part;
+    const PartSurface& source = parts[static_cast<size_t>(part)];
+    out.ill_textured[static_cast<size_t>(fi)] =
+        source.ill_textured.empty() ? 0 : source.ill_textured[static_cast<size_t>(face)];
+    // Corefinement cuts faces without moving them, so every corner lies in its source face.
+    for (int k = 0; k < 3; ++k)
+      out.corner_coords.row(3 * fi + k) =
+          interpolate(source.mesh, source.coords, face, out.mesh.V.row(out.mesh.F(fi, k)))
+              .transpose();
   }
-  out.coords.resize(nv, 2);
-  for (Eigen::Index v = 0; v < nv; ++v) {
-    const auto [part, face, point] =
-        closest(out.mesh.V.row(v).transpose(), vertex_part[static_cast<size_t>(v)]);
-    out.coords.row(v) = interpolate(parts[static_cast<size_t>(part)].mesh,
-                                    parts[static_cast<size_t>(part)].coords, face, point)
-                            .transpose();
-  }
-  // Stitch across the junctions: a band a little wider than the smoothed one.
+  // Stitch across the junctions: a harmonic map over the band, from the corner values around it
+  // (their mean where a vertex's corners disagree, on a texture seam of a part).
   out.junction.assign(static_cast<size_t>(nv), 0);
   if (has_junction) {
     const std::vector<char> band = band_vertices(mesh, marked, radius);
     for (VertexIndex v : mesh.vertices()) out.junction[v.idx()] = band[v.idx()] ? 1 : 0;
-    harmonic_stitch(out.mesh, out.junction, out.coords);
+    Eigen::MatrixX2d vertex_coords = Eigen::MatrixX2d::Zero(nv, 2);
+    Eigen::VectorXd count = Eigen::VectorXd::Zero(nv);
+    for (Eigen::Index f = 0; f < nf; ++f)
+      for (int k = 0; k < 3; ++k) {
+        vertex_coords.row(out.mesh.F(f, k)) += out.corner_coords.row(3 * f + k);
+        count[out.mesh.F(f, k)] += 1;
+      }
+    for (Eigen::Index v = 0; v < nv; ++v)
+      if (count[v] > 0) vertex_coords.row(v) /= count[v];
+    harmonic_stitch(out.mesh, out.junction, vertex_coords);
+    for (Eigen::Index f = 0; f < nf; ++f)
+      for (int k = 0; k < 3; ++k)
+        if (out.junction[static_cast<size_t>(out.mesh.F(f, k))])
+          out.corner_coords.row(3 * f + k) = vertex_coords.row(out.mesh.F(f, k));
   }
   out.coords_ms = ms_since(t_coords);
   return out;

@@ -2,16 +2,18 @@
 // junctions, and the texture coordinates of the result.
 //
 // In: the positioned parts (drawing frame, pixels), each a closed, outward-oriented mesh with
-// per-vertex texture coordinates into the drawing (#V x 2, any 2D frame: they are interpolated,
-// never interpreted) and optional per-face ill-textured flags. Out: one mesh (drawing frame) with
-// per-vertex coordinates and per-face flags, the part each face came from, and which vertices lie
-// in a junction band.
+// texture coordinates into the drawing (any 2D frame: they are interpolated, never interpreted),
+// per vertex (#V x 2) or per face corner (3F x 2, row 3 f + k for corner k of face f), and
+// optional per-face ill-textured flags. Out: one mesh (drawing frame) with per-corner
+// coordinates and per-face flags, the part each face came from, and which vertices lie in a
+// junction band.
 //
 // Steps: CGAL corefinement unions in part order, with exact constructions kept across the chain
 // (exact point maps, as in CGAL's consecutive-booleans example), so that rounding between unions
 // cannot create self-intersections; isotropic remeshing and mean-curvature smoothing of a band
 // around the intersection curves; coordinates of every vertex from the closest point on the part
-// its faces came from; a harmonic map (clamped cotangent weights) over the bands that stitches
+// its faces came from (a face that corefinement cut out of a part's face takes that face's
+// coordinates exactly); a harmonic map (clamped cotangent weights) over the bands that stitches
 // the coordinates of neighbouring parts so that no seam shows.
 #pragma once
 
@@ -26,7 +28,7 @@ namespace cs {
 struct PartSurface {
   std::string name;
   TriMesh mesh;                            // drawing frame, closed, outward
-  Eigen::MatrixX2d coords;                 // #V x 2
+  Eigen::MatrixX2d coords;                 // #V x 2, or 3F x 2 per corner
   std::vector<std::uint8_t> ill_textured;  // #F, or empty (none)
 };
 
@@ -39,7 +41,7 @@ struct UnionPartsOptions {
 
 struct UnionResult {
   TriMesh mesh;                            // drawing frame
-  Eigen::MatrixX2d coords;                 // #V x 2
+  Eigen::MatrixX2d corner_coords;          // 3F x 2, row 3 f + k
   std::vector<std::uint8_t> ill_textured;  // #F
   std::vector<int> face_part;              // #F: index into the input parts
   std::vector<std::uint8_t> junction;      // #V: 1 inside a junction band

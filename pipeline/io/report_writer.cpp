@@ -44,9 +44,18 @@ std::string report_json(const BuildReport& r) {
                          {"landmark", p.landmark_constraints},
                          {"midline", p.midline_constraints}};
     jp["mesh"] = checks_json(p.checks);
+    jp["placement"] = {{"rule", p.placement.rule}, {"dz", rounded(p.placement.dz, 1e-3) + 0.0}};
     j["parts"].push_back(jp);
   }
-  j["texture"] = nullptr;
+  if (r.texture) {
+    j["texture"] = {{"width", r.texture->width},
+                    {"height", r.texture->height},
+                    {"density", rounded(r.texture->density, 1e-4)},
+                    {"inpainted_fraction", rounded(r.texture->inpainted_fraction, 1e-4)},
+                    {"ill_textured_fraction", rounded(r.texture->ill_textured_fraction, 1e-4)}};
+  } else {
+    j["texture"] = nullptr;
+  }
   for (const auto& [stage, ms] : r.timings_ms) j["timings_ms"][stage] = rounded(ms, 0.01);
   j["warnings"] = r.warnings;
   return j.dump(2) + "\n";

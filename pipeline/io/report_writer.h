@@ -11,6 +11,11 @@
 
 namespace cs {
 
+struct ReportPlacement {
+  std::string rule;  // how the part's depth was found (paper 5.2)
+  double dz = 0;     // its move along Z, pixels, depth_offset included
+};
+
 struct ReportPart {
   std::string name;
   Plane plane;
@@ -22,12 +27,21 @@ struct ReportPart {
   int landmark_constraints = 0;
   int midline_constraints = 0;
   MeshChecks checks;  // of this part alone
+  ReportPlacement placement;
+};
+
+struct ReportTexture {
+  int width = 0, height = 0;       // the atlas, texels
+  double density = 0;              // atlas texels per drawing pixel on the drawing's crop
+  double inpainted_fraction = 0;   // share of the surface area inpainting filled
+  double ill_textured_fraction = 0;  // share of the surface area seen neither directly nor mirrored
 };
 
 struct BuildReport {
   MeshChecks mesh;  // measured on the written creature.obj
   int objects = 0;  // `o` records in creature.obj
   std::vector<ReportPart> parts;
+  std::optional<ReportTexture> texture;  // null while no texture is written
   std::vector<std::pair<std::string, double>> timings_ms;  // in stage order, "total" last
   std::vector<std::string> warnings;
 };

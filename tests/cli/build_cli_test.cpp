@@ -1,5 +1,7 @@
 // `creatureshop build` as a black box (contract cli.md): exit codes, error lines, outputs.
 #include <gtest/gtest.h>
+
+#include <algorithm>
 #include <nlohmann/json.hpp>
 
 #include <sys/wait.h>
@@ -63,20 +65,29 @@ const char* kOnePart = R"({"format": "creatureshop.annotations", "version": 1,
   "parts": [{"name": "body", "outline": [[100, 100], [400, 90], [450, 250], [120, 260]],
              "symmetry": {"direction": [1, 0.2], "angle_deg": 35}}]})";
 
-TEST_F(BuildCli, BundledExampleWritesAClosedObjAndAMeasuredReport) {
+TEST_F(BuildCli, BundledExampleWritesEveryOutputAndAMeasuredReport) {
   const CliRun r =
       run("--image " + image() + " --annotations " + (kExample / "annotations.json").string() +
           " --out " + (dir / "out").string());
   ASSERT_EQ(r.status, 0) << r.err;
-  ASSERT_TRUE(fs::exists(dir / "out" / "creature.obj"));
+  for (const char* file : {"creature.obj", "creature.mtl", "creature_texture.png", "creature.3mf",
+                           "creature.glb", "preview.png", "report.json"})
+    EXPECT_TRUE(fs::exists(dir / "out" / file)) << file;
   const auto report = nlohmann::json::parse(read(dir / "out" / "report.json"));
   EXPECT_EQ(report["format"], "creatureshop.report");
   EXPECT_EQ(report["version"], 1);
   EXPECT_TRUE(report["mesh"]["closed"].get<bool>());
   EXPECT_TRUE(report["mesh"]["manifold"].get<bool>());
-  EXPECT_EQ(report["mesh"]["components"].get<int>(), static_cast<int>(report["parts"].size()));
+  // The parts are joined into one solid.
+  EXPECT_EQ(report["mesh"]["components"].get<int>(), 1);
+  EXPECT_EQ(report["mesh"]["objects"].get<int>(), 1);
+  EXPECT_EQ(report["mesh"]["self_intersections"].get<int>(), 0);
   EXPECT_GT(report["mesh"]["volume"].get<double>(), 0);
-  EXPECT_TRUE(report["texture"].is_null());
+  ASSERT_TRUE(report["texture"].is_object());
+  EXPECT_GT(report["texture"]["width"].get<int>(), 0);
+  EXPECT_LE(report["texture"]["width"].get<int>(), 2048);
+  EXPECT_LE(report["texture"]["height"].get<int>(), 2048);
+  EXPECT_DOUBLE_EQ(report["texture"]["density"].get<double>(), 1.0);  // the pig's crop fits
   for (const auto& part : report["parts"]) {
     const auto& n = part["plane"]["normal"];
     const double len = std::hypot(n[0].get<double>(), n[1].get<double>(), n[2].get<double>());
@@ -85,12 +96,13 @@ TEST_F(BuildCli, BundledExampleWritesAClosedObjAndAMeasuredReport) {
     EXPECT_EQ(part["mesh"]["self_intersections"].get<int>(), 0) << part["name"];
     EXPECT_TRUE(part["mesh"]["closed"].get<bool>());
   }
-  for (const char* stage : {"load", "model", "export", "total"})
+  for (const char* stage : {"load", "model", "texture", "assemble", "export", "total"})
     EXPECT_TRUE(report["timings_ms"].contains(stage)) << stage;
-  bool names_3mf = false;
-  for (const auto& w : report["warnings"])
-    names_3mf |= w.get<std::string>().find("creature.3mf") != std::string::npos;
-  EXPECT_TRUE(names_3mf);
+  const std::vector<std::string> rules = {"root", "intersects parent", "biased (near twin)",
+                                          "biased (far twin)", "central", "no crossing with parent"};
+  for (const auto& part : report["parts"])
+    EXPECT_NE(std::find(rules.begin(), rules.end(), part["placement"]["rule"].get<std::string>()),
+              rules.end());
   for (const auto& entry : fs::directory_iterator(dir / "out"))  // no temporary files left behind
     EXPECT_NE(entry.path().filename().string()[0], '.') << entry.path();
 }

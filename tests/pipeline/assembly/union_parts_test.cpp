@@ -58,27 +58,38 @@ TEST(UnionParts, BodyAndHeadMakeOneSolidWithContinuousCoordinates) {
   const double vb = tetra_volume(body), vh = tetra_volume(head), v = tetra_volume(u.mesh);
   EXPECT_GT(v, std::max(vb, vh));
   EXPECT_LT(v, vb + vh);
-  ASSERT_EQ(u.coords.rows(), u.mesh.V.rows());
+  ASSERT_EQ(u.corner_coords.rows(), 3 * u.mesh.F.rows());
   ASSERT_EQ(u.face_part.size(), static_cast<size_t>(u.mesh.F.rows()));
-  // Away from the junction the coordinates are exactly the parts' own.
+  // The parts' coordinates are continuous, so the union's corners of one vertex agree, and away
+  // from the junction they are exactly the parts' own.
+  Eigen::MatrixX2d at_vertex = Eigen::MatrixX2d::Constant(u.mesh.V.rows(), 2, NAN);
   int outside = 0, junction = 0;
-  for (Eigen::Index v2 = 0; v2 < u.mesh.V.rows(); ++v2) {
-    const Eigen::Vector2d expected(u.mesh.V(v2, 0), u.mesh.V(v2, 1) + 0.25 * u.mesh.V(v2, 2));
-    if (u.junction[static_cast<size_t>(v2)]) {
-      ++junction;
-      continue;
+  for (Eigen::Index f = 0; f < u.mesh.F.rows(); ++f) {
+    for (int k = 0; k < 3; ++k) {
+      const int v2 = u.mesh.F(f, k);
+      const Eigen::Vector2d c = u.corner_coords.row(3 * f + k);
+      if (std::isnan(at_vertex(v2, 0))) {
+        at_vertex.row(v2) = c;
+      } else {
+        EXPECT_LT((at_vertex.row(v2).transpose() - c).norm(), 1e-6) << v2;
+      }
+      if (u.junction[static_cast<size_t>(v2)]) {
+        ++junction;
+        continue;
+      }
+      ++outside;
+      const Eigen::Vector2d expected(u.mesh.V(v2, 0), u.mesh.V(v2, 1) + 0.25 * u.mesh.V(v2, 2));
+      EXPECT_LT((c - expected).norm(), 1e-6) << v2;
     }
-    ++outside;
-    EXPECT_LT((u.coords.row(v2).transpose() - expected).norm(), 1e-6) << v2;
   }
-  EXPECT_GT(junction, 20);
-  EXPECT_GT(outside, 1000);
+  EXPECT_GT(junction, 60);
+  EXPECT_GT(outside, 3000);
   // No seam: along every edge the coordinates change no more than the positions do (the map is
   // 1-Lipschitz per axis here, with a little room for the harmonic stitch).
   const Eigen::MatrixX2i E = mesh_edges(u.mesh.F);
   double worst = 0;
   for (Eigen::Index e = 0; e < E.rows(); ++e) {
-    const double dc = (u.coords.row(E(e, 0)) - u.coords.row(E(e, 1))).norm();
+    const double dc = (at_vertex.row(E(e, 0)) - at_vertex.row(E(e, 1))).norm();
     const double dx = (u.mesh.V.row(E(e, 0)) - u.mesh.V.row(E(e, 1))).norm();
     worst = std::max(worst, dc / std::max(dx, 1e-9));
   }
