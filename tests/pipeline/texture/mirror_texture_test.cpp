@@ -1,10 +1,13 @@
 #include "pipeline/texture/mirror_texture.h"
+#include "pipeline/texture/texture_atlas.h"
 #include "pipeline/texture/texture_part.h"
 #include "tests/pipeline/texture/texture_test_parts.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
+#include <random>
 
 namespace cs {
 namespace {
@@ -196,6 +199,53 @@ TEST(TexturePart, ACoveredPartIsIllTexturedExactlyWhereItAndItsMirrorAreHidden) 
   // Alone, B is fully textured.
   const TexturedPart alone = texture_part(b.mesh, b.plane, b.mirror, b.constraints, 320, 200);
   EXPECT_EQ(std::count(alone.ill_textured.begin(), alone.ill_textured.end(), 1), 0);
+}
+
+}  // namespace
+}  // namespace cs
+
+namespace cs {
+namespace {
+
+TEST(TexturePart, RandomGarbageNeverCrashes) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> coord(-50, 250);
+  int textured = 0, refused = 0;
+  for (int round = 0; round < 40; ++round) {
+    const int n = 3 + static_cast<int>(rng() % 40), nf = static_cast<int>(rng() % 60);
+    TriMesh m;
+    m.V.resize(n, 3);
+    for (int i = 0; i < m.V.size(); ++i) m.V.data()[i] = coord(rng);
+    if (round % 5 == 0) m.V(0, 1) = std::numeric_limits<double>::quiet_NaN();
+    m.F.resize(nf, 3);
+    for (int i = 0; i < m.F.size(); ++i)
+      m.F.data()[i] = static_cast<int>(rng() % static_cast<unsigned>(n + (round % 7 == 0 ? 3 : 0)));
+    std::vector<int> mirror(static_cast<size_t>(n));
+    for (int v = 0; v < n; ++v) mirror[static_cast<size_t>(v)] = v ^ (round % 3 == 0 ? 0 : 1);
+    if (n % 2 == 1 && round % 3 != 0) mirror.back() = n - 1;
+    std::vector<ProjectionConstraint> constraints;
+    for (int k = 0; k < 3; ++k)
+      constraints.push_back(
+          {static_cast<int>(rng() % static_cast<unsigned>(n)), {coord(rng), coord(rng)}});
+    Plane plane;
+    plane.offset = -100;
+    const TexturedPart t = texture_part(m, plane, mirror, constraints, 200, 200);
+    if (!t.ok()) {
+      ++refused;
+      EXPECT_FALSE(t.error.empty());
+      continue;
+    }
+    ++textured;
+    EXPECT_EQ(t.ill_textured.size(), static_cast<size_t>(nf));
+    const TextureAtlas a = pack_texture_atlas_corners(
+        m, t.corner_coords, t.ill_textured, cv::Mat(200, 200, CV_8UC3, cv::Scalar(9, 9, 9)));
+    if (a.ok()) {
+      EXPECT_GE(a.textured.uv.minCoeff(), 0.0);
+      EXPECT_LE(a.textured.uv.maxCoeff(), 1.0);
+    }
+  }
+  EXPECT_GT(textured, 10);
+  EXPECT_GT(refused, 5);
 }
 
 }  // namespace
