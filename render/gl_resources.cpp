@@ -195,8 +195,8 @@ Expected<GlTexture> upload_texture(const cv::Mat& image, const TextureOptions& o
   glBindTexture(GL_TEXTURE_2D, texture.get());
   glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
   const bool mipmaps = options.mipmaps && !is_float;
-  // Mipmaps are box-filtered here (cv::INTER_AREA, GL's level sizes): llvmpipe's
-  // glGenerateMipmap takes ~100x longer.
+  // Mipmaps are box-filtered here (cv::INTER_AREA, GL's level sizes): on llvmpipe the upload of
+  // a 1024^2 texture took ~80 ms this way against ~220 ms with glGenerateMipmap.
   int levels = 1;
   if (mipmaps) {
     for (int w = level.cols, h = level.rows; w > 1 || h > 1;
