@@ -89,9 +89,10 @@ struct TextureOptions {
   GLenum wrap = GL_CLAMP_TO_EDGE;
 };
 
-// A 2D texture from an image: CV_8UC1/3/4 (BGR/BGRA order) become R8/RGB8/RGBA8, CV_32FC1/3/4
-// become R32F/RGB32F/RGBA32F (float textures filter linearly only with OES_texture_float_linear).
-// Row 0 of the image lands at t = 1 (see the conventions above).
+// A 2D texture from an image: CV_8UC1 becomes R8, CV_8UC3/4 (BGR/BGRA order) RGBA8 (alpha 1 for
+// three channels), CV_32FC1/3/4 R32F/RGB32F/RGBA32F (float textures filter linearly only with
+// OES_texture_float_linear, and get no mipmaps). Row 0 of the image lands at t = 1 (see the
+// conventions above).
 Expected<GlTexture> upload_texture(const cv::Mat& image, const TextureOptions& options = {});
 
 enum class ColorFormat { kRGBA8, kRGBA16F, kRGBA32F };

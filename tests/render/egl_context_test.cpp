@@ -207,6 +207,52 @@ void main() { fragment = texture(image, st); }
   }
 }
 
+TEST(GlResources, FourAndOneChannelTexturesKeepAlphaAndRed) {
+  EglContext* context = shared_context();
+  ASSERT_NE(context, nullptr);
+  auto program = link_program(R"(#version 300 es
+layout(location = 0) in vec3 position;
+out vec2 st;
+void main() { st = 0.5 * (position.xy + 1.0); gl_Position = vec4(position, 1.0); }
+)",
+                              R"(#version 300 es
+precision highp float;
+uniform sampler2D image;
+in vec2 st;
+out vec4 fragment;
+void main() { fragment = texture(image, st); }
+)");
+  ASSERT_TRUE(program) << program.error();
+  cv::Mat bgra(2, 4, CV_8UC4), gray(2, 4, CV_8UC1);
+  for (int i = 0; i < 8; ++i) {
+    bgra.at<cv::Vec4b>(i / 4, i % 4) = cv::Vec4b(
+        static_cast<uchar>(10 * i), 100, static_cast<uchar>(200 - i), static_cast<uchar>(30 * i));
+    gray.at<uchar>(i / 4, i % 4) = static_cast<uchar>(255 - 20 * i);
+  }
+  auto fb = Framebuffer::create(context->capabilities(), {4, 2, ColorFormat::kRGBA8, false});
+  ASSERT_TRUE(fb) << fb.error();
+  for (const cv::Mat& image : {bgra, gray}) {
+    auto texture = upload_texture(image, {.linear_filter = false});
+    ASSERT_TRUE(texture) << texture.error();
+    fb->bind();
+    glActiveTexture(GL_TEXTURE0);
+    glBindTexture(GL_TEXTURE_2D, texture->get());
+    glUseProgram(program->get());
+    glUniform1i(glGetUniformLocation(program->get(), "image"), 0);
+    draw_triangles(program->get(), rect(-1, -1, 1, 1, 0), {0, 0, 0, 0});
+    auto read = fb->read_color();
+    ASSERT_TRUE(read) << read.error();
+    for (int i = 0; i < 8; ++i) {
+      const cv::Vec4b got = read->at<cv::Vec4b>(i / 4, i % 4);
+      if (image.channels() == 4) {
+        EXPECT_EQ(got, bgra.at<cv::Vec4b>(i / 4, i % 4)) << i;
+      } else {  // R8 samples as (r, 0, 0, 1): red in OpenCV's third channel
+        EXPECT_EQ(got, cv::Vec4b(0, 0, gray.at<uchar>(i / 4, i % 4), 255)) << i;
+      }
+    }
+  }
+}
+
 TEST(GlResources, FloatTargetsAccumulateByAdditiveBlending) {
   EglContext* context = shared_context();
   ASSERT_NE(context, nullptr);
