@@ -333,6 +333,14 @@ Status Framebuffer::resolve() const {
 
 GLuint Framebuffer::color_texture() const { return color_texture_.get(); }
 
+void Framebuffer::abandon() {
+  fbo_.release();
+  color_texture_.release();
+  color_multisampled_.release();
+  depth_.release();
+  resolve_fbo_.release();
+}
+
 Expected<cv::Mat> Framebuffer::read_color() const {
   if (Status s = resolve(); !s) return Unexpected{s.error()};
   glBindFramebuffer(GL_READ_FRAMEBUFFER, resolve_fbo_ ? resolve_fbo_.get() : fbo_.get());

@@ -52,6 +52,8 @@ class GlName {
 
   GLuint get() const { return id_; }
   explicit operator bool() const { return id_ != 0; }
+  // Gives the name up without deleting it (when its context cannot be made current).
+  GLuint release() { return std::exchange(id_, 0); }
   void reset() {
     if (id_ != 0) Delete(id_);
     id_ = 0;
@@ -128,6 +130,8 @@ class Framebuffer {
   // Width x height, row 0 at the top, B G R A order: CV_8UC4 for RGBA8, CV_32FC4 for the float
   // formats. Leaves the framebuffer bound.
   Expected<cv::Mat> read_color() const;
+  // Gives up every GL name without deleting them (when the context cannot be made current).
+  void abandon();
 
  private:
   Framebuffer() = default;

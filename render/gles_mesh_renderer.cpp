@@ -86,10 +86,14 @@ class GlesMeshRenderer final : public MeshRenderer {
   }
 
   ~GlesMeshRenderer() override {
-    // GL names are deleted in this context, then the context goes.
+    // GL names are deleted in this context, then the context goes. Without it current, deleting
+    // would hit whichever context is, so the names are left to the context's destruction.
     if (context_ && context_->make_current()) {
       framebuffer_.reset();
       program_.reset();
+    } else {
+      if (framebuffer_) framebuffer_->abandon();
+      program_.release();
     }
   }
 

@@ -1,4 +1,6 @@
 #include "pipeline/export/mesh_renderer.h"
+#include "render/egl_context.h"
+#include "render/gl_resources.h"
 #include "render/gles_mesh_renderer.h"
 #include "tests/render/test_meshes.h"
 
@@ -344,6 +346,30 @@ TEST(GlesMeshRenderer, BadInputGivesErrorsNotCrashes) {
   expect_error(good, cam, "negative scale");
   // And the renderer still works afterwards.
   EXPECT_TRUE(renderer().render(good, camera, {}).ok());
+}
+
+TEST(GlesMeshRenderer, CoexistsWithAnotherContextInTheProcess) {
+  const TexturedMesh box = coloured_box({0, 0, 0}, {10, 10, 10});
+  const MeshCamera camera = orbit_camera(box.mesh, {48, 48}, {20, 20});
+  MeshRenderResult before = renderer().render(box, camera, {});
+  ASSERT_TRUE(before.ok()) << before.error;
+  // Another component (inpainting) makes its own context current and draws in it.
+  auto other = EglContext::create();
+  ASSERT_TRUE(other) << other.error();
+  ASSERT_TRUE((*other)->is_current());
+  auto fb = Framebuffer::create((*other)->capabilities(), {8, 8});
+  ASSERT_TRUE(fb) << fb.error();
+  fb->bind();
+  glClearColor(1, 0, 0, 1);
+  glClear(GL_COLOR_BUFFER_BIT);
+  MeshRenderResult after = renderer().render(box, camera, {});
+  ASSERT_TRUE(after.ok()) << after.error;
+  EXPECT_EQ(cv::norm(before.image, after.image, cv::NORM_INF), 0.0);
+  // The other context's framebuffer is untouched.
+  ASSERT_TRUE((*other)->make_current());
+  auto red = fb->read_color();
+  ASSERT_TRUE(red) << red.error();
+  EXPECT_EQ(red->at<cv::Vec4b>(4, 4), cv::Vec4b(0, 0, 255, 255));
 }
 
 TEST(MeshRendererRegistry, UnknownAndRegisteredBackends) {
