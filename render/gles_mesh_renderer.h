@@ -5,6 +5,8 @@
 // follow cs::TexturedMesh (texel centres at (c + 0.5) / width), the image is uploaded flipped so
 // GL's t axis matches, and output pixel centres sit at +0.5, so the drawing view at scale 1 samples
 // every texel at its centre.
+// The renderer owns its EGL context and makes it current in render(), leaving it current: other
+// GL users in the process (inpainting) call their context's make_current() before their GL calls.
 #pragma once
 
 #include "pipeline/export/mesh_renderer.h"
