@@ -138,6 +138,29 @@ TEST(GlesMeshRenderer, DrawingViewOfAProjectedSphereMatchesTheDrawingInsideTheMa
   EXPECT_NEAR(m.m01 / m.m00, 200.0 - 100.0 - 0.5, 0.05);
 }
 
+TEST(GlesMeshRenderer, DrawingViewOfARealDrawingOnACreatureShapeIsTheDrawing) {
+  // The pig example (MIT, AnimatedDrawings) on a body-and-head shape, textured by projection.
+  const cv::Mat drawing =
+      cv::imread(std::string(CS_SOURCE_DIR) + "/examples/pig/drawing.png", cv::IMREAD_COLOR);
+  ASSERT_FALSE(drawing.empty());
+  const TexturedMesh creature = two_sphere_creature(drawing.size(), drawing);
+  for (double scale : {1.0, 0.5}) {
+    MeshRenderResult out =
+        renderer().render(creature, drawing_view_camera(drawing.size(), scale), {});
+    ASSERT_TRUE(out.ok()) << out.error;
+    save(scale == 1.0 ? "pig_drawing_view" : "pig_drawing_view_half", out.image);
+    cv::Mat expected = drawing;
+    if (scale != 1.0) cv::resize(drawing, expected, out.image.size(), 0, 0, cv::INTER_AREA);
+    const Diff d =
+        compare(bgr(out.image), expected, fully_covered(out.image), scale == 1.0 ? 0 : 2);
+    EXPECT_GT(d.pixels, scale * scale * 40000);
+    // Scale 1: every fully covered pixel is exactly the drawing's. Half: within 2 levels of the
+    // 2 x 2 box average (mip level 1) on 99 % of them.
+    EXPECT_GT(d.within, scale == 1.0 ? 0.9999 : 0.99) << "mean " << d.mean;
+    EXPECT_LT(d.mean, scale == 1.0 ? 0.01 : 0.6);
+  }
+}
+
 TEST(GlesMeshRenderer, NovelViewsMatchACpuReference) {
   const cv::Mat texture = smooth_texture({128, 64});
   const TexturedMesh sphere = lat_long_sphere({0, 0, 0}, 1.0, 32, 64, texture);
