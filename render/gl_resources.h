@@ -52,6 +52,8 @@ class GlName {
 
   GLuint get() const { return id_; }
   explicit operator bool() const { return id_ != 0; }
+  // Gives the name up without deleting it (when its context cannot be made current).
+  GLuint release() { return std::exchange(id_, 0); }
   void reset() {
     if (id_ != 0) Delete(id_);
     id_ = 0;
@@ -89,9 +91,10 @@ struct TextureOptions {
   GLenum wrap = GL_CLAMP_TO_EDGE;
 };
 
-// A 2D texture from an image: CV_8UC1/3/4 (BGR/BGRA order) become R8/RGB8/RGBA8, CV_32FC1/3/4
-// become R32F/RGB32F/RGBA32F (float textures filter linearly only with OES_texture_float_linear).
-// Row 0 of the image lands at t = 1 (see the conventions above).
+// A 2D texture from an image: CV_8UC1 becomes R8, CV_8UC3/4 (BGR/BGRA order) RGBA8 (alpha 1 for
+// three channels), CV_32FC1/3/4 R32F/RGB32F/RGBA32F (float textures filter linearly only with
+// OES_texture_float_linear, and get no mipmaps). Row 0 of the image lands at t = 1 (see the
+// conventions above).
 Expected<GlTexture> upload_texture(const cv::Mat& image, const TextureOptions& options = {});
 
 enum class ColorFormat { kRGBA8, kRGBA16F, kRGBA32F };
@@ -127,6 +130,8 @@ class Framebuffer {
   // Width x height, row 0 at the top, B G R A order: CV_8UC4 for RGBA8, CV_32FC4 for the float
   // formats. Leaves the framebuffer bound.
   Expected<cv::Mat> read_color() const;
+  // Gives up every GL name without deleting them (when the context cannot be made current).
+  void abandon();
 
  private:
   Framebuffer() = default;

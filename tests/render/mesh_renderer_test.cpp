@@ -1,4 +1,6 @@
 #include "pipeline/export/mesh_renderer.h"
+#include "render/egl_context.h"
+#include "render/gl_resources.h"
 #include "render/gles_mesh_renderer.h"
 #include "tests/render/test_meshes.h"
 
@@ -134,6 +136,29 @@ TEST(GlesMeshRenderer, DrawingViewOfAProjectedSphereMatchesTheDrawingInsideTheMa
   const cv::Moments m = cv::moments(out.mask, true);
   EXPECT_NEAR(m.m10 / m.m00, 120.0 - 0.5, 0.05);
   EXPECT_NEAR(m.m01 / m.m00, 200.0 - 100.0 - 0.5, 0.05);
+}
+
+TEST(GlesMeshRenderer, DrawingViewOfARealDrawingOnACreatureShapeIsTheDrawing) {
+  // The pig example (MIT, AnimatedDrawings) on a body-and-head shape, textured by projection.
+  const cv::Mat drawing =
+      cv::imread(std::string(CS_SOURCE_DIR) + "/examples/pig/drawing.png", cv::IMREAD_COLOR);
+  ASSERT_FALSE(drawing.empty());
+  const TexturedMesh creature = two_sphere_creature(drawing.size(), drawing);
+  for (double scale : {1.0, 0.5}) {
+    MeshRenderResult out =
+        renderer().render(creature, drawing_view_camera(drawing.size(), scale), {});
+    ASSERT_TRUE(out.ok()) << out.error;
+    save(scale == 1.0 ? "pig_drawing_view" : "pig_drawing_view_half", out.image);
+    cv::Mat expected = drawing;
+    if (scale != 1.0) cv::resize(drawing, expected, out.image.size(), 0, 0, cv::INTER_AREA);
+    const Diff d =
+        compare(bgr(out.image), expected, fully_covered(out.image), scale == 1.0 ? 0 : 2);
+    EXPECT_GT(d.pixels, scale * scale * 40000);
+    // Scale 1: every fully covered pixel is exactly the drawing's. Half: within 2 levels of the
+    // 2 x 2 box average (mip level 1) on 99 % of them.
+    EXPECT_GT(d.within, scale == 1.0 ? 0.9999 : 0.99) << "mean " << d.mean;
+    EXPECT_LT(d.mean, scale == 1.0 ? 0.01 : 0.6);
+  }
 }
 
 TEST(GlesMeshRenderer, NovelViewsMatchACpuReference) {
@@ -344,6 +369,30 @@ TEST(GlesMeshRenderer, BadInputGivesErrorsNotCrashes) {
   expect_error(good, cam, "negative scale");
   // And the renderer still works afterwards.
   EXPECT_TRUE(renderer().render(good, camera, {}).ok());
+}
+
+TEST(GlesMeshRenderer, CoexistsWithAnotherContextInTheProcess) {
+  const TexturedMesh box = coloured_box({0, 0, 0}, {10, 10, 10});
+  const MeshCamera camera = orbit_camera(box.mesh, {48, 48}, {20, 20});
+  MeshRenderResult before = renderer().render(box, camera, {});
+  ASSERT_TRUE(before.ok()) << before.error;
+  // Another component (inpainting) makes its own context current and draws in it.
+  auto other = EglContext::create();
+  ASSERT_TRUE(other) << other.error();
+  ASSERT_TRUE((*other)->is_current());
+  auto fb = Framebuffer::create((*other)->capabilities(), {8, 8});
+  ASSERT_TRUE(fb) << fb.error();
+  fb->bind();
+  glClearColor(1, 0, 0, 1);
+  glClear(GL_COLOR_BUFFER_BIT);
+  MeshRenderResult after = renderer().render(box, camera, {});
+  ASSERT_TRUE(after.ok()) << after.error;
+  EXPECT_EQ(cv::norm(before.image, after.image, cv::NORM_INF), 0.0);
+  // The other context's framebuffer is untouched.
+  ASSERT_TRUE((*other)->make_current());
+  auto red = fb->read_color();
+  ASSERT_TRUE(red) << red.error();
+  EXPECT_EQ(red->at<cv::Vec4b>(4, 4), cv::Vec4b(0, 0, 255, 255));
 }
 
 TEST(MeshRendererRegistry, UnknownAndRegisteredBackends) {
