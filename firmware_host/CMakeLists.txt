@@ -10,6 +10,8 @@ pkg_check_modules(QRENCODE REQUIRED IMPORTED_TARGET libqrencode)
 
 add_library(cs_kiosk STATIC
   session_state.cpp
+  session_ui.cpp
+  touch_script.cpp
   kiosk_config.cpp
   session_store.cpp
   pipeline_worker.cpp

@@ -114,6 +114,7 @@ bool Kiosk::step(SessionMachine& machine, SessionRecord& record, SessionState to
 SessionOutcome Kiosk::queue_print(SessionMachine& machine, SessionRecord& record) {
   SessionOutcome out;
   out.session_id = record.id;
+  out.started = true;
   const std::string dir = session_dir(config_.state_dir, record.id);
   const std::string model = dir + "/build/creature.3mf";
   std::lock_guard lock(queue_mutex_);
@@ -121,7 +122,6 @@ SessionOutcome Kiosk::queue_print(SessionMachine& machine, SessionRecord& record
       queue_->jobs_created_since(start_of_today()) >= config_.print_daily_cap) {
     out.message = "daily print limit reached";
     step(machine, record, SessionState::kPreview);
-    step(machine, record, SessionState::kAttract);
     out.final_state = machine.state();
     return out;
   }
@@ -139,68 +139,127 @@ SessionOutcome Kiosk::queue_print(SessionMachine& machine, SessionRecord& record
   out.queued = true;
   out.job_id = r.job_id;
   out.claim_code = record.claim_code;
-  step(machine, record, SessionState::kTicket);
   ClaimTicket ticket{record.claim_code, r.job_id, 0, queue_->jobs_ahead_of(r.job_id)};
   ticket.ready_at = expected_ready_time(now_s(), ticket.jobs_ahead, config_.print_minutes_per_job);
   std::string error;
   if (!write_claim_ticket(dir, ticket, dir + "/drawing.png", &error)) out.message = error;
-  step(machine, record, SessionState::kAttract);
+  step(machine, record, SessionState::kTicket);
   out.final_state = machine.state();
   return out;
 }
 
-SessionOutcome Kiosk::run_session(const SimulatedSession& input) {
+bool Kiosk::build_model(SessionRecord& record, std::string* message) {
+  const std::string dir = session_dir(config_.state_dir, record.id);
+  std::error_code ec;
+  fs::remove_all(dir + "/build", ec);  // a re-build never prints an older model
+  BuildRequest req;
+  req.command = config_.pipeline_command;
+  req.drawing = dir + "/drawing.png";
+  req.annotations = dir + "/annotations.json";
+  req.out_dir = dir + "/build";
+  req.print_height_mm = config_.print_height_mm;
+  req.threads = config_.pipeline_threads;
+  req.timeout = std::chrono::seconds(config_.build_timeout_s);
+  req.log_path = dir + "/build.log";
+  req.on_wait = [this] { heartbeat(); };
+  const BuildResult result = run_build(req);
+  *message = result.message;
+  return result.outcome == BuildResult::kBuilt;
+}
+
+UiAction Kiosk::wait_for_action(SessionUi& ui, std::chrono::milliseconds timeout) {
+  const auto end = std::chrono::steady_clock::now() + timeout;
+  for (;;) {
+    heartbeat();
+    if (stop_flag_ && stop_flag_->load()) return UiAction::kEnd;
+    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
+        end - std::chrono::steady_clock::now());
+    if (left.count() <= 0) return UiAction::kNone;
+    const UiAction a = ui.next_action(std::min(left, std::chrono::milliseconds(200)));
+    if (a != UiAction::kNone) return a;
+  }
+}
+
+SessionOutcome Kiosk::run_session(SessionUi& ui, const SessionInputs& input) {
   SessionOutcome out;
   SessionMachine machine;
+  ui.show(SessionState::kAttract, "");
+  const auto idle = std::chrono::seconds(config_.idle_timeout_s);
+  for (;;) {  // attract: the session starts with a touch
+    const UiAction a = wait_for_action(ui, idle);
+    if (a == UiAction::kEnd) return out;
+    if (a == UiAction::kTouch) break;
+  }
   SessionRecord record;
   record.id = new_session_id();
   record.created = record.updated = now_s();
   out.session_id = record.id;
+  out.started = true;
   const std::string dir = session_dir(config_.state_dir, record.id);
-  std::string error;
-  step(machine, record, SessionState::kCapture);
-  if (!copy_file_atomic(input.drawing, dir + "/drawing.png", &error)) {
-    out.message = error;
-    step(machine, record, SessionState::kAttract);
-    return out;
+  auto go = [&](SessionState to, const std::string& message) {
+    if (!step(machine, record, to)) return;
+    if (!message.empty()) out.message = message;
+    ui.show(to, message);
+  };
+  go(SessionState::kCapture, "");
+  while (machine.state() != SessionState::kAttract) {
+    const SessionState state = machine.state();
+    std::string error;
+    if (state == SessionState::kBuild) {
+      if (build_model(record, &error)) {
+        go(SessionState::kPreview, "");
+      } else {
+        go(SessionState::kAnnotate, "we could not build your creature: " + error);
+      }
+      continue;
+    }
+    if (state == SessionState::kPrint) {
+      const SessionOutcome printed = queue_print(machine, record);
+      out.queued = printed.queued;
+      out.job_id = printed.job_id;
+      out.claim_code = printed.claim_code;
+      if (!printed.message.empty()) out.message = printed.message;
+      ui.show(machine.state(), printed.message);
+      continue;
+    }
+    const UiAction a = wait_for_action(
+        ui, state == SessionState::kTicket ? std::chrono::seconds(config_.ticket_timeout_s) : idle);
+    if (a == UiAction::kNone || a == UiAction::kEnd) {  // idle, or nobody left to touch it
+      go(SessionState::kAttract, "");
+      break;
+    }
+    switch (state) {
+      case SessionState::kCapture:
+        if (a == UiAction::kCancel) go(SessionState::kAttract, "");
+        if (a != UiAction::kShutter) break;
+        // The still: until the camera is wired in, the file camera's rectified drawing.
+        if (copy_file_atomic(input.drawing, dir + "/drawing.png", &error))
+          go(SessionState::kAnnotate, "");
+        else
+          ui.show(state, "the camera did not work, try again: " + error);
+        break;
+      case SessionState::kAnnotate:
+        if (a == UiAction::kCancel) go(SessionState::kAttract, "");
+        if (a == UiAction::kRetake) go(SessionState::kCapture, "");
+        if (a != UiAction::kMakeIt) break;
+        if (copy_file_atomic(input.annotations, dir + "/annotations.json", &error))
+          go(SessionState::kBuild, "");
+        else
+          ui.show(state, "could not save your marks: " + error);
+        break;
+      case SessionState::kPreview:
+        if (a == UiAction::kChange) go(SessionState::kAnnotate, "");
+        if (a == UiAction::kPrint) go(SessionState::kPrint, "");
+        break;
+      case SessionState::kTicket:
+        if (a == UiAction::kDone) go(SessionState::kAttract, "");
+        break;
+      default:
+        break;  // a button that is not on this screen
+    }
   }
-  step(machine, record, SessionState::kAnnotate);
-  if (!copy_file_atomic(input.annotations, dir + "/annotations.json", &error)) {
-    out.message = error;
-    step(machine, record, SessionState::kAttract);
-    return out;
-  }
-  step(machine, record, SessionState::kBuild);
-  std::error_code ec;
-  fs::create_directories(dir + "/build", ec);
-  bool built = false;
-  if (!input.prebuilt_model.empty()) {
-    built = copy_file_atomic(input.prebuilt_model, dir + "/build/creature.3mf", &error);
-    if (!built) out.message = error;
-  } else {
-    BuildRequest req;
-    req.command = config_.pipeline_command;
-    req.drawing = dir + "/drawing.png";
-    req.annotations = dir + "/annotations.json";
-    req.out_dir = dir + "/build";
-    req.print_height_mm = config_.print_height_mm;
-    req.threads = config_.pipeline_threads;
-    req.timeout = std::chrono::seconds(config_.build_timeout_s);
-    req.log_path = dir + "/build.log";
-    req.on_wait = [this] { heartbeat(); };
-    BuildResult result = run_build(req);
-    built = result.outcome == BuildResult::kBuilt;
-    if (!built) out.message = result.message;
-  }
-  if (!built) {
-    step(machine, record, SessionState::kAnnotate);
-    step(machine, record, SessionState::kAttract);
-    out.final_state = machine.state();
-    return out;
-  }
-  step(machine, record, SessionState::kPreview);
-  step(machine, record, SessionState::kPrint);
-  return queue_print(machine, record);
+  out.final_state = machine.state();
+  return out;
 }
 
 void Kiosk::restore_session() {
@@ -221,6 +280,7 @@ void Kiosk::restore_session() {
     if (record->state == SessionState::kPreview) step(machine, *record, SessionState::kPrint);
     SessionOutcome out = queue_print(machine, *record);  // dedupe: never a second job
     restore_note_ += out.queued ? ", job " + std::to_string(out.job_id) : ", " + out.message;
+    step(machine, *record, SessionState::kAttract);  // from ticket or preview
     return;
   }
   step(machine, *record, SessionState::kAttract);

@@ -12,21 +12,24 @@
 
 #include "firmware_host/kiosk_config.h"
 #include "firmware_host/session_store.h"
+#include "firmware_host/session_ui.h"
 #include "printer_link/job_queue.h"
 
 namespace cs::kiosk {
 
-// Input of a headless session. Until the camera and touch UI exist, the "camera" is the
-// rectified drawing file and the "touch script" is the finished annotation file.
-struct SimulatedSession {
-  std::string drawing;         // PNG, becomes the session's drawing.png
-  std::string annotations;     // becomes annotations.json
-  std::string prebuilt_model;  // non-empty: used as build/creature.3mf instead of a build
+// What the camera and the annotate screen hand over. Until firmware_host/camera and the
+// touch UI are wired in, the still is a rectified drawing file (the file camera) and the
+// annotate screen's result is a finished annotation file.
+struct SessionInputs {
+  std::string drawing;      // PNG, becomes the session's drawing.png on "shutter"
+  std::string annotations;  // becomes annotations.json on "make it"
 };
 
 struct SessionOutcome {
-  bool queued = false;  // a print job exists for the session
-  std::string session_id, claim_code, message;
+  bool queued = false;   // a print job exists for the session
+  bool started = false;  // the child touched the attract screen (a session folder exists)
+  std::string session_id, claim_code;
+  std::string message;  // the last thing the child was told (refusal, build failure), or ""
   int64_t job_id = 0;
   SessionState final_state = SessionState::kAttract;
 };
@@ -43,13 +46,20 @@ class Kiosk {
   bool start(std::string* error);
   void stop();
 
-  SessionOutcome run_session(const SimulatedSession& input);
+  // One session, driven by `ui`: waits on the attract screen for a touch, then follows the
+  // child's actions through the state machine until the kiosk is back on attract (done,
+  // cancel, idle timeout) or the UI ends (UiAction::kEnd).
+  SessionOutcome run_session(SessionUi& ui, const SessionInputs& input);
   // Waits until no job is queued, sending, sent or printing (or the timeout).
   bool wait_until_idle(std::chrono::milliseconds timeout);
   std::optional<printer::Job> job(int64_t id) const;
   std::vector<printer::Job> jobs() const;
   std::string status_line() const;
   int purge_expired();
+
+  // A session waiting on the UI ends (as if the UI had gone) once `*flag` is true: the
+  // daemon's SIGTERM handler sets it.
+  void set_stop_flag(const std::atomic<bool>* flag) { stop_flag_ = flag; }
 
   void heartbeat() { heartbeat_ = std::chrono::steady_clock::now().time_since_epoch().count(); }
   std::chrono::steady_clock::time_point last_heartbeat() const {
@@ -61,7 +71,11 @@ class Kiosk {
 
  private:
   bool step(SessionMachine& machine, SessionRecord& record, SessionState to);
+  // print -> ticket (job queued, ticket written) or print -> preview (refused).
   SessionOutcome queue_print(SessionMachine& machine, SessionRecord& record);
+  bool build_model(SessionRecord& record, std::string* message);
+  // Waits for the child's next action in short slices, keeping the watchdog heartbeat fresh.
+  UiAction wait_for_action(SessionUi& ui, std::chrono::milliseconds timeout);
   void restore_session();
   void printer_loop();
 
@@ -75,6 +89,7 @@ class Kiosk {
   std::string printer_status_ = "printer: starting";
   std::atomic<std::chrono::steady_clock::rep> heartbeat_{0};
   std::string restore_note_;
+  const std::atomic<bool>* stop_flag_ = nullptr;
 };
 
 }  // namespace cs::kiosk

@@ -3,7 +3,7 @@
 //
 //   creatureshop-kiosk [--config FILE] [--state-dir DIR]
 //   creatureshop-kiosk --simulate --drawing D.png --annotations A.json
-//                      [--prebuilt-model M.3mf] [--sessions N] [--printer-peer HOST:PORT]
+//                      [--touch-script FILE] [--sessions N] [--printer-peer HOST:PORT]
 //                      [--wait-print SECONDS] [--report FILE]
 //   creatureshop-kiosk --staff-list | --staff-cancel ID | --staff-reprint ID | --staff-approve ID
 //   creatureshop-kiosk --hash-pin PIN
@@ -18,6 +18,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -26,6 +27,7 @@
 
 #include "firmware_host/kiosk.h"
 #include "firmware_host/kiosk_config.h"
+#include "firmware_host/touch_script.h"
 #include "printer_link/job_queue.h"
 #include "printer_link/print_spooler.h"
 #include "printer_link/usb_backend.h"
@@ -89,7 +91,7 @@ void usage() {
   std::fprintf(stderr,
                "usage: creatureshop-kiosk [--config FILE] [--state-dir DIR]\n"
                "       creatureshop-kiosk --simulate --drawing D.png --annotations A.json\n"
-               "           [--prebuilt-model M.3mf] [--sessions N] [--printer-peer HOST:PORT]\n"
+               "           [--touch-script FILE] [--sessions N] [--printer-peer HOST:PORT]\n"
                "           [--wait-print SECONDS] [--report FILE]\n"
                "       creatureshop-kiosk --staff-list | --staff-cancel ID | --staff-reprint ID"
                " | --staff-approve ID\n"
@@ -136,6 +138,20 @@ int staff_command(const KioskConfig& config, const std::string& command, int64_t
   std::printf("%lld\n", static_cast<long long>(r.job_id));
   return 0;
 }
+
+// Replayed when --simulate has no --touch-script: one child's happy path, as screen actions
+// so that it holds for any screen size.
+constexpr const char* kDefaultTouchScript = R"(
+0    press  touch
+0    wait   capture
+50   press  shutter
+50   wait   annotate
+100  press  make_it
+100  wait   preview
+150  press  print
+150  wait   ticket
+200  press  done
+)";
 
 std::atomic<bool> g_stop{false};
 void on_signal(int) { g_stop = true; }
@@ -189,6 +205,7 @@ int main(int argc, char** argv) {
   ::signal(SIGPIPE, SIG_IGN);
 
   Kiosk kiosk(config);
+  kiosk.set_stop_flag(&g_stop);
   std::string error;
   if (!kiosk.start(&error)) {
     std::fprintf(stderr, "creatureshop-kiosk: %s\n", error.c_str());
@@ -225,13 +242,37 @@ int main(int argc, char** argv) {
     usage();
     return 2;
   }
-  SimulatedSession input{opt["--drawing"], opt["--annotations"], opt["--prebuilt-model"]};
+  std::string script_text = kDefaultTouchScript, script_name = "(built-in touch script)";
+  if (opt.count("--touch-script")) {
+    script_name = opt["--touch-script"];
+    std::ifstream in(script_name);
+    if (!in) {
+      std::fprintf(stderr, "creatureshop-kiosk: %s: cannot read the touch script\n",
+                   script_name.c_str());
+      return 2;
+    }
+    script_text.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
+  auto events = parse_touch_script(script_text, script_name, &error);
+  if (!events) {
+    std::fprintf(stderr, "creatureshop-kiosk: %s\n", error.c_str());
+    return 2;
+  }
+  ScriptedUi::Options ui_options;
+  ui_options.screen_width = config.screen_width_px;
+  ui_options.screen_height = config.screen_height_px;
+  // Longer than the kiosk's own idle timeout, so a session the child walked away from ends
+  // on the kiosk's terms (back to attract) before the script gives up on it.
+  ui_options.wait_timeout = std::chrono::seconds(2 * config.idle_timeout_s);
+  ScriptedUi ui(std::move(*events), script_name, ui_options);
+  SessionInputs input{opt["--drawing"], opt["--annotations"]};
   const int sessions = opt.count("--sessions") ? std::atoi(opt["--sessions"].c_str()) : 1;
   const int wait_s = opt.count("--wait-print") ? std::atoi(opt["--wait-print"].c_str()) : 60;
   nlohmann::json report = {{"sessions", nlohmann::json::array()}};
   int failures = 0;
   for (int s = 0; s < sessions && !g_stop; ++s) {
-    SessionOutcome out = kiosk.run_session(input);
+    ui.rewind();
+    SessionOutcome out = kiosk.run_session(ui, input);
     bool printed = false;
     std::string state = "none";
     if (out.queued && kiosk.wait_until_idle(std::chrono::seconds(wait_s))) {
@@ -242,17 +283,24 @@ int main(int argc, char** argv) {
       if (auto job = kiosk.job(out.job_id)) state = cs::printer::to_string(job->state);
     }
     failures += !printed;
+    nlohmann::json shown = nlohmann::json::array();
+    for (SessionState st : ui.shown()) shown.push_back(to_string(st));
     sd_notifyf(0, "STATUS=session %d/%d: %s", s + 1, sessions, kiosk.status_line().c_str());
     std::fprintf(stderr, "creatureshop-kiosk: session %s claim %s job %lld: %s%s%s\n",
                  out.session_id.c_str(), out.claim_code.c_str(), static_cast<long long>(out.job_id),
                  state.c_str(), out.message.empty() ? "" : " - ", out.message.c_str());
+    if (!ui.error().empty())
+      std::fprintf(stderr, "creatureshop-kiosk: touch script: %s\n", ui.error().c_str());
     report["sessions"].push_back({{"session", out.session_id},
                                   {"claim_code", out.claim_code},
                                   {"job_id", out.job_id},
                                   {"job_state", state},
                                   {"message", out.message},
+                                  {"screens", shown},
+                                  {"script_error", ui.error()},
                                   {"rss_kib", rss_kib()},
                                   {"open_fds", open_fds()}});
+    if (!ui.error().empty()) break;  // the rest of the script cannot mean anything now
   }
   // Jobs restored from before a restart (or still printing) finish before the run ends.
   if (!kiosk.wait_until_idle(std::chrono::seconds(wait_s))) ++failures;

@@ -9,6 +9,7 @@ target_compile_definitions(cs_kiosk_test_util PRIVATE
   CS_SOURCE_DIR="${PROJECT_SOURCE_DIR}" CS_BINARY_DIR="${PROJECT_BINARY_DIR}")
 
 cs_add_test(kiosk_session_state_test SOURCES session_state_test.cpp LIBS cs_kiosk)
+cs_add_test(kiosk_touch_script_test SOURCES touch_script_test.cpp LIBS cs_kiosk)
 cs_add_test(kiosk_config_test SOURCES kiosk_config_test.cpp LIBS cs_kiosk)
 cs_add_test(kiosk_worker_test SOURCES pipeline_worker_test.cpp LIBS cs_kiosk cs_ipp_test_printer)
 cs_add_test(kiosk_store_test SOURCES session_store_test.cpp

@@ -35,7 +35,25 @@ class KioskDaemon : public ::testing::Test {
     ASSERT_TRUE(cs::testing::write_test_drawing(work_ + "/drawing.png", 600, 424));
     std::ofstream(work_ + "/annotations.json")
         << R"({"format":"creatureshop.annotations","version":1,"parts":[]})";
-    std::ofstream(work_ + "/kiosk.conf") << "print.daily_cap = 0\nprint.minutes_per_job = 90\n";
+    // Stand-in for `creatureshop build` (cli.md) where a test is about the kiosk, not the
+    // model: it writes the cube as <out>/creature.3mf, atomically, in milliseconds. The
+    // end-to-end test runs the real CLI instead.
+    stand_in_ = work_ + "/creatureshop-stand-in";
+    std::ofstream(stand_in_)
+        << "#!/bin/sh\nwhile [ $# -gt 0 ]; do [ \"$1\" = --out ] && out=\"$2\"; "
+           "shift; done\nmkdir -p \"$out\" && cp '"
+        << cs::testing::kiosk_data("cube.3mf")
+        << "' \"$out/.c.tmp\" && mv \"$out/.c.tmp\" "
+           "\"$out/creature.3mf\"\n";
+    fs::permissions(stand_in_, fs::perms::owner_all);
+    write_conf("print.daily_cap = 0\nprint.minutes_per_job = 90\n");
+  }
+  // kiosk.conf with `lines`; the pipeline is the stand-in unless `lines` names another.
+  void write_conf(const std::string& lines) {
+    std::ofstream conf(work_ + "/kiosk.conf");
+    if (lines.find("pipeline.command") == std::string::npos)
+      conf << "pipeline.command = " << stand_in_ << "\n";
+    conf << lines;
   }
   void TearDown() override {
     peer_.reset();
@@ -62,8 +80,6 @@ class KioskDaemon : public ::testing::Test {
             work_ + "/drawing.png",
             "--annotations",
             work_ + "/annotations.json",
-            "--prebuilt-model",
-            cs::testing::kiosk_data("cube.3mf"),
             "--printer-peer",
             "127.0.0.1:" + std::to_string(peer_->port()) + extra_peer,
             "--sessions",
@@ -83,7 +99,7 @@ class KioskDaemon : public ::testing::Test {
     return nlohmann::json::parse(read_file(work_ + "/report.json"), nullptr, false);
   }
 
-  std::string work_, state_;
+  std::string work_, state_, stand_in_;
   std::unique_ptr<cs::testing::IppTestPrinter> peer_;
 };
 
@@ -116,6 +132,48 @@ TEST_F(KioskDaemon, SimulatedSessionPrintsTheBuiltModelByteForByte) {
   EXPECT_EQ(run.output.find("drawing.png"), std::string::npos) << run.output;
 }
 
+// The product end to end: a replayed touch session, the real `creatureshop build` as the
+// pipeline worker, the fake USB printer bridged to ippeveprinter. The printer must receive
+// exactly the creature.3mf that the build wrote.
+TEST_F(KioskDaemon, TouchScriptedSessionPrintsTheRealBuildByteForByte) {
+  start_printer();
+  write_conf("print.daily_cap = 0\ntimeouts.idle_s = 5\npipeline.threads = 1\npipeline.command = " +
+             cs::testing::cli_binary() + "\n");
+  auto run = cs::testing::run_process(
+      {cs::testing::kiosk_binary(), "--config", work_ + "/kiosk.conf", "--state-dir", state_,
+       "--simulate", "--drawing", cs::testing::source_path("examples/pig/drawing.png"),
+       "--annotations", cs::testing::source_path("examples/pig/annotations.json"), "--touch-script",
+       cs::testing::kiosk_data("full_session.touch"), "--printer-peer",
+       "127.0.0.1:" + std::to_string(peer_->port()), "--wait-print", "60", "--report",
+       work_ + "/report.json"},
+      180);
+  const auto r = report();
+  ASSERT_TRUE(r.is_object()) << run.output;
+  ASSERT_EQ(r["sessions"].size(), 1u) << run.output;
+  const auto& s = r["sessions"][0];
+  EXPECT_EQ(s["script_error"], "") << run.output;
+  const std::string build = state_ + "/sessions/" + s["session"].get<std::string>() + "/build";
+  ASSERT_TRUE(fs::exists(build + "/report.json")) << "the real CLI did not run\n" << run.output;
+  if (!fs::exists(build + "/creature.3mf")) {
+    // cli.md: an output the CLI cannot write yet is named in report.json's warnings.
+    const auto cli_report =
+        nlohmann::json::parse(read_file(build + "/report.json"), nullptr, false);
+    for (const auto& w : cli_report.value("warnings", nlohmann::json::array()))
+      if (w.is_string() && w.get<std::string>().rfind("creature.3mf not written", 0) == 0)
+        GTEST_SKIP() << "`creatureshop build` does not write creature.3mf yet (report.json: "
+                     << w.get<std::string>() << "); this test runs once it does";
+    FAIL() << "the build wrote no creature.3mf and did not say why\n" << run.output;
+  }
+  EXPECT_EQ(run.exit_code, 0) << run.output;
+  const std::vector<std::string> screens = {"attract", "capture", "annotate", "capture", "annotate",
+                                            "build",   "preview", "print",    "ticket",  "attract"};
+  EXPECT_EQ(s["screens"].get<std::vector<std::string>>(), screens);
+  EXPECT_EQ(s["job_state"], "done") << run.output;
+  auto docs = peer_->documents();
+  ASSERT_EQ(docs.size(), 1u);
+  EXPECT_EQ(read_file(docs[0]), read_file(build + "/creature.3mf"));
+}
+
 TEST_F(KioskDaemon, StaffListAndReprintFromTheCommandLine) {
   start_printer();
   ASSERT_EQ(cs::testing::run_process(simulate_args(1), 60).exit_code, 0);
@@ -144,7 +202,8 @@ TEST_F(KioskDaemon, StaffListAndReprintFromTheCommandLine) {
 
 TEST_F(KioskDaemon, DailyCapRefusesTheSecondPrintAndStaffApprovalHoldsJobs) {
   start_printer();
-  std::ofstream(work_ + "/kiosk.conf") << "print.daily_cap = 1\n";
+  // The refused session is left on preview; the idle timeout ends it.
+  write_conf("print.daily_cap = 1\ntimeouts.idle_s = 5\n");
   auto run = cs::testing::run_process(simulate_args(2), 60);
   EXPECT_EQ(run.exit_code, 1) << run.output;  // one session did not print
   auto r = report();
@@ -154,7 +213,7 @@ TEST_F(KioskDaemon, DailyCapRefusesTheSecondPrintAndStaffApprovalHoldsJobs) {
   EXPECT_EQ(r["sessions"][1]["message"], "daily print limit reached");
   EXPECT_EQ(peer_->documents().size(), 1u);
   // With staff approval the job waits, unsent, until staff approve it.
-  std::ofstream(work_ + "/kiosk.conf") << "print.daily_cap = 0\nprint.staff_approval = true\n";
+  write_conf("print.daily_cap = 0\nprint.staff_approval = true\n");
   run = cs::testing::run_process(simulate_args(1), 60);
   r = report();
   ASSERT_EQ(r["sessions"].size(), 1u);
@@ -177,12 +236,9 @@ TEST_F(KioskDaemon, APipelineCrashEndsTheSessionNotTheDaemon) {
   const std::string pipeline = work_ + "/creatureshop";
   std::ofstream(pipeline) << "#!/bin/sh\nkill -SEGV $$\n";
   fs::permissions(pipeline, fs::perms::owner_all);
-  std::ofstream(work_ + "/kiosk.conf")
-      << "print.daily_cap = 0\npipeline.command = " << pipeline << "\n";
+  // After the failed build the child is back on annotate; the idle timeout ends the session.
+  write_conf("print.daily_cap = 0\ntimeouts.idle_s = 5\npipeline.command = " + pipeline + "\n");
   auto args = simulate_args(2);
-  // No prebuilt model: the worker runs (and crashes) for both sessions.
-  const auto pre = std::find(args.begin(), args.end(), "--prebuilt-model");
-  args.erase(pre, pre + 2);
   auto run = cs::testing::run_process(args, 60);
   EXPECT_EQ(run.signal, 0) << run.output;
   EXPECT_EQ(run.exit_code, 1) << run.output;  // no session printed, but it ran to the end

@@ -78,6 +78,8 @@ RunResult run_process(const std::vector<std::string>& args, int timeout_s,
 }
 
 std::string kiosk_binary() { return std::string(CS_BINARY_DIR) + "/bin/creatureshop-kiosk"; }
+std::string cli_binary() { return std::string(CS_BINARY_DIR) + "/bin/creatureshop"; }
+std::string source_path(const std::string& rel) { return std::string(CS_SOURCE_DIR) + "/" + rel; }
 std::string kiosk_data(const std::string& name) {
   return std::string(CS_SOURCE_DIR) + "/tests/data/kiosk/" + name;
 }

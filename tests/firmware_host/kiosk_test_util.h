@@ -22,6 +22,8 @@ int start_process(const std::vector<std::string>& args, const std::string& log,
                   const std::vector<std::string>& extra_env = {});
 
 std::string kiosk_binary();                       // CS_BINARY_DIR/bin/creatureshop-kiosk
+std::string cli_binary();                         // CS_BINARY_DIR/bin/creatureshop
+std::string source_path(const std::string& rel);  // CS_SOURCE_DIR/REL
 std::string kiosk_data(const std::string& name);  // CS_SOURCE_DIR/tests/data/kiosk/NAME
 
 }  // namespace cs::testing

@@ -1,0 +1,72 @@
+// Touch scripts (docs/session.md, "Touch scripts"): timestamped touch events and screen
+// actions, replayed through a SessionUi so that a whole session runs without a screen.
+#pragma once
+
+#include <chrono>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "firmware_host/session_ui.h"
+
+namespace cs::kiosk {
+
+struct TouchEvent {
+  enum Kind { kDown, kMove, kUp, kTap, kPress, kWait, kExpect };
+  int64_t t_ms = 0;  // from the start of the script
+  Kind kind = kTap;
+  int finger = 0, x = 0, y = 0;                 // down/move/up/tap
+  UiAction action = UiAction::kNone;            // press
+  SessionState state = SessionState::kAttract;  // wait/expect
+  int line = 0;
+};
+
+// Parses a script; on the first malformed line returns nullopt and `error` = "FILE:LINE: what".
+std::optional<std::vector<TouchEvent>> parse_touch_script(const std::string& text,
+                                                          const std::string& file,
+                                                          std::string* error);
+
+// Replays a script as the UI. Each session replays the script from its start (rewind());
+// times are honoured in real time. `wait STATE` waits up to `wait_timeout` for the daemon to
+// show STATE; `expect STATE` fails unless it shows STATE now. A failure ends the replay with
+// kEnd and error() = "FILE:LINE: what".
+class ScriptedUi final : public SessionUi {
+ public:
+  struct Options {
+    int screen_width = 1920, screen_height = 1080;
+    std::chrono::milliseconds wait_timeout{90000};
+    int tap_slop_px = 24;  // a down/up pair further apart than this is a swipe, not a tap
+  };
+  ScriptedUi(std::vector<TouchEvent> events, std::string file, Options options);
+
+  void rewind();
+  void show(SessionState state, const std::string& message) override;
+  UiAction next_action(std::chrono::milliseconds timeout) override;
+
+  bool finished() const { return next_ >= events_.size(); }
+  const std::string& error() const { return error_; }
+  // Every state shown since the last rewind, in order ("attract capture annotate ...").
+  const std::vector<SessionState>& shown() const { return shown_; }
+  const std::string& last_message() const { return last_message_; }
+
+ private:
+  UiAction fail(const TouchEvent& event, const std::string& what);
+
+  std::vector<TouchEvent> events_;
+  std::string file_;
+  Options options_;
+  std::size_t next_ = 0;
+  std::chrono::steady_clock::time_point start_;
+  std::optional<std::chrono::steady_clock::time_point> wait_since_;
+  SessionState state_ = SessionState::kAttract;
+  std::vector<SessionState> shown_;
+  std::string last_message_, error_;
+  struct Finger {
+    bool down = false;
+    int x0 = 0, y0 = 0;  // where it touched
+    int x = 0, y = 0;    // where it is now
+  };
+  Finger fingers_[10];
+};
+
+}  // namespace cs::kiosk
