@@ -64,12 +64,28 @@ bool Kiosk::start(std::string* error) {
   restore_session();
   stopping_ = false;
   printer_thread_ = std::thread([this] { printer_loop(); });
+  cancel_thread_ = std::thread([this] { cancel_watch_loop(); });
   return true;
 }
 
 void Kiosk::stop() {
   stopping_ = true;
   if (printer_thread_.joinable()) printer_thread_.join();
+  if (cancel_thread_.joinable()) cancel_thread_.join();
+}
+
+void Kiosk::cancel_watch_loop() {
+  std::string error;
+  auto queue = printer::JobQueue::open(config_.state_dir + "/jobs.sqlite", &error);
+  if (!queue) return;  // the printer thread reports the queue problem
+  while (!stopping_) {
+    {
+      std::lock_guard lock(driver_mutex_);
+      if (driver_) printer::PrintSpooler::abort_if_cancel_requested(*queue, *driver_);
+    }
+    for (int i = 0; i < 2 && !stopping_; ++i)
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
 }
 
 void Kiosk::printer_loop() {
@@ -84,7 +100,11 @@ void Kiosk::printer_loop() {
   }
   auto port = std::make_shared<printer::UsbPrinterPort>(backend, config_.state_dir + "/run",
                                                         config_.printer_usb_id);
-  auto driver = printer::make_ipp_driver(port);
+  std::shared_ptr<printer::PrinterDriver> driver = printer::make_ipp_driver(port);
+  {
+    std::lock_guard lock(driver_mutex_);
+    driver_ = driver;
+  }
   printer::PrintSpooler spooler(*queue, *driver);
   while (!stopping_) {
     const auto step = spooler.step();
@@ -99,6 +119,8 @@ void Kiosk::printer_loop() {
     for (int i = 0; i < (busy ? 2 : 5) && !stopping_; ++i)
       std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
+  std::lock_guard lock(driver_mutex_);
+  driver_.reset();
 }
 
 bool Kiosk::step(SessionMachine& machine, SessionRecord& record, SessionState to) {

@@ -14,6 +14,7 @@
 #include "firmware_host/session_store.h"
 #include "firmware_host/session_ui.h"
 #include "printer_link/job_queue.h"
+#include "printer_link/printer_driver.h"
 
 namespace cs::kiosk {
 
@@ -78,11 +79,16 @@ class Kiosk {
   UiAction wait_for_action(SessionUi& ui, std::chrono::milliseconds timeout);
   void restore_session();
   void printer_loop();
+  // Staff cancels from another process land in the queue; while the printer thread is busy
+  // sending that job, this thread aborts the send (pending USB transfers are cancelled).
+  void cancel_watch_loop();
 
   KioskConfig config_;
   std::unique_ptr<printer::JobQueue> queue_;  // the session thread's connection
   mutable std::mutex queue_mutex_;
-  std::thread printer_thread_;
+  std::thread printer_thread_, cancel_thread_;
+  std::mutex driver_mutex_;
+  std::shared_ptr<printer::PrinterDriver> driver_;  // the printer thread's, while it runs
   std::atomic<bool> stopping_{false};
   std::atomic<bool> printer_ready_{false};
   mutable std::mutex status_mutex_;

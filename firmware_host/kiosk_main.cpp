@@ -93,12 +93,12 @@ void usage() {
                "       creatureshop-kiosk --simulate --drawing D.png --annotations A.json\n"
                "           [--touch-script FILE] [--sessions N] [--printer-peer HOST:PORT]\n"
                "           [--wait-print SECONDS] [--report FILE]\n"
-               "       creatureshop-kiosk --staff-list | --staff-cancel ID | --staff-reprint ID"
-               " | --staff-approve ID\n"
+               "       creatureshop-kiosk --staff-list | --staff-cancel ID [--wait SECONDS] |"
+               " --staff-reprint ID | --staff-approve ID\n"
                "       creatureshop-kiosk --hash-pin PIN\n");
 }
 
-int staff_command(const KioskConfig& config, const std::string& command, int64_t id) {
+int staff_command(const KioskConfig& config, const std::string& command, int64_t id, int wait_s) {
   std::string error;
   auto queue = cs::printer::JobQueue::open(config.state_dir + "/jobs.sqlite", &error);
   if (!queue) {
@@ -110,6 +110,8 @@ int staff_command(const KioskConfig& config, const std::string& command, int64_t
       std::printf("%lld\t%s\t%s\t%s", static_cast<long long>(j.id), j.claim_code.c_str(),
                   cs::printer::to_string(j.state), j.message.c_str());
       if (j.reprint_of) std::printf(" (reprint of %lld)", static_cast<long long>(j.reprint_of));
+      if (j.cancel_requested && !cs::printer::job_state_final(j.state))
+        std::printf(" (cancel requested)");
       std::printf("\n");
     }
     return 0;
@@ -118,18 +120,26 @@ int staff_command(const KioskConfig& config, const std::string& command, int64_t
   if (command == "reprint") r = queue->reprint(id);
   if (command == "approve") r = queue->approve(id);
   if (command == "cancel") {
-    // The running daemon holds the printer, so this command cannot reach it: a job that is
-    // already at the printer is cancelled on the printer's panel (the spooler then sees it
-    // cancelled there); queued and interrupted jobs are cancelled here.
+    // Queued and interrupted jobs are cancelled here. A job at the printer is held by the
+    // running kiosk: the request is recorded in the queue and the kiosk carries it out
+    // (cancels the USB transfers of a send in progress, or Cancel-Job at the printer).
+    r = queue->request_cancel(id);
     auto job = queue->get(id);
-    if (job && (job->state == cs::printer::JobState::kSent ||
-                job->state == cs::printer::JobState::kPrinting ||
-                job->state == cs::printer::JobState::kSending)) {
-      std::fprintf(stderr, "creatureshop-kiosk: job %lld is at the printer: cancel it there\n",
-                   static_cast<long long>(id));
-      return 1;
+    if (!r && job && job->state != cs::printer::JobState::kCancelled) {
+      const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(wait_s);
+      while (std::chrono::steady_clock::now() < end && !cs::printer::job_state_final(job->state)) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(100));
+        job = queue->get(id);
+      }
+      if (job->state != cs::printer::JobState::kCancelled) {
+        std::fprintf(stderr,
+                     "creatureshop-kiosk: job %lld: cancel requested; it is %s (%s). The kiosk "
+                     "cancels it at the printer when it runs.\n",
+                     static_cast<long long>(id), cs::printer::to_string(job->state),
+                     job->message.c_str());
+        return cs::printer::job_state_final(job->state) ? 1 : 3;
+      }
     }
-    r = queue->transition(id, cs::printer::JobState::kCancelled, "cancelled by staff");
   }
   if (r) {
     std::fprintf(stderr, "creatureshop-kiosk: %s\n", r.message.c_str());
@@ -196,9 +206,11 @@ int main(int argc, char** argv) {
   for (const char* cmd : {"cancel", "reprint", "approve"}) {
     std::string flag = "--staff-";
     flag += cmd;
-    if (opt.count(flag)) return staff_command(config, cmd, std::atoll(opt[flag].c_str()));
+    if (opt.count(flag))
+      return staff_command(config, cmd, std::atoll(opt[flag].c_str()),
+                           opt.count("--wait") ? std::atoi(opt["--wait"].c_str()) : 30);
   }
-  if (opt.count("--staff-list")) return staff_command(config, "list", 0);
+  if (opt.count("--staff-list")) return staff_command(config, "list", 0, 0);
 
   ::signal(SIGTERM, on_signal);
   ::signal(SIGINT, on_signal);

@@ -10,6 +10,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <condition_variable>
 #include <thread>
 
 #include "printer_link/builtin_backends.h"
@@ -111,12 +112,14 @@ class FakeUsbDevice final : public UsbDevice {
 
   UsbTransfer bulk_write(std::span<const uint8_t> data,
                          std::chrono::milliseconds /*timeout*/) override {
+    const uint64_t started = cancels();
     std::chrono::milliseconds delay;
     {
       std::lock_guard lock(printer_->mutex_);
       delay = printer_->write_delay_;
     }
-    if (delay.count() > 0) std::this_thread::sleep_for(delay);
+    // The slow link: the transfer is in flight for `delay`; a cancel ends it with nothing sent.
+    if (delay.count() > 0 && cancelled_within(started, delay)) return {UsbStatus::kCancelled, 0};
     std::unique_lock lock(printer_->mutex_);
     if (!alive_locked()) return {UsbStatus::kNoDevice, 0};
     if (printer_->halted_out_) return {UsbStatus::kStall, 0};
@@ -152,6 +155,7 @@ class FakeUsbDevice final : public UsbDevice {
   }
 
   UsbTransfer bulk_read(std::span<uint8_t> buffer, std::chrono::milliseconds timeout) override {
+    const uint64_t started = cancels();
     bool idle = false;
     {
       std::lock_guard lock(printer_->mutex_);
@@ -164,11 +168,21 @@ class FakeUsbDevice final : public UsbDevice {
       idle = !connected_;
     }
     if (idle) {  // nothing was ever sent, so nothing can come back
-      std::this_thread::sleep_for(std::min(timeout, std::chrono::milliseconds(20)));
+      if (cancelled_within(started, std::min(timeout, std::chrono::milliseconds(20))))
+        return {UsbStatus::kCancelled, 0};
       return {UsbStatus::kTimeout, 0};
     }
-    pollfd p{fd_, POLLIN, 0};
-    const int ready = ::poll(&p, 1, static_cast<int>(timeout.count()));
+    // Polled in short slices so that a cancel ends the transfer within ~10 ms.
+    const auto end = std::chrono::steady_clock::now() + timeout;
+    int ready = 0;
+    for (;;) {
+      if (cancels() != started) return {UsbStatus::kCancelled, 0};
+      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
+          end - std::chrono::steady_clock::now());
+      pollfd p{fd_, POLLIN, 0};
+      ready = ::poll(&p, 1, static_cast<int>(std::clamp<int64_t>(left.count(), 0, 10)));
+      if (ready != 0 || left.count() <= 0) break;
+    }
     std::lock_guard lock(printer_->mutex_);
     if (!alive_locked()) return {UsbStatus::kNoDevice, 0};
     if (ready <= 0) return {UsbStatus::kTimeout, 0};
@@ -196,7 +210,27 @@ class FakeUsbDevice final : public UsbDevice {
     return UsbStatus::kOk;
   }
 
+  // A fake transfer on a halted endpoint returns kStall at once, so clear_halt has nothing
+  // pending to cancel; cancel_pending ends the delayed writes and waiting reads in flight.
+  void cancel_pending() override {
+    {
+      std::lock_guard lock(cancel_mutex_);
+      ++cancel_count_;
+    }
+    cancel_cv_.notify_all();
+  }
+
  private:
+  uint64_t cancels() {
+    std::lock_guard lock(cancel_mutex_);
+    return cancel_count_;
+  }
+  // Waits `delay`; true if cancel_pending() was called since `started`.
+  bool cancelled_within(uint64_t started, std::chrono::milliseconds delay) {
+    std::unique_lock lock(cancel_mutex_);
+    return cancel_cv_.wait_for(lock, delay, [&] { return cancel_count_ != started; });
+  }
+
   bool alive_locked() const { return printer_->plugged_ && printer_->generation_ == generation_; }
 
   bool connect_locked() {
@@ -243,6 +277,9 @@ class FakeUsbDevice final : public UsbDevice {
   int generation_;
   int fd_ = -1;
   bool connected_ = false;
+  std::mutex cancel_mutex_;
+  std::condition_variable cancel_cv_;
+  uint64_t cancel_count_ = 0;
 };
 
 void FakeUsbBackend::add_printer(std::shared_ptr<FakePrinter> printer) {

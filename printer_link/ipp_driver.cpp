@@ -258,6 +258,8 @@ class IppDriver final : public PrinterDriver {
     return err;
   }
 
+  void abort_exchange() override { transport_->abort(); }
+
   DriverError cancel(int job_id) override {
     ipp_t* request = ippNewRequest(IPP_OP_CANCEL_JOB);
     ippAddInteger(request, IPP_TAG_OPERATION, IPP_TAG_INTEGER, "job-id", job_id);
@@ -367,6 +369,7 @@ bool UsbPrinterPort::matches(const UsbDeviceId& device) const {
 }
 
 DriverError UsbPrinterPort::acquire(IppTarget* target) {
+  std::lock_guard lock(bridge_mutex_);
   if (bridge_ && bridge_->failure() != UsbStatus::kOk) bridge_.reset();
   if (!bridge_) {
     if (!backend_) return {DriverError::kNoPrinter, "no USB backend", 0};
@@ -401,8 +404,14 @@ void UsbPrinterPort::exchange_failed() {
   // Whatever broke (NO_DEVICE, a fatal stall or timeout, a half-sent request), the HTTP
   // stream on the bulk endpoints is no longer in a known place: close the device; the next
   // acquire rediscovers and claims it afresh.
+  std::lock_guard lock(bridge_mutex_);
   last_reached_ = bridge_ == nullptr || bridge_->connection_bytes_to_device() > 0;
   bridge_.reset();
+}
+
+void UsbPrinterPort::abort() {
+  std::lock_guard lock(bridge_mutex_);
+  if (bridge_) bridge_->cancel();
 }
 
 }  // namespace cs::printer

@@ -47,7 +47,8 @@ bool job_transition_allowed(JobState from, JobState to) {
     case S::kQueued:
       return to == S::kSending || to == S::kCancelled || to == S::kFailed;
     case S::kSending:
-      return to == S::kSent || to == S::kQueued || to == S::kFailed || to == S::kInterrupted;
+      return to == S::kSent || to == S::kQueued || to == S::kFailed || to == S::kInterrupted ||
+             to == S::kCancelled;
     case S::kSent:
       return to == S::kPrinting || to == S::kDone || to == S::kFailed || to == S::kCancelled ||
              to == S::kInterrupted;
@@ -99,7 +100,7 @@ class Stmt {
 
 constexpr const char* kJobColumns =
     "id, session, claim_code, model_path, sha256, state, printer_job_id, message, created, "
-    "updated, approved, reprint_of";
+    "updated, approved, reprint_of, cancel_requested";
 
 Job read_job(const Stmt& s) {
   Job j;
@@ -115,6 +116,7 @@ Job read_job(const Stmt& s) {
   j.updated = s.integer(9);
   j.approved = s.integer(10) != 0;
   j.reprint_of = s.integer(11);
+  j.cancel_requested = s.integer(12) != 0;
   return j;
 }
 
@@ -189,7 +191,8 @@ std::unique_ptr<JobQueue> JobQueue::open(const std::string& db_path, std::string
       " sha256 TEXT NOT NULL, state TEXT NOT NULL,"
       " printer_job_id INTEGER NOT NULL DEFAULT 0, message TEXT NOT NULL DEFAULT '',"
       " created INTEGER NOT NULL, updated INTEGER NOT NULL,"
-      " approved INTEGER NOT NULL DEFAULT 1, reprint_of INTEGER NOT NULL DEFAULT 0);"
+      " approved INTEGER NOT NULL DEFAULT 1, reprint_of INTEGER NOT NULL DEFAULT 0,"
+      " cancel_requested INTEGER NOT NULL DEFAULT 0);"
       "CREATE UNIQUE INDEX IF NOT EXISTS jobs_dedupe ON jobs(session, sha256)"
       " WHERE reprint_of = 0;"
       "CREATE TABLE IF NOT EXISTS job_events("
@@ -209,6 +212,15 @@ std::unique_ptr<JobQueue> JobQueue::open(const std::string& db_path, std::string
     wal = schema_rc == SQLITE_OK && mode.step() == SQLITE_ROW && mode.text(0) == "wal";
   }
   if (!wal) return fail("WAL mode refused");
+  {  // Databases from before staff cancel was recorded get the column.
+    bool has_cancel = false;
+    Stmt columns(db, "PRAGMA table_info(jobs)");
+    while (columns.step() == SQLITE_ROW) has_cancel |= columns.text(1) == "cancel_requested";
+    if (!has_cancel &&
+        sqlite3_exec(db, "ALTER TABLE jobs ADD COLUMN cancel_requested INTEGER NOT NULL DEFAULT 0",
+                     nullptr, nullptr, nullptr) != SQLITE_OK)
+      return fail("schema upgrade");
+  }
   if (options.max_page_count > 0) {
     const std::string pragma = "PRAGMA max_page_count=" + std::to_string(options.max_page_count);
     sqlite3_exec(db, pragma.c_str(), nullptr, nullptr, nullptr);
@@ -329,6 +341,43 @@ QueueResult JobQueue::reprint(int64_t id) {
   return {QueueResult::kOk, "", new_id};
 }
 
+QueueResult JobQueue::request_cancel(int64_t id) {
+  // The printer thread may move the job on between the read and the write: retry then.
+  for (int attempt = 0; attempt < 5; ++attempt) {
+    auto job = get(id);
+    if (!job) return {QueueResult::kNotFound, "no such job", id};
+    if (job_state_final(job->state))
+      return {QueueResult::kIllegal, std::string("job already ") + to_string(job->state), id};
+    if (job->state == JobState::kQueued || job->state == JobState::kInterrupted) {
+      QueueResult r = transition(id, JobState::kCancelled, "cancelled by staff");
+      if (r.code != QueueResult::kIllegal) return r;
+      continue;
+    }
+    Transaction tx(db_);
+    if (!tx.begun()) return exec_error("begin");
+    Stmt update(db_,
+                "UPDATE jobs SET cancel_requested = 1, updated = ? WHERE id = ? AND state = ?");
+    update.bind(1, now()).bind(2, id).bind(3, std::string(to_string(job->state)));
+    if (update.step() != SQLITE_DONE) return exec_error("request cancel");
+    if (sqlite3_changes(db_) != 1) continue;
+    if (log_event(db_, id, to_string(job->state), to_string(job->state),
+                  "cancel requested by staff") != SQLITE_DONE)
+      return exec_error("log event");
+    if (tx.commit() != SQLITE_OK) return exec_error("commit");
+    return {QueueResult::kOk, "cancel requested", id};
+  }
+  return {QueueResult::kIo, "the job kept changing state; try again", id};
+}
+
+std::optional<Job> JobQueue::cancel_requested() const {
+  Stmt s(db_, (std::string("SELECT ") + kJobColumns +
+               " FROM jobs WHERE cancel_requested = 1 AND state IN ('sending', 'sent', "
+               "'printing') ORDER BY id LIMIT 1")
+                  .c_str());
+  if (s.step() != SQLITE_ROW) return std::nullopt;
+  return read_job(s);
+}
+
 std::optional<Job> JobQueue::get(int64_t id) const {
   Stmt s(db_, (std::string("SELECT ") + kJobColumns + " FROM jobs WHERE id = ?").c_str());
   s.bind(1, id);
@@ -377,8 +426,12 @@ int JobQueue::recover_after_restart() {
   int changed = 0;
   for (const Job& job : list())
     if (job.state == JobState::kSending &&
-        !transition(job.id, JobState::kInterrupted,
-                    "daemon stopped while sending: check the printer, then reprint or dismiss"))
+        !(job.cancel_requested
+              ? transition(job.id, JobState::kCancelled,
+                           "cancelled by staff; the daemon stopped while sending it")
+              : transition(job.id, JobState::kInterrupted,
+                           "daemon stopped while sending: check the printer, then reprint or "
+                           "dismiss")))
       ++changed;
   return changed;
 }

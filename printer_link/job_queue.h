@@ -7,7 +7,7 @@
 //   queued -> sending -> sent -> printing -> done
 //      |         |         |        |
 //      |         |         +--------+--> failed | cancelled | interrupted
-//      |         +--> queued (nothing reached the printer) | failed | interrupted
+//      |         +--> queued (nothing reached the printer) | failed | interrupted | cancelled
 //      +--> cancelled | failed
 //   interrupted -> cancelled (staff dismiss); reprint = a new job
 //
@@ -51,7 +51,8 @@ struct Job {
   std::string message;               // last reason, for staff
   int64_t created = 0, updated = 0;  // unix seconds
   bool approved = true;
-  int64_t reprint_of = 0;  // 0 for an original job
+  int64_t reprint_of = 0;         // 0 for an original job
+  bool cancel_requested = false;  // staff asked; the printer thread cancels it at the printer
 };
 
 struct QueueResult {
@@ -84,6 +85,13 @@ class JobQueue {
   QueueResult approve(int64_t id);
   // Staff: a new queued job for the same model (after failed, cancelled, interrupted, done).
   QueueResult reprint(int64_t id);
+  // Staff cancel, safe from any process: a queued or interrupted job is cancelled at once; a
+  // job at the printer (sending, sent, printing) is marked, and the process that holds the
+  // printer cancels it there (pending USB transfers, then IPP Cancel-Job) and records it.
+  // kIllegal for a job that already ended.
+  QueueResult request_cancel(int64_t id);
+  // The oldest job at the printer that staff asked to cancel.
+  std::optional<Job> cancel_requested() const;
 
   std::optional<Job> get(int64_t id) const;
   std::vector<Job> list() const;                       // all jobs, oldest first
@@ -92,7 +100,8 @@ class JobQueue {
   int jobs_ahead_of(int64_t id) const;                 // active jobs created before it
   int jobs_created_since(int64_t unix_seconds) const;  // for the daily cap
 
-  // After a restart: a job left in `sending` may be half-received: it becomes interrupted.
+  // After a restart: a job left in `sending` may be half-received: it becomes interrupted
+  // (cancelled, if staff had asked for that).
   // sent/printing jobs keep their state (the printer job id is known: tracking resumes).
   int recover_after_restart();
 

@@ -1,8 +1,12 @@
 // libusb 1.0 backend: enumeration and hotplug of IPP-USB interfaces, claim with kernel
-// driver auto-detach, synchronous bulk transfers with timeouts.
+// driver auto-detach, bulk transfers with timeouts. Transfers are libusb's asynchronous
+// ones, waited for in the calling thread (what libusb_bulk_transfer does inside), so that
+// another thread can libusb_cancel_transfer them.
 #include <libusb.h>
 
+#include <algorithm>
 #include <mutex>
+#include <set>
 
 #include "printer_link/builtin_backends.h"
 
@@ -57,9 +61,27 @@ ConfigDescriptor convert(const libusb_config_descriptor& cfg) {
   return out;
 }
 
+UsbStatus map_transfer_status(libusb_transfer_status status) {
+  switch (status) {
+    case LIBUSB_TRANSFER_COMPLETED:
+      return UsbStatus::kOk;
+    case LIBUSB_TRANSFER_TIMED_OUT:
+      return UsbStatus::kTimeout;
+    case LIBUSB_TRANSFER_CANCELLED:
+      return UsbStatus::kCancelled;
+    case LIBUSB_TRANSFER_STALL:
+      return UsbStatus::kStall;
+    case LIBUSB_TRANSFER_NO_DEVICE:
+      return UsbStatus::kNoDevice;
+    default:
+      return UsbStatus::kIo;
+  }
+}
+
 class LibusbDevice final : public UsbDevice {
  public:
-  LibusbDevice(libusb_device_handle* handle, UsbDeviceId id) : handle_(handle), id_(id) {}
+  LibusbDevice(libusb_context* ctx, libusb_device_handle* handle, UsbDeviceId id)
+      : ctx_(ctx), handle_(handle), id_(id) {}
   ~LibusbDevice() override {
     libusb_release_interface(handle_, id_.interface.number);
     libusb_close(handle_);  // the kernel driver is re-attached by auto-detach
@@ -74,22 +96,70 @@ class LibusbDevice final : public UsbDevice {
     return transfer(id_.interface.bulk_in, buffer.data(), buffer.size(), timeout);
   }
   UsbStatus clear_halt(uint8_t endpoint) override {
-    // Synchronous transfers leave nothing pending on our side once they returned;
-    // clear_halt also makes the host controller drop what is queued on the endpoint.
+    // After LIBUSB_ERROR_PIPE: nothing may stay queued on the halted endpoint (another
+    // thread's transfer on it is cancelled), then the halt is cleared on the device.
+    cancel(endpoint);
     return map_status(libusb_clear_halt(handle_, endpoint));
   }
+  void cancel_pending() override { cancel(0xff); }
 
  private:
+  // Cancels the transfers in flight on `endpoint` (0xff: on all). They complete as
+  // LIBUSB_TRANSFER_CANCELLED in the threads that wait for them.
+  void cancel(uint8_t endpoint) {
+    std::lock_guard lock(pending_mutex_);
+    for (libusb_transfer* t : pending_)
+      if (endpoint == 0xff || t->endpoint == endpoint) libusb_cancel_transfer(t);
+  }
+
+  static void LIBUSB_CALL on_transfer_done(libusb_transfer* t) {
+    *static_cast<int*>(t->user_data) = 1;
+  }
+
   UsbTransfer transfer(uint8_t endpoint, uint8_t* data, std::size_t size,
                        std::chrono::milliseconds timeout) {
-    int actual = 0;
+    libusb_transfer* t = libusb_alloc_transfer(0);
+    if (!t) return {UsbStatus::kIo, 0};
+    int completed = 0;
     const int len = static_cast<int>(std::min<std::size_t>(size, 1 << 20));
-    const int rc = libusb_bulk_transfer(handle_, endpoint, data, len, &actual,
-                                        static_cast<unsigned>(timeout.count()));
-    return {map_status(rc), static_cast<std::size_t>(actual < 0 ? 0 : actual)};
+    libusb_fill_bulk_transfer(t, handle_, endpoint, data, len, &LibusbDevice::on_transfer_done,
+                              &completed, static_cast<unsigned>(timeout.count()));
+    std::unique_lock lock(pending_mutex_);
+    int rc = libusb_submit_transfer(t);
+    if (rc != 0) {
+      lock.unlock();
+      libusb_free_transfer(t);
+      return {map_status(rc), 0};
+    }
+    pending_.insert(t);
+    lock.unlock();
+    while (!completed) {
+      rc = libusb_handle_events_completed(ctx_, &completed);
+      if (rc < 0 && rc != LIBUSB_ERROR_INTERRUPTED) {
+        // Event handling broke: cancel and wait for the cancellation to land, as
+        // libusb_bulk_transfer does, so the transfer is never freed while in flight.
+        libusb_cancel_transfer(t);
+        while (!completed)
+          if (libusb_handle_events_completed(ctx_, &completed) < 0) break;
+        break;
+      }
+    }
+    lock.lock();
+    pending_.erase(t);
+    lock.unlock();
+    UsbTransfer result{map_transfer_status(t->status),
+                       static_cast<std::size_t>(std::max(t->actual_length, 0))};
+    if (!completed)
+      result.status = UsbStatus::kIo;  // never freed while libusb may touch it
+    else
+      libusb_free_transfer(t);
+    return result;
   }
+  libusb_context* ctx_;
   libusb_device_handle* handle_;
   UsbDeviceId id_;
+  std::mutex pending_mutex_;
+  std::set<libusb_transfer*> pending_;
 };
 
 class LibusbBackend final : public UsbBackend {
@@ -145,7 +215,7 @@ class LibusbBackend final : public UsbBackend {
           rc = libusb_set_interface_alt_setting(handle, id.interface.number,
                                                 id.interface.alt_setting);
         if (rc == 0) {
-          result = std::make_unique<LibusbDevice>(handle, id);
+          result = std::make_unique<LibusbDevice>(ctx_, handle, id);
           handle = nullptr;
         }
       }

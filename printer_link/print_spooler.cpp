@@ -6,6 +6,8 @@ PrintSpooler::PrintSpooler(JobQueue& queue, PrinterDriver& driver, Options optio
     : queue_(queue), driver_(driver), options_(options) {}
 
 PrintSpooler::Step PrintSpooler::step() {
+  if (auto job = queue_.cancel_requested(); job && job->state != JobState::kSending)
+    return cancel_at_printer(*job);
   if (auto job = queue_.in_flight()) return track(*job);
   if (auto job = queue_.next_to_send()) return send(*job);
   return Step::kIdle;
@@ -93,6 +95,15 @@ PrintSpooler::Step PrintSpooler::send(const Job& job) {
   }
   int printer_job_id = 0;
   err = driver_.submit(ticket, &printer_job_id);
+  if (err) {
+    auto now = queue_.get(job.id);
+    if (now && now->cancel_requested) {  // staff cancelled it while it was being sent
+      queue_.transition(job.id, JobState::kCancelled,
+                        "cancelled by staff while sending (pending USB transfers cancelled)");
+      staff_message_ = "job " + std::to_string(job.id) + " cancelled";
+      return Step::kFinished;
+    }
+  }
   switch (err.code) {
     case DriverError::kOk:
       queue_.transition(job.id, JobState::kSent, "", printer_job_id);
@@ -112,6 +123,35 @@ PrintSpooler::Step PrintSpooler::send(const Job& job) {
       queue_.transition(job.id, JobState::kFailed, err.message);
       return Step::kFinished;
   }
+}
+
+PrintSpooler::Step PrintSpooler::cancel_at_printer(const Job& job) {
+  if (job.printer_job_id > 0) {
+    DriverError err = driver_.cancel(job.printer_job_id);
+    if (err.code == DriverError::kNoPrinter || err.code == DriverError::kTransport) {
+      staff_message_ = "cancel waits for the printer: " + err.message;
+      condition_ = PrinterCondition::kOffline;
+      return Step::kWaitingForPrinter;  // the request stays; tried again next step
+    }
+    if (err) {  // refused: the job ended at the printer first; record how
+      PrinterJobStatus status;
+      if (!driver_.job_status(job.printer_job_id, &status) &&
+          status.phase == JobPhase::kCompleted) {
+        queue_.transition(job.id, JobState::kDone, "finished before the cancel reached it");
+        return Step::kFinished;
+      }
+    }
+  }
+  queue_.transition(job.id, JobState::kCancelled, "cancelled by staff");
+  staff_message_ = "job " + std::to_string(job.id) + " cancelled";
+  return Step::kFinished;
+}
+
+bool PrintSpooler::abort_if_cancel_requested(const JobQueue& queue, PrinterDriver& driver) {
+  auto job = queue.cancel_requested();
+  if (!job || job->state != JobState::kSending) return false;
+  driver.abort_exchange();
+  return true;
 }
 
 QueueResult PrintSpooler::cancel(int64_t job_id) {

@@ -21,8 +21,13 @@ class PrintSpooler {
   PrintSpooler(JobQueue& queue, PrinterDriver& driver) : PrintSpooler(queue, driver, Options{}) {}
 
   Step step();
-  // Staff: cancel a job; a job at the printer is cancelled there first.
+  // Staff: cancel a job; a job at the printer is cancelled there first. (From another
+  // process: JobQueue::request_cancel, which step() then carries out.)
   QueueResult cancel(int64_t job_id);
+  // From another thread, while step() is sending `job_id`: if staff asked to cancel it,
+  // abandons the send (the pending USB transfers are cancelled); step() records the cancel.
+  // Needs its own queue connection (`queue`). Returns true if it aborted.
+  static bool abort_if_cancel_requested(const JobQueue& queue, PrinterDriver& driver);
   // One line for the staff screen: the printer's condition or the last problem.
   const std::string& staff_message() const { return staff_message_; }
   PrinterCondition condition() const { return condition_; }
@@ -30,6 +35,7 @@ class PrintSpooler {
  private:
   Step track(const Job& job);
   Step send(const Job& job);
+  Step cancel_at_printer(const Job& job);  // a job staff asked to cancel
 
   JobQueue& queue_;
   PrinterDriver& driver_;

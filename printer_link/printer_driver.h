@@ -5,6 +5,7 @@
 
 #include <chrono>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -80,6 +81,10 @@ class PrinterDriver {
   virtual DriverError submit(const JobTicket& ticket, int* job_id) = 0;
   virtual DriverError job_status(int job_id, PrinterJobStatus* status) = 0;
   virtual DriverError cancel(int job_id) = 0;
+  // From another thread: abandons the exchange in progress (a Print-Job being sent), which
+  // then fails with kTransport; on USB the pending transfers are cancelled. The default is
+  // for drivers whose exchanges are short enough to wait for.
+  virtual void abort_exchange() {}
 };
 
 // Where libcups connects: a host name or an AF_UNIX socket path ("/..."), and a port.
@@ -99,6 +104,8 @@ class IppTransport {
   // After a failed exchange: could any byte of it have reached the printer? Transports that
   // cannot tell say yes, so that a job is never assumed unsent when it may have been sent.
   virtual bool last_exchange_reached_printer() const { return true; }
+  // From any thread: abandons the exchange in progress (USB: cancels pending transfers).
+  virtual void abort() {}
 };
 
 class TcpIppTransport final : public IppTransport {
@@ -125,6 +132,7 @@ class UsbPrinterPort final : public IppTransport {
   DriverError acquire(IppTarget* target) override;
   void exchange_failed() override;
   bool last_exchange_reached_printer() const override { return last_reached_; }
+  void abort() override;
   bool connected() const { return bridge_ != nullptr; }
   int reconnects() const { return opens_; }
   const UsbHttpBridge* bridge() const { return bridge_.get(); }
@@ -134,6 +142,7 @@ class UsbPrinterPort final : public IppTransport {
   std::shared_ptr<UsbBackend> backend_;
   std::string socket_dir_, usb_id_;
   UsbHttpBridge::Options options_;
+  std::mutex bridge_mutex_;  // abort() comes from another thread
   std::unique_ptr<UsbHttpBridge> bridge_;
   int opens_ = 0;
   bool last_reached_ = true;

@@ -28,6 +28,8 @@ const char* to_string(UsbStatus status) {
       return "invalid descriptor or argument";
     case UsbStatus::kIo:
       return "I/O error";
+    case UsbStatus::kCancelled:
+      return "transfer cancelled";
   }
   return "unknown";
 }

@@ -18,14 +18,15 @@ namespace cs::printer {
 
 enum class UsbStatus {
   kOk,
-  kTimeout,   // the transfer did not complete in time; `transferred` says how much did
-  kStall,     // endpoint halted (LIBUSB_ERROR_PIPE): clear_halt() before retrying
-  kNoDevice,  // unplugged: close the device and rediscover it
-  kAccess,    // no permission on the device node
-  kBusy,      // another driver or process holds the interface
-  kNotFound,  // the device is not (or no longer) present
-  kInvalid,   // descriptors or arguments are not acceptable
-  kIo,        // any other I/O failure
+  kTimeout,    // the transfer did not complete in time; `transferred` says how much did
+  kStall,      // endpoint halted (LIBUSB_ERROR_PIPE): clear_halt() before retrying
+  kNoDevice,   // unplugged: close the device and rediscover it
+  kAccess,     // no permission on the device node
+  kBusy,       // another driver or process holds the interface
+  kNotFound,   // the device is not (or no longer) present
+  kInvalid,    // descriptors or arguments are not acceptable
+  kIo,         // any other I/O failure
+  kCancelled,  // cancel_pending() ended the transfer (libusb LIBUSB_TRANSFER_CANCELLED)
 };
 const char* to_string(UsbStatus status);
 
@@ -95,6 +96,11 @@ class UsbDevice {
   virtual UsbTransfer bulk_read(std::span<uint8_t> buffer, std::chrono::milliseconds timeout) = 0;
   // Cancels what is pending on the endpoint and clears its halt condition.
   virtual UsbStatus clear_halt(uint8_t endpoint) = 0;
+  // From any thread: ends every transfer in flight on this device, which then returns
+  // kCancelled with the bytes that did move (libusb_cancel_transfer). Transfers started
+  // afterwards are not affected. The default, for devices with nothing asynchronous to
+  // cancel, does nothing.
+  virtual void cancel_pending() {}
 };
 
 enum class HotplugEvent { kArrived, kLeft };

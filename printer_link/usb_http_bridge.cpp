@@ -77,6 +77,11 @@ void UsbHttpBridge::fail(UsbStatus status) {
   if (client_fd_ >= 0) ::shutdown(client_fd_, SHUT_RDWR);
 }
 
+void UsbHttpBridge::cancel() {
+  fail(UsbStatus::kCancelled);  // first: no new transfer starts after the ones cancelled
+  device_->cancel_pending();
+}
+
 void UsbHttpBridge::serve_clients() {
   std::vector<uint8_t> buf(64 * 1024);
   while (!stop_) {

@@ -42,6 +42,9 @@ class UsbHttpBridge {
   // Bytes of the current (or last) client connection that reached the device: zero means
   // a failed exchange cannot have left anything at the printer.
   std::size_t connection_bytes_to_device() const { return connection_out_.load(); }
+  // From any thread: abandons the exchange in progress. The bridge fails with kCancelled
+  // (the client sees its connection drop) and the transfers in flight are cancelled.
+  void cancel();
 
  private:
   UsbHttpBridge(std::shared_ptr<UsbDevice> device, std::string path, const Options& options,

@@ -17,6 +17,7 @@
 #include <thread>
 
 #include "printer_link/job_queue.h"
+#include "printer_link/printer_driver.h"
 #include "tests/firmware_host/kiosk_test_util.h"
 #include "tests/printer_link/ipp_test_printer.h"
 
@@ -330,6 +331,74 @@ TEST_P(KioskKill, RestartRestoresTheQueueAndPrintsOnce) {
 INSTANTIATE_TEST_SUITE_P(EveryState, KioskKill,
                          ::testing::Values(JobState::kQueued, JobState::kSending, JobState::kSent,
                                            JobState::kPrinting, JobState::kDone),
+                         [](const auto& param_info) {
+                           return std::string(cs::printer::to_string(param_info.param));
+                         });
+
+// Staff cancel from the command line while the running kiosk holds the printer: a job being
+// sent has its USB transfers cancelled and is never printed; a printing job is cancelled
+// at the printer (IPP Cancel-Job).
+class KioskStaffCancel : public KioskDaemon, public ::testing::WithParamInterface<JobState> {};
+
+TEST_P(KioskStaffCancel, CancelsTheJobTheRunningKioskIsPrinting) {
+  const JobState target = GetParam();
+  start_printer("sleep 4");
+  // 1 s per bulk OUT transfer: the send lasts seconds, long enough to cancel in the middle.
+  const std::string slow = target == JobState::kSending ? ",delay_ms=1000" : "";
+  const int pid = cs::testing::start_process(simulate_args(1, slow), work_ + "/daemon.log");
+  ASSERT_GT(pid, 0);
+  bool reached = false;
+  for (int i = 0; i < 1500 && !reached; ++i) {
+    std::string error;
+    if (fs::exists(state_ + "/jobs.sqlite"))
+      if (auto queue = cs::printer::JobQueue::open(state_ + "/jobs.sqlite", &error))
+        if (auto job = queue->get(1)) reached = job->state == target;
+    if (!reached) std::this_thread::sleep_for(10ms);
+  }
+  ASSERT_TRUE(reached) << read_file(work_ + "/daemon.log");
+  const auto t0 = std::chrono::steady_clock::now();
+  auto cancel =
+      cs::testing::run_process({cs::testing::kiosk_binary(), "--config", work_ + "/kiosk.conf",
+                                "--state-dir", state_, "--staff-cancel", "1", "--wait", "20"},
+                               30);
+  const double took_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_EQ(cancel.exit_code, 0) << cancel.output;
+  int wstatus = 0;
+  ::waitpid(pid, &wstatus, 0);
+  EXPECT_TRUE(WIFEXITED(wstatus)) << read_file(work_ + "/daemon.log");
+  std::string error;
+  auto queue = cs::printer::JobQueue::open(state_ + "/jobs.sqlite", &error);
+  ASSERT_NE(queue, nullptr) << error;
+  const auto job = queue->get(1);
+  EXPECT_EQ(job->state, JobState::kCancelled) << job->message;
+  std::printf("staff cancel in %s: %.2f s, \"%s\"\n", to_string(target), took_s,
+              job->message.c_str());
+  if (target == JobState::kSending) {
+    EXPECT_LT(took_s, 1.9) << "the send was not cut short";
+    EXPECT_NE(job->message.find("while sending"), std::string::npos) << job->message;
+    EXPECT_EQ(complete_copies(cs::testing::kiosk_data("cube.3mf")), 0);
+  } else {
+    ASSERT_GT(job->printer_job_id, 0);
+    auto driver = cs::printer::make_ipp_driver(
+        std::make_shared<cs::printer::TcpIppTransport>("127.0.0.1", peer_->port()));
+    cs::printer::PrinterJobStatus status;
+    ASSERT_FALSE(driver->job_status(job->printer_job_id, &status));
+    const bool stopping = std::find(status.reasons.begin(), status.reasons.end(),
+                                    "processing-to-stop-point") != status.reasons.end();
+    EXPECT_TRUE(status.phase == cs::printer::JobPhase::kCanceled || stopping)
+        << cs::printer::to_string(status.phase);
+  }
+  // Cancelled is final: a second cancel is refused, and the list shows it.
+  auto again =
+      cs::testing::run_process({cs::testing::kiosk_binary(), "--config", work_ + "/kiosk.conf",
+                                "--state-dir", state_, "--staff-cancel", "1"},
+                               10);
+  EXPECT_EQ(again.exit_code, 1) << again.output;
+}
+
+INSTANTIATE_TEST_SUITE_P(AtThePrinter, KioskStaffCancel,
+                         ::testing::Values(JobState::kSending, JobState::kPrinting),
                          [](const auto& param_info) {
                            return std::string(cs::printer::to_string(param_info.param));
                          });

@@ -86,6 +86,7 @@ TEST_F(JobQueueTest, OnlyTheDocumentedTransitionsAreAccepted) {
       {JobState::kSending, JobState::kQueued},
       {JobState::kSending, JobState::kFailed},
       {JobState::kSending, JobState::kInterrupted},
+      {JobState::kSending, JobState::kCancelled},
       {JobState::kSent, JobState::kPrinting},
       {JobState::kSent, JobState::kDone},
       {JobState::kSent, JobState::kFailed},
@@ -116,7 +117,32 @@ TEST_F(JobQueueTest, OnlyTheDocumentedTransitionsAreAccepted) {
       }
     }
   }
-  EXPECT_EQ(refused, 64 - 17);
+  EXPECT_EQ(refused, 64 - 18);
+}
+
+TEST_F(JobQueueTest, StaffCancelRequestsAreCancelsOrMarksByState) {
+  // queued and interrupted: cancelled at once; at the printer: marked for the printer thread;
+  // ended: refused. A request left when the daemon died while sending ends cancelled.
+  const int64_t queued = job_in(JobState::kQueued, "c1");
+  EXPECT_FALSE(queue_->request_cancel(queued));
+  EXPECT_EQ(queue_->get(queued)->state, JobState::kCancelled);
+  const int64_t interrupted = job_in(JobState::kInterrupted, "c2");
+  EXPECT_FALSE(queue_->request_cancel(interrupted));
+  EXPECT_EQ(queue_->get(interrupted)->state, JobState::kCancelled);
+  EXPECT_EQ(queue_->request_cancel(queued).code, QueueResult::kIllegal);
+  EXPECT_EQ(queue_->request_cancel(9999).code, QueueResult::kNotFound);
+  EXPECT_FALSE(queue_->cancel_requested());
+  const int64_t printing = job_in(JobState::kPrinting, "c3");
+  const int64_t sending = job_in(JobState::kSending, "c4");
+  EXPECT_FALSE(queue_->request_cancel(sending));
+  EXPECT_FALSE(queue_->request_cancel(printing));
+  EXPECT_EQ(queue_->get(printing)->state, JobState::kPrinting);  // only marked
+  EXPECT_TRUE(queue_->get(printing)->cancel_requested);
+  ASSERT_TRUE(queue_->cancel_requested());
+  EXPECT_EQ(queue_->cancel_requested()->id, printing);  // oldest first
+  EXPECT_EQ(queue_->recover_after_restart(), 1);
+  EXPECT_EQ(queue_->get(sending)->state, JobState::kCancelled);
+  EXPECT_EQ(queue_->get(printing)->state, JobState::kPrinting);
 }
 
 TEST_F(JobQueueTest, DatabaseIsInWalModeAndSurvivesReopen) {

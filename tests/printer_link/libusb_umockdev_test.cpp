@@ -269,6 +269,29 @@ TEST_F(LibusbUmockdev, ReadTimeoutReportsZeroTransferred) {
   EXPECT_GE(printer_.discards.load(), 1);  // libusb cancelled the URB after the timeout
 }
 
+TEST_F(LibusbUmockdev, CancelPendingCancelsTheTransferInFlight) {
+  add_device(2, ipp_usb_config_descriptor());
+  auto backend = create_usb_backend("libusb");
+  auto found = backend->enumerate();
+  ASSERT_EQ(found.size(), 1u);
+  UsbStatus status;
+  std::shared_ptr<UsbDevice> device = backend->open(found[0], &status);
+  ASSERT_NE(device, nullptr);
+  std::thread canceller([&] {
+    std::this_thread::sleep_for(150ms);
+    device->cancel_pending();  // libusb_cancel_transfer: the kernel discards the URB
+  });
+  std::vector<uint8_t> in(64);
+  const auto start = std::chrono::steady_clock::now();
+  UsbTransfer t = device->bulk_read(in, 5000ms);
+  const auto waited = std::chrono::steady_clock::now() - start;
+  canceller.join();
+  EXPECT_EQ(t.status, UsbStatus::kCancelled);
+  EXPECT_EQ(t.transferred, 0u);
+  EXPECT_LT(waited, 2000ms);
+  EXPECT_EQ(printer_.discards.load(), 1);
+}
+
 TEST_F(LibusbUmockdev, StallIsReportedAndClearHaltReachesTheDevice) {
   add_device(2, ipp_usb_config_descriptor());
   auto backend = create_usb_backend("libusb");

@@ -6,6 +6,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
@@ -184,6 +185,61 @@ TEST_F(SpoolerTest, BusyPrinterMakesTheJobWait) {
   EXPECT_TRUE(waited);
   EXPECT_EQ(queue_->get(id)->state, JobState::kQueued);
   EXPECT_EQ(run_until_settled(id), JobState::kDone);
+}
+
+TEST_F(SpoolerTest, StaffCancelWhileSendingCancelsTheUsbTransfersAndNeverPrints) {
+  start();
+  link_.printer->set_write_delay(200ms);  // a slow link: each bulk OUT transfer takes 200 ms
+  const int64_t id = enqueue();
+  // What the kiosk's cancel thread does, with its own queue connection.
+  std::string error;
+  auto staff = JobQueue::open(work_ + "/jobs.sqlite", &error);
+  ASSERT_NE(staff, nullptr) << error;
+  std::atomic<bool> aborted{false};
+  std::thread watcher([&] {
+    for (int i = 0; i < 500 && !aborted; ++i) {
+      if (staff->get(id)->state == JobState::kSending && link_.printer->bytes_out() > 0 &&
+          !staff->get(id)->cancel_requested) {
+        EXPECT_FALSE(staff->request_cancel(id));
+      }
+      aborted = PrintSpooler::abort_if_cancel_requested(*staff, *link_.driver);
+      std::this_thread::sleep_for(10ms);
+    }
+  });
+  const JobState end = run_until_settled(id);
+  watcher.join();
+  EXPECT_TRUE(aborted);
+  EXPECT_EQ(end, JobState::kCancelled) << queue_->get(id)->message;
+  EXPECT_NE(queue_->get(id)->message.find("while sending"), std::string::npos);
+  EXPECT_LT(link_.printer->bytes_out(), read_file(model_).size());  // the rest never went
+  std::this_thread::sleep_for(500ms);
+  EXPECT_EQ(complete_copies(), 0);
+  // The link is usable again afterwards: the next job prints.
+  link_.printer->set_write_delay(0ms);
+  const int64_t next = enqueue("session-2");
+  EXPECT_EQ(run_until_settled(next), JobState::kDone);
+  EXPECT_EQ(complete_copies(), 1);
+}
+
+TEST_F(SpoolerTest, StaffCancelRequestWhilePrintingIsCarriedOutByStep) {
+  start("sleep 5");
+  const int64_t id = enqueue();
+  for (int i = 0; i < 300 && queue_->get(id)->state != JobState::kPrinting; ++i) {
+    spooler_->step();
+    std::this_thread::sleep_for(20ms);
+  }
+  ASSERT_EQ(queue_->get(id)->state, JobState::kPrinting);
+  std::string error;
+  auto staff = JobQueue::open(work_ + "/jobs.sqlite", &error);  // another process's view
+  ASSERT_FALSE(staff->request_cancel(id));
+  EXPECT_EQ(spooler_->step(), PrintSpooler::Step::kFinished);
+  EXPECT_EQ(queue_->get(id)->state, JobState::kCancelled);
+  // The printer took the Cancel-Job: canceled, or stopping the job command to get there.
+  PrinterJobStatus status;
+  ASSERT_FALSE(link_.driver->job_status(queue_->get(id)->printer_job_id, &status));
+  const bool stopping = std::find(status.reasons.begin(), status.reasons.end(),
+                                  "processing-to-stop-point") != status.reasons.end();
+  EXPECT_TRUE(status.phase == JobPhase::kCanceled || stopping) << to_string(status.phase);
 }
 
 TEST_F(SpoolerTest, StaffCancelWhilePrintingCancelsAtThePrinter) {

@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <thread>
+
 #include <random>
 
 #include "printer_link/fake_usb_backend.h"
@@ -153,6 +155,34 @@ TEST(FakeUsb, SecondClaimIsBusyAndUnplugIsNoDevice) {
   auto again = backend.enumerate();
   ASSERT_EQ(again.size(), 1u);
   EXPECT_NE(again[0].address, ids[0].address);  // re-enumerated at a new address
+}
+
+TEST(FakeUsb, CancelPendingEndsATransferInFlightAndNotTheNextOne) {
+  auto printer = std::make_shared<FakePrinter>("127.0.0.1", 9);
+  printer->set_write_delay(std::chrono::milliseconds(3000));
+  FakeUsbBackend backend;
+  backend.add_printer(printer);
+  auto ids = backend.enumerate();
+  ASSERT_EQ(ids.size(), 1u);
+  UsbStatus status;
+  std::shared_ptr<UsbDevice> device = backend.open(ids[0], &status);
+  ASSERT_NE(device, nullptr);
+  std::thread canceller([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    device->cancel_pending();
+  });
+  uint8_t buf[64] = {};
+  const auto start = std::chrono::steady_clock::now();
+  const UsbTransfer t = device->bulk_write(buf, std::chrono::milliseconds(5000));
+  const auto took = std::chrono::steady_clock::now() - start;
+  canceller.join();
+  EXPECT_EQ(t.status, UsbStatus::kCancelled);
+  EXPECT_EQ(t.transferred, 0u);
+  EXPECT_EQ(printer->bytes_out(), 0u);
+  EXPECT_LT(took, std::chrono::milliseconds(1000));
+  EXPECT_GE(took, std::chrono::milliseconds(90));
+  // A cancel affects what was in flight, not later transfers: this read times out normally.
+  EXPECT_EQ(device->bulk_read(buf, std::chrono::milliseconds(20)).status, UsbStatus::kTimeout);
 }
 
 TEST(PrinterReasons, MapToStaffMessages) {
