@@ -153,18 +153,78 @@ std::vector<std::string> strings_of(ipp_t* response, const char* name) {
   return out;
 }
 
+std::string string_of(ipp_t* collection, const char* name) {
+  auto v = strings_of(collection, name);
+  return v.empty() ? std::string() : v.front();
+}
+
+int integer_of(ipp_t* collection, const char* name) {
+  ipp_attribute_t* attr = ippFindAttribute(collection, name, IPP_TAG_ZERO);
+  return attr ? ippGetInteger(attr, 0) : 0;
+}
+
+std::vector<PrintMaterial> materials_of(ipp_t* response, const char* name) {
+  std::vector<PrintMaterial> out;
+  ipp_attribute_t* attr = ippFindAttribute(response, name, IPP_TAG_BEGIN_COLLECTION);
+  for (int i = 0; attr && i < ippGetCount(attr); ++i) {
+    ipp_t* col = ippGetCollection(attr, i);
+    if (!col) continue;
+    PrintMaterial m{string_of(col, "material-key"),
+                    string_of(col, "material-name"),
+                    string_of(col, "material-color"),
+                    string_of(col, "material-type"),
+                    0,
+                    0};
+    if (ipp_attribute_t* t = ippFindAttribute(col, "material-temperature", IPP_TAG_RANGE))
+      m.min_temperature = ippGetRange(t, 0, &m.max_temperature);
+    if (!m.key.empty()) out.push_back(std::move(m));
+  }
+  return out;
+}
+
+// The PWG 5100.21 printer description attributes of a Get-Printer-Attributes response.
+Printer3dCapabilities parse_3d_capabilities(ipp_t* response) {
+  Printer3dCapabilities c;
+  c.job_creation_attributes = strings_of(response, "job-creation-attributes-supported");
+  c.material_members = strings_of(response, "materials-col-supported");
+  c.materials_ready = materials_of(response, "materials-col-ready");
+  if (ipp_attribute_t* q = ippFindAttribute(response, "print-quality-supported", IPP_TAG_ENUM))
+    for (int i = 0; i < ippGetCount(q); ++i)
+      c.print_quality_supported.push_back(ippGetInteger(q, i));
+  if (ipp_attribute_t* t =
+          ippFindAttribute(response, "platform-temperature-supported", IPP_TAG_RANGE)) {
+    c.platform_heated = true;
+    c.platform_min_c = ippGetRange(t, 0, &c.platform_max_c);
+  }
+  c.print_base_supported = strings_of(response, "print-base-supported");
+  c.print_supports_supported = strings_of(response, "print-supports-supported");
+  if (ipp_attribute_t* v =
+          ippFindAttribute(response, "printer-volume-supported", IPP_TAG_BEGIN_COLLECTION)) {
+    ipp_t* col = ippGetCollection(v, 0);
+    c.volume_x_mm = integer_of(col, "x-dimension");
+    c.volume_y_mm = integer_of(col, "y-dimension");
+    c.volume_z_mm = integer_of(col, "z-dimension");
+  }
+  return c;
+}
+
+bool contains(const std::vector<std::string>& v, const std::string& s) {
+  return std::find(v.begin(), v.end(), s) != v.end();
+}
+
 class IppDriver final : public PrinterDriver {
  public:
   IppDriver(std::shared_ptr<IppTransport> transport, IppDriverOptions options)
       : transport_(std::move(transport)), options_(options) {}
 
   DriverError query(PrinterStatus* status) override {
-    static const char* const kAttrs[] = {"printer-state",
-                                         "printer-state-reasons",
-                                         "printer-state-message",
-                                         "document-format-supported",
-                                         "printer-is-accepting-jobs",
-                                         "printer-make-and-model"};
+    static const char* const kAttrs[] = {
+        "printer-state", "printer-state-reasons", "printer-state-message",
+        "document-format-supported", "printer-is-accepting-jobs", "printer-make-and-model",
+        // PWG 5100.21
+        "job-creation-attributes-supported", "materials-col-supported", "materials-col-ready",
+        "print-quality-supported", "platform-temperature-supported", "print-base-supported",
+        "print-supports-supported", "printer-volume-supported"};
     ipp_t* request = ippNewRequest(IPP_OP_GET_PRINTER_ATTRIBUTES);
     ippAddStrings(request, IPP_TAG_OPERATION, IPP_TAG_KEYWORD, "requested-attributes",
                   static_cast<int>(std::size(kAttrs)), nullptr, kAttrs);
@@ -183,6 +243,8 @@ class IppDriver final : public PrinterDriver {
     auto formats = strings_of(response, "document-format-supported");
     status->supports_3mf = std::find(formats.begin(), formats.end(), "model/3mf") != formats.end();
     status->condition = classify_printer(status->state, status->reasons, &status->staff_message);
+    status->three_d = parse_3d_capabilities(response);
+    capabilities_ = status->three_d;
     ippDelete(response);
     return {};
   }
@@ -191,7 +253,7 @@ class IppDriver final : public PrinterDriver {
     ipp_t* request = ippNewRequest(IPP_OP_VALIDATE_JOB);
     add_job_attributes(request, ticket);
     ipp_t* response = nullptr;
-    DriverError err = exchange(request, -1, &response);
+    DriverError err = exchange(request, -1, &response, &ticket);
     ippDelete(response);
     return err;
   }
@@ -204,7 +266,7 @@ class IppDriver final : public PrinterDriver {
     ippAddString(request, IPP_TAG_OPERATION, IPP_TAG_NAME, "document-name", nullptr,
                  "creature.3mf");
     ipp_t* response = nullptr;
-    DriverError err = exchange(request, fd, &response);
+    DriverError err = exchange(request, fd, &response, &ticket);
     ::close(fd);
     if (!err) {
       *job_id = ippGetInteger(ippFindAttribute(response, "job-id", IPP_TAG_INTEGER), 0);
@@ -278,11 +340,53 @@ class IppDriver final : public PrinterDriver {
     user_ = ticket.user;
   }
 
+  // PWG 5100.21 job template, as far as the printer (last query) takes each attribute. The
+  // job group goes after every operation attribute (IPP requires the groups in order).
+  void add_job_template(ipp_t* request, const JobTicket& ticket) {
+    const Printer3dCapabilities& c = capabilities_;
+    const auto& q = c.print_quality_supported;
+    if (ticket.print_quality > 0 && c.accepts("print-quality") &&
+        std::find(q.begin(), q.end(), ticket.print_quality) != q.end())
+      ippAddInteger(request, IPP_TAG_JOB, IPP_TAG_ENUM, "print-quality", ticket.print_quality);
+    if (!ticket.print_base.empty() && c.accepts("print-base") &&
+        contains(c.print_base_supported, ticket.print_base))
+      ippAddString(request, IPP_TAG_JOB, IPP_TAG_KEYWORD, "print-base", nullptr,
+                   ticket.print_base.c_str());
+    if (!ticket.print_supports.empty() && c.accepts("print-supports") &&
+        contains(c.print_supports_supported, ticket.print_supports))
+      ippAddString(request, IPP_TAG_JOB, IPP_TAG_KEYWORD, "print-supports", nullptr,
+                   ticket.print_supports.c_str());
+    if (ticket.platform_temperature_c > 0 && c.accepts("platform-temperature") &&
+        c.platform_heated && ticket.platform_temperature_c >= c.platform_min_c &&
+        ticket.platform_temperature_c <= c.platform_max_c)
+      ippAddInteger(request, IPP_TAG_JOB, IPP_TAG_INTEGER, "platform-temperature",
+                    ticket.platform_temperature_c);
+    if (c.accepts("materials-col") && !c.materials_ready.empty()) {
+      const PrintMaterial* m = &c.materials_ready.front();
+      for (const auto& ready : c.materials_ready)
+        if (ready.key == ticket.material_key) m = &ready;
+      // Only the members the printer lists in materials-col-supported (material-key always).
+      auto member = [&](const char* name) { return contains(c.material_members, name); };
+      ipp_t* col = ippNew();
+      ippAddString(col, IPP_TAG_ZERO, IPP_TAG_KEYWORD, "material-key", nullptr, m->key.c_str());
+      if (member("material-name") && !m->name.empty())
+        ippAddString(col, IPP_TAG_ZERO, IPP_TAG_NAME, "material-name", nullptr, m->name.c_str());
+      if (member("material-color") && !m->color.empty())
+        ippAddString(col, IPP_TAG_ZERO, IPP_TAG_KEYWORD, "material-color", nullptr,
+                     m->color.c_str());
+      if (member("material-type") && !m->type.empty())
+        ippAddString(col, IPP_TAG_ZERO, IPP_TAG_KEYWORD, "material-type", nullptr, m->type.c_str());
+      ippAddCollection(request, IPP_TAG_JOB, "materials-col", col);
+      ippDelete(col);
+    }
+  }
+
   static int on_timeout(http_t*, void*) { return 0; }  // 0: give up instead of waiting more
 
   // Adds printer-uri and the user, connects, sends, and reads the response. Consumes
   // `request`. On success `*response` is set and must be ippDelete'd.
-  DriverError exchange(ipp_t* request, int infile, ipp_t** response) {
+  DriverError exchange(ipp_t* request, int infile, ipp_t** response,
+                       const JobTicket* job_template = nullptr) {
     IppTarget target;
     DriverError err = transport_->acquire(&target);
     if (err) {
@@ -297,6 +401,7 @@ class IppDriver final : public PrinterDriver {
     ippAddString(request, IPP_TAG_OPERATION, IPP_TAG_URI, "printer-uri", nullptr, uri);
     ippAddString(request, IPP_TAG_OPERATION, IPP_TAG_NAME, "requesting-user-name", nullptr,
                  user_.c_str());
+    if (job_template) add_job_template(request, *job_template);
     http_t* http =
         httpConnect2(target.host.c_str(), target.port, nullptr, AF_UNSPEC, HTTP_ENCRYPTION_NEVER, 1,
                      static_cast<int>(options_.io_timeout.count()), nullptr);
@@ -337,9 +442,14 @@ class IppDriver final : public PrinterDriver {
   std::shared_ptr<IppTransport> transport_;
   IppDriverOptions options_;
   std::string user_ = "creatureshop";
+  Printer3dCapabilities capabilities_;  // from the last query
 };
 
 }  // namespace
+
+bool Printer3dCapabilities::accepts(const std::string& job_attribute) const {
+  return contains(job_creation_attributes, job_attribute);
+}
 
 std::unique_ptr<PrinterDriver> make_ipp_driver(std::shared_ptr<IppTransport> transport,
                                                IppDriverOptions options) {

@@ -78,7 +78,9 @@ PrintSpooler::Step PrintSpooler::send(const Job& job) {
   }
   if (printer.condition != PrinterCondition::kReady || !printer.accepting_jobs)
     return Step::kWaitingForPrinter;
-  JobTicket ticket{job.claim_code, job.model_path, "creatureshop"};
+  JobTicket ticket;  // the 3D job template keeps the kiosk's defaults (printer_driver.h)
+  ticket.job_name = job.claim_code;
+  ticket.document_path = job.model_path;
   err = driver_.validate(ticket);
   if (err.code == DriverError::kNoPrinter || err.code == DriverError::kTransport ||
       err.code == DriverError::kNotReady) {

@@ -26,6 +26,25 @@ enum class PrinterCondition {
 };
 const char* to_string(PrinterCondition condition);
 
+// PWG 5100.21 (IPP 3D Printing Extensions): a material the printer knows (materials-col).
+struct PrintMaterial {
+  std::string key, name, color, type;            // material-key, -name, -color, -type
+  int min_temperature = 0, max_temperature = 0;  // material-temperature, degrees Celsius
+};
+
+// What a PWG 5100.21 printer says about itself; empty for a printer without 3D attributes.
+struct Printer3dCapabilities {
+  std::vector<std::string> job_creation_attributes;  // job-creation-attributes-supported
+  std::vector<std::string> material_members;         // materials-col-supported
+  std::vector<PrintMaterial> materials_ready;        // materials-col-ready: loaded now
+  std::vector<int> print_quality_supported;          // 3 draft, 4 normal, 5 high
+  bool platform_heated = false;                      // platform-temperature-supported given
+  int platform_min_c = 0, platform_max_c = 0;
+  std::vector<std::string> print_base_supported, print_supports_supported;
+  int volume_x_mm = 0, volume_y_mm = 0, volume_z_mm = 0;  // printer-volume-supported
+  bool accepts(const std::string& job_attribute) const;
+};
+
 struct PrinterStatus {
   int state = 0;  // IPP printer-state: 3 idle, 4 processing, 5 stopped
   std::vector<std::string> reasons;
@@ -33,6 +52,7 @@ struct PrinterStatus {
   std::string make_and_model;
   bool accepting_jobs = false;
   bool supports_3mf = false;
+  Printer3dCapabilities three_d;
   PrinterCondition condition = PrinterCondition::kOffline;
   std::string staff_message;  // one line for the staff screen
 };
@@ -71,6 +91,13 @@ struct JobTicket {
   std::string job_name;       // claim code, never the child's name
   std::string document_path;  // the creature.3mf
   std::string user = "creatureshop";
+  // PWG 5100.21 job template. Each is sent only when the printer lists it in
+  // job-creation-attributes-supported and supports the value; 0 or "" leaves it out.
+  int print_quality = 4;                    // normal
+  std::string print_base = "brim";          // a small figure stands better on a brim
+  std::string print_supports = "standard";  // arms, ears and tails overhang
+  std::string material_key;                 // "": the first of materials-col-ready
+  int platform_temperature_c = 0;           // 0: the printer's default
 };
 
 class PrinterDriver {

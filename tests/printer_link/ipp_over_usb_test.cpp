@@ -1,4 +1,5 @@
 // The IPP driver over the fake USB device, bridged to a real ippeveprinter on loopback.
+#include <cups/cups.h>
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -28,10 +29,10 @@ class IppOverUsb : public ::testing::Test {
     for (auto& d : old_dirs_) cs::testing::remove_tree(d);
   }
 
-  void start(const std::string& command) {
+  void start(const std::string& command, const std::string& attributes = {}) {
     driver_.reset();
     port_.reset();
-    peer_ = std::make_unique<IppTestPrinter>(command);
+    peer_ = std::make_unique<IppTestPrinter>(command, attributes);
     ASSERT_TRUE(peer_->running()) << peer_->error();
     work_ = cs::testing::make_temp_dir("usb");
     printer_ = std::make_shared<FakePrinter>("127.0.0.1", peer_->port());
@@ -64,7 +65,12 @@ class IppOverUsb : public ::testing::Test {
     return st;
   }
 
-  JobTicket ticket() const { return {"K7Q-4M2", document_, "creatureshop"}; }
+  JobTicket ticket() const {
+    JobTicket t;
+    t.job_name = "K7Q-4M2";
+    t.document_path = document_;
+    return t;
+  }
 
   std::unique_ptr<IppTestPrinter> peer_;
   std::string work_, document_;
@@ -204,6 +210,88 @@ TEST_F(IppOverUsb, BusyPrinterIsReportedBusy) {
   }
   EXPECT_TRUE(saw_busy);
   EXPECT_EQ(wait_final(job_id).phase, JobPhase::kCompleted);
+}
+
+// The job attributes the printer (ippeveprinter) recorded for job `job_id`, over plain TCP.
+ipp_t* job_attributes_at_printer(int port, int job_id) {
+  http_t* http =
+      httpConnect2("127.0.0.1", port, nullptr, AF_UNSPEC, HTTP_ENCRYPTION_NEVER, 1, 5000, nullptr);
+  if (!http) return nullptr;
+  ipp_t* request = ippNewRequest(IPP_OP_GET_JOB_ATTRIBUTES);
+  char uri[256];
+  httpAssembleURI(HTTP_URI_CODING_ALL, uri, sizeof uri, "ipp", nullptr, "127.0.0.1", port,
+                  "/ipp/print");
+  ippAddString(request, IPP_TAG_OPERATION, IPP_TAG_URI, "printer-uri", nullptr, uri);
+  ippAddInteger(request, IPP_TAG_OPERATION, IPP_TAG_INTEGER, "job-id", job_id);
+  ippAddString(request, IPP_TAG_OPERATION, IPP_TAG_KEYWORD, "requested-attributes", nullptr, "all");
+  ipp_t* response = cupsDoRequest(http, request, "/ipp/print");
+  httpClose(http);
+  return response;
+}
+
+// PWG 5100.21 against ippeveprinter describing a 3D printer (tests/data/printer_link): the
+// driver reads the printer's materials, qualities, bases, supports and volume, and the job
+// carries the 3D job template attributes the printer takes, with the loaded material.
+TEST_F(IppOverUsb, ThreeDPrinterAttributesAreReadAndTheJobTemplateIsSent) {
+  start("/bin/true", std::string(CS_SOURCE_DIR) + "/tests/data/printer_link/printer_3d.conf");
+  if (HasFatalFailure()) return;
+  PrinterStatus st;
+  ASSERT_FALSE(driver_->query(&st));
+  EXPECT_TRUE(st.supports_3mf);
+  const Printer3dCapabilities& c = st.three_d;
+  ASSERT_EQ(c.materials_ready.size(), 1u);
+  EXPECT_EQ(c.materials_ready[0].key, "pla-red");
+  EXPECT_EQ(c.materials_ready[0].name, "Red PLA");
+  EXPECT_EQ(c.materials_ready[0].color, "red");
+  EXPECT_EQ(c.materials_ready[0].min_temperature, 190);
+  EXPECT_EQ(c.materials_ready[0].max_temperature, 230);
+  EXPECT_EQ(c.print_quality_supported, (std::vector<int>{3, 4, 5}));
+  EXPECT_TRUE(c.platform_heated);
+  EXPECT_EQ(c.platform_max_c, 100);
+  EXPECT_TRUE(c.accepts("print-base"));
+  EXPECT_FALSE(c.accepts("print-objects"));
+  EXPECT_EQ(c.print_supports_supported, (std::vector<std::string>{"none", "material", "standard"}));
+  EXPECT_EQ(c.volume_x_mm, 220);
+  EXPECT_EQ(c.volume_z_mm, 250);
+  JobTicket t = ticket();
+  t.print_quality = 5;
+  t.platform_temperature_c = 60;
+  t.print_base = "pedestal";  // not a value this printer supports: left out
+  ASSERT_FALSE(driver_->validate(t));
+  int job_id = 0;
+  ASSERT_FALSE(driver_->submit(t, &job_id));
+  EXPECT_EQ(wait_final(job_id).phase, JobPhase::kCompleted);
+  ipp_t* job = job_attributes_at_printer(peer_->port(), job_id);
+  ASSERT_NE(job, nullptr);
+  EXPECT_EQ(ippGetInteger(ippFindAttribute(job, "print-quality", IPP_TAG_ENUM), 0), 5);
+  EXPECT_EQ(ippGetInteger(ippFindAttribute(job, "platform-temperature", IPP_TAG_INTEGER), 0), 60);
+  EXPECT_STREQ(ippGetString(ippFindAttribute(job, "print-supports", IPP_TAG_KEYWORD), 0, nullptr),
+               "standard");
+  EXPECT_EQ(ippFindAttribute(job, "print-base", IPP_TAG_ZERO), nullptr);
+  ipp_attribute_t* materials = ippFindAttribute(job, "materials-col", IPP_TAG_BEGIN_COLLECTION);
+  ASSERT_NE(materials, nullptr);
+  ipp_t* material = ippGetCollection(materials, 0);
+  EXPECT_STREQ(ippGetString(ippFindAttribute(material, "material-key", IPP_TAG_ZERO), 0, nullptr),
+               "pla-red");
+  EXPECT_STREQ(ippGetString(ippFindAttribute(material, "material-color", IPP_TAG_ZERO), 0, nullptr),
+               "red");
+  ippDelete(job);
+  EXPECT_EQ(read_file(peer_->documents().at(0)), read_file(document_));
+}
+
+// A printer without PWG 5100.21 attributes (plain ippeveprinter) gets none of them.
+TEST_F(IppOverUsb, PlainPrinterGetsNo3dJobTemplate) {
+  PrinterStatus st;
+  ASSERT_FALSE(driver_->query(&st));
+  EXPECT_TRUE(st.three_d.materials_ready.empty());
+  EXPECT_FALSE(st.three_d.accepts("materials-col"));
+  int job_id = 0;
+  ASSERT_FALSE(driver_->submit(ticket(), &job_id));
+  ipp_t* job = job_attributes_at_printer(peer_->port(), job_id);
+  ASSERT_NE(job, nullptr);
+  EXPECT_EQ(ippFindAttribute(job, "materials-col", IPP_TAG_ZERO), nullptr);
+  EXPECT_EQ(ippFindAttribute(job, "print-supports", IPP_TAG_ZERO), nullptr);
+  ippDelete(job);
 }
 
 TEST(Sha256, MatchesKnownVector) {

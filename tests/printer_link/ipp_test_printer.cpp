@@ -100,7 +100,7 @@ void stop(pid_t& pid) {
 }
 }  // namespace
 
-IppTestPrinter::IppTestPrinter(std::string command) {
+IppTestPrinter::IppTestPrinter(std::string command, std::string attributes) {
   dir_ = make_temp_dir("ipp");
   fs::create_directories(spool_dir());
   const std::string bus_conf = dir_ + "/bus.conf";
@@ -120,10 +120,17 @@ IppTestPrinter::IppTestPrinter(std::string command) {
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   for (int attempt = 0; attempt < 3 && port_ == 0; ++attempt) {
     const int port = free_loopback_port();
-    printer_ = spawn(
-        {"/usr/sbin/ippeveprinter", "-r", "off", "-n", "localhost", "-k", "-f", "model/3mf", "-m",
-         "Test 3D", "-p", std::to_string(port), "-c", command, "-d", spool_dir(), "Test 3D"},
-        dir_ + "/ippeveprinter.log", {"DBUS_SYSTEM_BUS_ADDRESS=unix:path=" + bus_sock});
+    std::vector<std::string> args = {
+        "/usr/sbin/ippeveprinter", "-r", "off",   "-n", "localhost", "-k", "-p",
+        std::to_string(port),      "-c", command, "-d", spool_dir()};
+    if (attributes.empty()) {
+      args.insert(args.end(), {"-f", "model/3mf", "-m", "Test 3D"});
+    } else {  // ippeveprinter takes formats and model from the file then, and refuses -f / -m
+      args.insert(args.end(), {"-a", attributes});
+    }
+    args.push_back("Test 3D");
+    printer_ =
+        spawn(args, dir_ + "/ippeveprinter.log", {"DBUS_SYSTEM_BUS_ADDRESS=unix:path=" + bus_sock});
     for (int i = 0; i < 250 && printer_ > 0; ++i) {  // at most 5 s
       if (port_accepts(port)) {
         port_ = port;

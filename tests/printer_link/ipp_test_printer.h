@@ -14,7 +14,9 @@ namespace cs::testing {
 class IppTestPrinter {
  public:
   // `command`: the -c program run per job (default /bin/true: jobs finish at once).
-  explicit IppTestPrinter(std::string command = "/bin/true");
+  // `attributes`: an ippeveprinter -a file (ipptool ATTR lines) that describes the printer,
+  // e.g. a PWG 5100.21 3D printer; it must list model/3mf in document-format-supported.
+  explicit IppTestPrinter(std::string command = "/bin/true", std::string attributes = {});
   ~IppTestPrinter();
   IppTestPrinter(const IppTestPrinter&) = delete;
   IppTestPrinter& operator=(const IppTestPrinter&) = delete;

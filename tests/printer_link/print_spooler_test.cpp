@@ -174,7 +174,11 @@ TEST_F(SpoolerTest, BusyPrinterMakesTheJobWait) {
   start("sleep 1");
   // Someone else's job keeps the printer busy.
   int other = 0;
-  ASSERT_FALSE(link_.driver->submit({"other", model_, "staff"}, &other));
+  JobTicket other_ticket;
+  other_ticket.job_name = "other";
+  other_ticket.document_path = model_;
+  other_ticket.user = "staff";
+  ASSERT_FALSE(link_.driver->submit(other_ticket, &other));
   const int64_t id = enqueue();
   bool waited = false;
   for (int i = 0; i < 20 && !waited; ++i) {
