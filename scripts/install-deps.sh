@@ -18,6 +18,7 @@ packages=(
   # hardware and host
   libusb-1.0-0-dev libcamera-dev libsystemd-dev libsqlite3-dev libcups2-dev
   cups-ipp-utils umockdev libumockdev-dev libqrencode-dev systemd dbus-daemon
+  udev  # udevadm: the kiosk's udev rule is checked in tests/systemd
   # round-trip consumers used by tests
   prusa-slicer
 )

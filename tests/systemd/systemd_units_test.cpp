@@ -140,13 +140,49 @@ TEST(SystemdUnit, SysusersAndTmpfilesApplyInAScratchRoot) {
   fs::remove_all(root);
 }
 
+// udevadm 253+ has `verify`. Before it (Debian 12 has 252), `udevadm test` reads every rules
+// file and reports each problem as FILE:LINE: it runs in a private mount namespace with our
+// rule (and a broken control rule) in a scratch /run/udev/rules.d and the kiosk's group in a
+// scratch /etc/group, so the machine's udev is not touched. That needs root.
 TEST(SystemdUnit, UdevRulesVerify) {
-  if (!have("udevadm")) GTEST_SKIP() << "udevadm is not installed on this machine";
-  Cmd help = run("udevadm verify --help");
-  if (help.status != 0)
-    GTEST_SKIP() << "this udevadm has no `verify` (systemd < 253): " << help.output;
-  Cmd c = run("udevadm verify " + kUnits + "/udev/70-creatureshop.rules");
-  EXPECT_EQ(c.status, 0) << c.output;
+  if (!have("udevadm")) GTEST_SKIP() << "udevadm is not installed (Debian package udev)";
+  const std::string rule = kUnits + "/udev/70-creatureshop.rules";
+  if (run("udevadm verify --help").status == 0) {
+    Cmd c = run("udevadm verify " + rule);
+    EXPECT_EQ(c.status, 0) << c.output;
+    return;
+  }
+  if (geteuid() != 0)
+    GTEST_SKIP() << "udevadm has no `verify` (systemd < 253) and `udevadm test` in a private "
+                    "mount namespace needs root";
+  if (!fs::exists("/sys/class/net/lo")) GTEST_SKIP() << "no /sys/class/net/lo to run udev on";
+  const std::string dir = temp_dir();
+  ASSERT_FALSE(dir.empty());
+  std::ofstream(dir + "/group") << read("/etc/group") << "creatureshop:x:64999:\n";
+  std::ofstream(dir + "/99-broken-control.rules")
+      << "ACTION==\"add\", FOO{bar}=\"x\"\nNOT A RULE\n";
+  Cmd c =
+      run("unshare -m sh -ec 'mount -t tmpfs cs-udev /run/udev && mkdir /run/udev/rules.d && "
+          "cp " +
+          rule + " " + dir +
+          "/99-broken-control.rules /run/udev/rules.d/ && "
+          "mount --bind " +
+          dir +
+          "/group /etc/group && "
+          "udevadm test --action=add /sys/class/net/lo'");
+  fs::remove_all(dir);
+  if (c.output.find("unshare failed") != std::string::npos ||
+      c.output.find("mount: ") != std::string::npos)
+    GTEST_SKIP() << "no private mount namespace here: " << c.output.substr(0, 300);
+  EXPECT_NE(c.output.find("Reading rules file: /run/udev/rules.d/70-creatureshop.rules"),
+            std::string::npos)
+      << c.output;
+  // The control proves that problems are reported; our rule has none.
+  EXPECT_NE(c.output.find("99-broken-control.rules:1"), std::string::npos) << c.output;
+  EXPECT_NE(c.output.find("99-broken-control.rules:2"), std::string::npos) << c.output;
+  std::istringstream lines(c.output);
+  for (std::string line; std::getline(lines, line);)
+    EXPECT_EQ(line.find("70-creatureshop.rules:"), std::string::npos) << line;
 }
 
 }  // namespace
