@@ -60,9 +60,13 @@ static void BM_PrintJobOverFakeUsb(benchmark::State& state) {
   backend->add_printer(printer);
   auto port = std::make_shared<UsbPrinterPort>(backend, dir);
   auto driver = make_ipp_driver(port);
+  JobTicket ticket;
+  ticket.job_name = "bench";
+  ticket.document_path = dir + "/creature.3mf";
+  ticket.user = "bench";
   for (auto _ : state) {
     int job = 0;
-    if (DriverError err = driver->submit({"bench", dir + "/creature.3mf", "bench"}, &job)) {
+    if (DriverError err = driver->submit(ticket, &job)) {
       state.SkipWithError(("Print-Job failed: " + err.message).c_str());
       break;
     }
