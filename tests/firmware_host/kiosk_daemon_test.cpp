@@ -175,6 +175,41 @@ TEST_F(KioskDaemon, TouchScriptedSessionPrintsTheRealBuildByteForByte) {
   EXPECT_EQ(read_file(docs[0]), read_file(build + "/creature.3mf"));
 }
 
+// A touch script drives the state machine: cancel on capture ends the session with nothing
+// built or queued; a malformed script stops before the kiosk starts, with FILE:LINE; a
+// failed `expect` ends the run with FILE:LINE in the report.
+TEST_F(KioskDaemon, TouchScriptsCancelAndFailWithFileAndLine) {
+  start_printer();
+  auto with_script = [&](const std::string& text) {
+    std::ofstream(work_ + "/s.touch") << text;
+    auto args = simulate_args(1);
+    args.insert(args.end(), {"--touch-script", work_ + "/s.touch"});
+    return cs::testing::run_process(args, 60);
+  };
+  auto run = with_script("0 tap 10 10\n0 wait capture\n50 tap 20 20   # the close button\n");
+  EXPECT_EQ(run.exit_code, 1) << run.output;  // no job
+  auto r = report();
+  ASSERT_EQ(r["sessions"].size(), 1u) << run.output;
+  EXPECT_EQ(r["sessions"][0]["screens"].get<std::vector<std::string>>(),
+            (std::vector<std::string>{"attract", "capture", "attract"}));
+  EXPECT_EQ(r["sessions"][0]["job_id"], 0);
+  const std::string dir = state_ + "/sessions/" + r["sessions"][0]["session"].get<std::string>();
+  EXPECT_FALSE(fs::exists(dir + "/build"));
+  EXPECT_FALSE(fs::exists(dir + "/drawing.png"));
+
+  run = with_script("0 press touch\n10 tap 5\n");
+  EXPECT_EQ(run.exit_code, 2) << run.output;
+  EXPECT_NE(run.output.find(work_ + "/s.touch:2: tap needs"), std::string::npos) << run.output;
+
+  run = with_script("0 press touch\n0 wait capture\n10 press shutter\n20 expect preview\n");
+  EXPECT_EQ(run.exit_code, 1) << run.output;
+  r = report();
+  ASSERT_EQ(r["sessions"].size(), 1u) << run.output;
+  EXPECT_EQ(r["sessions"][0]["script_error"],
+            work_ + "/s.touch:4: expected `preview`, the kiosk shows `annotate`");
+  EXPECT_TRUE(peer_->documents().empty());
+}
+
 TEST_F(KioskDaemon, StaffListAndReprintFromTheCommandLine) {
   start_printer();
   ASSERT_EQ(cs::testing::run_process(simulate_args(1), 60).exit_code, 0);
