@@ -205,16 +205,23 @@ UiAction Kiosk::wait_for_action(SessionUi& ui, std::chrono::milliseconds timeout
 SessionOutcome Kiosk::run_session(SessionUi& ui, const SessionInputs& input) {
   SessionOutcome out;
   SessionMachine machine;
-  ui.show(SessionState::kAttract, "");
-  const auto idle = std::chrono::seconds(config_.idle_timeout_s);
-  for (;;) {  // attract: the session starts with a touch
-    const UiAction a = wait_for_action(ui, idle);
-    if (a == UiAction::kEnd) return out;
-    if (a == UiAction::kTouch) break;
-  }
   SessionRecord record;
-  record.id = new_session_id();
-  record.created = record.updated = now_s();
+  const auto idle = std::chrono::seconds(config_.idle_timeout_s);
+  const bool resumed = resume_.has_value();
+  if (resumed) {  // the session a restart interrupted, on the screen it was on
+    record = *resume_;
+    resume_.reset();
+    machine = SessionMachine(record.state);
+  } else {
+    ui.show(SessionState::kAttract, "");
+    for (;;) {  // attract: the session starts with a touch
+      const UiAction a = wait_for_action(ui, idle);
+      if (a == UiAction::kEnd) return out;
+      if (a == UiAction::kTouch) break;
+    }
+    record.id = new_session_id();
+    record.created = record.updated = now_s();
+  }
   out.session_id = record.id;
   out.started = true;
   const std::string dir = session_dir(config_.state_dir, record.id);
@@ -223,7 +230,10 @@ SessionOutcome Kiosk::run_session(SessionUi& ui, const SessionInputs& input) {
     if (!message.empty()) out.message = message;
     ui.show(to, message);
   };
-  go(SessionState::kCapture, "");
+  if (resumed)
+    ui.show(machine.state(), "");
+  else
+    go(SessionState::kCapture, "");
   while (machine.state() != SessionState::kAttract) {
     const SessionState state = machine.state();
     std::string error;
@@ -290,19 +300,27 @@ void Kiosk::restore_session() {
   const std::string dir = session_dir(config_.state_dir, record->id);
   restore_note_ = "restored session " + record->id + " from " + to_string(record->state);
   SessionMachine machine(record->state);
+  const bool has_drawing = fs::exists(dir + "/drawing.png");
   const bool has_model = fs::exists(dir + "/build/creature.3mf");
   if (record->state == SessionState::kBuild) {
     // The worker died with the daemon: back to annotate, the child presses "make it" again.
     step(machine, *record, SessionState::kAnnotate);
-    step(machine, *record, SessionState::kAttract);
+  }
+  if (record->state == SessionState::kPrint && has_model) {
+    // The child pressed "print": queue it (dedupe: never a second job), then the ticket.
+    SessionOutcome out = queue_print(machine, *record);
+    restore_note_ += out.queued ? ", job " + std::to_string(out.job_id) : ", " + out.message;
+    step(machine, *record, SessionState::kAttract);  // the ticket is written
     return;
   }
-  if ((record->state == SessionState::kPrint || record->state == SessionState::kPreview) &&
-      has_model) {
-    if (record->state == SessionState::kPreview) step(machine, *record, SessionState::kPrint);
-    SessionOutcome out = queue_print(machine, *record);  // dedupe: never a second job
-    restore_note_ += out.queued ? ", job " + std::to_string(out.job_id) : ", " + out.message;
-    step(machine, *record, SessionState::kAttract);  // from ticket or preview
+  // capture, annotate and preview resume on their screen in the next session (the UI's
+  // idle timeout ends them if nobody is there), as long as their files are there.
+  const bool resumable = record->state == SessionState::kCapture ||
+                         (record->state == SessionState::kAnnotate && has_drawing) ||
+                         (record->state == SessionState::kPreview && has_model);
+  if (resumable) {
+    resume_ = *record;
+    restore_note_ += ", resumed on " + std::string(to_string(record->state));
     return;
   }
   step(machine, *record, SessionState::kAttract);

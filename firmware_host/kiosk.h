@@ -49,7 +49,9 @@ class Kiosk {
 
   // One session, driven by `ui`: waits on the attract screen for a touch, then follows the
   // child's actions through the state machine until the kiosk is back on attract (done,
-  // cancel, idle timeout) or the UI ends (UiAction::kEnd).
+  // cancel, idle timeout) or the UI ends (UiAction::kEnd). The first session after a
+  // restart that found a session on capture, annotate or preview resumes that one instead,
+  // on its screen.
   SessionOutcome run_session(SessionUi& ui, const SessionInputs& input);
   // Waits until no job is queued, sending, sent or printing (or the timeout).
   bool wait_until_idle(std::chrono::milliseconds timeout);
@@ -95,6 +97,7 @@ class Kiosk {
   std::string printer_status_ = "printer: starting";
   std::atomic<std::chrono::steady_clock::rep> heartbeat_{0};
   std::string restore_note_;
+  std::optional<SessionRecord> resume_;  // run_session starts with it instead of attract
   const std::atomic<bool>* stop_flag_ = nullptr;
 };
 

@@ -291,28 +291,63 @@ TEST_F(KioskDaemon, APipelineCrashEndsTheSessionNotTheDaemon) {
   EXPECT_TRUE(peer_->documents().empty());
 }
 
-TEST_F(KioskDaemon, RestartResumesASessionLeftInPreview) {
-  start_printer();
-  // What a daemon killed on the preview screen leaves behind.
+// What a daemon killed mid-session leaves behind: a session folder with a built model.
+std::string leave_session(const std::string& state_dir, const std::string& work,
+                          const std::string& state) {
   const std::string id = "0123456789abcdef0123456789abcdef";
-  const std::string dir = state_ + "/sessions/" + id;
+  const std::string dir = state_dir + "/sessions/" + id;
   fs::create_directories(dir + "/build");
-  fs::copy_file(work_ + "/drawing.png", dir + "/drawing.png");
+  fs::copy_file(work + "/drawing.png", dir + "/drawing.png");
   fs::copy_file(cs::testing::kiosk_data("cube.3mf"), dir + "/build/creature.3mf");
   std::ofstream(dir + "/autosave.json")
-      << R"({"format":"creatureshop.session","version":1,"id":")" << id
-      << R"(","state":"preview","created":1,"updated":)" << std::time(nullptr)
+      << R"({"format":"creatureshop.session","version":1,"id":")" << id << R"(","state":")" << state
+      << R"(","created":1,"updated":)" << std::time(nullptr)
       << R"(,"claim_code":"","job_id":null})";
-  auto run = cs::testing::run_process(simulate_args(0), 60);
+  return id;
+}
+
+// Killed on the preview screen: the next session resumes on preview (nothing is printed that
+// the child did not ask for); the child presses print there.
+TEST_F(KioskDaemon, RestartResumesASessionLeftInPreview) {
+  start_printer();
+  const std::string id = leave_session(state_, work_, "preview");
+  std::ofstream(work_ + "/s.touch") << "0 expect preview\n0 press print\n0 wait ticket\n"
+                                       "50 press done\n";
+  auto args = simulate_args(1);
+  args.insert(args.end(), {"--touch-script", work_ + "/s.touch"});
+  auto run = cs::testing::run_process(args, 60);
   EXPECT_EQ(run.exit_code, 0) << run.output;
-  const auto r = report();
-  EXPECT_NE(r["restore"].get<std::string>().find("from preview"), std::string::npos)
+  auto r = report();
+  EXPECT_NE(r["restore"].get<std::string>().find("from preview, resumed on preview"),
+            std::string::npos)
       << r["restore"];
+  ASSERT_EQ(r["sessions"].size(), 1u);
+  EXPECT_EQ(r["sessions"][0]["session"], id);
+  EXPECT_EQ(r["sessions"][0]["screens"].get<std::vector<std::string>>(),
+            (std::vector<std::string>{"preview", "print", "ticket", "attract"}));
   ASSERT_EQ(r["jobs"].size(), 1u);
   EXPECT_EQ(r["jobs"][0]["session"], id);
   EXPECT_EQ(r["jobs"][0]["state"], "done");
-  EXPECT_TRUE(fs::exists(dir + "/ticket.json"));
+  EXPECT_TRUE(fs::exists(state_ + "/sessions/" + id + "/ticket.json"));
   // A second restart finds nothing left to do and prints nothing more.
+  run = cs::testing::run_process(simulate_args(0), 60);
+  EXPECT_EQ(report()["restore"], "");
+  EXPECT_EQ(report()["jobs"].size(), 1u);
+  EXPECT_EQ(complete_copies(cs::testing::kiosk_data("cube.3mf")), 1);
+}
+
+// Killed after the child pressed print but before the job was queued: the restart queues it
+// (once) without waiting for anyone.
+TEST_F(KioskDaemon, RestartQueuesASessionLeftOnPrintOnce) {
+  start_printer();
+  const std::string id = leave_session(state_, work_, "print");
+  auto run = cs::testing::run_process(simulate_args(0), 60);
+  EXPECT_EQ(run.exit_code, 0) << run.output;
+  auto r = report();
+  EXPECT_NE(r["restore"].get<std::string>().find("from print, job 1"), std::string::npos)
+      << r["restore"];
+  ASSERT_EQ(r["jobs"].size(), 1u);
+  EXPECT_EQ(r["jobs"][0]["state"], "done");
   run = cs::testing::run_process(simulate_args(0), 60);
   EXPECT_EQ(report()["jobs"].size(), 1u);
   EXPECT_EQ(complete_copies(cs::testing::kiosk_data("cube.3mf")), 1);
