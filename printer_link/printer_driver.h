@@ -5,6 +5,7 @@
 
 #include <chrono>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -25,6 +26,25 @@ enum class PrinterCondition {
 };
 const char* to_string(PrinterCondition condition);
 
+// PWG 5100.21 (IPP 3D Printing Extensions): a material the printer knows (materials-col).
+struct PrintMaterial {
+  std::string key, name, color, type;            // material-key, -name, -color, -type
+  int min_temperature = 0, max_temperature = 0;  // material-temperature, degrees Celsius
+};
+
+// What a PWG 5100.21 printer says about itself; empty for a printer without 3D attributes.
+struct Printer3dCapabilities {
+  std::vector<std::string> job_creation_attributes;  // job-creation-attributes-supported
+  std::vector<std::string> material_members;         // materials-col-supported
+  std::vector<PrintMaterial> materials_ready;        // materials-col-ready: loaded now
+  std::vector<int> print_quality_supported;          // 3 draft, 4 normal, 5 high
+  bool platform_heated = false;                      // platform-temperature-supported given
+  int platform_min_c = 0, platform_max_c = 0;
+  std::vector<std::string> print_base_supported, print_supports_supported;
+  int volume_x_mm = 0, volume_y_mm = 0, volume_z_mm = 0;  // printer-volume-supported
+  bool accepts(const std::string& job_attribute) const;
+};
+
 struct PrinterStatus {
   int state = 0;  // IPP printer-state: 3 idle, 4 processing, 5 stopped
   std::vector<std::string> reasons;
@@ -32,6 +52,7 @@ struct PrinterStatus {
   std::string make_and_model;
   bool accepting_jobs = false;
   bool supports_3mf = false;
+  Printer3dCapabilities three_d;
   PrinterCondition condition = PrinterCondition::kOffline;
   std::string staff_message;  // one line for the staff screen
 };
@@ -70,6 +91,13 @@ struct JobTicket {
   std::string job_name;       // claim code, never the child's name
   std::string document_path;  // the creature.3mf
   std::string user = "creatureshop";
+  // PWG 5100.21 job template. Each is sent only when the printer lists it in
+  // job-creation-attributes-supported and supports the value; 0 or "" leaves it out.
+  int print_quality = 4;                    // normal
+  std::string print_base = "brim";          // a small figure stands better on a brim
+  std::string print_supports = "standard";  // arms, ears and tails overhang
+  std::string material_key;                 // "": the first of materials-col-ready
+  int platform_temperature_c = 0;           // 0: the printer's default
 };
 
 class PrinterDriver {
@@ -80,6 +108,10 @@ class PrinterDriver {
   virtual DriverError submit(const JobTicket& ticket, int* job_id) = 0;
   virtual DriverError job_status(int job_id, PrinterJobStatus* status) = 0;
   virtual DriverError cancel(int job_id) = 0;
+  // From another thread: abandons the exchange in progress (a Print-Job being sent), which
+  // then fails with kTransport; on USB the pending transfers are cancelled. The default is
+  // for drivers whose exchanges are short enough to wait for.
+  virtual void abort_exchange() {}
 };
 
 // Where libcups connects: a host name or an AF_UNIX socket path ("/..."), and a port.
@@ -99,6 +131,8 @@ class IppTransport {
   // After a failed exchange: could any byte of it have reached the printer? Transports that
   // cannot tell say yes, so that a job is never assumed unsent when it may have been sent.
   virtual bool last_exchange_reached_printer() const { return true; }
+  // From any thread: abandons the exchange in progress (USB: cancels pending transfers).
+  virtual void abort() {}
 };
 
 class TcpIppTransport final : public IppTransport {
@@ -125,6 +159,7 @@ class UsbPrinterPort final : public IppTransport {
   DriverError acquire(IppTarget* target) override;
   void exchange_failed() override;
   bool last_exchange_reached_printer() const override { return last_reached_; }
+  void abort() override;
   bool connected() const { return bridge_ != nullptr; }
   int reconnects() const { return opens_; }
   const UsbHttpBridge* bridge() const { return bridge_.get(); }
@@ -134,6 +169,7 @@ class UsbPrinterPort final : public IppTransport {
   std::shared_ptr<UsbBackend> backend_;
   std::string socket_dir_, usb_id_;
   UsbHttpBridge::Options options_;
+  std::mutex bridge_mutex_;  // abort() comes from another thread
   std::unique_ptr<UsbHttpBridge> bridge_;
   int opens_ = 0;
   bool last_reached_ = true;

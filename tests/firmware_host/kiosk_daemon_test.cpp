@@ -17,6 +17,7 @@
 #include <thread>
 
 #include "printer_link/job_queue.h"
+#include "printer_link/printer_driver.h"
 #include "tests/firmware_host/kiosk_test_util.h"
 #include "tests/printer_link/ipp_test_printer.h"
 
@@ -35,7 +36,25 @@ class KioskDaemon : public ::testing::Test {
     ASSERT_TRUE(cs::testing::write_test_drawing(work_ + "/drawing.png", 600, 424));
     std::ofstream(work_ + "/annotations.json")
         << R"({"format":"creatureshop.annotations","version":1,"parts":[]})";
-    std::ofstream(work_ + "/kiosk.conf") << "print.daily_cap = 0\nprint.minutes_per_job = 90\n";
+    // Stand-in for `creatureshop build` (cli.md) where a test is about the kiosk, not the
+    // model: it writes the cube as <out>/creature.3mf, atomically, in milliseconds. The
+    // end-to-end test runs the real CLI instead.
+    stand_in_ = work_ + "/creatureshop-stand-in";
+    std::ofstream(stand_in_)
+        << "#!/bin/sh\nwhile [ $# -gt 0 ]; do [ \"$1\" = --out ] && out=\"$2\"; "
+           "shift; done\nmkdir -p \"$out\" && cp '"
+        << cs::testing::kiosk_data("cube.3mf")
+        << "' \"$out/.c.tmp\" && mv \"$out/.c.tmp\" "
+           "\"$out/creature.3mf\"\n";
+    fs::permissions(stand_in_, fs::perms::owner_all);
+    write_conf("print.daily_cap = 0\nprint.minutes_per_job = 90\n");
+  }
+  // kiosk.conf with `lines`; the pipeline is the stand-in unless `lines` names another.
+  void write_conf(const std::string& lines) {
+    std::ofstream conf(work_ + "/kiosk.conf");
+    if (lines.find("pipeline.command") == std::string::npos)
+      conf << "pipeline.command = " << stand_in_ << "\n";
+    conf << lines;
   }
   void TearDown() override {
     peer_.reset();
@@ -62,8 +81,6 @@ class KioskDaemon : public ::testing::Test {
             work_ + "/drawing.png",
             "--annotations",
             work_ + "/annotations.json",
-            "--prebuilt-model",
-            cs::testing::kiosk_data("cube.3mf"),
             "--printer-peer",
             "127.0.0.1:" + std::to_string(peer_->port()) + extra_peer,
             "--sessions",
@@ -83,7 +100,7 @@ class KioskDaemon : public ::testing::Test {
     return nlohmann::json::parse(read_file(work_ + "/report.json"), nullptr, false);
   }
 
-  std::string work_, state_;
+  std::string work_, state_, stand_in_;
   std::unique_ptr<cs::testing::IppTestPrinter> peer_;
 };
 
@@ -116,6 +133,83 @@ TEST_F(KioskDaemon, SimulatedSessionPrintsTheBuiltModelByteForByte) {
   EXPECT_EQ(run.output.find("drawing.png"), std::string::npos) << run.output;
 }
 
+// The product end to end: a replayed touch session, the real `creatureshop build` as the
+// pipeline worker, the fake USB printer bridged to ippeveprinter. The printer must receive
+// exactly the creature.3mf that the build wrote.
+TEST_F(KioskDaemon, TouchScriptedSessionPrintsTheRealBuildByteForByte) {
+  start_printer();
+  write_conf("print.daily_cap = 0\ntimeouts.idle_s = 5\npipeline.threads = 1\npipeline.command = " +
+             cs::testing::cli_binary() + "\n");
+  auto run = cs::testing::run_process(
+      {cs::testing::kiosk_binary(), "--config", work_ + "/kiosk.conf", "--state-dir", state_,
+       "--simulate", "--drawing", cs::testing::source_path("examples/pig/drawing.png"),
+       "--annotations", cs::testing::source_path("examples/pig/annotations.json"), "--touch-script",
+       cs::testing::kiosk_data("full_session.touch"), "--printer-peer",
+       "127.0.0.1:" + std::to_string(peer_->port()), "--wait-print", "60", "--report",
+       work_ + "/report.json"},
+      180);
+  const auto r = report();
+  ASSERT_TRUE(r.is_object()) << run.output;
+  ASSERT_EQ(r["sessions"].size(), 1u) << run.output;
+  const auto& s = r["sessions"][0];
+  EXPECT_EQ(s["script_error"], "") << run.output;
+  const std::string build = state_ + "/sessions/" + s["session"].get<std::string>() + "/build";
+  ASSERT_TRUE(fs::exists(build + "/report.json")) << "the real CLI did not run\n" << run.output;
+  if (!fs::exists(build + "/creature.3mf")) {
+    // cli.md: an output the CLI cannot write yet is named in report.json's warnings.
+    const auto cli_report =
+        nlohmann::json::parse(read_file(build + "/report.json"), nullptr, false);
+    for (const auto& w : cli_report.value("warnings", nlohmann::json::array()))
+      if (w.is_string() && w.get<std::string>().rfind("creature.3mf not written", 0) == 0)
+        GTEST_SKIP() << "`creatureshop build` does not write creature.3mf yet (report.json: "
+                     << w.get<std::string>() << "); this test runs once it does";
+    FAIL() << "the build wrote no creature.3mf and did not say why\n" << run.output;
+  }
+  EXPECT_EQ(run.exit_code, 0) << run.output;
+  const std::vector<std::string> screens = {"attract", "capture", "annotate", "capture", "annotate",
+                                            "build",   "preview", "print",    "ticket",  "attract"};
+  EXPECT_EQ(s["screens"].get<std::vector<std::string>>(), screens);
+  EXPECT_EQ(s["job_state"], "done") << run.output;
+  auto docs = peer_->documents();
+  ASSERT_EQ(docs.size(), 1u);
+  EXPECT_EQ(read_file(docs[0]), read_file(build + "/creature.3mf"));
+}
+
+// A touch script drives the state machine: cancel on capture ends the session with nothing
+// built or queued; a malformed script stops before the kiosk starts, with FILE:LINE; a
+// failed `expect` ends the run with FILE:LINE in the report.
+TEST_F(KioskDaemon, TouchScriptsCancelAndFailWithFileAndLine) {
+  start_printer();
+  auto with_script = [&](const std::string& text) {
+    std::ofstream(work_ + "/s.touch") << text;
+    auto args = simulate_args(1);
+    args.insert(args.end(), {"--touch-script", work_ + "/s.touch"});
+    return cs::testing::run_process(args, 60);
+  };
+  auto run = with_script("0 tap 10 10\n0 wait capture\n50 tap 20 20   # the close button\n");
+  EXPECT_EQ(run.exit_code, 1) << run.output;  // no job
+  auto r = report();
+  ASSERT_EQ(r["sessions"].size(), 1u) << run.output;
+  EXPECT_EQ(r["sessions"][0]["screens"].get<std::vector<std::string>>(),
+            (std::vector<std::string>{"attract", "capture", "attract"}));
+  EXPECT_EQ(r["sessions"][0]["job_id"], 0);
+  const std::string dir = state_ + "/sessions/" + r["sessions"][0]["session"].get<std::string>();
+  EXPECT_FALSE(fs::exists(dir + "/build"));
+  EXPECT_FALSE(fs::exists(dir + "/drawing.png"));
+
+  run = with_script("0 press touch\n10 tap 5\n");
+  EXPECT_EQ(run.exit_code, 2) << run.output;
+  EXPECT_NE(run.output.find(work_ + "/s.touch:2: tap needs"), std::string::npos) << run.output;
+
+  run = with_script("0 press touch\n0 wait capture\n10 press shutter\n20 expect preview\n");
+  EXPECT_EQ(run.exit_code, 1) << run.output;
+  r = report();
+  ASSERT_EQ(r["sessions"].size(), 1u) << run.output;
+  EXPECT_EQ(r["sessions"][0]["script_error"],
+            work_ + "/s.touch:4: expected `preview`, the kiosk shows `annotate`");
+  EXPECT_TRUE(peer_->documents().empty());
+}
+
 TEST_F(KioskDaemon, StaffListAndReprintFromTheCommandLine) {
   start_printer();
   ASSERT_EQ(cs::testing::run_process(simulate_args(1), 60).exit_code, 0);
@@ -144,7 +238,8 @@ TEST_F(KioskDaemon, StaffListAndReprintFromTheCommandLine) {
 
 TEST_F(KioskDaemon, DailyCapRefusesTheSecondPrintAndStaffApprovalHoldsJobs) {
   start_printer();
-  std::ofstream(work_ + "/kiosk.conf") << "print.daily_cap = 1\n";
+  // The refused session is left on preview; the idle timeout ends it.
+  write_conf("print.daily_cap = 1\ntimeouts.idle_s = 5\n");
   auto run = cs::testing::run_process(simulate_args(2), 60);
   EXPECT_EQ(run.exit_code, 1) << run.output;  // one session did not print
   auto r = report();
@@ -154,7 +249,7 @@ TEST_F(KioskDaemon, DailyCapRefusesTheSecondPrintAndStaffApprovalHoldsJobs) {
   EXPECT_EQ(r["sessions"][1]["message"], "daily print limit reached");
   EXPECT_EQ(peer_->documents().size(), 1u);
   // With staff approval the job waits, unsent, until staff approve it.
-  std::ofstream(work_ + "/kiosk.conf") << "print.daily_cap = 0\nprint.staff_approval = true\n";
+  write_conf("print.daily_cap = 0\nprint.staff_approval = true\n");
   run = cs::testing::run_process(simulate_args(1), 60);
   r = report();
   ASSERT_EQ(r["sessions"].size(), 1u);
@@ -177,12 +272,9 @@ TEST_F(KioskDaemon, APipelineCrashEndsTheSessionNotTheDaemon) {
   const std::string pipeline = work_ + "/creatureshop";
   std::ofstream(pipeline) << "#!/bin/sh\nkill -SEGV $$\n";
   fs::permissions(pipeline, fs::perms::owner_all);
-  std::ofstream(work_ + "/kiosk.conf")
-      << "print.daily_cap = 0\npipeline.command = " << pipeline << "\n";
+  // After the failed build the child is back on annotate; the idle timeout ends the session.
+  write_conf("print.daily_cap = 0\ntimeouts.idle_s = 5\npipeline.command = " + pipeline + "\n");
   auto args = simulate_args(2);
-  // No prebuilt model: the worker runs (and crashes) for both sessions.
-  const auto pre = std::find(args.begin(), args.end(), "--prebuilt-model");
-  args.erase(pre, pre + 2);
   auto run = cs::testing::run_process(args, 60);
   EXPECT_EQ(run.signal, 0) << run.output;
   EXPECT_EQ(run.exit_code, 1) << run.output;  // no session printed, but it ran to the end
@@ -199,28 +291,63 @@ TEST_F(KioskDaemon, APipelineCrashEndsTheSessionNotTheDaemon) {
   EXPECT_TRUE(peer_->documents().empty());
 }
 
-TEST_F(KioskDaemon, RestartResumesASessionLeftInPreview) {
-  start_printer();
-  // What a daemon killed on the preview screen leaves behind.
+// What a daemon killed mid-session leaves behind: a session folder with a built model.
+std::string leave_session(const std::string& state_dir, const std::string& work,
+                          const std::string& state) {
   const std::string id = "0123456789abcdef0123456789abcdef";
-  const std::string dir = state_ + "/sessions/" + id;
+  const std::string dir = state_dir + "/sessions/" + id;
   fs::create_directories(dir + "/build");
-  fs::copy_file(work_ + "/drawing.png", dir + "/drawing.png");
+  fs::copy_file(work + "/drawing.png", dir + "/drawing.png");
   fs::copy_file(cs::testing::kiosk_data("cube.3mf"), dir + "/build/creature.3mf");
   std::ofstream(dir + "/autosave.json")
-      << R"({"format":"creatureshop.session","version":1,"id":")" << id
-      << R"(","state":"preview","created":1,"updated":)" << std::time(nullptr)
+      << R"({"format":"creatureshop.session","version":1,"id":")" << id << R"(","state":")" << state
+      << R"(","created":1,"updated":)" << std::time(nullptr)
       << R"(,"claim_code":"","job_id":null})";
-  auto run = cs::testing::run_process(simulate_args(0), 60);
+  return id;
+}
+
+// Killed on the preview screen: the next session resumes on preview (nothing is printed that
+// the child did not ask for); the child presses print there.
+TEST_F(KioskDaemon, RestartResumesASessionLeftInPreview) {
+  start_printer();
+  const std::string id = leave_session(state_, work_, "preview");
+  std::ofstream(work_ + "/s.touch") << "0 expect preview\n0 press print\n0 wait ticket\n"
+                                       "50 press done\n";
+  auto args = simulate_args(1);
+  args.insert(args.end(), {"--touch-script", work_ + "/s.touch"});
+  auto run = cs::testing::run_process(args, 60);
   EXPECT_EQ(run.exit_code, 0) << run.output;
-  const auto r = report();
-  EXPECT_NE(r["restore"].get<std::string>().find("from preview"), std::string::npos)
+  auto r = report();
+  EXPECT_NE(r["restore"].get<std::string>().find("from preview, resumed on preview"),
+            std::string::npos)
       << r["restore"];
+  ASSERT_EQ(r["sessions"].size(), 1u);
+  EXPECT_EQ(r["sessions"][0]["session"], id);
+  EXPECT_EQ(r["sessions"][0]["screens"].get<std::vector<std::string>>(),
+            (std::vector<std::string>{"preview", "print", "ticket", "attract"}));
   ASSERT_EQ(r["jobs"].size(), 1u);
   EXPECT_EQ(r["jobs"][0]["session"], id);
   EXPECT_EQ(r["jobs"][0]["state"], "done");
-  EXPECT_TRUE(fs::exists(dir + "/ticket.json"));
+  EXPECT_TRUE(fs::exists(state_ + "/sessions/" + id + "/ticket.json"));
   // A second restart finds nothing left to do and prints nothing more.
+  run = cs::testing::run_process(simulate_args(0), 60);
+  EXPECT_EQ(report()["restore"], "");
+  EXPECT_EQ(report()["jobs"].size(), 1u);
+  EXPECT_EQ(complete_copies(cs::testing::kiosk_data("cube.3mf")), 1);
+}
+
+// Killed after the child pressed print but before the job was queued: the restart queues it
+// (once) without waiting for anyone.
+TEST_F(KioskDaemon, RestartQueuesASessionLeftOnPrintOnce) {
+  start_printer();
+  const std::string id = leave_session(state_, work_, "print");
+  auto run = cs::testing::run_process(simulate_args(0), 60);
+  EXPECT_EQ(run.exit_code, 0) << run.output;
+  auto r = report();
+  EXPECT_NE(r["restore"].get<std::string>().find("from print, job 1"), std::string::npos)
+      << r["restore"];
+  ASSERT_EQ(r["jobs"].size(), 1u);
+  EXPECT_EQ(r["jobs"][0]["state"], "done");
   run = cs::testing::run_process(simulate_args(0), 60);
   EXPECT_EQ(report()["jobs"].size(), 1u);
   EXPECT_EQ(complete_copies(cs::testing::kiosk_data("cube.3mf")), 1);
@@ -274,6 +401,74 @@ TEST_P(KioskKill, RestartRestoresTheQueueAndPrintsOnce) {
 INSTANTIATE_TEST_SUITE_P(EveryState, KioskKill,
                          ::testing::Values(JobState::kQueued, JobState::kSending, JobState::kSent,
                                            JobState::kPrinting, JobState::kDone),
+                         [](const auto& param_info) {
+                           return std::string(cs::printer::to_string(param_info.param));
+                         });
+
+// Staff cancel from the command line while the running kiosk holds the printer: a job being
+// sent has its USB transfers cancelled and is never printed; a printing job is cancelled
+// at the printer (IPP Cancel-Job).
+class KioskStaffCancel : public KioskDaemon, public ::testing::WithParamInterface<JobState> {};
+
+TEST_P(KioskStaffCancel, CancelsTheJobTheRunningKioskIsPrinting) {
+  const JobState target = GetParam();
+  start_printer("sleep 4");
+  // 1 s per bulk OUT transfer: the send lasts seconds, long enough to cancel in the middle.
+  const std::string slow = target == JobState::kSending ? ",delay_ms=1000" : "";
+  const int pid = cs::testing::start_process(simulate_args(1, slow), work_ + "/daemon.log");
+  ASSERT_GT(pid, 0);
+  bool reached = false;
+  for (int i = 0; i < 1500 && !reached; ++i) {
+    std::string error;
+    if (fs::exists(state_ + "/jobs.sqlite"))
+      if (auto queue = cs::printer::JobQueue::open(state_ + "/jobs.sqlite", &error))
+        if (auto job = queue->get(1)) reached = job->state == target;
+    if (!reached) std::this_thread::sleep_for(10ms);
+  }
+  ASSERT_TRUE(reached) << read_file(work_ + "/daemon.log");
+  const auto t0 = std::chrono::steady_clock::now();
+  auto cancel =
+      cs::testing::run_process({cs::testing::kiosk_binary(), "--config", work_ + "/kiosk.conf",
+                                "--state-dir", state_, "--staff-cancel", "1", "--wait", "20"},
+                               30);
+  const double took_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_EQ(cancel.exit_code, 0) << cancel.output;
+  int wstatus = 0;
+  ::waitpid(pid, &wstatus, 0);
+  EXPECT_TRUE(WIFEXITED(wstatus)) << read_file(work_ + "/daemon.log");
+  std::string error;
+  auto queue = cs::printer::JobQueue::open(state_ + "/jobs.sqlite", &error);
+  ASSERT_NE(queue, nullptr) << error;
+  const auto job = queue->get(1);
+  EXPECT_EQ(job->state, JobState::kCancelled) << job->message;
+  std::printf("staff cancel in %s: %.2f s, \"%s\"\n", to_string(target), took_s,
+              job->message.c_str());
+  if (target == JobState::kSending) {
+    EXPECT_LT(took_s, 1.9) << "the send was not cut short";
+    EXPECT_NE(job->message.find("while sending"), std::string::npos) << job->message;
+    EXPECT_EQ(complete_copies(cs::testing::kiosk_data("cube.3mf")), 0);
+  } else {
+    ASSERT_GT(job->printer_job_id, 0);
+    auto driver = cs::printer::make_ipp_driver(
+        std::make_shared<cs::printer::TcpIppTransport>("127.0.0.1", peer_->port()));
+    cs::printer::PrinterJobStatus status;
+    ASSERT_FALSE(driver->job_status(job->printer_job_id, &status));
+    const bool stopping = std::find(status.reasons.begin(), status.reasons.end(),
+                                    "processing-to-stop-point") != status.reasons.end();
+    EXPECT_TRUE(status.phase == cs::printer::JobPhase::kCanceled || stopping)
+        << cs::printer::to_string(status.phase);
+  }
+  // Cancelled is final: a second cancel is refused, and the list shows it.
+  auto again =
+      cs::testing::run_process({cs::testing::kiosk_binary(), "--config", work_ + "/kiosk.conf",
+                                "--state-dir", state_, "--staff-cancel", "1"},
+                               10);
+  EXPECT_EQ(again.exit_code, 1) << again.output;
+}
+
+INSTANTIATE_TEST_SUITE_P(AtThePrinter, KioskStaffCancel,
+                         ::testing::Values(JobState::kSending, JobState::kPrinting),
                          [](const auto& param_info) {
                            return std::string(cs::printer::to_string(param_info.param));
                          });
