@@ -214,6 +214,18 @@ Eigen::Vector3d barycentric(const TriMesh& mesh, int f, const Eigen::Vector3d& p
   return w;
 }
 
+// Whether x lies on face f (within tolerance of its plane, inside its edges).
+bool lies_in_face(const TriMesh& mesh, int f, const Eigen::Vector3d& x, double tolerance) {
+  const Eigen::Vector3d a = mesh.V.row(mesh.F(f, 0)), b = mesh.V.row(mesh.F(f, 1)),
+                        c = mesh.V.row(mesh.F(f, 2));
+  const Eigen::Vector3d n = (b - a).cross(c - a);
+  const double length = n.norm();
+  if (!(length > 0)) return false;
+  if (std::abs((x - a).dot(n)) / length > tolerance) return false;
+  const Eigen::Vector3d w = barycentric(mesh, f, x);
+  return w.minCoeff() > -1e-6;
+}
+
 // The coordinates of corner k of face f: per-vertex or per-corner values.
 Eigen::Vector2d corner_value(const TriMesh& mesh, const Eigen::MatrixX2d& values, int f, int k) {
   const bool per_corner = values.rows() == 3 * mesh.F.rows() && values.rows() != mesh.V.rows();
@@ -366,7 +378,12 @@ UnionResult union_parts(const std::vector<PartSurface>& parts, const UnionPartsO
         if (any) band_faces.push_back(f);
       }
       if (options.remesh_iterations > 0 && !band_faces.empty()) {
-        // New faces get origin -1 and are placed by closest point below.
+        // Remeshing recycles the slots of the faces it removes, so the band's origins are
+        // forgotten first: its new faces are placed by closest point below.
+        for (FaceIndex f : band_faces) {
+          result.part[f] = -1;
+          result.face[f] = -1;
+        }
         PMP::isotropic_remeshing(band_faces, mean_edge, mesh,
                                  params::number_of_iterations(
                                      static_cast<unsigned>(options.remesh_iterations))
@@ -448,10 +465,13 @@ UnionResult union_parts(const std::vector<PartSurface>& parts, const UnionPartsO
   out.face_part.assign(static_cast<size_t>(nf), -1);
   out.ill_textured.assign(static_cast<size_t>(nf), 0);
   out.corner_coords.resize(3 * nf, 2);
+  Eigen::MatrixX2d remeshed_vertex_coords(nv, 2);
+  std::vector<char> remeshed_vertex_done(static_cast<size_t>(nv), 0);
   for (FaceIndex f : mesh.faces()) {
     const int fi = static_cast<int>(f.idx());
     int part = face_part[f], face = face_face[f];
-    if (part < 0 || face < 0) {
+    const bool known = part >= 0 && face >= 0;
+    if (!known) {
       const Eigen::Vector3d c = (out.mesh.V.row(out.mesh.F(fi, 0)) +
                                  out.mesh.V.row(out.mesh.F(fi, 1)) +
                                  out.mesh.V.row(out.mesh.F(fi, 2))) /
@@ -464,11 +484,25 @@ UnionResult union_parts(const std::vector<PartSurface>& parts, const UnionPartsO
     const PartSurface& source = parts[static_cast<size_t>(part)];
     out.ill_textured[static_cast<size_t>(fi)] =
         source.ill_textured.empty() ? 0 : source.ill_textured[static_cast<size_t>(face)];
-    // Corefinement cuts faces without moving them, so every corner lies in its source face.
-    for (int k = 0; k < 3; ++k)
-      out.corner_coords.row(3 * fi + k) =
-          interpolate(source.mesh, source.coords, face, out.mesh.V.row(out.mesh.F(fi, k)))
-              .transpose();
+    for (int k = 0; k < 3; ++k) {
+      const Eigen::Vector3d x = out.mesh.V.row(out.mesh.F(fi, k));
+      if (known && lies_in_face(source.mesh, face, x, 1e-7 * mean_edge)) {
+        // Corefinement cuts faces without moving them: the corner lies in its source face.
+        out.corner_coords.row(3 * fi + k) = interpolate(source.mesh, source.coords, face, x);
+      } else {
+        // A remeshed face: each corner from its vertex's closest point on the parts, the same
+        // for every face around that vertex.
+        const int v = out.mesh.F(fi, k);
+        if (!remeshed_vertex_done[static_cast<size_t>(v)]) {
+          const auto [p2, f2, point] = closest(x, -1);
+          remeshed_vertex_coords.row(v) = interpolate(parts[static_cast<size_t>(p2)].mesh,
+                                                      parts[static_cast<size_t>(p2)].coords, f2,
+                                                      point);
+          remeshed_vertex_done[static_cast<size_t>(v)] = 1;
+        }
+        out.corner_coords.row(3 * fi + k) = remeshed_vertex_coords.row(v);
+      }
+    }
   }
   // Stitch across the junctions: a harmonic map over the band, from the corner values around it
   // (their mean where a vertex's corners disagree, on a texture seam of a part).
