@@ -11,7 +11,12 @@ add_library(cs_printer_link STATIC
   usb_http_bridge.cpp
   ipp_driver.cpp
   job_queue.cpp
-  print_spooler.cpp)
+  print_spooler.cpp
+  marlin_protocol.cpp
+  marlin_streamer.cpp
+  marlin_simulator.cpp
+  cdc_acm_port.cpp
+  filament_driver.cpp)
 target_include_directories(cs_printer_link PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(cs_printer_link PUBLIC Cups::Cups Threads::Threads
                       PRIVATE PkgConfig::LIBUSB SQLite::SQLite3 cs_warnings)

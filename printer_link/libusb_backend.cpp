@@ -78,6 +78,13 @@ class LibusbDevice final : public UsbDevice {
     // clear_halt also makes the host controller drop what is queued on the endpoint.
     return map_status(libusb_clear_halt(handle_, endpoint));
   }
+  UsbStatus control_out(uint8_t request_type, uint8_t request, uint16_t value, uint16_t index,
+                        std::span<const uint8_t> data, std::chrono::milliseconds timeout) override {
+    const int rc = libusb_control_transfer(
+        handle_, request_type, request, value, index, const_cast<uint8_t*>(data.data()),
+        static_cast<uint16_t>(data.size()), static_cast<unsigned>(timeout.count()));
+    return rc < 0 ? map_status(rc) : UsbStatus::kOk;
+  }
 
  private:
   UsbTransfer transfer(uint8_t endpoint, uint8_t* data, std::size_t size,

@@ -27,3 +27,9 @@ if(UMOCKDEV_WRAPPER AND UMOCKDEV_FOUND)
 else()
   message(STATUS "printer_link: umockdev not found, libusb emulation test not built")
 endif()
+
+# Filament printers over USB serial (Marlin protocol, simulator, driver).
+cs_add_test(printer_link_marlin_protocol_test SOURCES marlin_protocol_test.cpp
+            LIBS cs_printer_link)
+cs_add_test(printer_link_marlin_stream_test SOURCES marlin_stream_test.cpp
+            LIBS cs_printer_link)
