@@ -11,7 +11,7 @@ function(cs_add_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endfunction()
 
-foreach(dir pipeline/io pipeline/modeling pipeline/mesh pipeline/capture cli
+foreach(dir pipeline/io pipeline/modeling pipeline/mesh pipeline/capture pipeline/print cli
             printer_link firmware_host firmware_host/camera systemd touch_ui render)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})

@@ -1,0 +1,222 @@
+// Quantisation and painting on the generated toy: known regions come out in the right
+// filament, nothing below the printable minimum survives, Delta E per region is reported, and
+// the painting codes decode to the filament of the texture underneath.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+
+#include "pipeline/print/filament_quantisation.h"
+#include "pipeline/print/mmu_painting.h"
+#include "pipeline/print/print_transform.h"
+#include "tests/pipeline/print/generated_toy.h"
+
+using namespace cs;
+using cs::testing::kToyCentre;
+using cs::testing::kToyHalf;
+
+namespace {
+
+constexpr double kMmPerPixel = 0.2;  // 40 mm print height for the 200 px toy
+
+Eigen::Vector3d centroid_rel(const TexturedMesh& m, int f) {
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  for (int k = 0; k < 3; ++k) c += m.mesh.V.row(m.mesh.F(f, k)).transpose();
+  return c / 3 - Eigen::Vector3d(kToyCentre, kToyCentre, 0);
+}
+
+int filament_of(const std::array<std::uint8_t, 3>& colour) {
+  const auto filaments = cs::testing::toy_filaments();
+  int best = 0;
+  double best_d = 1e300;
+  for (int k = 0; k < static_cast<int>(filaments.size()); ++k) {
+    const double d = delta_e76(srgb_to_lab(colour), srgb_to_lab(filaments[k].srgb));
+    if (d < best_d) {
+      best_d = d;
+      best = k;
+    }
+  }
+  return best;
+}
+
+// The printable colour at p if it is the same 3 px around p on the surface, else -1.
+int robust_expected(const Eigen::Vector3d& p) {
+  const int at = filament_of(cs::testing::toy_colour(p, true));
+  for (int axis = 0; axis < 3; ++axis) {
+    if (std::abs(std::abs(p[axis]) - kToyHalf) < 1e-6) continue;  // the face's own axis
+    for (double d : {-3.0, 3.0}) {
+      Eigen::Vector3d q = p;
+      q[axis] = std::clamp(q[axis] + d, -kToyHalf, kToyHalf);
+      if (filament_of(cs::testing::toy_colour(q, true)) != at) return -1;
+    }
+  }
+  return at;
+}
+
+class ToyQuantisation : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    toy_ = new TexturedMesh(cs::testing::make_toy_cube(40));
+    FilamentQuantisationOptions options;
+    options.mm_per_unit = kMmPerPixel;
+    options.min_region_area_mm2 = 4.0;
+    options.min_region_width_mm = 1.0;
+    q_ = new FilamentQuantisation(
+        quantise_to_filaments(*toy_, cs::testing::toy_filaments(), options));
+  }
+  static void TearDownTestSuite() {
+    delete toy_;
+    delete q_;
+  }
+  static TexturedMesh* toy_;
+  static FilamentQuantisation* q_;
+};
+TexturedMesh* ToyQuantisation::toy_ = nullptr;
+FilamentQuantisation* ToyQuantisation::q_ = nullptr;
+
+}  // namespace
+
+TEST_F(ToyQuantisation, KnownRegionsGetTheirFilament) {
+  ASSERT_TRUE(q_->error.empty()) << q_->error;
+  ASSERT_EQ(q_->face_filament.size(), static_cast<std::size_t>(toy_->num_faces()));
+  int checked = 0, wrong = 0;
+  for (int f = 0; f < toy_->num_faces(); ++f) {
+    const int expected = robust_expected(centroid_rel(*toy_, f));
+    if (expected < 0) continue;
+    ++checked;
+    if (q_->face_filament[f] != expected) {
+      ++wrong;
+      const Eigen::Vector3d c = centroid_rel(*toy_, f);
+      std::printf("face %d at (%.1f %.1f %.1f): %d, expected %d\n", f, c.x(), c.y(), c.z(),
+                  q_->face_filament[f], expected);
+    }
+  }
+  EXPECT_GT(checked, toy_->num_faces() * 8 / 10);
+  EXPECT_EQ(wrong, 0) << "of " << checked;
+  // The four printable colour areas are there as regions: red, blue, green disc, yellow square.
+  std::array<double, 5> area{};
+  for (const FilamentRegion& r : q_->regions) area[r.filament] += r.area_mm2;
+  EXPECT_NEAR(area[2], M_PI * 6 * 6, 8.0);  // the disc: radius 30 px = 6 mm
+  EXPECT_NEAR(area[3], 12 * 12, 6.0);       // the back square: 60 px = 12 mm
+  EXPECT_EQ(area[4], 0.0);                  // white is loaded but nowhere in the texture
+  EXPECT_NEAR(area[0] + area[1] + area[2] + area[3], 6 * 40.0 * 40.0, 1e-6);
+}
+
+TEST_F(ToyQuantisation, NoIslandOrSliverBelowThePrintableMinimum) {
+  EXPECT_GT(q_->regions_before_cleanup, static_cast<int>(q_->regions.size()));
+  EXPECT_GE(q_->regions_merged, 2);  // the dot and the stripe at least
+  for (const FilamentRegion& r : q_->regions) {
+    if (r.perimeter_mm == 0) continue;
+    EXPECT_GE(r.area_mm2, 4.0) << "filament " << r.filament;
+    EXPECT_GE(2 * r.area_mm2 / r.perimeter_mm, 1.0) << "filament " << r.filament;
+  }
+  // Where the dot and the stripe were, the surrounding colour is printed.
+  for (int f = 0; f < toy_->num_faces(); ++f) {
+    const Eigen::Vector3d p = centroid_rel(*toy_, f);
+    const bool on_dot = p.z() > kToyHalf - 1e-6 && std::hypot(p.x() - 50, p.y() - 50) < 4;
+    const bool on_stripe =
+        p.x() > kToyHalf - 1e-6 && std::abs(p.z() - 12.5) < 2.5 && p.y() > -60 && p.y() < 40;
+    if (on_dot || on_stripe) {
+      EXPECT_NE(q_->face_filament[f], 3) << "face " << f;
+    }
+  }
+}
+
+TEST_F(ToyQuantisation, ReportsDeltaEOfEachRegion) {
+  const auto filaments = cs::testing::toy_filaments();
+  // Texture red (205,45,40) vs filament red (211,47,47), and so on.
+  const std::array<std::array<std::uint8_t, 3>, 4> texture = {
+      {{205, 45, 40}, {30, 80, 180}, {50, 140, 60}, {245, 200, 60}}};
+  for (const FilamentRegion& r : q_->regions) {
+    ASSERT_LT(r.filament, 4);
+    const double truth =
+        delta_e76(srgb_to_lab(texture[r.filament]), srgb_to_lab(filaments[r.filament].srgb));
+    std::printf("region filament %-6s faces %5d area %8.1f mm^2 Delta E76 %5.2f (texture %5.2f)\n",
+                filaments[r.filament].name.c_str(), r.faces, r.area_mm2, r.delta_e, truth);
+    // Border faces mix colours a little; the big regions stay close to the truth.
+    if (r.area_mm2 > 100) {
+      EXPECT_NEAR(r.delta_e, truth, 3.0);
+    }
+    EXPECT_GT(r.delta_e, 0.0);
+  }
+}
+
+TEST_F(ToyQuantisation, PaintingFollowsTheTextureAcrossBorders) {
+  MmuPaintingOptions options;
+  options.mm_per_unit = kMmPerPixel;
+  options.max_depth = 3;
+  options.min_subtriangle_edge_mm = 0.1;
+  const MmuPainting painting = paint_filaments(*toy_, cs::testing::toy_filaments(), *q_, options);
+  ASSERT_EQ(painting.face_code.size(), static_cast<std::size_t>(toy_->num_faces()));
+  EXPECT_GT(painting.split_faces, 50);  // the red/blue border at Y_rel = 13.7 cuts cells
+  double agree = 0, total = 0;
+  for (int f = 0; f < toy_->num_faces(); ++f) {
+    std::vector<PaintedPart> parts;
+    ASSERT_TRUE(decode_mmu_segmentation(painting.face_code[f], &parts)) << painting.face_code[f];
+    double covered = 0;
+    for (const PaintedPart& part : parts) {
+      EXPECT_GE(part.state, 1);
+      EXPECT_LE(part.state, 5);
+      const Eigen::Matrix3d& b = part.barycentric;
+      const double area = 0.5 * std::abs((b(1, 1) - b(0, 1)) * (b(2, 2) - b(0, 2)) -
+                                         (b(2, 1) - b(0, 1)) * (b(1, 2) - b(0, 2)));
+      covered += area / 0.5;
+      if (parts.size() == 1) continue;
+      // A split face: the part's state is the texture's filament at its centre.
+      const Eigen::RowVector3d bc = b.colwise().mean();
+      Eigen::Vector3d p = Eigen::Vector3d::Zero();
+      for (int k = 0; k < 3; ++k) p += bc(k) * toy_->mesh.V.row(toy_->mesh.F(f, k)).transpose();
+      p -= Eigen::Vector3d(kToyCentre, kToyCentre, 0);
+      total += area;
+      if (filament_of(cs::testing::toy_colour(p, true)) == part.state - 1) agree += area;
+    }
+    EXPECT_NEAR(covered, 1.0, 1e-9);
+  }
+  ASSERT_GT(total, 0);
+  EXPECT_GT(agree / total, 0.9);
+}
+
+TEST(MmuPainting, LeafCodesMatchPrusaSlicerStates) {
+  EXPECT_EQ(mmu_leaf_code(1), "4");
+  EXPECT_EQ(mmu_leaf_code(2), "8");
+  EXPECT_EQ(mmu_leaf_code(3), "0C");
+  EXPECT_EQ(mmu_leaf_code(5), "2C");
+  std::vector<PaintedPart> parts;
+  // Split once: child 0 (the v0 corner) extruder 2, the others extruder 1; children are
+  // written 3, 2, 1, 0 and the string is reversed.
+  ASSERT_TRUE(decode_mmu_segmentation("84443", &parts));
+  ASSERT_EQ(parts.size(), 4u);
+  EXPECT_EQ(parts[3].state, 2);
+  EXPECT_EQ(parts[3].barycentric.row(0), Eigen::RowVector3d(1, 0, 0));
+  EXPECT_EQ(parts[0].state, 1);
+  EXPECT_FALSE(decode_mmu_segmentation("8444", &parts));  // a child missing
+  EXPECT_FALSE(decode_mmu_segmentation("4x", &parts));
+}
+
+TEST(FilamentQuantisation, RefusesBadInput) {
+  TexturedMesh empty;
+  EXPECT_FALSE(quantise_to_filaments(empty, cs::testing::toy_filaments()).error.empty());
+  const TexturedMesh toy = cs::testing::make_toy_cube(4, 16);
+  std::vector<Filament> one = {{"red", {255, 0, 0}}};
+  EXPECT_NE(quantise_to_filaments(toy, one).error.find("2 to 5"), std::string::npos);
+  TexturedMesh broken = toy;
+  broken.face_uv(0, 0) = 100000;
+  EXPECT_FALSE(quantise_to_filaments(broken, cs::testing::toy_filaments()).error.empty());
+}
+
+TEST(PrintTransform, MapsDrawingUpToPrinterZ) {
+  const TexturedMesh toy = cs::testing::make_toy_cube(2, 8);
+  const PrintTransform t = print_transform_for(toy.mesh, 40.0, {125, 105});
+  EXPECT_DOUBLE_EQ(t.scale, 0.2);
+  const TriMesh print = to_print_frame(toy.mesh, t);
+  const Eigen::Vector3d lo = print.V.colwise().minCoeff(), hi = print.V.colwise().maxCoeff();
+  EXPECT_NEAR(lo.z(), 0, 1e-9);
+  EXPECT_NEAR(hi.z(), 40, 1e-9);
+  EXPECT_NEAR((lo.x() + hi.x()) / 2, 125, 1e-9);
+  EXPECT_NEAR((lo.y() + hi.y()) / 2, 105, 1e-9);
+  // Drawing +Y (up) is printer +Z; drawing +Z (toward the viewer) is printer -Y.
+  const Eigen::Vector3d up = t.apply({150, 250, 0}) - t.apply({150, 150, 0});
+  EXPECT_NEAR(up.z(), 20, 1e-9);
+  const Eigen::Vector3d front = t.apply({150, 150, 100}) - t.apply({150, 150, 0});
+  EXPECT_NEAR(front.y(), -20, 1e-9);
+}
