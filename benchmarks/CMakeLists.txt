@@ -27,3 +27,12 @@ if(TARGET cs_pipeline AND TARGET cs_modeling_ground_truth)
   cs_add_benchmark(modeling_bench SOURCES modeling_bench.cpp
                    LIBS cs_pipeline cs_modeling_ground_truth)
 endif()
+
+# Filament printing (issue #7): quantise + paint, slice, stream.
+if(TARGET cs_pipeline AND TARGET cs_printer_link)
+  find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc)
+  cs_add_benchmark(filament_bench
+                   SOURCES filament_bench.cpp ${PROJECT_SOURCE_DIR}/tests/pipeline/print/generated_toy.cpp
+                   LIBS cs_pipeline cs_printer_link ${OpenCV_LIBS})
+  target_include_directories(filament_bench SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+endif()

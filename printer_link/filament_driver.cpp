@@ -78,8 +78,12 @@ class SerialFilamentDriver final : public FilamentDriver {
     std::unique_ptr<UsbDevice> device = backend_->open(*id, &status);
     if (!device)
       return {DriverError::kNoPrinter, std::string("cannot open printer: ") + to_string(status), 0};
+    // The id's interface is the CDC data interface; its control interface is the one before
+    // (find_cdc_acm_interfaces pairs them so). Backends without class requests (the fake)
+    // answer kInvalid, which is not an error here.
     CdcAcmInterface port;
-    port.control_interface = static_cast<uint8_t>(id->interface.number - 1);
+    port.control_interface =
+        static_cast<uint8_t>(id->interface.number > 0 ? id->interface.number - 1 : 0);
     const UsbStatus coded = configure_cdc_acm(*device, port, options_.line_coding);
     if (coded != UsbStatus::kOk && coded != UsbStatus::kInvalid)  // kInvalid: no class requests
       return {DriverError::kNoPrinter, std::string("cannot set line coding: ") + to_string(coded),

@@ -1,6 +1,6 @@
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET libzip)
-find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc)
+find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc imgcodecs)
 cs_add_test(pipeline_print_quantisation_test
             SOURCES filament_quantisation_test.cpp generated_toy.cpp
             LIBS cs_pipeline ${OpenCV_LIBS})

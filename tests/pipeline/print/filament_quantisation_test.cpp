@@ -6,6 +6,9 @@
 #include <cmath>
 #include <cstdio>
 
+#include <opencv2/imgcodecs.hpp>
+
+#include "pipeline/print/filament_preview.h"
 #include "pipeline/print/filament_quantisation.h"
 #include "pipeline/print/mmu_painting.h"
 #include "pipeline/print/print_transform.h"
@@ -219,4 +222,36 @@ TEST(PrintTransform, MapsDrawingUpToPrinterZ) {
   EXPECT_NEAR(up.z(), 20, 1e-9);
   const Eigen::Vector3d front = t.apply({150, 150, 100}) - t.apply({150, 150, 0});
   EXPECT_NEAR(front.y(), -20, 1e-9);
+}
+
+TEST_F(ToyQuantisation, PreviewShowsTextureBesideFilaments) {
+  MmuPaintingOptions options;
+  options.mm_per_unit = kMmPerPixel;
+  const auto filaments = cs::testing::toy_filaments();
+  const MmuPainting painting = paint_filaments(*toy_, filaments, *q_, options);
+  FilamentPreviewOptions view;
+  view.panel_px = 400;
+  view.yaw_deg = 0;  // straight at the front, so the disc centre is known
+  view.pitch_deg = 0;
+  const cv::Mat image = render_filament_preview(*toy_, painting, filaments, view);
+  ASSERT_EQ(image.cols, 800);
+  cv::imwrite(std::string(CS_BINARY_DIR) + "/filament_preview_front.png", image);
+  // The front is the 200 px square scaled to 0.9 * 400 px: the disc centre (-30, -40) is at
+  // 200 + (-30) * 1.8, 200 + 40 * 1.8 in each panel.
+  const cv::Point disc(200 - 54, 200 + 72);
+  const cv::Vec3b left = image.at<cv::Vec3b>(disc),
+                  right = image.at<cv::Vec3b>(disc + cv::Point(400, 0));
+  EXPECT_GT(left[1], left[2]);  // green-ish texture (BGR)
+  EXPECT_GT(left[1], left[0]);
+  const auto& green = filaments[2].srgb;  // the filament panel shows the filament's colour
+  const double shade = static_cast<double>(right[1]) / green[1];
+  EXPECT_NEAR(right[2], green[0] * shade, 2.0);
+  EXPECT_NEAR(right[0], green[2] * shade, 2.0);
+  // Where the yellow dot was, the texture panel is yellow but the filament panel is red.
+  const cv::Point dot(200 + 90, 200 - 90);
+  EXPECT_GT(image.at<cv::Vec3b>(dot)[1], 120);                     // yellow: much green
+  EXPECT_LT(image.at<cv::Vec3b>(dot + cv::Point(400, 0))[1], 60);  // red filament: little
+  FilamentPreviewOptions turned;
+  cv::imwrite(std::string(CS_BINARY_DIR) + "/filament_preview.png",
+              render_filament_preview(*toy_, painting, filaments, turned));
 }
