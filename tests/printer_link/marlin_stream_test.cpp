@@ -191,11 +191,12 @@ TEST(MarlinStream, PauseHoldsAndResumeFinishes) {
   while (streamer.progress().acked_lines < 300) std::this_thread::sleep_for(1ms);
   streamer.pause();
   while (streamer.progress().state != StreamState::kPaused) std::this_thread::sleep_for(1ms);
-  std::this_thread::sleep_for(30ms);  // the in-flight lines drain
-  const std::size_t held = rig.sim.executed().size();
-  std::this_thread::sleep_for(100ms);
-  EXPECT_EQ(rig.sim.executed().size(), held);
-  EXPECT_LT(held, program.commands.size());
+  const long acked_at_pause = streamer.progress().acked_lines;
+  std::this_thread::sleep_for(200ms);
+  // Only the lines already in flight (at most the window) may still run.
+  EXPECT_LE(static_cast<long>(rig.sim.executed().size()), acked_at_pause + 4);
+  EXPECT_LE(streamer.progress().acked_lines, acked_at_pause + 4);
+  EXPECT_EQ(streamer.progress().state, StreamState::kPaused);
   streamer.resume();
   t.join();
   EXPECT_EQ(result.state, StreamState::kDone) << result.message;
