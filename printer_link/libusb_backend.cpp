@@ -65,6 +65,13 @@ class LibusbDevice final : public UsbDevice {
     libusb_close(handle_);  // the kernel driver is re-attached by auto-detach
   }
   const UsbDeviceId& id() const override { return id_; }
+  UsbStatus control_out(uint8_t request_type, uint8_t request, uint16_t value, uint16_t index,
+                        std::span<const uint8_t> data, std::chrono::milliseconds timeout) override {
+    const int rc = libusb_control_transfer(
+        handle_, request_type, request, value, index, const_cast<uint8_t*>(data.data()),
+        static_cast<uint16_t>(data.size()), static_cast<unsigned>(timeout.count()));
+    return rc < 0 ? map_status(rc) : UsbStatus::kOk;
+  }
   UsbTransfer bulk_write(std::span<const uint8_t> data,
                          std::chrono::milliseconds timeout) override {
     return transfer(id_.interface.bulk_out, const_cast<uint8_t*>(data.data()), data.size(),
@@ -77,13 +84,6 @@ class LibusbDevice final : public UsbDevice {
     // Synchronous transfers leave nothing pending on our side once they returned;
     // clear_halt also makes the host controller drop what is queued on the endpoint.
     return map_status(libusb_clear_halt(handle_, endpoint));
-  }
-  UsbStatus control_out(uint8_t request_type, uint8_t request, uint16_t value, uint16_t index,
-                        std::span<const uint8_t> data, std::chrono::milliseconds timeout) override {
-    const int rc = libusb_control_transfer(
-        handle_, request_type, request, value, index, const_cast<uint8_t*>(data.data()),
-        static_cast<uint16_t>(data.size()), static_cast<unsigned>(timeout.count()));
-    return rc < 0 ? map_status(rc) : UsbStatus::kOk;
   }
 
  private:

@@ -76,10 +76,6 @@ class PrinterDriver {
  public:
   virtual ~PrinterDriver() = default;
   virtual DriverError query(PrinterStatus* status) = 0;
-  virtual DriverError validate(const JobTicket& ticket) = 0;
-  virtual DriverError submit(const JobTicket& ticket, int* job_id) = 0;
-  virtual DriverError job_status(int job_id, PrinterJobStatus* status) = 0;
-  virtual DriverError cancel(int job_id) = 0;
   // Holds / continues a job at the printer; the queue keeps it `printing` meanwhile and
   // job_status reports kStopped. Drivers that cannot pause say kUnsupported.
   virtual DriverError pause(int /*job_id*/) {
@@ -88,6 +84,10 @@ class PrinterDriver {
   virtual DriverError resume(int /*job_id*/) {
     return {DriverError::kUnsupported, "this printer cannot resume", 0};
   }
+  virtual DriverError validate(const JobTicket& ticket) = 0;
+  virtual DriverError submit(const JobTicket& ticket, int* job_id) = 0;
+  virtual DriverError job_status(int job_id, PrinterJobStatus* status) = 0;
+  virtual DriverError cancel(int job_id) = 0;
 };
 
 // Where libcups connects: a host name or an AF_UNIX socket path ("/..."), and a port.

@@ -90,11 +90,6 @@ class UsbDevice {
  public:
   virtual ~UsbDevice() = default;
   virtual const UsbDeviceId& id() const = 0;
-  virtual UsbTransfer bulk_write(std::span<const uint8_t> data,
-                                 std::chrono::milliseconds timeout) = 0;
-  virtual UsbTransfer bulk_read(std::span<uint8_t> buffer, std::chrono::milliseconds timeout) = 0;
-  // Cancels what is pending on the endpoint and clears its halt condition.
-  virtual UsbStatus clear_halt(uint8_t endpoint) = 0;
   // Host-to-device control request on endpoint 0 (CDC-ACM SET_LINE_CODING and the like).
   // Devices that cannot issue one answer kInvalid.
   virtual UsbStatus control_out(uint8_t /*request_type*/, uint8_t /*request*/, uint16_t /*value*/,
@@ -102,6 +97,11 @@ class UsbDevice {
                                 std::chrono::milliseconds /*timeout*/) {
     return UsbStatus::kInvalid;
   }
+  virtual UsbTransfer bulk_write(std::span<const uint8_t> data,
+                                 std::chrono::milliseconds timeout) = 0;
+  virtual UsbTransfer bulk_read(std::span<uint8_t> buffer, std::chrono::milliseconds timeout) = 0;
+  // Cancels what is pending on the endpoint and clears its halt condition.
+  virtual UsbStatus clear_halt(uint8_t endpoint) = 0;
 };
 
 enum class HotplugEvent { kArrived, kLeft };
