@@ -1,8 +1,11 @@
 #include "pipeline/print/filament_quantisation.h"
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
 #include <map>
 #include <numeric>
+#include <queue>
 #include <unordered_map>
 
 #include <Eigen/Geometry>
@@ -77,6 +80,73 @@ Regions find_regions(const TexturedMesh& mesh, const std::vector<std::array<int,
   return r;
 }
 
+// Morphological opening of every region on the surface, radius r = min_width / 2: faces
+// farther than r from the region's border form its core; faces not within r (plus half a
+// face) of the core are parts thinner than min_width (tails, thin arms) and are marked.
+// Distances run over face centroids (mm); a border face starts at its centroid's distance
+// to the border edge. Returns the number of faces marked.
+int mark_thin_parts(const TexturedMesh& mesh, const std::vector<std::array<int, 3>>& adjacency,
+                    const std::vector<int>& region_of, const std::vector<Eigen::Vector3d>& c,
+                    double mm_per_unit, double min_width, std::vector<char>* marked) {
+  const int nf = static_cast<int>(region_of.size());
+  const double r = min_width / 2;
+  using Item = std::pair<double, int>;
+  std::vector<double> to_border(nf, std::numeric_limits<double>::infinity());
+  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> queue;
+  double edge_sum = 0;
+  int edge_count = 0;
+  for (int f = 0; f < nf; ++f)
+    for (int e = 0; e < 3; ++e) {
+      const Eigen::Vector3d a = mesh.mesh.V.row(mesh.mesh.F(f, e)).transpose() * mm_per_unit;
+      const Eigen::Vector3d b =
+          mesh.mesh.V.row(mesh.mesh.F(f, (e + 1) % 3)).transpose() * mm_per_unit;
+      edge_sum += (b - a).norm();
+      ++edge_count;
+      const int g = adjacency[f][e];
+      if (g < 0 || region_of[g] == region_of[f]) continue;
+      const double t =
+          std::clamp((c[f] - a).dot(b - a) / std::max(1e-12, (b - a).squaredNorm()), 0.0, 1.0);
+      const double d = (a + t * (b - a) - c[f]).norm();
+      if (d < to_border[f]) {
+        to_border[f] = d;
+        queue.push({d, f});
+      }
+    }
+  auto relax = [&](std::vector<double>& dist) {
+    while (!queue.empty()) {
+      const auto [d, f] = queue.top();
+      queue.pop();
+      if (d > dist[f]) continue;
+      for (int g : adjacency[f]) {
+        if (g < 0 || region_of[g] != region_of[f]) continue;
+        const double nd = d + (c[g] - c[f]).norm();
+        if (nd < dist[g]) {
+          dist[g] = nd;
+          queue.push({nd, g});
+        }
+      }
+    }
+  };
+  relax(to_border);
+  std::vector<double> to_core(nf, std::numeric_limits<double>::infinity());
+  std::vector<char> has_border(*std::max_element(region_of.begin(), region_of.end()) + 1, 0);
+  for (int f = 0; f < nf; ++f)
+    if (std::isfinite(to_border[f])) has_border[region_of[f]] = 1;
+  for (int f = 0; f < nf; ++f)
+    if (to_border[f] >= r) {
+      to_core[f] = 0;
+      queue.push({0.0, f});
+    }
+  relax(to_core);
+  const double reach = r + 0.5 * edge_sum / std::max(1, edge_count);
+  int count = 0;
+  for (int f = 0; f < nf; ++f)
+    if (has_border[region_of[f]] && !(*marked)[f] && to_core[f] > reach) {
+      (*marked)[f] = 1;
+      ++count;
+    }
+  return count;
+}
 }  // namespace
 
 Eigen::Vector3d srgb_to_lab(const std::array<std::uint8_t, 3>& srgb) {
@@ -200,26 +270,42 @@ FilamentQuantisation quantise_to_filaments(const TexturedMesh& mesh,
     return r.area_mm2 < options.min_region_area_mm2 ||
            2.0 * r.area_mm2 / r.perimeter_mm < options.min_region_width_mm;
   };
+  std::vector<Eigen::Vector3d> centroid_mm(nf);
+  for (int f = 0; f < nf; ++f)
+    centroid_mm[f] = (mesh.mesh.V.row(mesh.mesh.F(f, 0)) + mesh.mesh.V.row(mesh.mesh.F(f, 1)) +
+                      mesh.mesh.V.row(mesh.mesh.F(f, 2)))
+                         .transpose() *
+                     (options.mm_per_unit / 3.0);
   for (int pass = 0; pass < options.max_cleanup_passes; ++pass) {
     std::vector<int> offending;
     for (int r = 0; r < static_cast<int>(regions.list.size()); ++r)
       if (too_small(regions.list[r])) offending.push_back(r);
-    if (offending.empty()) break;
+    std::vector<char> dissolve_face(nf, 0);
+    for (int r : offending)
+      for (int f = 0; f < nf; ++f)
+        if (regions.of_face[f] == r) dissolve_face[f] = 1;
+    int thin_faces = 0;
+    if (offending.empty() && options.open_thin_parts) {
+      thin_faces =
+          mark_thin_parts(mesh, adjacency, regions.of_face, centroid_mm, options.mm_per_unit,
+                          options.min_region_width_mm, &dissolve_face);
+    }
+    if (offending.empty() && thin_faces == 0) break;
     // Dissolve them: their faces take the filament of the surrounding regions, growing in
     // from the border one ring at a time (a sliver across two colours splits between them).
-    std::vector<char> dissolve(regions.list.size(), 0);
-    for (int r : offending) dissolve[r] = 1;
+    // A dissolved face never takes back the filament it had.
     const std::vector<int> before = label;
     for (int f = 0; f < nf; ++f)
-      if (dissolve[regions.of_face[f]]) label[f] = -1;
+      if (dissolve_face[f]) label[f] = -1;
     out.regions_merged += static_cast<int>(offending.size());
+    out.thin_faces_reassigned += thin_faces;
     for (;;) {
       std::vector<std::pair<int, int>> ring;  // (face, new filament)
       for (int f = 0; f < nf; ++f) {
         if (label[f] >= 0) continue;
         std::fill(votes.begin(), votes.end(), 0);
         for (int g : adjacency[f])
-          if (g >= 0 && label[g] >= 0) ++votes[label[g]];
+          if (g >= 0 && label[g] >= 0 && label[g] != before[f]) ++votes[label[g]];
         const int top = *std::max_element(votes.begin(), votes.end());
         if (top == 0) continue;
         int best = -1;
@@ -234,8 +320,12 @@ FilamentQuantisation quantise_to_filaments(const TexturedMesh& mesh,
       if (ring.empty()) break;
       for (const auto& [f, c] : ring) label[f] = c;
     }
-    for (int f = 0; f < nf; ++f)  // a component made only of offending regions keeps them
+    bool changed = false;
+    for (int f = 0; f < nf; ++f) {  // a component made only of offending regions keeps them
       if (label[f] < 0) label[f] = before[f];
+      changed = changed || label[f] != before[f];
+    }
+    if (!changed) break;
     regions = find_regions(mesh, adjacency, label, area_mm2, options.mm_per_unit);
   }
 

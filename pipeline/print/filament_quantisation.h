@@ -4,7 +4,9 @@
 // region; regions a nozzle cannot print -- smaller than `min_region_area_mm2`, or thinner
 // than `min_region_width_mm` (width taken as 2 * area / perimeter, exact for a strip) -- are
 // dissolved: their faces take the filament of the surrounding faces, ring by ring from the
-// border inwards, and the regions are found again until none is left to dissolve.
+// border inwards, and the regions are found again until none is left to dissolve. Then a
+// morphological opening on the surface (radius min_region_width_mm / 2) finds the thin
+// parts of regions that pass as a whole -- a tail on a blob -- and dissolves those faces.
 //
 // In:  a TexturedMesh in any length unit, `mm_per_unit` converting it to print millimetres
 //      (the print transform's scale s), and the filaments as sRGB.
@@ -37,6 +39,7 @@ struct FilamentQuantisationOptions {
   double min_region_area_mm2 = 4.0;
   double min_region_width_mm = 1.0;  // about two extrusion widths of a 0.4 mm nozzle
   int samples_per_edge = 4;          // texture samples per face: n (n+1) / 2
+  bool open_thin_parts = true;       // also remove thin tails of regions that pass as a whole
   int max_cleanup_passes = 64;
 };
 
@@ -55,8 +58,9 @@ struct FilamentQuantisation {
   std::vector<FilamentRegion> regions;
   std::vector<Eigen::Vector3d> face_lab;  // #F mean texture colour of each face
   int regions_before_cleanup = 0;
-  int regions_merged = 0;  // regions dissolved into their surroundings
-  std::string error;       // non-empty: bad input, nothing else is filled
+  int regions_merged = 0;         // regions dissolved into their surroundings
+  int thin_faces_reassigned = 0;  // faces of thin parts (opening) given to their neighbours
+  std::string error;              // non-empty: bad input, nothing else is filled
 };
 
 FilamentQuantisation quantise_to_filaments(const TexturedMesh& mesh,

@@ -99,15 +99,16 @@ TEST_F(ToyQuantisation, KnownRegionsGetTheirFilament) {
   // The four printable colour areas are there as regions: red, blue, green disc, yellow square.
   std::array<double, 5> area{};
   for (const FilamentRegion& r : q_->regions) area[r.filament] += r.area_mm2;
-  EXPECT_NEAR(area[2], M_PI * 6 * 6, 8.0);  // the disc: radius 30 px = 6 mm
-  EXPECT_NEAR(area[3], 12 * 12, 6.0);       // the back square: 60 px = 12 mm
-  EXPECT_EQ(area[4], 0.0);                  // white is loaded but nowhere in the texture
+  EXPECT_NEAR(area[2], M_PI * 6 * 6, 8.0);     // the disc: radius 30 px = 6 mm
+  EXPECT_NEAR(area[3], 12 * 12 + 8 * 8, 8.0);  // back square 12 mm, top blob 8 mm
+  EXPECT_EQ(area[4], 0.0);                     // white is loaded but nowhere in the texture
   EXPECT_NEAR(area[0] + area[1] + area[2] + area[3], 6 * 40.0 * 40.0, 1e-6);
 }
 
 TEST_F(ToyQuantisation, NoIslandOrSliverBelowThePrintableMinimum) {
   EXPECT_GT(q_->regions_before_cleanup, static_cast<int>(q_->regions.size()));
-  EXPECT_GE(q_->regions_merged, 2);  // the dot and the stripe at least
+  EXPECT_GE(q_->regions_merged, 2);          // the dot and the stripe at least
+  EXPECT_GT(q_->thin_faces_reassigned, 20);  // the blob's tail: 7 x 1 mm, 2 faces per mm^2
   for (const FilamentRegion& r : q_->regions) {
     if (r.perimeter_mm == 0) continue;
     EXPECT_GE(r.area_mm2, 4.0) << "filament " << r.filament;
@@ -119,7 +120,10 @@ TEST_F(ToyQuantisation, NoIslandOrSliverBelowThePrintableMinimum) {
     const bool on_dot = p.z() > kToyHalf - 1e-6 && std::hypot(p.x() - 50, p.y() - 50) < 4;
     const bool on_stripe =
         p.x() > kToyHalf - 1e-6 && std::abs(p.z() - 12.5) < 2.5 && p.y() > -60 && p.y() < 40;
-    if (on_dot || on_stripe) {
+    // The tail of the top blob goes, but for a stub of about a face next to the blob.
+    const bool on_tail =
+        p.y() > kToyHalf - 1e-6 && p.x() > 66 && p.x() < 95 && p.z() > -45 && p.z() < -40;
+    if (on_dot || on_stripe || on_tail) {
       EXPECT_NE(q_->face_filament[f], 3) << "face " << f;
     }
   }

@@ -16,6 +16,11 @@ std::array<std::uint8_t, 3> toy_colour(const Eigen::Vector3d& rel, bool printabl
   if (!printable_only && rel.x() > kToyHalf - eps && std::abs(rel.z() - 12.5) < 2.5 &&
       rel.y() > -60 && rel.y() < 40)
     return yellow;
+  if (rel.y() > kToyHalf - eps) {  // top: a yellow blob with a thin tail
+    if (std::abs(rel.x() - 40) < 20 && std::abs(rel.z() + 40) < 20) return yellow;
+    if (!printable_only && rel.x() >= 60 && rel.x() < 95 && rel.z() > -45 && rel.z() < -40)
+      return yellow;
+  }
   if (rel.z() < -kToyHalf + eps && std::abs(rel.x()) < 30 && std::abs(rel.y() + 20) < 30)
     return yellow;
   return rel.y() > 13.7 ? red : blue;

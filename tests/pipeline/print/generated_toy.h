@@ -4,7 +4,8 @@
 //   red above Y_rel = 13.7, blue below; on the front (+Z) a green disc (centre (-30, -40),
 //   radius 30) and a yellow dot (centre (50, 50), radius 4: under the printable minimum); on
 //   the right (+X) a yellow stripe one cell wide (sliver); on the back (-Z) a yellow square
-//   of 60 x 60 (stays).
+//   of 60 x 60 (stays); on the top (+Y) a yellow 40 x 40 blob (stays) with a tail one cell
+//   wide and 35 long (a thin part of a region that is printable as a whole).
 #pragma once
 
 #include <array>
