@@ -162,10 +162,12 @@ TEST(PrusaSlicerRun, FailuresAreOutcomesWithMessages) {
   r.executable = (dir.path / "no-such-slicer").string();
   EXPECT_EQ(slice_with_prusa_slicer(r).outcome, SliceResult::kNotStarted);
   // The address-space limit holds: a 2 GiB allocation under a 256 MiB cap fails.
-  r.executable = write_script(dir.path, "exec python3 -c 'bytearray(2 << 30)'");
-  r.address_space_bytes = 256u << 20;
-  result = slice_with_prusa_slicer(r);
-  EXPECT_EQ(result.outcome, SliceResult::kFailed) << result.message;
+  if (::access("/usr/bin/python3", X_OK) == 0) {
+    r.executable = write_script(dir.path, "exec /usr/bin/python3 -c 'bytearray(2 << 30)'");
+    r.address_space_bytes = 256u << 20;
+    result = slice_with_prusa_slicer(r);
+    EXPECT_EQ(result.outcome, SliceResult::kFailed) << result.message;
+  }
   // Exits 0 but writes nothing.
   r.executable = write_script(dir.path, "exit 0");
   r.address_space_bytes = std::uint64_t(8) << 30;
