@@ -2,6 +2,8 @@
 // class-request encoding.
 #include <gtest/gtest.h>
 
+#include <random>
+
 #include "printer_link/cdc_acm_port.h"
 #include "printer_link/fake_usb_backend.h"
 #include "printer_link/marlin_protocol.h"
@@ -157,4 +159,25 @@ TEST(CdcAcm, ConfigureSendsLineCodingThenDtrRts) {
   stalls.fail_with = UsbStatus::kStall;
   EXPECT_EQ(configure_cdc_acm(stalls, port, {}), UsbStatus::kStall);
   EXPECT_EQ(stalls.requests.size(), 1u);  // no line state after a failed line coding
+}
+
+TEST(MarlinProtocol, GarbageNeverCrashesTheParsers) {
+  std::mt19937 rng(3);
+  std::uniform_int_distribution<int> byte(0, 255), length(0, 80);
+  const std::string alphabet = "NM0123456789 *:okResndT/B@-rs.\r\nErro";
+  std::uniform_int_distribution<int> pick(0, static_cast<int>(alphabet.size()) - 1);
+  for (int i = 0; i < 20000; ++i) {
+    std::string s(static_cast<std::size_t>(length(rng)), ' ');
+    for (char& c : s) c = i % 2 ? static_cast<char>(byte(rng)) : alphabet[pick(rng)];
+    const MarlinReply reply = parse_marlin_reply(s);
+    if (reply.kind == MarlinReply::kOk || reply.kind == MarlinReply::kResend) {
+      EXPECT_FALSE(reply.text.empty());
+    }
+    const ReceivedLine line = parse_received_line(s);
+    if (line.checksum_ok) {
+      EXPECT_TRUE(line.has_checksum);
+    }
+    const GcodeProgram program = parse_gcode(s);
+    for (const std::string& c : program.commands) EXPECT_FALSE(c.empty());
+  }
 }

@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <random>
 
 #include <opencv2/imgcodecs.hpp>
 
@@ -258,4 +259,27 @@ TEST_F(ToyQuantisation, PreviewShowsTextureBesideFilaments) {
   FilamentPreviewOptions turned;
   cv::imwrite(std::string(CS_BINARY_DIR) + "/filament_preview.png",
               render_filament_preview(*toy_, painting, filaments, turned));
+}
+
+TEST(MmuPainting, RandomCodesDecodeOrRefuse) {
+  std::mt19937 rng(5);
+  std::uniform_int_distribution<int> digit(0, 15), length(1, 12);
+  const char* hex = "0123456789ABCDEF";
+  int decoded = 0;
+  for (int i = 0; i < 20000; ++i) {
+    std::string code(static_cast<std::size_t>(length(rng)), '0');
+    for (char& c : code) c = hex[digit(rng)];
+    std::vector<PaintedPart> parts;
+    if (!decode_mmu_segmentation(code, &parts)) continue;
+    ++decoded;
+    double covered = 0;
+    for (const PaintedPart& part : parts) {
+      const Eigen::Matrix3d& b = part.barycentric;
+      covered += std::abs((b(1, 1) - b(0, 1)) * (b(2, 2) - b(0, 2)) -
+                          (b(2, 1) - b(0, 1)) * (b(1, 2) - b(0, 2)));
+      EXPECT_LE(part.state, 18);
+    }
+    EXPECT_NEAR(covered, 1.0, 1e-9) << code;
+  }
+  EXPECT_GT(decoded, 100);
 }
