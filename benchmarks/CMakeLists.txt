@@ -48,3 +48,12 @@ endif()
 if(TARGET cs_render AND TARGET cs_render_test_meshes)
   cs_add_benchmark(render_bench SOURCES render_bench.cpp LIBS cs_render cs_render_test_meshes)
 endif()
+
+# Filament printing (issue #7): quantise + paint, slice, stream.
+if(TARGET cs_pipeline AND TARGET cs_printer_link)
+  find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc)
+  cs_add_benchmark(filament_bench
+                   SOURCES filament_bench.cpp ${PROJECT_SOURCE_DIR}/tests/pipeline/print/generated_toy.cpp
+                   LIBS cs_pipeline cs_printer_link ${OpenCV_LIBS})
+  target_include_directories(filament_bench SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+endif()

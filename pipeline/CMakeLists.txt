@@ -8,6 +8,7 @@ find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc imgcodecs freetype)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LIB3MF REQUIRED IMPORTED_TARGET lib3MF>=1.8)
 find_package(draco 1.5 REQUIRED)
+pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET libzip)  # print/mmu_3mf_writer
 
 # Every stage is a .cpp beside its header; stage folders are listed here.
 file(GLOB CS_PIPELINE_SOURCES CONFIGURE_DEPENDS
@@ -18,6 +19,7 @@ file(GLOB CS_PIPELINE_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/texture/*.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/assembly/*.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/export/*.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/print/*.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/io/obj_*.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/io/atomic_*.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/io/report_*.cpp
@@ -30,7 +32,7 @@ target_include_directories(cs_pipeline SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(cs_pipeline
   PUBLIC cs_annotations Eigen3::Eigen ${OpenCV_LIBS}
   PRIVATE CGAL::CGAL nlohmann_json::nlohmann_json Threads::Threads cs_warnings
-          PkgConfig::LIB3MF draco::draco)
+          PkgConfig::LIB3MF draco::draco PkgConfig::LIBZIP)
 # CGAL's sparse solvers (smooth_shape, fairing) run on Eigen.
 target_compile_definitions(cs_pipeline PRIVATE CGAL_EIGEN3_ENABLED)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/capture/CMakeLists.txt)

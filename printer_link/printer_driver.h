@@ -104,6 +104,14 @@ class PrinterDriver {
  public:
   virtual ~PrinterDriver() = default;
   virtual DriverError query(PrinterStatus* status) = 0;
+  // Holds / continues a job at the printer; the queue keeps it `printing` meanwhile and
+  // job_status reports kStopped. Drivers that cannot pause say kUnsupported.
+  virtual DriverError pause(int /*job_id*/) {
+    return {DriverError::kUnsupported, "this printer cannot pause", 0};
+  }
+  virtual DriverError resume(int /*job_id*/) {
+    return {DriverError::kUnsupported, "this printer cannot resume", 0};
+  }
   virtual DriverError validate(const JobTicket& ticket) = 0;
   virtual DriverError submit(const JobTicket& ticket, int* job_id) = 0;
   virtual DriverError job_status(int job_id, PrinterJobStatus* status) = 0;
