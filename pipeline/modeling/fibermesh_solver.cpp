@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace cs {
 namespace {
@@ -38,6 +39,7 @@ SymmetricFiberMeshSolver::SymmetricFiberMeshSolver(const SymmetricPartMesh& topo
   edge_laplacian_.resize(n, n);
   edge_laplacian_.setFromTriplets(graph.begin(), graph.end());
   shape_laplacian_ = edge_laplacian_;
+  shape_laplacian_t_ = shape_laplacian_.transpose();
   num_ab_ = topo_.num_seam + topo_.num_side;
   num_c_ = topo_.num_side;
   // Folded Eq. 1 matrix F^T (L^T L + I) F, F mapping seam + one side onto all vertices.
@@ -53,10 +55,6 @@ SymmetricFiberMeshSolver::SymmetricFiberMeshSolver(const SymmetricPartMesh& topo
   eq1_solver_.compute(Q);
   failed_ = eq1_solver_.info() != Eigen::Success;
   set_plane(Plane{});
-}
-
-int SymmetricFiberMeshSolver::fold(int v) const {
-  return v < topo_.num_seam + topo_.num_side ? v : v - topo_.num_side;
 }
 
 Eigen::VectorXd SymmetricFiberMeshSolver::smooth_symmetric(const Eigen::VectorXd& values) const {
@@ -81,7 +79,15 @@ void SymmetricFiberMeshSolver::set_plane(const Plane& plane) {
   f_xy_ = Eigen::Vector2d(-e1_xy_.y(), e1_xy_.x());
   beta_ = e2_.head<2>().dot(f_xy_);
   gamma_ = n.head<2>().dot(f_xy_);
+  reserved_.clear();
   system_dirty_ = true;
+}
+
+void SymmetricFiberMeshSolver::reserve_coupling(const std::vector<int>& vertices) {
+  reserved_.resize(static_cast<size_t>(num_c_), 0);
+  for (int v : vertices)
+    if (v >= 0 && v < topo_.num_vertices() && !topo_.is_seam(v))
+      reserved_[static_cast<size_t>(fold(v) - topo_.num_seam)] = 1;
 }
 
 void SymmetricFiberMeshSolver::set_constraints(const std::vector<ProjectionConstraint>& c) {
@@ -130,6 +136,7 @@ void SymmetricFiberMeshSolver::set_reference_shape(const Eigen::MatrixX3d& V) {
   for (int i = 0; i < n; ++i) l.emplace_back(i, i, edge_laplacian_.coeff(i, i));
   shape_laplacian_.resize(n, n);
   shape_laplacian_.setFromTriplets(l.begin(), l.end());
+  shape_laplacian_t_ = shape_laplacian_.transpose();
   rebuild_scalar_matrices();
 }
 
@@ -148,18 +155,20 @@ void SymmetricFiberMeshSolver::rebuild_scalar_matrices() {
     }
   }
   scalar_pattern_ = std::move(LtL);
-  if (!same) build_patterns();
+  if (!same) {
+    build_a_pattern();
+    build_bc_pattern();
+    patterns_built_ = true;
+  }
   system_dirty_ = true;
 }
 
 // Reduced indices: a and b of vertex v at ab(v); c at c(v) with sign s(v) (+1 on the first
-// side, -1 on its mirror, none on the symmetry curve).
-void SymmetricFiberMeshSolver::build_patterns() {
-  const int ns = topo_.num_seam, nside = topo_.num_side;
-  auto cidx = [&](int v) {
-    return topo_.is_seam(v) ? -1 : (topo_.is_front(v) ? v - ns : v - ns - nside);
-  };
-  // b and c of a vertex are numbered next to each other; the factorisation orders the rest.
+// side, -1 on its mirror, none on the symmetry curve). b and c of a vertex are numbered next to
+// each other; the factorisation orders the rest.
+// The a system's pattern depends only on the scalar pattern: it is analysed once.
+void SymmetricFiberMeshSolver::build_a_pattern() {
+  const int ns = topo_.num_seam;
   a_index_.assign(static_cast<size_t>(num_ab_), -1);
   b_index_.assign(static_cast<size_t>(num_ab_), -1);
   c_index_.assign(static_cast<size_t>(num_c_), -1);
@@ -169,20 +178,40 @@ void SymmetricFiberMeshSolver::build_patterns() {
     b_index_[static_cast<size_t>(p)] = next_bc++;
     if (p >= ns) c_index_[static_cast<size_t>(p - ns)] = next_bc++;
   }
-  auto ia = [&](int v) { return a_index_[static_cast<size_t>(fold(v))]; };
+  std::vector<Triplet> ta;
+  ta.reserve(static_cast<size_t>(scalar_pattern_.nonZeros()));
+  for (int col = 0; col < scalar_pattern_.outerSize(); ++col)
+    for (SpMat::InnerIterator it(scalar_pattern_, col); it; ++it)
+      ta.emplace_back(fold(static_cast<int>(it.row())), fold(col), 1.0);
+  a_system_.resize(num_ab_, num_ab_);
+  a_system_.setFromTriplets(ta.begin(), ta.end());
+  a_system_.makeCompressed();
+  a_slot_.assign(static_cast<size_t>(scalar_pattern_.nonZeros()), -1);
+  size_t k = 0;
+  for (int col = 0; col < scalar_pattern_.outerSize(); ++col)
+    for (SpMat::InnerIterator it(scalar_pattern_, col); it; ++it, ++k)
+      a_slot_[k] = value_slot(a_system_, fold(static_cast<int>(it.row())), fold(col));
+  a_diag_.resize(static_cast<size_t>(num_ab_));
+  for (int p = 0; p < num_ab_; ++p) a_diag_[static_cast<size_t>(p)] = value_slot(a_system_, p, p);
+  a_solver_.analyzePattern(a_system_);
+}
+
+// The (b, c) system's pattern also depends on which vertices couple b and c.
+void SymmetricFiberMeshSolver::build_bc_pattern() {
+  const int ns = topo_.num_seam, nside = topo_.num_side;
+  auto cidx = [&](int v) {
+    return topo_.is_seam(v) ? -1 : (topo_.is_front(v) ? v - ns : v - ns - nside);
+  };
   auto ib = [&](int v) { return b_index_[static_cast<size_t>(fold(v))]; };
   auto ic = [&](int v) {
     const int q = cidx(v);
     return q < 0 ? -1 : c_index_[static_cast<size_t>(q)];
   };
-
-  std::vector<Triplet> ta, tbc;
-  ta.reserve(static_cast<size_t>(scalar_pattern_.nonZeros()));
+  std::vector<Triplet> tbc;
   tbc.reserve(static_cast<size_t>(scalar_pattern_.nonZeros()) * 2);
   for (int col = 0; col < scalar_pattern_.outerSize(); ++col)
     for (SpMat::InnerIterator it(scalar_pattern_, col); it; ++it) {
       const int i = static_cast<int>(it.row()), j = static_cast<int>(it.col());
-      ta.emplace_back(ia(i), ia(j), 1.0);
       tbc.emplace_back(ib(i), ib(j), 1.0);
       if (ic(i) >= 0 && ic(j) >= 0) tbc.emplace_back(ic(i), ic(j), 1.0);
     }
@@ -193,33 +222,24 @@ void SymmetricFiberMeshSolver::build_patterns() {
     tbc.emplace_back(b, c, 1.0);
     tbc.emplace_back(c, b, 1.0);
   }
-  a_system_.resize(num_ab_, num_ab_);
-  a_system_.setFromTriplets(ta.begin(), ta.end());
-  a_system_.makeCompressed();
   bc_system_.resize(num_ab_ + num_c_, num_ab_ + num_c_);
   bc_system_.setFromTriplets(tbc.begin(), tbc.end());
   bc_system_.makeCompressed();
 
   const size_t nnz = static_cast<size_t>(scalar_pattern_.nonZeros());
-  a_slot_.assign(nnz, -1);
   bb_slot_.assign(nnz, -1);
   cc_slot_.assign(nnz, -1);
   size_t k = 0;
   for (int col = 0; col < scalar_pattern_.outerSize(); ++col)
     for (SpMat::InnerIterator it(scalar_pattern_, col); it; ++it, ++k) {
       const int i = static_cast<int>(it.row()), j = static_cast<int>(it.col());
-      a_slot_[k] = value_slot(a_system_, ia(i), ia(j));
       bb_slot_[k] = value_slot(bc_system_, ib(i), ib(j));
       if (ic(i) >= 0 && ic(j) >= 0) cc_slot_[k] = value_slot(bc_system_, ic(i), ic(j));
     }
-  a_diag_.resize(static_cast<size_t>(num_ab_));
   bb_diag_.resize(static_cast<size_t>(num_ab_));
-  for (int p = 0; p < num_ab_; ++p) {
-    a_diag_[static_cast<size_t>(p)] =
-        value_slot(a_system_, a_index_[static_cast<size_t>(p)], a_index_[static_cast<size_t>(p)]);
+  for (int p = 0; p < num_ab_; ++p)
     bb_diag_[static_cast<size_t>(p)] =
         value_slot(bc_system_, b_index_[static_cast<size_t>(p)], b_index_[static_cast<size_t>(p)]);
-  }
   cc_diag_.resize(static_cast<size_t>(num_c_));
   bc_slot_.resize(static_cast<size_t>(num_c_));
   cb_slot_.resize(static_cast<size_t>(num_c_));
@@ -230,9 +250,8 @@ void SymmetricFiberMeshSolver::build_patterns() {
     bc_slot_[static_cast<size_t>(q)] = coupled ? value_slot(bc_system_, b, c) : -1;
     cb_slot_[static_cast<size_t>(q)] = coupled ? value_slot(bc_system_, c, b) : -1;
   }
-  a_solver_.analyzePattern(a_system_);
   bc_solver_.analyzePattern(bc_system_);
-  patterns_built_ = true;
+  ++analyses_;
 }
 
 void SymmetricFiberMeshSolver::rebuild_system() {
@@ -240,14 +259,33 @@ void SymmetricFiberMeshSolver::rebuild_system() {
   // E_p couples b and c only at constrained vertices, and not at all in the drawing plane
   // (gamma = 0). Keeping only those couplings in the pattern leaves two sheets joined along the
   // silhouette, far cheaper to factorise than a pattern coupled everywhere.
+  // The pattern is kept while it covers the couplings needed now (a superset costs a little
+  // fill, a new pattern a symbolic analysis): moving targets, adding reserved landmark vertices
+  // and turning the plane to and fro then reuse it. It is rebuilt when it no longer covers them,
+  // or when the kept couplings outnumber the needed ones by half (the fill would grow).
   std::vector<char> needed(static_cast<size_t>(num_c_), 0);
-  if (std::abs(gamma_) > 1e-12)
+  if (std::abs(gamma_) > 1e-12) {
     for (const auto& pc : constraints_)
       if (!topo_.is_seam(pc.vertex))
         needed[static_cast<size_t>(fold(pc.vertex) - topo_.num_seam)] = 1;
-  if (needed != coupled_) {
-    coupled_ = std::move(needed);
-    build_patterns();
+    for (size_t q = 0; q < reserved_.size(); ++q)
+      if (reserved_[q]) needed[q] = 1;
+  }
+  coupled_.resize(static_cast<size_t>(num_c_), 0);
+  int num_needed = 0, num_kept = 0, num_union = 0;
+  for (size_t q = 0; q < needed.size(); ++q) {
+    num_needed += needed[q];
+    num_kept += coupled_[q];
+    num_union += needed[q] || coupled_[q];
+  }
+  auto too_many = [&](int kept) { return 2 * kept > 3 * num_needed + 8; };
+  if (num_union > num_kept || too_many(num_kept)) {
+    if (too_many(num_union)) {
+      coupled_ = std::move(needed);
+    } else {
+      for (size_t q = 0; q < needed.size(); ++q) coupled_[q] = coupled_[q] || needed[q];
+    }
+    build_bc_pattern();
   }
   const double num_b = static_cast<double>(std::max<size_t>(1, constraints_.size()));
   alpha_c_ = options_.thickness * static_cast<double>(edges_.rows()) / num_b;
@@ -291,21 +329,30 @@ void SymmetricFiberMeshSolver::rebuild_system() {
   system_dirty_ = false;
 }
 
-void SymmetricFiberMeshSolver::add_constraint_terms(Eigen::VectorXd& rhs_a,
+void SymmetricFiberMeshSolver::add_projection_terms(const std::vector<Eigen::Vector2d>& targets,
+                                                    Eigen::VectorXd& rhs_a,
                                                     Eigen::VectorXd& rhs_bc) const {
   const int ns = topo_.num_seam;
   for (size_t k = 0; k < constraints_.size(); ++k) {
-    const auto& pc = constraints_[k];
-    const int v = pc.vertex;
+    const int v = constraints_[k].vertex;
     const int p = fold(v);
-    const Eigen::Vector2d r = pc.target + constraint_bias_[k] - origin_.head<2>();
-    const double t1 = r.dot(e1_xy_), t2 = r.dot(f_xy_);
+    const double t1 = targets[k].dot(e1_xy_), t2 = targets[k].dot(f_xy_);
     rhs_a[a_index_[static_cast<size_t>(p)]] += options_.alpha_p * t1;
     rhs_bc[b_index_[static_cast<size_t>(p)]] += options_.alpha_p * beta_ * t2;
     if (!topo_.is_seam(v))
       rhs_bc[c_index_[static_cast<size_t>(p - ns)]] +=
           options_.alpha_p * gamma_ * t2 * (topo_.is_front(v) ? 1.0 : -1.0);
   }
+}
+
+Eigen::Vector2d SymmetricFiberMeshSolver::projection(int v, const Eigen::VectorXd& a,
+                                                     const Eigen::VectorXd& bc) const {
+  const int p = fold(v);
+  double t2 = beta_ * bc[b_index_[static_cast<size_t>(p)]];
+  if (!topo_.is_seam(v))
+    t2 += gamma_ * (topo_.is_front(v) ? 1.0 : -1.0) *
+          bc[c_index_[static_cast<size_t>(p - topo_.num_seam)]];
+  return a[a_index_[static_cast<size_t>(p)]] * e1_xy_ + t2 * f_xy_;
 }
 
 Eigen::MatrixX3d SymmetricFiberMeshSolver::solve(const Eigen::MatrixX3d& start, int iterations,
@@ -345,7 +392,7 @@ Eigen::MatrixX3d SymmetricFiberMeshSolver::solve(const Eigen::MatrixX3d& start, 
 
     // Eq. 2: gradient terms of E_c and E_e in the drawing frame, then in the plane frame.
     for (int i = 0; i < nv; ++i) delta.row(i) = areas[i] * c[i] * normals.row(i);
-    g = alpha_c_ * (SpMat(shape_laplacian_.transpose()) * delta);
+    g.noalias() = alpha_c_ * (shape_laplacian_t_ * delta);
     for (Eigen::Index e = 0; e < ne; ++e) {
       const int a = edges_(e, 0), b = edges_(e, 1);
       Eigen::RowVector3d d = V.row(a) - V.row(b);
@@ -368,25 +415,69 @@ Eigen::MatrixX3d SymmetricFiberMeshSolver::solve(const Eigen::MatrixX3d& start, 
     }
     // Method of multipliers: the penalty alpha_p alone leaves each projection short of its
     // target by what the other terms pull; carrying the residual over as a target offset drives
-    // it to zero geometrically with the same factorisation. The last iteration takes extra steps.
-    const int steps = 1 + (iter + 1 == iterations ? multiplier_steps : 0);
-    for (int step = 0; step < steps; ++step) {
-      Eigen::VectorXd ra = rhs_a, rbc = rhs_bc;
-      add_constraint_terms(ra, rbc);
-      const Eigen::VectorXd a = a_solver_.solve(ra);
-      const Eigen::VectorXd bc = bc_solver_.solve(rbc);
-      for (int v = 0; v < nv; ++v) {
-        const int p = fold(v);
-        double cn = 0.0;
-        if (!topo_.is_seam(v))
-          cn = (topo_.is_front(v) ? 1.0 : -1.0) * bc[c_index_[static_cast<size_t>(p - ns)]];
-        V.row(v) = (origin_ + a[a_index_[static_cast<size_t>(p)]] * e1_ +
-                    bc[b_index_[static_cast<size_t>(p)]] * e2_ + cn * plane_.normal)
-                       .transpose();
+    // it to zero with the same factorisation. The offsets y that make the projections exact solve
+    // S y = h with S = alpha_p P K^-1 P^T (symmetric positive semi-definite, eigenvalues in
+    // [0, 1)): one step per alternation is a Richardson step on it, and the last alternation
+    // takes conjugate-gradient steps, each one back-substitution, until every projection is
+    // within multiplier_tolerance (the plain step contracts by only about 0.8 per step).
+    const size_t m = constraints_.size();
+    std::vector<Eigen::Vector2d> targets(m);
+    for (size_t k = 0; k < m; ++k)
+      targets[k] = constraints_[k].target + constraint_bias_[k] - origin_.head<2>();
+    Eigen::VectorXd ra = rhs_a, rbc = rhs_bc;
+    add_projection_terms(targets, ra, rbc);
+    Eigen::VectorXd a = a_solver_.solve(ra);
+    Eigen::VectorXd bc = bc_solver_.solve(rbc);
+    std::vector<Eigen::Vector2d> residual(m);
+    for (size_t k = 0; k < m; ++k)
+      residual[k] =
+          constraints_[k].target - origin_.head<2>() - projection(constraints_[k].vertex, a, bc);
+    auto max_abs = [&](const std::vector<Eigen::Vector2d>& r) {
+      double mx = 0;
+      for (const auto& x : r) mx = std::max(mx, x.lpNorm<Eigen::Infinity>());
+      return mx;
+    };
+    auto dot = [&](const std::vector<Eigen::Vector2d>& x, const std::vector<Eigen::Vector2d>& y) {
+      double d = 0;
+      for (size_t k = 0; k < m; ++k) d += x[k].dot(y[k]);
+      return d;
+    };
+    const bool last = iter + 1 == iterations;
+    if (!last || multiplier_steps == 0) {
+      for (size_t k = 0; k < m; ++k) constraint_bias_[k] += residual[k];
+    } else {
+      std::vector<Eigen::Vector2d> direction = residual, image(m);
+      double rr = dot(residual, residual);
+      for (int step = 0; step < multiplier_steps; ++step) {
+        if (max_abs(residual) <= options_.multiplier_tolerance) break;
+        Eigen::VectorXd da = Eigen::VectorXd::Zero(num_ab_),
+                        dbc = Eigen::VectorXd::Zero(rhs_bc.size());
+        add_projection_terms(direction, da, dbc);
+        da = a_solver_.solve(da);
+        dbc = bc_solver_.solve(dbc);
+        for (size_t k = 0; k < m; ++k) image[k] = projection(constraints_[k].vertex, da, dbc);
+        const double curvature = dot(direction, image);
+        if (!(curvature > 0)) break;
+        const double step_length = rr / curvature;
+        a += step_length * da;
+        bc += step_length * dbc;
+        for (size_t k = 0; k < m; ++k) {
+          constraint_bias_[k] += step_length * direction[k];
+          residual[k] -= step_length * image[k];
+        }
+        const double rr_next = dot(residual, residual);
+        for (size_t k = 0; k < m; ++k) direction[k] = residual[k] + (rr_next / rr) * direction[k];
+        rr = rr_next;
       }
-      for (size_t k = 0; k < constraints_.size(); ++k)
-        constraint_bias_[k] +=
-            constraints_[k].target - V.row(constraints_[k].vertex).head<2>().transpose();
+    }
+    for (int v = 0; v < nv; ++v) {
+      const int p = fold(v);
+      double cn = 0.0;
+      if (!topo_.is_seam(v))
+        cn = (topo_.is_front(v) ? 1.0 : -1.0) * bc[c_index_[static_cast<size_t>(p - ns)]];
+      V.row(v) = (origin_ + a[a_index_[static_cast<size_t>(p)]] * e1_ +
+                  bc[b_index_[static_cast<size_t>(p)]] * e2_ + cn * plane_.normal)
+                     .transpose();
     }
   }
   return V;

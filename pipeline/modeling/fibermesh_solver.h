@@ -36,7 +36,9 @@ struct FiberMeshOptions {
   double alpha_p = 1000.0;  // projection constraints
   double thickness = 1.0;   // k in alpha_c = k * #E / #B
   int multiplier_steps =
-      20;  // extra constraint-residual steps in the last iteration (back-substitutions)
+      20;  // at most this many extra constraint-residual steps in the last iteration
+  // The extra steps stop once every constrained projection is this close to its target (pixels).
+  double multiplier_tolerance = 1e-3;
 };
 
 struct ProjectionConstraint {
@@ -56,6 +58,10 @@ class SymmetricFiberMeshSolver {
   void set_thickness(double k);
   // Cotangent weights of E_c from `reference` (#V x 3). Until called, E_c uses D - A.
   void set_reference_shape(const Eigen::MatrixX3d& reference);
+  // Vertices that may soon carry projection constraints (e.g. landmark candidates): their
+  // in-plane/normal coupling is kept in the sparsity pattern, so that constraining them later
+  // reuses the symbolic analysis. Cleared by set_plane.
+  void reserve_coupling(const std::vector<int>& vertices);
 
   // Runs `iterations` alternations (default options.iterations) from `start` (#V x 3) and returns
   // the new positions, exactly symmetric about the plane.
@@ -66,15 +72,25 @@ class SymmetricFiberMeshSolver {
   const Plane& plane() const { return plane_; }
   const std::vector<ProjectionConstraint>& constraints() const { return constraints_; }
   int factorization_count() const { return factorizations_; }
+  // Symbolic analyses (orderings) of the coupled system; a subset of the factorisations.
+  int analysis_count() const { return analyses_; }
   bool failed() const { return failed_; }
 
  private:
-  void add_constraint_terms(Eigen::VectorXd& rhs_a, Eigen::VectorXd& rhs_bc) const;
-  int fold(int v) const;  // vertex -> its seam-or-first-side representative
+  // Adds alpha_p P^T targets (one drawing-frame vector per constraint, relative to the plane's
+  // origin) to the right-hand sides.
+  void add_projection_terms(const std::vector<Eigen::Vector2d>& targets, Eigen::VectorXd& rhs_a,
+                            Eigen::VectorXd& rhs_bc) const;
+  // Drawing-frame projection of vertex v, relative to the origin, from the reduced unknowns.
+  Eigen::Vector2d projection(int v, const Eigen::VectorXd& a, const Eigen::VectorXd& bc) const;
+  int fold(int v) const {  // vertex -> its seam-or-first-side representative
+    return v < num_ab_ ? v : v - topo_.num_side;
+  }
   Eigen::VectorXd smooth_symmetric(const Eigen::VectorXd& values) const;  // Eq. 1 solve
   void rebuild_scalar_matrices();
   void rebuild_system();
-  void build_patterns();
+  void build_a_pattern();
+  void build_bc_pattern();
 
   const SymmetricPartMesh& topo_;
   FiberMeshOptions options_;
@@ -92,16 +108,18 @@ class SymmetricFiberMeshSolver {
   // Eq. 1 on one side and the symmetry curve: c and e are mirror-symmetric, so the system is
   // folded onto seam + one side (I - D^-1 A, graph Laplacian).
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> eq1_solver_;
-  Eigen::SparseMatrix<double> shape_laplacian_;   // N x N, E_c
-  Eigen::SparseMatrix<double> edge_laplacian_;    // N x N, D - A (normal matrix of E_e)
-  Eigen::SparseMatrix<double> scalar_pattern_;    // union pattern of Lc^T Lc and D - A
-  std::vector<double> ltl_values_, edge_values_;  // aligned with scalar_pattern_
+  Eigen::SparseMatrix<double> shape_laplacian_;    // N x N, E_c
+  Eigen::SparseMatrix<double> shape_laplacian_t_;  // its transpose
+  Eigen::SparseMatrix<double> edge_laplacian_;     // N x N, D - A (normal matrix of E_e)
+  Eigen::SparseMatrix<double> scalar_pattern_;     // union pattern of Lc^T Lc and D - A
+  std::vector<double> ltl_values_, edge_values_;   // aligned with scalar_pattern_
   // In the plane frame the unknowns split into an in-plane coordinate a (symmetry-curve and
   // one-side vertices), and the pair (b, c): b like a, c (normal) for one-side vertices only.
   // E_c and E_e act on each coordinate alike; only E_p couples b and c, vertex by vertex.
   Eigen::SparseMatrix<double> a_system_, bc_system_;
   std::vector<int> a_slot_, bb_slot_, cc_slot_;  // per scalar_pattern_ entry (-1: none)
-  std::vector<char> coupled_;  // per one-side vertex: b and c coupled in the pattern
+  std::vector<char> coupled_;   // per one-side vertex: b and c coupled in the pattern
+  std::vector<char> reserved_;  // per one-side vertex: coupling kept for future constraints
   std::vector<int> a_diag_, bb_diag_, cc_diag_, bc_slot_, cb_slot_;  // per reduced index
   // Positions of each folded vertex's a, b and c in the two systems.
   std::vector<int> a_index_, b_index_, c_index_;
@@ -112,6 +130,7 @@ class SymmetricFiberMeshSolver {
   bool system_dirty_ = true;
   bool failed_ = false;
   int factorizations_ = 0;
+  int analyses_ = 0;
   double alpha_c_ = 0;
 };
 

@@ -138,6 +138,8 @@ int PartModeler::factorization_count() const {
   return solver_ ? solver_->factorization_count() : 0;
 }
 
+int PartModeler::analysis_count() const { return solver_ ? solver_->analysis_count() : 0; }
+
 bool PartModeler::build(const PartInput& input) {
   input_ = input;
   error_.clear();
@@ -154,6 +156,7 @@ bool PartModeler::build(const PartInput& input) {
     return false;
   }
   topology_ = std::make_unique<SymmetricPartMesh>(make_symmetric_mesh(tri));
+  neighbors_ = vertex_neighbors(topology_->F, topology_->num_vertices());
   FiberMeshOptions fm = options_.fibermesh;
   fm.thickness = input.thickness;
   solver_ = std::make_unique<SymmetricFiberMeshSolver>(*topology_, fm);
@@ -303,6 +306,24 @@ void PartModeler::apply_midline_targets(bool reselect) {
         {midline_arc_[i], polyline_point(m, cum.back() > 0 ? cum[i] / cum.back() : 0.0)});
 }
 
+void PartModeler::reserve_landmark_coupling() {
+  // The landmark vertices are chosen after the fit, near where they lie on the rotated base
+  // shape: reserving those vertices and their neighbours lets the refinement reuse the fit's
+  // symbolic analysis.
+  std::vector<int> reserve;
+  const TriMesh rotated{oriented_V_, topology_->F};
+  for (const auto& [first, second] : input_.landmarks) {
+    const SymmetricLandmarkSolution s = solve_symmetric_landmarks(
+        rotated, topology_->mirror, model_.plane, first, second, options_.landmarks);
+    if (!s.ok()) continue;
+    for (int v : {s.vertex_first, s.vertex_second}) {
+      reserve.push_back(v);
+      for (int w : neighbors_[static_cast<size_t>(v)]) reserve.push_back(w);
+    }
+  }
+  solver_->reserve_coupling(reserve);
+}
+
 std::vector<ProjectionConstraint> PartModeler::merged_constraints(bool with_refinements) const {
   // Later kinds override earlier ones on the same vertex. A vertex and its mirror partner share
   // their unknowns, so both may carry targets only when these are mirror images (a landmark
@@ -369,6 +390,7 @@ bool PartModeler::refine(int fit_iterations, int refine_iterations) {
     // When landmarks or a midline follow, this fit is an intermediate shape: skip the extra
     // multiplier steps that make its projections exact.
     const bool refinements_follow = !input_.landmarks.empty() || midline_applies();
+    reserve_landmark_coupling();
     if (!solve_refined(oriented_V_, fit_iterations, refinements_follow ? 0 : -1)) return false;
   } else {
     model_.mesh.V = oriented_V_;  // the base shape is already optimised for its constraints

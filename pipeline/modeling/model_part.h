@@ -101,6 +101,7 @@ class PartModeler {
   const std::string& error() const { return error_; }
   const Eigen::Vector3d& pivot() const { return pivot_; }
   int factorization_count() const;
+  int analysis_count() const;  // symbolic analyses of the coupled system (a subset of the above)
 
  private:
   bool orient(const SymmetryOrientation& orientation, Eigen::MatrixX3d& V,
@@ -111,6 +112,7 @@ class PartModeler {
   void apply_landmark_targets(const std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>>& lm,
                               bool reselect);
   void apply_midline_targets(bool reselect);
+  void reserve_landmark_coupling();
   std::vector<ProjectionConstraint> merged_constraints(bool with_refinements) const;
   bool solve_refined(const Eigen::MatrixX3d& start, int iterations = 0, int multiplier_steps = -1);
 
@@ -125,6 +127,7 @@ class PartModeler {
   Eigen::MatrixX3d base_V_;
   Eigen::MatrixX3d oriented_V_;
   std::vector<int> midline_arc_;
+  std::vector<std::vector<int>> neighbors_;  // vertex adjacency of the two-sided mesh
   PartModel model_;
 };
 
