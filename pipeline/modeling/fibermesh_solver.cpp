@@ -22,7 +22,7 @@ SymmetricFiberMeshSolver::SymmetricFiberMeshSolver(const SymmetricPartMesh& topo
     : topo_(topology), options_(options) {
   const int n = topo_.num_vertices();
   edges_ = mesh_edges(topo_.F);
-  const auto nbrs = vertex_neighbors(topo_.F, n);
+  const auto& nbrs = topo_.neighbors;
   std::vector<Triplet> smooth, graph;
   for (int i = 0; i < n; ++i) {
     const auto& ni = nbrs[static_cast<size_t>(i)];

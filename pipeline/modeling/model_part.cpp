@@ -84,7 +84,7 @@ Eigen::MatrixX3d initial_inflation(const SymmetricPartMesh& topo, double plane_z
   // near the outline, where the surface is steep. Moving each vertex to its neighbours' centroid
   // and back onto the ball that owns it makes the triangles nearly equilateral in 3D, which the
   // Laplacian and edge-length terms of the optimisation assume.
-  const auto nbrs = vertex_neighbors(topo.F, topo.num_vertices());
+  const auto& nbrs = topo.neighbors;
   auto side_index = [&](int v) { return topo.is_back(v) ? v - topo.num_side : v; };
   // Gauss-Seidel sweeps with over-relaxation: in-place updates converge several times faster
   // than Jacobi sweeps on this diffusion-like problem.
@@ -156,7 +156,6 @@ bool PartModeler::build(const PartInput& input) {
     return false;
   }
   topology_ = std::make_unique<SymmetricPartMesh>(make_symmetric_mesh(tri));
-  neighbors_ = vertex_neighbors(topology_->F, topology_->num_vertices());
   FiberMeshOptions fm = options_.fibermesh;
   fm.thickness = input.thickness;
   solver_ = std::make_unique<SymmetricFiberMeshSolver>(*topology_, fm);
@@ -208,8 +207,8 @@ bool PartModeler::orient(const SymmetryOrientation& o, Eigen::MatrixX3d& V,
 
 bool PartModeler::match_silhouette(const Eigen::MatrixX3d& V,
                                    std::vector<ProjectionConstraint>& silhouette) {
-  const SilhouetteMatch match =
-      match_outline_to_silhouette({V, topology_->F}, samples_, options_.matching);
+  const SilhouetteMatch match = match_outline_to_silhouette(
+      {V, topology_->F}, samples_, options_.matching, &topology_->neighbors);
   if (!match.ok()) {
     error_ = "silhouette matching failed: " + match.error;
     return false;
@@ -318,7 +317,7 @@ void PartModeler::reserve_landmark_coupling() {
     if (!s.ok()) continue;
     for (int v : {s.vertex_first, s.vertex_second}) {
       reserve.push_back(v);
-      for (int w : neighbors_[static_cast<size_t>(v)]) reserve.push_back(w);
+      for (int w : topology_->neighbors[static_cast<size_t>(v)]) reserve.push_back(w);
     }
   }
   solver_->reserve_coupling(reserve);

@@ -127,7 +127,6 @@ class PartModeler {
   Eigen::MatrixX3d base_V_;
   Eigen::MatrixX3d oriented_V_;
   std::vector<int> midline_arc_;
-  std::vector<std::vector<int>> neighbors_;  // vertex adjacency of the two-sided mesh
   PartModel model_;
 };
 

@@ -49,18 +49,30 @@ struct OutlineFrame {
 
 std::vector<int> silhouette_vertices(const TriMesh& mesh) {
   const Eigen::MatrixX3d N = face_normals(mesh.V, mesh.F);
-  std::map<std::pair<int, int>, std::vector<int>> edge_faces;
+  // Half-edges sorted by their undirected edge; an edge with exactly two faces is a run of two.
+  struct HalfEdge {
+    int lo, hi, face;
+  };
+  std::vector<HalfEdge> half;
+  half.reserve(static_cast<size_t>(mesh.F.rows()) * 3);
   for (Eigen::Index f = 0; f < mesh.F.rows(); ++f)
     for (int k = 0; k < 3; ++k) {
       const int a = mesh.F(f, k), b = mesh.F(f, (k + 1) % 3);
-      edge_faces[{std::min(a, b), std::max(a, b)}].push_back(static_cast<int>(f));
+      half.push_back({std::min(a, b), std::max(a, b), static_cast<int>(f)});
     }
+  std::sort(half.begin(), half.end(), [](const HalfEdge& x, const HalfEdge& y) {
+    return x.lo != y.lo ? x.lo < y.lo : (x.hi != y.hi ? x.hi < y.hi : x.face < y.face);
+  });
   std::vector<char> on(static_cast<size_t>(mesh.V.rows()), 0);
-  for (const auto& [edge, faces] : edge_faces) {
-    if (faces.size() != 2) continue;
-    const double z0 = N(faces[0], 2), z1 = N(faces[1], 2);
-    if ((z0 >= 0) != (z1 >= 0))
-      on[static_cast<size_t>(edge.first)] = on[static_cast<size_t>(edge.second)] = 1;
+  for (size_t i = 0; i < half.size();) {
+    size_t j = i + 1;
+    while (j < half.size() && half[j].lo == half[i].lo && half[j].hi == half[i].hi) ++j;
+    if (j - i == 2) {
+      const double z0 = N(half[i].face, 2), z1 = N(half[i + 1].face, 2);
+      if ((z0 >= 0) != (z1 >= 0))
+        on[static_cast<size_t>(half[i].lo)] = on[static_cast<size_t>(half[i].hi)] = 1;
+    }
+    i = j;
   }
   std::vector<int> out;
   for (size_t i = 0; i < on.size(); ++i)
@@ -71,7 +83,8 @@ std::vector<int> silhouette_vertices(const TriMesh& mesh) {
 namespace {
 
 SilhouetteMatch match_in_window(const TriMesh& mesh, const std::vector<Eigen::Vector2d>& samples,
-                                const SilhouetteMatchingOptions& options) {
+                                const SilhouetteMatchingOptions& options,
+                                const std::vector<std::vector<int>>& nbrs) {
   SilhouetteMatch result;
   const int K = static_cast<int>(samples.size());
   if (K < 3) {
@@ -82,7 +95,6 @@ SilhouetteMatch match_in_window(const TriMesh& mesh, const std::vector<Eigen::Ve
   const OutlineFrame outline(samples);
 
   // Candidate states: silhouette vertices grown by band_rings rings.
-  const auto nbrs = vertex_neighbors(mesh.F, static_cast<int>(mesh.V.rows()));
   std::vector<char> in(static_cast<size_t>(mesh.V.rows()), 0);
   std::vector<int> cand = silhouette_vertices(mesh);
   for (int v : cand) in[static_cast<size_t>(v)] = 1;
@@ -258,13 +270,19 @@ SilhouetteMatch match_in_window(const TriMesh& mesh, const std::vector<Eigen::Ve
 
 SilhouetteMatch match_outline_to_silhouette(const TriMesh& mesh,
                                             const std::vector<Eigen::Vector2d>& samples,
-                                            const SilhouetteMatchingOptions& options) {
+                                            const SilhouetteMatchingOptions& options,
+                                            const std::vector<std::vector<int>>* neighbors) {
+  std::vector<std::vector<int>> own;
+  if (!neighbors) {
+    own = vertex_neighbors(mesh.F, static_cast<int>(mesh.V.rows()));
+    neighbors = &own;
+  }
   // A strongly rotated flat part can have its silhouette far inside the outline; widen the
   // window along the outline until every sample has candidates and an ordered match exists.
   SilhouetteMatchingOptions o = options;
   SilhouetteMatch result;
   for (int attempt = 0; attempt < 5; ++attempt, o.window *= 2) {
-    result = match_in_window(mesh, samples, o);
+    result = match_in_window(mesh, samples, o, *neighbors);
     if (result.ok()) return result;
   }
   return result;

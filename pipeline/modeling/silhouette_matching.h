@@ -37,9 +37,11 @@ struct SilhouetteMatch {
   bool ok() const { return error.empty(); }
 };
 
-SilhouetteMatch match_outline_to_silhouette(const TriMesh& mesh,
-                                            const std::vector<Eigen::Vector2d>& samples,
-                                            const SilhouetteMatchingOptions& options = {});
+// `neighbors`, when given, is the mesh's vertex adjacency (saves recomputing it).
+SilhouetteMatch match_outline_to_silhouette(
+    const TriMesh& mesh, const std::vector<Eigen::Vector2d>& samples,
+    const SilhouetteMatchingOptions& options = {},
+    const std::vector<std::vector<int>>* neighbors = nullptr);
 
 // Vertices incident to silhouette edges (view direction -Z).
 std::vector<int> silhouette_vertices(const TriMesh& mesh);

@@ -38,6 +38,7 @@ SymmetricPartMesh make_symmetric_mesh(const OutlineTriangulation& tri) {
     for (int k = 0; k < 3; ++k) back[k] = out.mirror[static_cast<size_t>(front[k])];
     out.F.row(nf + f) << back[0], back[2], back[1];
   }
+  out.neighbors = vertex_neighbors(out.F, nv);
   return out;
 }
 

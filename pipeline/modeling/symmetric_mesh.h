@@ -22,6 +22,7 @@ struct SymmetricPartMesh {
   int num_side = 0;
   std::vector<int> mirror;  // #V
   Eigen::MatrixX2d domain;  // planar positions of seam + front vertices (num_seam + num_side)
+  std::vector<std::vector<int>> neighbors;  // #V sorted vertex adjacency lists
 
   int num_vertices() const { return num_seam + 2 * num_side; }
   bool is_seam(int v) const { return v < num_seam; }
