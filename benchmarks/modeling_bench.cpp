@@ -1,6 +1,7 @@
 // Interactive modelling of one part (issue 2): build from scratch, move a landmark or the
 // midline (targets only), rotate the plane. Oblique spheroid with two landmark pairs and a
-// midline; the argument is the requested vertex count (about 2,000 and 8,000).
+// midline; the argument is the requested vertex count (about 2,000 and 8,000). Nine repetitions,
+// medians reported; on a shared machine compare instruction counts (callgrind) as well.
 #include "pipeline/modeling/model_part.h"
 #include "tests/pipeline/modeling/ground_truth.h"
 
@@ -81,7 +82,7 @@ void BM_RotatePlane(benchmark::State& state) {
       ->Arg(2000)                     \
       ->Arg(8000)                     \
       ->Unit(benchmark::kMillisecond) \
-      ->Repetitions(5)                \
+      ->Repetitions(9)                \
       ->ReportAggregatesOnly(true)
 
 CS_MODELING_BENCH(BM_BuildPartFromScratch);
