@@ -259,10 +259,11 @@ void SymmetricFiberMeshSolver::rebuild_system() {
   // E_p couples b and c only at constrained vertices, and not at all in the drawing plane
   // (gamma = 0). Keeping only those couplings in the pattern leaves two sheets joined along the
   // silhouette, far cheaper to factorise than a pattern coupled everywhere.
-  // The pattern is kept while it covers the couplings needed now (a superset costs a little
-  // fill, a new pattern a symbolic analysis): moving targets, adding reserved landmark vertices
-  // and turning the plane to and fro then reuse it. It is rebuilt when it no longer covers them,
-  // or when the kept couplings outnumber the needed ones by half (the fill would grow).
+  // The pattern is kept while it covers the couplings needed now and they are at least about
+  // two thirds of it (a superset costs fill, a new pattern a symbolic analysis): moving targets
+  // and adding reserved landmark vertices then reuse it. Otherwise it is rebuilt for exactly the
+  // needed couplings: growing it to the union of successive silhouettes while the plane turns
+  // saved the analyses but cost more in fill than it saved.
   std::vector<char> needed(static_cast<size_t>(num_c_), 0);
   if (std::abs(gamma_) > 1e-12) {
     for (const auto& pc : constraints_)
@@ -272,19 +273,15 @@ void SymmetricFiberMeshSolver::rebuild_system() {
       if (reserved_[q]) needed[q] = 1;
   }
   coupled_.resize(static_cast<size_t>(num_c_), 0);
-  int num_needed = 0, num_kept = 0, num_union = 0;
+  int num_needed = 0, num_kept = 0;
+  bool covered = true;
   for (size_t q = 0; q < needed.size(); ++q) {
     num_needed += needed[q];
     num_kept += coupled_[q];
-    num_union += needed[q] || coupled_[q];
+    covered = covered && (!needed[q] || coupled_[q]);
   }
-  auto too_many = [&](int kept) { return 2 * kept > 3 * num_needed + 8; };
-  if (num_union > num_kept || too_many(num_kept)) {
-    if (too_many(num_union)) {
-      coupled_ = std::move(needed);
-    } else {
-      for (size_t q = 0; q < needed.size(); ++q) coupled_[q] = coupled_[q] || needed[q];
-    }
+  if (!covered || 2 * num_kept > 3 * num_needed + 8) {
+    coupled_ = std::move(needed);
     build_bc_pattern();
   }
   const double num_b = static_cast<double>(std::max<size_t>(1, constraints_.size()));

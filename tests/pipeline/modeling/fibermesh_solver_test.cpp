@@ -46,23 +46,20 @@ TEST_F(SpheroidSolver, ConjugateGradientMultiplierStepsMeetTheTolerance) {
   EXPECT_LT(max_projection_error(exact, m.active_constraints), 1.0001e-3);
 }
 
-TEST_F(SpheroidSolver, BuildAnalysesTheCoupledPatternTwiceAndRotatingToAndFroReusesIt) {
+TEST_F(SpheroidSolver, BuildAndRotationAnalyseTheCoupledPatternOnceForFitAndRefinement) {
   // One analysis for the base shape (uncoupled), one for the fit that also covers the landmark
-  // vertices chosen afterwards; three factorisations.
+  // vertices chosen afterwards: the refinement reuses it. Three factorisations.
   EXPECT_EQ(modeler.analysis_count(), 2);
   EXPECT_EQ(modeler.factorization_count(), 3);
   SymmetryOrientation o = input.orientation;
   double step = 2 * M_PI / 180;
-  for (int i = 0; i < 2; ++i, step = -step) {
-    o.angle_rad += step;
-    ASSERT_TRUE(modeler.set_orientation(o)) << modeler.error();
-  }
-  const int analyses = modeler.analysis_count();
   for (int i = 0; i < 4; ++i, step = -step) {
     o.angle_rad += step;
+    const int analyses = modeler.analysis_count(), factorizations = modeler.factorization_count();
     ASSERT_TRUE(modeler.set_orientation(o)) << modeler.error();
+    EXPECT_EQ(modeler.factorization_count(), factorizations + 2);
+    EXPECT_EQ(modeler.analysis_count(), analyses + 1);
   }
-  EXPECT_EQ(modeler.analysis_count(), analyses);
   const PartModel& m = modeler.model();
   EXPECT_LT(max_projection_error(m.mesh.V, m.active_constraints), 1.0001e-3);
 }
