@@ -7,7 +7,8 @@
 // unknowns are one side's vertices (3 DOF each) and the symmetry-curve vertices inside the plane
 // (2 DOF each); the other side is their mirror image. The Eq. 2 matrix depends only on the plane,
 // on the thickness k and on which vertices carry projection constraints, so it is factorised
-// once (symbolic analysis once per connectivity) and reused while only targets change.
+// once and reused while only targets change; its symbolic analysis is reused while the
+// constrained (or reserved) vertices stay within the analysed pattern.
 //
 // E_c uses the graph Laplacian D - A with neighbour averages weighted by the cotangent weights of
 // a reference shape (the initial inflation): the same scale as D - A, but without the tangential
