@@ -84,7 +84,7 @@ Eigen::MatrixX3d initial_inflation(const SymmetricPartMesh& topo, double plane_z
   // near the outline, where the surface is steep. Moving each vertex to its neighbours' centroid
   // and back onto the ball that owns it makes the triangles nearly equilateral in 3D, which the
   // Laplacian and edge-length terms of the optimisation assume.
-  const auto nbrs = vertex_neighbors(topo.F, topo.num_vertices());
+  const auto& nbrs = topo.neighbors;
   auto side_index = [&](int v) { return topo.is_back(v) ? v - topo.num_side : v; };
   // Gauss-Seidel sweeps with over-relaxation: in-place updates converge several times faster
   // than Jacobi sweeps on this diffusion-like problem.
@@ -137,6 +137,8 @@ PartModeler::PartModeler(const ModelPartOptions& options) : options_(options) {}
 int PartModeler::factorization_count() const {
   return solver_ ? solver_->factorization_count() : 0;
 }
+
+int PartModeler::analysis_count() const { return solver_ ? solver_->analysis_count() : 0; }
 
 bool PartModeler::build(const PartInput& input) {
   input_ = input;
@@ -205,8 +207,8 @@ bool PartModeler::orient(const SymmetryOrientation& o, Eigen::MatrixX3d& V,
 
 bool PartModeler::match_silhouette(const Eigen::MatrixX3d& V,
                                    std::vector<ProjectionConstraint>& silhouette) {
-  const SilhouetteMatch match =
-      match_outline_to_silhouette({V, topology_->F}, samples_, options_.matching);
+  const SilhouetteMatch match = match_outline_to_silhouette(
+      {V, topology_->F}, samples_, options_.matching, &topology_->neighbors);
   if (!match.ok()) {
     error_ = "silhouette matching failed: " + match.error;
     return false;
@@ -303,6 +305,24 @@ void PartModeler::apply_midline_targets(bool reselect) {
         {midline_arc_[i], polyline_point(m, cum.back() > 0 ? cum[i] / cum.back() : 0.0)});
 }
 
+void PartModeler::reserve_landmark_coupling() {
+  // The landmark vertices are chosen after the fit, near where they lie on the rotated base
+  // shape: reserving those vertices and their neighbours lets the refinement reuse the fit's
+  // symbolic analysis.
+  std::vector<int> reserve;
+  const TriMesh rotated{oriented_V_, topology_->F};
+  for (const auto& [first, second] : input_.landmarks) {
+    const SymmetricLandmarkSolution s = solve_symmetric_landmarks(
+        rotated, topology_->mirror, model_.plane, first, second, options_.landmarks);
+    if (!s.ok()) continue;
+    for (int v : {s.vertex_first, s.vertex_second}) {
+      reserve.push_back(v);
+      for (int w : topology_->neighbors[static_cast<size_t>(v)]) reserve.push_back(w);
+    }
+  }
+  solver_->reserve_coupling(reserve);
+}
+
 std::vector<ProjectionConstraint> PartModeler::merged_constraints(bool with_refinements) const {
   // Later kinds override earlier ones on the same vertex. A vertex and its mirror partner share
   // their unknowns, so both may carry targets only when these are mirror images (a landmark
@@ -369,6 +389,7 @@ bool PartModeler::refine(int fit_iterations, int refine_iterations) {
     // When landmarks or a midline follow, this fit is an intermediate shape: skip the extra
     // multiplier steps that make its projections exact.
     const bool refinements_follow = !input_.landmarks.empty() || midline_applies();
+    reserve_landmark_coupling();
     if (!solve_refined(oriented_V_, fit_iterations, refinements_follow ? 0 : -1)) return false;
   } else {
     model_.mesh.V = oriented_V_;  // the base shape is already optimised for its constraints
