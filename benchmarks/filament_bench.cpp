@@ -12,7 +12,7 @@
 #include "pipeline/print/filament_quantisation.h"
 #include "pipeline/print/mmu_3mf_writer.h"
 #include "pipeline/print/mmu_painting.h"
-#include "pipeline/print/print_transform.h"
+#include "pipeline/export/print_transform.h"
 #include "pipeline/print/prusa_slicer.h"
 #include "printer_link/fake_usb_backend.h"
 #include "printer_link/marlin_simulator.h"
@@ -29,7 +29,7 @@ const cs::TexturedMesh& toy() {
   return mesh;
 }
 const cs::PrintTransform& transform() {
-  static const cs::PrintTransform t = cs::print_transform_for(toy().mesh, kHeightMm, {125, 105});
+  static const cs::PrintTransform t = cs::print_transform(toy().mesh.V, {kHeightMm, {125, 105}});
   return t;
 }
 

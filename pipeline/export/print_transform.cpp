@@ -63,4 +63,8 @@ PrintTransform print_transform(const Eigen::MatrixX3d& V, const PrintTransformOp
   return result;
 }
 
+TriMesh to_print_frame(const TriMesh& drawing_mesh, const PrintTransform& transform) {
+  return TriMesh{transform.apply(drawing_mesh.V), drawing_mesh.F};
+}
+
 }  // namespace cs

@@ -4,6 +4,8 @@
 // A proper rotation (det +1) and a uniform scale, so outward CCW faces stay outward CCW.
 #pragma once
 
+#include "pipeline/core/mesh.h"
+
 #include <Eigen/Core>
 
 #include <string>
@@ -40,5 +42,8 @@ Eigen::Matrix3d drawing_to_print_rotation();
 // options.plate_centre_mm. Fails (error set) for no vertices, non-finite coordinates, a
 // non-positive or non-finite height, or a solid with no extent along the drawing's Y.
 PrintTransform print_transform(const Eigen::MatrixX3d& V, const PrintTransformOptions& options);
+
+// The mesh in printer millimetres; the map is a rotation with scale, so faces stay outward CCW.
+TriMesh to_print_frame(const TriMesh& drawing_mesh, const PrintTransform& transform);
 
 }  // namespace cs

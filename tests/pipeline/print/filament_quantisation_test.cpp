@@ -12,7 +12,7 @@
 #include "pipeline/print/filament_preview.h"
 #include "pipeline/print/filament_quantisation.h"
 #include "pipeline/print/mmu_painting.h"
-#include "pipeline/print/print_transform.h"
+#include "pipeline/export/print_transform.h"
 #include "tests/pipeline/print/generated_toy.h"
 
 using namespace cs;
@@ -214,7 +214,7 @@ TEST(FilamentQuantisation, RefusesBadInput) {
 
 TEST(PrintTransform, MapsDrawingUpToPrinterZ) {
   const TexturedMesh toy = cs::testing::make_toy_cube(2, 8);
-  const PrintTransform t = print_transform_for(toy.mesh, 40.0, {125, 105});
+  const PrintTransform t = print_transform(toy.mesh.V, {40.0, {125, 105}});
   EXPECT_DOUBLE_EQ(t.scale, 0.2);
   const TriMesh print = to_print_frame(toy.mesh, t);
   const Eigen::Vector3d lo = print.V.colwise().minCoeff(), hi = print.V.colwise().maxCoeff();

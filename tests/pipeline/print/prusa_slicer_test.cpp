@@ -15,7 +15,7 @@
 #include "pipeline/print/filament_quantisation.h"
 #include "pipeline/print/mmu_3mf_writer.h"
 #include "pipeline/print/mmu_painting.h"
-#include "pipeline/print/print_transform.h"
+#include "pipeline/export/print_transform.h"
 #include "pipeline/print/prusa_slicer.h"
 #include "printer_link/fake_usb_backend.h"
 #include "printer_link/marlin_simulator.h"
@@ -76,7 +76,7 @@ struct PaintedToy {
 };
 PaintedToy paint_toy(int cells, double height_mm) {
   const TexturedMesh toy = cs::testing::make_toy_cube(cells, 128);
-  const PrintTransform t = print_transform_for(toy.mesh, height_mm, {125, 105});
+  const PrintTransform t = print_transform(toy.mesh.V, {height_mm, {125, 105}});
   FilamentQuantisationOptions q;
   q.mm_per_unit = t.scale;
   const auto quantisation = quantise_to_filaments(toy, cs::testing::toy_filaments(), q);
