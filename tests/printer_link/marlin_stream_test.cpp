@@ -325,6 +325,8 @@ TEST(FilamentDriver, NoPrinterLeavesJobQueued) {
   const QueueResult r = q.queue->enqueue("s1", "CLAIM-4", q.gcode);
   EXPECT_EQ(spooler.step(), PrintSpooler::Step::kWaitingForPrinter);
   EXPECT_EQ(q.queue->get(r.job_id)->state, JobState::kQueued);
-  JobTicket ticket{"CLAIM-4", (q.dir / "creature.3mf").string(), "creatureshop"};
+  JobTicket ticket;
+  ticket.job_name = "CLAIM-4";
+  ticket.document_path = (q.dir / "creature.3mf").string();
   EXPECT_EQ(driver->validate(ticket).code, DriverError::kUnsupported);
 }
