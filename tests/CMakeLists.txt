@@ -17,3 +17,9 @@ foreach(dir pipeline/io pipeline/modeling pipeline/mesh pipeline/capture cli
     add_subdirectory(${dir})
   endif()
 endforeach()
+
+# Inpainting tests (issue #4) sit beside texturing's in tests/pipeline/texture but have their own
+# file, so the two owners do not share one CMakeLists.txt.
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/pipeline/texture/inpaint.cmake)
+  include(${CMAKE_CURRENT_SOURCE_DIR}/pipeline/texture/inpaint.cmake)
+endif()

@@ -1,0 +1,189 @@
+#include "pipeline/texture/disc_features.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace cs {
+
+Eigen::Vector2f SurfaceTexture::texel(const SurfacePoint& p) const {
+  const auto& uv = mesh->uv;
+  const auto corners = mesh->face_uv.row(p.face);
+  const float b0 = 1.0f - p.b1 - p.b2;
+  const float u = static_cast<float>(b0 * uv(corners(0), 0) + p.b1 * uv(corners(1), 0) +
+                                     p.b2 * uv(corners(2), 0));
+  const float v = static_cast<float>(b0 * uv(corners(0), 1) + p.b1 * uv(corners(1), 1) +
+                                     p.b2 * uv(corners(2), 1));
+  return {u * static_cast<float>(lab.cols), (1.0f - v) * static_cast<float>(lab.rows)};
+}
+
+Eigen::Vector3f bilinear_lab(const cv::Mat& lab, float x, float y) {
+  x -= 0.5f;
+  y -= 0.5f;
+  const float fx = std::floor(x), fy = std::floor(y);
+  const float tx = x - fx, ty = y - fy;
+  const int x0 = std::clamp(static_cast<int>(fx), 0, lab.cols - 1),
+            x1 = std::min(x0 + 1, lab.cols - 1);
+  const int y0 = std::clamp(static_cast<int>(fy), 0, lab.rows - 1),
+            y1 = std::min(y0 + 1, lab.rows - 1);
+  const auto* r0 = lab.ptr<cv::Vec3f>(y0);
+  const auto* r1 = lab.ptr<cv::Vec3f>(y1);
+  Eigen::Vector3f out;
+  for (int c = 0; c < 3; ++c)
+    out[c] = (1 - ty) * ((1 - tx) * r0[x0][c] + tx * r0[x1][c]) +
+             ty * ((1 - tx) * r1[x0][c] + tx * r1[x1][c]);
+  return out;
+}
+
+Eigen::Vector3f SurfaceTexture::colour(const SurfacePoint& p) const {
+  const Eigen::Vector2f t = texel(p);
+  return bilinear_lab(lab, t.x(), t.y());
+}
+
+DiscLocator::DiscLocator(const GeodesicDisc& disc, float cell) : disc_(disc), cell_(cell) {
+  float extent = 0;
+  for (const auto& c : disc.coords) extent = std::max(extent, c.cwiseAbs().maxCoeff());
+  origin_ = -extent - cell;
+  size_ = std::max(1, static_cast<int>(std::ceil(2 * (extent + cell) / cell)));
+  std::vector<int> counts(static_cast<size_t>(size_ * size_) + 1, 0);
+  auto cell_range = [&](const Eigen::Vector3i& f, int& x0, int& x1, int& y0, int& y1) {
+    const Eigen::Vector2f a = disc.coords[f[0]], b = disc.coords[f[1]], c = disc.coords[f[2]];
+    x0 = std::clamp(static_cast<int>((std::min({a.x(), b.x(), c.x()}) - origin_) / cell_), 0,
+                    size_ - 1);
+    x1 = std::clamp(static_cast<int>((std::max({a.x(), b.x(), c.x()}) - origin_) / cell_), 0,
+                    size_ - 1);
+    y0 = std::clamp(static_cast<int>((std::min({a.y(), b.y(), c.y()}) - origin_) / cell_), 0,
+                    size_ - 1);
+    y1 = std::clamp(static_cast<int>((std::max({a.y(), b.y(), c.y()}) - origin_) / cell_), 0,
+                    size_ - 1);
+  };
+  for (const auto& f : disc.faces) {
+    int x0, x1, y0, y1;
+    cell_range(f, x0, x1, y0, y1);
+    for (int y = y0; y <= y1; ++y)
+      for (int x = x0; x <= x1; ++x) ++counts[static_cast<size_t>(y * size_ + x) + 1];
+  }
+  for (size_t i = 1; i < counts.size(); ++i) counts[i] += counts[i - 1];
+  cell_start_ = counts;
+  cell_faces_.assign(static_cast<size_t>(counts.back()), 0);
+  for (int i = 0; i < static_cast<int>(disc.faces.size()); ++i) {
+    int x0, x1, y0, y1;
+    cell_range(disc.faces[i], x0, x1, y0, y1);
+    for (int y = y0; y <= y1; ++y)
+      for (int x = x0; x <= x1; ++x)
+        cell_faces_[static_cast<size_t>(counts[static_cast<size_t>(y * size_ + x)]++)] = i;
+  }
+}
+
+SurfacePoint DiscLocator::locate(const Eigen::Vector2f& p) const {
+  const int x = static_cast<int>((p.x() - origin_) / cell_),
+            y = static_cast<int>((p.y() - origin_) / cell_);
+  if (x < 0 || y < 0 || x >= size_ || y >= size_) return {};
+  const size_t c = static_cast<size_t>(y * size_ + x);
+  SurfacePoint best;
+  float best_min = -1e-3f;
+  for (int i = cell_start_[c]; i < cell_start_[c + 1]; ++i) {
+    const auto& f = disc_.faces[static_cast<size_t>(cell_faces_[static_cast<size_t>(i)])];
+    const Eigen::Vector2f a = disc_.coords[f[0]], e1 = disc_.coords[f[1]] - a,
+                          e2 = disc_.coords[f[2]] - a;
+    const float det = e1.x() * e2.y() - e1.y() * e2.x();
+    if (std::abs(det) < 1e-20f) continue;
+    const Eigen::Vector2f d = p - a;
+    const float b1 = (d.x() * e2.y() - d.y() * e2.x()) / det;
+    const float b2 = (e1.x() * d.y() - e1.y() * d.x()) / det;
+    const float m = std::min({b1, b2, 1.0f - b1 - b2});
+    if (m > best_min) {
+      best_min = m;
+      best = {disc_.face_ids[static_cast<size_t>(cell_faces_[static_cast<size_t>(i)])],
+              std::clamp(b1, 0.0f, 1.0f), std::clamp(b2, 0.0f, 1.0f)};
+      if (best.b1 + best.b2 > 1.0f) {
+        const float s = best.b1 + best.b2;
+        best.b1 /= s;
+        best.b2 /= s;
+      }
+      if (m >= 0) break;
+    }
+  }
+  return best;
+}
+
+std::vector<SurfacePoint> disc_sample_points(const GeodesicDisc& disc,
+                                             const DiscSampling& sampling) {
+  const int n = sampling.angles, m = sampling.radii;
+  const DiscLocator locator(disc, static_cast<float>(disc.radius / m));
+  std::vector<SurfacePoint> samples(static_cast<size_t>(n * m));
+  for (int j = 0; j < n; ++j) {
+    const float theta = static_cast<float>(2.0 * M_PI * j / n);
+    for (int k = 1; k <= m; ++k) {
+      const float r = static_cast<float>(disc.radius * k / m);
+      samples[static_cast<size_t>(j * m + k - 1)] =
+          locator.locate({r * std::cos(theta), r * std::sin(theta)});
+    }
+  }
+  return samples;
+}
+
+void disc_features(const SurfaceTexture& texture, const std::vector<SurfacePoint>& samples,
+                   const DiscSampling& sampling, double radius, double texels_per_unit,
+                   float* out) {
+  const int n = sampling.angles, m = sampling.radii;
+  std::vector<Eigen::Vector3f> lab(samples.size(), Eigen::Vector3f::Zero());
+  for (size_t i = 0; i < samples.size(); ++i)
+    if (samples[i].face >= 0) lab[i] = texture.colour(samples[i]);
+  const float dr = static_cast<float>(radius / m);
+  const float dtheta = static_cast<float>(2.0 * M_PI / n);
+  const float per_texel = static_cast<float>(1.0 / texels_per_unit) * sampling.gradient_weight;
+  auto L = [&](int j, int k) { return lab[static_cast<size_t>(((j + n) % n) * m + k)][0]; };
+  for (int j = 0; j < n; ++j) {
+    for (int k = 0; k < m; ++k) {
+      const size_t i = static_cast<size_t>(j * m + k);
+      float* f = out + i * 5;
+      if (samples[i].face < 0) {
+        std::fill(f, f + 5, 0.0f);
+        continue;
+      }
+      f[0] = lab[i][0];
+      f[1] = lab[i][1];
+      f[2] = lab[i][2];
+      const int k0 = std::max(k - 1, 0), k1 = std::min(k + 1, m - 1);
+      const float radial = (L(j, k1) - L(j, k0)) / (dr * static_cast<float>(k1 - k0));
+      const float r = dr * static_cast<float>(k + 1);
+      const float tangential = (L(j + 1, k) - L(j - 1, k)) / (2.0f * r * dtheta);
+      f[3] = radial * per_texel;
+      f[4] = tangential * per_texel;
+    }
+  }
+}
+
+float disc_distance(const float* source, const float* target, const std::uint8_t* target_valid,
+                    const DiscSampling& sampling, float bound, int* best_rotation) {
+  const int n = sampling.angles, m = sampling.radii;
+  float best = std::numeric_limits<float>::infinity();
+  int best_l = 0;
+  for (int l = 0; l < n; ++l) {
+    float sum = 0;
+    const float limit = std::min(best, bound);
+    for (int j = 0; j < n && sum <= limit; ++j) {
+      const float* t = target + static_cast<size_t>(j * m) * 5;
+      const float* s = source + static_cast<size_t>(((j + l) % n) * m) * 5;
+      const std::uint8_t* valid = target_valid ? target_valid + j * m : nullptr;
+      for (int k = 0; k < m; ++k) {
+        if (valid && !valid[k]) continue;
+        float d2 = 0;
+        for (int c = 0; c < 5; ++c) {
+          const float d = s[k * 5 + c] - t[k * 5 + c];
+          d2 += d * d;
+        }
+        sum += std::sqrt(d2);
+      }
+    }
+    if (sum < best) {
+      best = sum;
+      best_l = l;
+    }
+  }
+  if (best_rotation) *best_rotation = best_l;
+  return best;
+}
+
+}  // namespace cs

@@ -1,0 +1,71 @@
+// Disc features (paper section 5.1, Eq. 11): each geodesic disc sampled on an n x m polar grid in
+// its GPC, five channels per sample (L*, a*, b*, lambda * luminance gradient), and the
+// rotation-invariant disc distance (min over the n rotations, with the best rotation).
+#pragma once
+
+#include "pipeline/core/textured_mesh.h"
+#include "pipeline/texture/geodesic_polar_map.h"
+
+#include <opencv2/core.hpp>
+
+#include <cstdint>
+#include <vector>
+
+namespace cs {
+
+// A point on the surface: a face and the barycentric weights of its corners 1 and 2.
+struct SurfacePoint {
+  int face = -1;  // -1: not on the surface (outside the disc's faces)
+  float b1 = 0, b2 = 0;
+};
+
+// The atlas in float CIE L*a*b* (L in [0, 100]) with the mesh's uvs: colour of a surface point.
+struct SurfaceTexture {
+  const TexturedMesh* mesh = nullptr;  // uv, face_uv
+  cv::Mat lab;                         // CV_32FC3, same size as mesh->texture
+  // Texel coordinates (x right, y down, texel centres at +0.5) of a surface point.
+  Eigen::Vector2f texel(const SurfacePoint& p) const;
+  Eigen::Vector3f colour(const SurfacePoint& p) const;  // bilinear
+};
+
+// Bilinear sample of a CV_32FC3 image at continuous texel coordinates (clamped at the border).
+Eigen::Vector3f bilinear_lab(const cv::Mat& lab, float x, float y);
+
+// Locates disc-local points (GPC, Cartesian) on the disc's faces through a uniform grid.
+class DiscLocator {
+ public:
+  DiscLocator(const GeodesicDisc& disc, float cell);
+  SurfacePoint locate(const Eigen::Vector2f& x) const;
+
+ private:
+  const GeodesicDisc& disc_;
+  float cell_, origin_;
+  int size_;
+  std::vector<int> cell_start_, cell_faces_;  // CSR: faces overlapping each cell
+};
+
+struct DiscSampling {
+  int angles = 16;               // n
+  int radii = 8;                 // m: r_k = radius * k / m, k = 1..m
+  float gradient_weight = 0.2f;  // lambda of Eq. 11
+};
+
+// Sample points of the disc, index j * m + (k - 1) for angle theta_j = 2 pi j / n (counter-
+// clockwise) and radius r_k. Points off the disc's faces have face = -1.
+std::vector<SurfacePoint> disc_sample_points(const GeodesicDisc& disc,
+                                             const DiscSampling& sampling);
+
+// Five features per sample (n * m * 5 floats into `out`): L, a, b, and lambda times the radial
+// and tangential derivatives of L, per texel of length 1 / texels_per_unit. The polar frame turns
+// with the disc, so a rotation by l * 2 pi / n is a shift of the angle index. Samples with
+// face = -1 get zeros (callers mask them).
+void disc_features(const SurfaceTexture& texture, const std::vector<SurfacePoint>& samples,
+                   const DiscSampling& sampling, double radius, double texels_per_unit, float* out);
+
+// d(D_s, D_t) = min over l of sum_jk || I_s(theta_j + l dtheta, r_k) - I_t(theta_j, r_k) || over
+// the target's valid samples (target_valid: n * m flags, nullptr = all). Stops early once above
+// `bound` (returns a value > bound then). best_rotation receives l.
+float disc_distance(const float* source, const float* target, const std::uint8_t* target_valid,
+                    const DiscSampling& sampling, float bound, int* best_rotation);
+
+}  // namespace cs

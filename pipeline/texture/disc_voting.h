@@ -1,0 +1,60 @@
+// Disc voting (paper section 5.1, Fig. 10): every target disc D(p) pulls the texture of its
+// matched source disc D(q) into the target charts. D(q)'s GPC is turned by the best angle and
+// rasterised with the source texture into an intermediate image with a Gaussian falloff; that image
+// is mapped onto the target texels through D(p)'s GPC; colours, gradients and weights accumulate
+// and are divided by the weight. The pipeline declares the interface; render/ holds the EGL
+// backend, this file the CPU reference (and fallback).
+#pragma once
+
+#include "pipeline/core/textured_mesh.h"
+#include "pipeline/texture/geodesic_polar_map.h"
+
+#include <opencv2/core.hpp>
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace cs {
+
+struct VoteDisc {
+  const GeodesicDisc* target = nullptr;  // D(p)
+  const GeodesicDisc* source = nullptr;  // D(q) = NNF(D(p)), entirely in the source region
+  float rotation = 0;  // alpha (radians): target polar angle phi matches source angle phi + alpha
+};
+
+struct VotingProblem {
+  // uv / face_uv: source faces address the drawing's texels, target faces their new charts.
+  const TexturedMesh* mesh = nullptr;
+  cv::Mat lab;  // CV_32FC3 atlas (L*a*b*) the source discs read
+  const std::vector<std::uint8_t>* target_faces = nullptr;  // #F flags: faces votes land on
+  cv::Rect roi;  // atlas texels covered by the target charts
+  std::vector<VoteDisc> discs;
+  float sigma = 1;            // Gaussian falloff (drawing-frame units) about the disc centre
+  float texels_per_unit = 1;  // intermediate-image resolution (the target charts' density)
+};
+
+// Per texel of the roi: the weighted means of colour and of its forward differences (the
+// gradient along +x and +y texels, taken through the same source disc), and the total weight.
+// Texels with weight 0 hold zeros.
+struct VoteResult {
+  cv::Mat colour, grad_x, grad_y;  // CV_32FC3, roi.size()
+  cv::Mat weight;                  // CV_32F, roi.size()
+};
+
+class DiscVoter {
+ public:
+  virtual ~DiscVoter() = default;
+  virtual std::string name() const = 0;
+  // False (with a reason) when the backend cannot vote; the result is then unspecified.
+  virtual bool vote(const VotingProblem& problem, VoteResult& result, std::string* error) = 0;
+};
+
+// Plain CPU implementation of the same rasterisation; the reference for the GPU backend.
+class CpuDiscVoter final : public DiscVoter {
+ public:
+  std::string name() const override { return "cpu"; }
+  bool vote(const VotingProblem& problem, VoteResult& result, std::string* error) override;
+};
+
+}  // namespace cs

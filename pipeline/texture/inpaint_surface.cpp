@@ -1,0 +1,297 @@
+#include "pipeline/texture/inpaint_surface.h"
+
+#include "pipeline/texture/geodesic_polar_map.h"
+#include "pipeline/texture/poisson_fill.h"
+#include "pipeline/texture/screened_poisson.h"
+
+#include <Eigen/Geometry>
+#include <opencv2/imgproc.hpp>
+
+#include <chrono>
+#include <cmath>
+#include <unordered_map>
+
+namespace cs {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+double face_area(const TriMesh& m, int f) {
+  const Eigen::Vector3d a = m.V.row(m.F(f, 0)), b = m.V.row(m.F(f, 1)), c = m.V.row(m.F(f, 2));
+  return 0.5 * (b - a).cross(c - a).norm();
+}
+
+std::string validate(const TexturedMesh& m) {
+  if (m.mesh.F.rows() == 0 || m.mesh.V.rows() == 0) return "empty mesh";
+  if (m.face_uv.rows() != m.mesh.F.rows()) return "face_uv does not have one row per face";
+  if (m.texture.empty() || m.texture.type() != CV_8UC3) return "texture is not a CV_8UC3 image";
+  if (m.mesh.F.minCoeff() < 0 || m.mesh.F.maxCoeff() >= m.mesh.V.rows())
+    return "face index out of range";
+  if (m.face_uv.minCoeff() < 0 || m.face_uv.maxCoeff() >= m.uv.rows())
+    return "face_uv index out of range";
+  if (!m.mesh.V.allFinite() || !m.uv.allFinite()) return "non-finite positions or uvs";
+  return {};
+}
+
+}  // namespace
+
+cv::Mat bgr_to_lab(const cv::Mat& bgr) {
+  cv::Mat f, lab;
+  bgr.convertTo(f, CV_32FC3, 1.0 / 255.0);
+  cv::cvtColor(f, lab, cv::COLOR_BGR2Lab);
+  return lab;
+}
+
+cv::Vec3b lab_to_bgr(const Eigen::Vector3f& lab) {
+  cv::Mat in(1, 1, CV_32FC3, cv::Scalar(lab[0], lab[1], lab[2])), out;
+  cv::cvtColor(in, out, cv::COLOR_Lab2BGR);
+  const cv::Vec3f c = out.at<cv::Vec3f>(0, 0);
+  return {cv::saturate_cast<uchar>(c[0] * 255.0f), cv::saturate_cast<uchar>(c[1] * 255.0f),
+          cv::saturate_cast<uchar>(c[2] * 255.0f)};
+}
+
+InpaintResult inpaint_surface(const TexturedMesh& input, const InpaintOptions& options,
+                              DiscVoter* voter) {
+  InpaintResult result;
+  result.mesh = input;
+  const auto& flags = input.ill_textured;
+  if (flags.empty()) return result;
+  if (const std::string problem = validate(input); !problem.empty()) {
+    result.warnings.push_back("inpainting skipped: " + problem);
+    return result;
+  }
+  if (static_cast<Eigen::Index>(flags.size()) != input.mesh.F.rows()) {
+    result.warnings.push_back("inpainting skipped: ill_textured does not have one flag per face");
+    return result;
+  }
+  const TriMesh& mesh = input.mesh;
+  double total_area = 0, target_area = 0;
+  int target_faces = 0;
+  for (int f = 0; f < mesh.F.rows(); ++f) {
+    const double a = face_area(mesh, f);
+    total_area += a;
+    if (flags[f]) {
+      target_area += a;
+      ++target_faces;
+    }
+  }
+  if (target_faces == 0) return result;
+  InpaintStats& stats = result.stats;
+  stats.target_faces = target_faces;
+  stats.inpainted_fraction = total_area > 0 ? target_area / total_area : 0;
+
+  auto t0 = Clock::now();
+  TargetParameterization param =
+      parameterize_target(input, flags, options.free_rect, options.parameterization);
+  stats.parameterization_s = seconds_since(t0);
+  for (auto& w : param.warnings) result.warnings.push_back(w);
+  if (param.charts.empty()) {
+    result.warnings.push_back("inpainting skipped: no charts for the target region");
+    return result;
+  }
+  stats.charts = static_cast<int>(param.charts.size());
+  stats.texels_per_unit = param.texels_per_unit;
+
+  cv::Mat lab = bgr_to_lab(param.mesh.texture);
+  const SurfaceTexture surface{&param.mesh, lab};
+  t0 = Clock::now();
+  const TargetTexels texels = target_texels(param, flags, surface);
+  stats.target_texels = texels.size();
+  Eigen::Vector3f anchor(50, 0, 0);
+  {
+    Eigen::Vector3f sum = Eigen::Vector3f::Zero();
+    int count = 0;
+    for (int t = 0; t < texels.size(); ++t)
+      if (texels.fixed[t]) {
+        sum += texels.fixed_lab[t];
+        ++count;
+      }
+    if (count)
+      anchor = sum / static_cast<float>(count);
+    else
+      result.warnings.push_back(
+          "inpainting: the target has no boundary with the source; grey fill");
+  }
+  auto write_lab = [&](const std::vector<Eigen::Vector3f>& values) {
+    for (int t = 0; t < texels.size(); ++t)
+      lab.at<cv::Vec3f>(texels.atlas[t]) = cv::Vec3f(values[t][0], values[t][1], values[t][2]);
+  };
+  write_lab(poisson_fill(texels, anchor));
+  stats.poisson_s += seconds_since(t0);
+
+  bool search = !options.poisson_only;
+  if (search && stats.inpainted_fraction > options.max_target_fraction) {
+    result.warnings.push_back("inpainting: target covers " +
+                              std::to_string(static_cast<int>(100 * stats.inpainted_fraction)) +
+                              "% of the surface; Poisson fill only");
+    search = false;
+  }
+  if (search) {
+    const SurfaceTopology topology = surface_topology(mesh);
+    CpuDiscVoter cpu_voter;
+    DiscVoter* active = voter;
+    if (!active) {
+      result.warnings.push_back("inpainting: no GPU voter; voting on the CPU");
+      active = &cpu_voter;
+    }
+    std::mt19937 rng(options.seed);
+    const DiscSampling& sampling = options.sampling;
+    std::vector<int> previous_match(static_cast<size_t>(mesh.V.rows()),
+                                    -1);  // source vertex per target vertex
+    bool any_source = false;
+    for (double r_edges = options.radius_max_edges; r_edges >= options.radius_min_edges - 1e-9;
+         r_edges -= std::max(options.radius_step_edges, 1e-3)) {
+      const double radius = r_edges * topology.mean_edge;
+      t0 = Clock::now();
+      DiscFeatureSet discs;
+      discs.sampling = sampling;
+      discs.source_of_vertex.assign(static_cast<size_t>(mesh.V.rows()), -1);
+      discs.target_of_vertex.assign(static_cast<size_t>(mesh.V.rows()), -1);
+      std::vector<GeodesicDisc> target_discs;
+      std::vector<std::vector<SurfacePoint>> target_samples;
+      const size_t stride = static_cast<size_t>(discs.stride());
+      for (int v = 0; v < mesh.V.rows(); ++v) {
+        GeodesicDisc disc = geodesic_polar_map(mesh, topology, v, radius);
+        std::vector<SurfacePoint> samples = disc_sample_points(disc, sampling);
+        bool touches = false, all_source = true;
+        for (const auto& s : samples) {
+          if (s.face < 0)
+            all_source = false;
+          else if (flags[s.face])
+            touches = true;
+        }
+        for (size_t i = 0; i < disc.faces.size() && !touches; ++i) {
+          if (!flags[disc.face_ids[i]]) continue;
+          const auto& f = disc.faces[i];
+          if (std::min({disc.coords[f[0]].norm(), disc.coords[f[1]].norm(),
+                        disc.coords[f[2]].norm()}) <= radius)
+            touches = true;
+        }
+        if (touches) {
+          discs.target_of_vertex[v] = static_cast<int>(discs.target.size());
+          discs.target.push_back(v);
+          target_discs.push_back(std::move(disc));
+          target_samples.push_back(std::move(samples));
+        } else if (all_source) {
+          discs.source_of_vertex[v] = static_cast<int>(discs.source.size());
+          discs.source.push_back(v);
+          discs.source_features.resize(discs.source.size() * stride);
+          disc_features(surface, samples, sampling, radius, param.texels_per_unit,
+                        discs.source_features.data() + (discs.source.size() - 1) * stride);
+        }
+      }
+      auto compute_target_features = [&] {
+        discs.target_features.resize(discs.target.size() * stride);
+        discs.target_valid.resize(discs.target.size() * static_cast<size_t>(discs.samples()));
+        for (size_t t = 0; t < discs.target.size(); ++t) {
+          disc_features(surface, target_samples[t], sampling, radius, param.texels_per_unit,
+                        discs.target_features.data() + t * stride);
+          for (int i = 0; i < discs.samples(); ++i)
+            discs.target_valid[t * discs.samples() + i] = target_samples[t][i].face >= 0;
+        }
+      };
+      compute_target_features();
+      stats.discs_s += seconds_since(t0);
+      if (discs.source.empty() || discs.target.empty()) continue;
+      any_source = true;
+      ++stats.scales;
+      stats.target_discs.push_back(static_cast<int>(discs.target.size()));
+      stats.source_discs.push_back(static_cast<int>(discs.source.size()));
+
+      t0 = Clock::now();
+      NearestNeighbourField nnf;
+      nnf.source.assign(discs.target.size(), -1);
+      for (size_t t = 0; t < discs.target.size(); ++t) {
+        const int q = previous_match[discs.target[t]];
+        if (q >= 0) nnf.source[t] = discs.source_of_vertex[q];
+      }
+      initialise_nnf(discs, nnf, rng);
+      stats.search_s += seconds_since(t0);
+      double previous_energy = std::numeric_limits<double>::infinity();
+      for (int iteration = 0; iteration < options.max_iterations_per_scale; ++iteration) {
+        t0 = Clock::now();
+        patchmatch_surface(discs, topology.vertex_neighbors, nnf, rng, options.search);
+        stats.search_s += seconds_since(t0);
+
+        t0 = Clock::now();
+        std::unordered_map<int, GeodesicDisc> source_discs;
+        VotingProblem problem;
+        problem.mesh = &param.mesh;
+        problem.lab = lab;
+        problem.target_faces = &flags;
+        problem.roi = texels.roi;
+        problem.sigma = static_cast<float>(options.falloff_sigma_fraction * radius);
+        problem.texels_per_unit = static_cast<float>(param.texels_per_unit);
+        for (size_t t = 0; t < discs.target.size(); ++t) {
+          const int q = discs.source[nnf.source[t]];
+          auto it = source_discs.find(q);
+          if (it == source_discs.end())
+            it = source_discs.emplace(q, geodesic_polar_map(mesh, topology, q, radius)).first;
+          problem.discs.push_back(
+              {&target_discs[t], &it->second,
+               static_cast<float>(2.0 * M_PI * nnf.rotation[t] / sampling.angles)});
+        }
+        VoteResult votes;
+        std::string error;
+        if (!active->vote(problem, votes, &error)) {
+          result.warnings.push_back("inpainting: " + active->name() + " voting failed (" + error +
+                                    "); CPU voting");
+          active = &cpu_voter;
+          active->vote(problem, votes, &error);
+        }
+        stats.voter = active->name();
+        stats.vote_s += seconds_since(t0);
+
+        t0 = Clock::now();
+        const int n = texels.size();
+        std::vector<float> weight(static_cast<size_t>(n), 0.0f);
+        std::vector<Eigen::Vector3f> colour(static_cast<size_t>(n)), gx(static_cast<size_t>(n)),
+            gy(static_cast<size_t>(n));
+        for (int t = 0; t < n; ++t) {
+          const cv::Point p = texels.atlas[t] - texels.roi.tl();
+          const float w = votes.weight.at<float>(p);
+          weight[t] = w > 1e-3f ? 1.0f : 0.0f;
+          const cv::Vec3f c = votes.colour.at<cv::Vec3f>(p), x = votes.grad_x.at<cv::Vec3f>(p),
+                          y = votes.grad_y.at<cv::Vec3f>(p);
+          colour[t] = {c[0], c[1], c[2]};
+          gx[t] = {x[0], x[1], x[2]};
+          gy[t] = {y[0], y[1], y[2]};
+        }
+        write_lab(screened_poisson(texels, weight, colour, gx, gy, anchor,
+                                   {options.poisson_gradient_weight, 1e-6f}));
+        stats.poisson_s += seconds_since(t0);
+
+        t0 = Clock::now();
+        compute_target_features();
+        stats.discs_s += seconds_since(t0);
+        t0 = Clock::now();
+        update_nnf_distances(discs, nnf);
+        stats.search_s += seconds_since(t0);
+        const double energy = nnf.energy();
+        stats.energies.push_back(energy);
+        ++stats.iterations;
+        const bool converged =
+            std::abs(previous_energy - energy) < options.energy_tolerance * previous_energy;
+        previous_energy = energy;
+        if (converged) break;
+      }
+      for (size_t t = 0; t < discs.target.size(); ++t)
+        previous_match[discs.target[t]] = discs.source[nnf.source[t]];
+    }
+    if (!any_source)
+      result.warnings.push_back("inpainting: no source discs at any radius; Poisson fill only");
+  }
+
+  for (int t = 0; t < texels.size(); ++t) {
+    const cv::Vec3f c = lab.at<cv::Vec3f>(texels.atlas[t]);
+    param.mesh.texture.at<cv::Vec3b>(texels.atlas[t]) = lab_to_bgr({c[0], c[1], c[2]});
+  }
+  result.mesh = std::move(param.mesh);
+  return result;
+}
+
+}  // namespace cs
