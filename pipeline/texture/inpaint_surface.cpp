@@ -37,6 +37,58 @@ std::string validate(const TexturedMesh& m) {
   return {};
 }
 
+// Texels outside every source face's uv triangle (the old texture of the target, atlas gutters)
+// take the mean of their covered neighbours, a few rings deep, so that bilinear reads of source
+// faces near the target never pick up the unknown texture.
+// Returns the texels it changed.
+std::vector<cv::Point> bleed_source_texels(const TexturedMesh& mesh,
+                                           const std::vector<std::uint8_t>& target, cv::Mat& lab,
+                                           int rings) {
+  std::vector<cv::Point> changed;
+  const int W = lab.cols, H = lab.rows;
+  cv::Mat valid(H, W, CV_8U, cv::Scalar(0));
+  for (int f = 0; f < mesh.num_faces(); ++f) {
+    if (target[f]) continue;
+    std::vector<cv::Point> corners;
+    for (int k = 0; k < 3; ++k) {
+      const int r = mesh.face_uv(f, k);
+      corners.emplace_back(cvRound(mesh.uv(r, 0) * W * 16 - 8),
+                           cvRound((1 - mesh.uv(r, 1)) * H * 16 - 8));
+    }
+    cv::fillConvexPoly(valid, corners, cv::Scalar(255), cv::LINE_8, 4);
+  }
+  // fillConvexPoly also takes texels the edges only graze: drop the outermost ring.
+  cv::erode(valid, valid, cv::Mat());
+  for (int ring = 0; ring < rings; ++ring) {
+    cv::Mat grown;
+    cv::dilate(valid, grown, cv::Mat());
+    cv::Mat next = valid.clone();
+    for (int y = 0; y < H; ++y) {
+      const uchar* g = grown.ptr<uchar>(y);
+      const uchar* v = valid.ptr<uchar>(y);
+      for (int x = 0; x < W; ++x) {
+        if (v[x] || !g[x]) continue;
+        cv::Vec3f sum(0, 0, 0);
+        int count = 0;
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dx = -1; dx <= 1; ++dx) {
+            const int xx = x + dx, yy = y + dy;
+            if (xx < 0 || yy < 0 || xx >= W || yy >= H || !valid.at<uchar>(yy, xx)) continue;
+            sum += lab.at<cv::Vec3f>(yy, xx);
+            ++count;
+          }
+        if (count) {
+          lab.at<cv::Vec3f>(y, x) = sum / static_cast<float>(count);
+          next.at<uchar>(y, x) = 255;
+          changed.emplace_back(x, y);
+        }
+      }
+    }
+    valid = next;
+  }
+  return changed;
+}
+
 }  // namespace
 
 cv::Mat bgr_to_lab(const cv::Mat& bgr) {
@@ -97,6 +149,7 @@ InpaintResult inpaint_surface(const TexturedMesh& input, const InpaintOptions& o
   stats.texels_per_unit = param.texels_per_unit;
 
   cv::Mat lab = bgr_to_lab(param.mesh.texture);
+  const std::vector<cv::Point> bled = bleed_source_texels(param.mesh, flags, lab, 3);
   const SurfaceTexture surface{&param.mesh, lab};
   t0 = Clock::now();
   const TargetTexels texels = target_texels(param, flags, surface);
@@ -286,9 +339,20 @@ InpaintResult inpaint_surface(const TexturedMesh& input, const InpaintOptions& o
       result.warnings.push_back("inpainting: no source discs at any radius; Poisson fill only");
   }
 
-  for (int t = 0; t < texels.size(); ++t) {
-    const cv::Vec3f c = lab.at<cv::Vec3f>(texels.atlas[t]);
-    param.mesh.texture.at<cv::Vec3b>(texels.atlas[t]) = lab_to_bgr({c[0], c[1], c[2]});
+  // The charts, and the bled ring around the source faces (bilinear taps at their edges).
+  std::vector<cv::Point> written = bled;
+  written.insert(written.end(), texels.atlas.begin(), texels.atlas.end());
+  if (!written.empty()) {
+    cv::Mat lab_px(1, static_cast<int>(written.size()), CV_32FC3), bgr_px;
+    for (size_t i = 0; i < written.size(); ++i)
+      lab_px.at<cv::Vec3f>(0, static_cast<int>(i)) = lab.at<cv::Vec3f>(written[i]);
+    cv::cvtColor(lab_px, bgr_px, cv::COLOR_Lab2BGR);
+    for (size_t i = 0; i < written.size(); ++i) {
+      const cv::Vec3f c = bgr_px.at<cv::Vec3f>(0, static_cast<int>(i)) * 255.0f;
+      param.mesh.texture.at<cv::Vec3b>(written[i]) =
+          cv::Vec3b(cv::saturate_cast<uchar>(c[0]), cv::saturate_cast<uchar>(c[1]),
+                    cv::saturate_cast<uchar>(c[2]));
+    }
   }
   result.mesh = std::move(param.mesh);
   return result;

@@ -25,7 +25,7 @@ struct InpaintOptions {
   double radius_max_edges = 6.0;
   double radius_min_edges = 2.0;
   double radius_step_edges = 2.0;
-  int max_iterations_per_scale = 4;
+  int max_iterations_per_scale = 6;
   double energy_tolerance = 0.01;  // stop a scale when the total energy changes less (relative)
   double falloff_sigma_fraction = 0.5;   // voting's Gaussian sigma as a fraction of the radius
   float poisson_gradient_weight = 1.0f;  // lambda of Eq. 12

@@ -106,17 +106,16 @@ TargetTexels target_texels(const TargetParameterization& param,
       if (nb.edge >= 0) {
         const int g = adjacency(nb.face, nb.edge);
         if (g >= 0 && !target_faces[static_cast<size_t>(g)]) {
-          // The same edge point seen from the source face, nudged inside it so that bilinear taps
-          // do not reach texels of the old (unknown) texture across the edge.
+          // The same edge point seen from the source face, nudged just inside it.
           const int a = mesh.mesh.F(nb.face, nb.edge), b = mesh.mesh.F(nb.face, (nb.edge + 1) % 3);
           float bg[3] = {0, 0, 0};
           for (int k = 0; k < 3; ++k) {
             if (mesh.mesh.F(g, k) == a)
-              bg[k] = 0.9f * (1 - nb.t);
+              bg[k] = 0.98f * (1 - nb.t);
             else if (mesh.mesh.F(g, k) == b)
-              bg[k] = 0.9f * nb.t;
+              bg[k] = 0.98f * nb.t;
             else
-              bg[k] = 0.1f;
+              bg[k] = 0.02f;
           }
           lab = source.colour({g, bg[1], bg[2]});
           fixed = 1;

@@ -1,10 +1,13 @@
 #include "pipeline/texture/target_parameterization.h"
 
 #include <Eigen/Geometry>
+#include <Eigen/SVD>
 #include <Eigen/Sparse>
+#include <Eigen/SparseCholesky>
 #include <Eigen/SparseLU>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <deque>
 #include <numeric>
@@ -162,6 +165,113 @@ double corner_area(const Eigen::MatrixXd& c, Eigen::Index r) {
          ((c(r, 2) - c(r, 0)) * (c(r, 5) - c(r, 1)) - (c(r, 4) - c(r, 0)) * (c(r, 3) - c(r, 1)));
 }
 
+// As-rigid-as-possible relaxation with a free boundary (Liu et al. 2008, local/global), started
+// from the Tutte map: evens out the texel density that a circle boundary squeezes. Returns the
+// relaxed corners, or the input when a face would flip (the Tutte map is kept then).
+Eigen::MatrixXd arap_relax(const Eigen::MatrixX3d& V, const Eigen::MatrixX3i& F,
+                           const std::vector<int>& faces, const Eigen::MatrixXd& tutte,
+                           int iterations) {
+  const Eigen::Index nf = static_cast<Eigen::Index>(faces.size());
+  if (nf < 2 || iterations <= 0) return tutte;
+  std::unordered_map<int, int> local;
+  std::vector<int> global;
+  for (int f : faces)
+    for (int k = 0; k < 3; ++k)
+      if (local.emplace(F(f, k), static_cast<int>(global.size())).second) global.push_back(F(f, k));
+  const int n = static_cast<int>(global.size());
+  Eigen::MatrixX2d U(n, 2);
+  for (Eigen::Index r = 0; r < nf; ++r)
+    for (int k = 0; k < 3; ++k)
+      U.row(local[F(faces[r], k)]) << tutte(r, 2 * k), tutte(r, 2 * k + 1);
+  // Per face: isometric 2D corners and cotangent weights of the edge opposite each corner.
+  std::vector<std::array<Eigen::Vector2d, 3>> iso(static_cast<size_t>(nf));
+  std::vector<std::array<double, 3>> cot(static_cast<size_t>(nf));
+  for (Eigen::Index r = 0; r < nf; ++r) {
+    const Eigen::Vector3d a = V.row(F(faces[r], 0)), b = V.row(F(faces[r], 1)),
+                          c = V.row(F(faces[r], 2));
+    const Eigen::Vector3d e1 = b - a, e2 = c - a;
+    const double l1 = std::max(e1.norm(), 1e-12);
+    const Eigen::Vector3d x = e1 / l1;
+    const Eigen::Vector3d nrm = e1.cross(e2);
+    const Eigen::Vector3d y = nrm.cross(x).normalized();
+    iso[r] = {Eigen::Vector2d::Zero(), Eigen::Vector2d(l1, 0),
+              Eigen::Vector2d(e2.dot(x), e2.dot(y))};
+    for (int k = 0; k < 3; ++k) {
+      const Eigen::Vector2d p = iso[r][k], q = iso[r][(k + 1) % 3], o = iso[r][(k + 2) % 3];
+      const Eigen::Vector2d u = p - o, v = q - o;
+      const double cross = std::abs(u.x() * v.y() - u.y() * v.x());
+      cot[r][k] = std::clamp(u.dot(v) / std::max(cross, 1e-12), -5.0, 50.0);  // edge (k, k+1)
+    }
+  }
+  // Global matrix: cotangent Laplacian, a tiny diagonal term fixing the translation.
+  std::vector<Eigen::Triplet<double>> triplets;
+  for (Eigen::Index r = 0; r < nf; ++r)
+    for (int k = 0; k < 3; ++k) {
+      const int i = local[F(faces[r], k)], j = local[F(faces[r], (k + 1) % 3)];
+      const double w = std::max(cot[r][k], 1e-6);
+      triplets.emplace_back(i, i, w);
+      triplets.emplace_back(j, j, w);
+      triplets.emplace_back(i, j, -w);
+      triplets.emplace_back(j, i, -w);
+    }
+  for (int i = 0; i < n; ++i) triplets.emplace_back(i, i, 1e-8);
+  Eigen::SparseMatrix<double> A(n, n);
+  A.setFromTriplets(triplets.begin(), triplets.end());
+  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver(A);
+  if (solver.info() != Eigen::Success) return tutte;
+  // Start at the 3D scale.
+  double area3 = 0, area2 = 0;
+  for (Eigen::Index r = 0; r < nf; ++r) {
+    const auto& t = iso[r];
+    area3 += 0.5 * std::abs((t[1] - t[0]).x() * (t[2] - t[0]).y() -
+                            (t[2] - t[0]).x() * (t[1] - t[0]).y());
+    area2 += std::abs(corner_area(tutte, r));
+  }
+  U *= std::sqrt(area3 / std::max(area2, 1e-300));
+  for (int it = 0; it < iterations; ++it) {
+    std::vector<Eigen::Matrix2d> rotations(static_cast<size_t>(nf));
+    for (Eigen::Index r = 0; r < nf; ++r) {
+      Eigen::Matrix2d S = Eigen::Matrix2d::Zero();
+      for (int k = 0; k < 3; ++k) {
+        const int i = local[F(faces[r], k)], j = local[F(faces[r], (k + 1) % 3)];
+        const Eigen::Vector2d du = (U.row(i) - U.row(j)).transpose(),
+                              dx = iso[r][k] - iso[r][(k + 1) % 3];
+        S += std::max(cot[r][k], 1e-6) * du * dx.transpose();
+      }
+      Eigen::JacobiSVD<Eigen::Matrix2d> svd(S, Eigen::ComputeFullU | Eigen::ComputeFullV);
+      Eigen::Matrix2d R = svd.matrixU() * svd.matrixV().transpose();
+      if (R.determinant() < 0) {
+        Eigen::Matrix2d Uf = svd.matrixU();
+        Uf.col(1) *= -1;
+        R = Uf * svd.matrixV().transpose();
+      }
+      rotations[r] = R;
+    }
+    Eigen::MatrixX2d rhs = Eigen::MatrixX2d::Zero(n, 2);
+    for (Eigen::Index r = 0; r < nf; ++r)
+      for (int k = 0; k < 3; ++k) {
+        const int i = local[F(faces[r], k)], j = local[F(faces[r], (k + 1) % 3)];
+        const Eigen::Vector2d b =
+            std::max(cot[r][k], 1e-6) * rotations[r] * (iso[r][k] - iso[r][(k + 1) % 3]);
+        rhs.row(i) += b.transpose();
+        rhs.row(j) -= b.transpose();
+      }
+    rhs += 1e-8 * U;
+    const Eigen::MatrixX2d next = solver.solve(rhs);
+    if (solver.info() != Eigen::Success || !next.allFinite()) return tutte;
+    U = next;
+  }
+  Eigen::MatrixXd out(nf, 6);
+  for (Eigen::Index r = 0; r < nf; ++r)
+    for (int k = 0; k < 3; ++k) {
+      out(r, 2 * k) = U(local[F(faces[r], k)], 0);
+      out(r, 2 * k + 1) = U(local[F(faces[r], k)], 1);
+    }
+  for (Eigen::Index r = 0; r < nf; ++r)
+    if (corner_area(out, r) <= 0) return tutte;  // a flip: keep the bijective Tutte map
+  return out;
+}
+
 // Shelf packing of (w, h) boxes into width x height; false when they do not fit.
 bool shelf_pack(const std::vector<cv::Size>& sizes, int width, int height,
                 std::vector<cv::Point>& origins, int& used_height) {
@@ -273,6 +383,8 @@ TargetParameterization parameterize_target(const TexturedMesh& input,
     Chart c;
     c.faces = patch;
     c.corners = tutte_chart(V, F, adjacency, patch);
+    if (c.corners.rows() > 0)
+      c.corners = arap_relax(V, F, patch, c.corners, options.arap_iterations);
     if (c.corners.rows() == 0) {
       // Not a disc after all (should not happen); fall back to one chart per face.
       for (int f : patch) {

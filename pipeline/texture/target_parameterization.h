@@ -19,7 +19,9 @@ struct TargetParameterizationOptions {
   // faces near the chart boundary; 1.0 would size the chart for the worst sliver).
   double coverage_quantile = 0.95;
   int max_chart_faces = 6000;  // larger disc patches are split (Tutte distortion grows with size)
-  int padding = 4;             // texels between charts and around them (bilinear taps, gutters)
+  int padding = 4;
+  // ARAP iterations after Tutte (free boundary); a result with a flipped face is discarded.
+  int arap_iterations = 10;  // texels between charts and around them (bilinear taps, gutters)
 };
 
 struct TargetChart {
@@ -38,7 +40,8 @@ struct TargetParameterization {
 
 // Splits the flagged faces (faces.size() == #F, nonzero = in the target) into topological discs,
 // maps each by Tutte's embedding with mean-value weights onto a circle (bijective by Tutte's
-// theorem, hence locally injective) and packs the charts into free_rect (atlas texels). An empty
+// theorem, hence locally injective), relaxes it by free-boundary ARAP when that flips no face (so
+// the density is even), and packs the charts into free_rect (atlas texels). An empty
 // free_rect grows the atlas at the bottom instead (other uvs are remapped to keep their texels).
 // When the charts do not fit, the density is lowered and a warning says so.
 TargetParameterization parameterize_target(const TexturedMesh& input,

@@ -9,6 +9,7 @@
 #include <Eigen/Geometry>
 
 #include <cmath>
+#include <numeric>
 
 namespace cs {
 namespace {
@@ -74,6 +75,33 @@ TEST(DiscFeatures, SamplesCoverTheDiscAtTheirRadii) {
         EXPECT_NEAR(geodesic, radius * k / sampling.radii, 0.4 * topology.mean_edge);
       }
   }
+}
+
+TEST(TargetParameterization, ChartsAreInjectiveAndDoNotOverlap) {
+  cv::Rect free_rect;
+  const TexturedMesh baked = bake(icosphere(4, 100), stripes({0, 0, 1}, 16), 512, 128, &free_rect);
+  const int W = baked.texture.cols, H = baked.texture.rows;
+  cv::Mat cover(H, W, CV_32S, cv::Scalar(0));
+  std::vector<int> all(static_cast<size_t>(baked.num_faces()));
+  std::iota(all.begin(), all.end(), 0);
+  for_each_texel(baked, all, [&](int x, int y, int, float, float) { ++cover.at<int>(y, x); });
+  int overlapping = 0, flipped = 0;
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) overlapping += cover.at<int>(y, x) > 1;
+  for (int f = 0; f < baked.num_faces(); ++f) {
+    const Eigen::Vector2d a = baked.uv.row(baked.face_uv(f, 0)),
+                          b = baked.uv.row(baked.face_uv(f, 1)),
+                          c = baked.uv.row(baked.face_uv(f, 2));
+    flipped += ((b - a).x() * (c - a).y() - (c - a).x() * (b - a).y()) <= 0;
+  }
+  EXPECT_EQ(flipped, 0);
+  EXPECT_LT(overlapping, 20);  // texel centres exactly on shared edges only
+  for (int f = 0; f < baked.num_faces(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      const double v = baked.uv(baked.face_uv(f, k), 1);
+      EXPECT_GT((1 - v) * H, 0);
+      EXPECT_LT((1 - v) * H, free_rect.y);  // charts stay out of the free rows
+    }
 }
 
 }  // namespace
