@@ -27,3 +27,8 @@ if(TARGET cs_pipeline AND TARGET cs_modeling_ground_truth)
   cs_add_benchmark(modeling_bench SOURCES modeling_bench.cpp
                    LIBS cs_pipeline cs_modeling_ground_truth)
 endif()
+
+# Surface inpainting (issue #4); its generated character lives with the inpainting tests.
+if(TARGET cs_pipeline AND TARGET cs_inpaint_test_util)
+  cs_add_benchmark(inpaint_bench SOURCES inpaint_bench.cpp LIBS cs_inpaint_test_util)
+endif()

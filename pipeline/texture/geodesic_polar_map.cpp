@@ -31,8 +31,7 @@ GeodesicDisc geodesic_polar_map(const TriMesh& mesh, const SurfaceTopology& topo
   if (local.size() != static_cast<size_t>(V.rows()))
     local.assign(static_cast<size_t>(V.rows()), -1);
 
-  // Edge-path distances overestimate geodesics (zigzags, up to ~15%): keep enough rim.
-  const double limit = 1.15 * radius + topology.mean_edge;
+  const double limit = radius + 1.5 * topology.mean_edge;  // whole faces across the rim
   struct Node {
     double dist;
     int parent;  // local index, -1 for the centre
@@ -72,23 +71,26 @@ GeodesicDisc geodesic_polar_map(const TriMesh& mesh, const SurfaceTopology& topo
     order.push_back(q);
     const int vq = disc.vertices[q];
     if (nodes[q].parent >= 0) {
-      // U(q) = U(parent) + log_parent(q) in the parent's transported frame.
-      const int p = nodes[q].parent, vp = disc.vertices[p];
-      const Eigen::Vector3d np = topology.normals.row(vp);
-      const Eigen::Vector3d delta = V.row(vq) - V.row(vp);
-      Eigen::Vector3d tangent = delta - delta.dot(np) * np;
-      const double tn = tangent.norm();
-      if (tn > 1e-15) tangent *= delta.norm() / tn;
-      const Eigen::Vector3d e1 = nodes[p].e1, e2 = np.cross(e1);
-      disc.coords[q] = disc.coords[p] + Eigen::Vector2f(static_cast<float>(tangent.dot(e1)),
-                                                        static_cast<float>(tangent.dot(e2)));
+      // Transport the parent's frame onto q's tangent plane.
       const Eigen::Vector3d nq = topology.normals.row(vq);
+      const Eigen::Vector3d e1 = nodes[nodes[q].parent].e1;
       Eigen::Vector3d e = e1 - e1.dot(nq) * nq;
       nodes[q].e1 =
           e.norm() > 1e-12 ? Eigen::Vector3d(e.normalized()) : Eigen::Vector3d(nq.unitOrthogonal());
     }
+    // Relax the neighbours with the exponential-map estimate U(w) = U(q) + log_q(w) (in q's
+    // frame) and its length as the distance: closer to the geodesic than summed edge lengths.
+    const Eigen::Vector3d nq = topology.normals.row(vq);
+    const Eigen::Vector3d e1 = nodes[q].e1, e2 = nq.cross(e1);
     for (int w : topology.vertex_neighbors[vq]) {
-      const double nd = d + (V.row(w) - V.row(vq)).norm();
+      const Eigen::Vector3d delta = V.row(w) - V.row(vq);
+      Eigen::Vector3d tangent = delta - delta.dot(nq) * nq;
+      const double tn = tangent.norm();
+      if (tn > 1e-15) tangent *= delta.norm() / tn;
+      const Eigen::Vector2f u =
+          disc.coords[q] +
+          Eigen::Vector2f(static_cast<float>(tangent.dot(e1)), static_cast<float>(tangent.dot(e2)));
+      const double nd = std::max(static_cast<double>(u.norm()), d);
       if (nd > limit) continue;
       const int lw = node_of(w);
       if (static_cast<int>(disc.coords.size()) <= lw)
@@ -96,6 +98,7 @@ GeodesicDisc geodesic_polar_map(const TriMesh& mesh, const SurfaceTopology& topo
       if (nodes[lw].done || nd >= nodes[lw].dist) continue;
       nodes[lw].dist = nd;
       nodes[lw].parent = q;
+      disc.coords[lw] = u;
       heap.emplace(nd, lw);
     }
   }

@@ -1,6 +1,7 @@
 // Geodesic polar maps (paper section 5.1; Melvaer and Reimers 2012): local geodesic-preserving
 // 2D coordinates around a vertex, here by the discrete exponential map (Schmidt et al. 2006):
-// Dijkstra over edges with the tangent frame transported along the shortest-path tree.
+// Dijkstra ordered by the map's own distance estimate |U|, the tangent frame transported along
+// the shortest-path tree.
 #pragma once
 
 #include "pipeline/core/mesh.h"
@@ -32,7 +33,7 @@ struct GeodesicDisc {
 };
 
 // The disc around `center` with local coordinates out to `radius` (vertices up to
-// radius (x 1.15, for edge-path overestimates) + one edge are kept so that faces crossing the rim
+// radius + 1.5 edges are kept so that faces crossing the rim
 // are whole). The tangent frame's first axis is the projection of the first neighbour's edge: an
 // arbitrary but fixed choice, which the rotation-invariant distance makes irrelevant.
 GeodesicDisc geodesic_polar_map(const TriMesh& mesh, const SurfaceTopology& topology, int center,

@@ -8,20 +8,13 @@
 #include <opencv2/imgproc.hpp>
 
 #include <cstdio>
+#include <cstdlib>
 #include <string>
 
 using namespace cs;
 using namespace cs::testing;
 
 namespace {
-
-struct Scene {
-  std::string name;
-  TriMesh mesh;
-  ColourField field;
-  Eigen::Vector3d hole_center, view;
-  double hole_radius;
-};
 
 void label(cv::Mat& image, const std::string& text) {
   cv::putText(image, text, {8, 22}, cv::FONT_HERSHEY_SIMPLEX, 0.6, cv::Scalar::all(0), 2);
@@ -36,27 +29,20 @@ int main(int argc, char** argv) {
   }
   const std::string out = argv[1];
   const std::string only = argc > 2 ? argv[2] : "";
-  std::vector<Scene> scenes;
-  const TriMesh sphere = icosphere(5, 100);
-  scenes.push_back({"sphere_stripes", sphere, stripes({0, 0, 1}, 16), {100, 0, 0}, {1, 0, 0}, 38});
-  scenes.push_back({"sphere_spots", sphere, spots(22, 6), {0, 100, 0}, {0, 1, 0}, 38});
-  const TriMesh ring = torus(160, 56, 100, 40);
-  scenes.push_back({"torus_stripes", ring, stripes({1, 1, 0}, 16), {0, 140, 0}, {0, 1, 0.3}, 36});
-  scenes.push_back({"torus_spots", ring, spots(22, 6), {0, 0, 40}, {0, 0.2, 1}, 40});
-  const TriMesh blob = creature_blob(5, 80);
-  scenes.push_back({"creature_stripes", blob, stripes({1, 0.3, 0}, 16), {0, 0, 72}, {0, 0, 1}, 36});
-  scenes.push_back({"creature_spots", blob, spots(22, 6), {0, 0, 72}, {0, 0, 1}, 36});
+  const std::vector<InpaintScene> scenes = inpaint_scenes();
   std::printf("%-18s %7s %7s %9s %9s %8s %8s %8s %9s\n", "scene", "area%", "texels", "PSNR_poi",
               "PSNR_inp", "SSIM_poi", "SSIM_inp", "seam/src", "time_s");
   for (const auto& s : scenes) {
     if (!only.empty() && s.name != only) continue;
     cv::Rect free_rect;
-    TexturedMesh truth = bake(s.mesh, s.field, 1024, 256, &free_rect);
+    TexturedMesh truth = bake(s.mesh, s.field, 512, 128, &free_rect);
     TexturedMesh holed = truth;
     holed.texture = truth.texture.clone();
     cut_hole(holed, s.hole_center, s.hole_radius);
     InpaintOptions options;
     options.free_rect = free_rect;
+    if (const char* w = std::getenv("CS_INPAINT_GRADIENT_WEIGHT"))
+      options.poisson_gradient_weight = std::stof(w);
     options.poisson_only = true;
     CpuDiscVoter cpu;
     const InpaintResult poisson = inpaint_surface(holed, options, &cpu);
@@ -65,6 +51,11 @@ int main(int argc, char** argv) {
     const RegionQuality qp = region_quality(poisson.mesh, s.field),
                         qi = region_quality(inpainted.mesh, s.field);
     const SeamMeasure seam = seam_gradient(inpainted.mesh);
+    TexturedMesh truth_flagged = truth;
+    truth_flagged.ill_textured = holed.ill_textured;
+    const SeamMeasure truth_seam = seam_gradient(truth_flagged);
+    std::printf("  seam: inpainted %.2f / %.2f, ground truth %.2f / %.2f\n", seam.boundary,
+                seam.source, truth_seam.boundary, truth_seam.source);
     const auto& st = inpainted.stats;
     std::printf(
         "%-18s %7.2f %7d %9.2f %9.2f %8.3f %8.3f %8.2f %9.2f  (discs %.2f search %.2f vote %.2f "

@@ -10,6 +10,7 @@
 #include <Eigen/Geometry>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <complex>
 #include <map>
@@ -102,8 +103,56 @@ TriMesh torus(int major_segments, int minor_segments, double major_radius, doubl
   return m;
 }
 
+TriMesh cube_sphere(int n, double radius) {
+  std::vector<Eigen::Vector3d> v;
+  std::map<std::array<long, 3>, int> index;  // welds the cube's shared edges
+  std::vector<Eigen::Vector3i> f;
+  auto vertex = [&](const Eigen::Vector3d& p) {
+    const std::array<long, 3> key = {std::lround(p.x() * 1e6), std::lround(p.y() * 1e6),
+                                     std::lround(p.z() * 1e6)};
+    const auto it = index.find(key);
+    if (it != index.end()) return it->second;
+    v.push_back(p);
+    return index[key] = static_cast<int>(v.size()) - 1;
+  };
+  for (int axis = 0; axis < 3; ++axis)
+    for (int side : {-1, 1}) {
+      std::vector<int> grid;
+      for (int i = 0; i <= n; ++i)
+        for (int j = 0; j <= n; ++j) {
+          Eigen::Vector3d p;
+          p[axis] = side;
+          p[(axis + 1) % 3] = -1 + 2.0 * i / n;
+          p[(axis + 2) % 3] = -1 + 2.0 * j / n;
+          grid.push_back(vertex(p));
+        }
+      for (int i = 0; i < n; ++i)
+        for (int j = 0; j < n; ++j) {
+          const int a = grid[i * (n + 1) + j], b = grid[(i + 1) * (n + 1) + j],
+                    c = grid[(i + 1) * (n + 1) + j + 1], d = grid[i * (n + 1) + j + 1];
+          f.push_back(side > 0 ? Eigen::Vector3i(a, b, c) : Eigen::Vector3i(a, c, b));
+          f.push_back(side > 0 ? Eigen::Vector3i(a, c, d) : Eigen::Vector3i(a, d, c));
+        }
+    }
+  TriMesh m;
+  m.V.resize(static_cast<Eigen::Index>(v.size()), 3);
+  m.F.resize(static_cast<Eigen::Index>(f.size()), 3);
+  for (size_t i = 0; i < v.size(); ++i)
+    m.V.row(static_cast<Eigen::Index>(i)) = radius * v[i].normalized();
+  for (size_t i = 0; i < f.size(); ++i) m.F.row(static_cast<Eigen::Index>(i)) = f[i];
+  // Each face's orientation per side is fixed by the winding above; make all agree outward.
+  for (int i = 0; i < m.F.rows(); ++i) {
+    const Eigen::Vector3d a = m.V.row(m.F(i, 0)), b = m.V.row(m.F(i, 1)), c = m.V.row(m.F(i, 2));
+    if ((b - a).cross(c - a).dot(a + b + c) < 0) std::swap(m.F(i, 1), m.F(i, 2));
+  }
+  return m;
+}
+
 TriMesh creature_blob(int subdivisions, double radius) {
-  TriMesh m = icosphere(subdivisions, 1.0);
+  return creature_shape(icosphere(subdivisions, 1.0), radius);
+}
+
+TriMesh creature_shape(TriMesh m, double radius) {
   const Eigen::Vector3d head = Eigen::Vector3d(0.8, 0.6, 0).normalized();
   const std::vector<Eigen::Vector3d> legs = {Eigen::Vector3d(0.6, -0.8, 0.5).normalized(),
                                              Eigen::Vector3d(0.6, -0.8, -0.5).normalized(),
@@ -139,14 +188,7 @@ ColourField spots(double spacing, double spot_radius) {
       for (int dy = -1; dy <= 1; ++dy)
         for (int dz = -1; dz <= 1; ++dz) {
           const Eigen::Vector3d c = cell + Eigen::Vector3d(dx, dy, dz);
-          // Deterministic jitter per lattice cell.
-          const double h = std::sin(c.dot(Eigen::Vector3d(12.9898, 78.233, 37.719))) * 43758.5453;
-          const Eigen::Vector3d jitter(h - std::floor(h), std::fmod(h * 1.7, 1.0),
-                                       std::fmod(h * 2.3, 1.0));
-          const Eigen::Vector3d centre =
-              (c + Eigen::Vector3d::Constant(0.5) +
-               0.5 * (jitter.cwiseAbs() - Eigen::Vector3d::Constant(0.5))) *
-              spacing;
+          const Eigen::Vector3d centre = (c + Eigen::Vector3d::Constant(0.5)) * spacing;
           best = std::min(best, (p - centre).norm());
         }
     const double t = 0.5 + 0.5 * std::tanh((spot_radius - best) / (0.08 * spot_radius));
@@ -360,6 +402,40 @@ SeamMeasure seam_gradient(const TexturedMesh& result) {
     }
   }
   return {nb ? boundary / nb : 0, ns ? source / ns : 0};
+}
+
+std::vector<InpaintScene> inpaint_scenes() {
+  const TriMesh sphere = icosphere(4, 100), ring = torus(96, 32, 100, 40),
+                blob = creature_blob(4, 80);
+  const Eigen::Vector3d across_z(0, 0.3, 1), across_x(1, 0.3, 0);
+  const double period = 24;
+  return {{"sphere_stripes",
+           sphere,
+           stripes(across_z, period),
+           {100, 0, 0},
+           40,
+           {1, 0, 0},
+           across_z,
+           period},
+          {"sphere_spots", sphere, spots(30, 8), {0, 100, 0}, 40, {0, 1, 0}},
+          {"torus_stripes",
+           ring,
+           stripes(across_z, period),
+           {0, 140, 0},
+           38,
+           {0, 1, 0.3},
+           across_z,
+           period},
+          {"torus_spots", ring, spots(30, 8), {100, 0, 40}, 40, {0.3, 0, 1}},
+          {"creature_stripes",
+           blob,
+           stripes(across_x, period),
+           {0, 0, 72},
+           38,
+           {0, 0, 1},
+           across_x,
+           period},
+          {"creature_spots", blob, spots(22, 6), {0, 0, 72}, 38, {0, 0, 1}}};
 }
 
 cv::Mat render_view(const TexturedMesh& mesh, const Eigen::Vector3d& view_dir, int size) {

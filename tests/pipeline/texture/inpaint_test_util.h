@@ -8,6 +8,7 @@
 #include <opencv2/core.hpp>
 
 #include <functional>
+#include <string>
 #include <vector>
 
 namespace cs::testing {
@@ -19,10 +20,15 @@ TriMesh icosphere(int subdivisions, double radius);
 TriMesh torus(int major_segments, int minor_segments, double major_radius, double minor_radius);
 // A sphere stretched into a body with a head bump and four stubby legs (closed, genus 0).
 TriMesh creature_blob(int subdivisions, double radius);
+// The same shape from any unit sphere mesh (e.g. cube_sphere for vertex counts between levels).
+TriMesh creature_shape(TriMesh unit_sphere, double radius);
+// A normalised cube, n x n quads per side, projected to the sphere: 6 n^2 + 2 vertices.
+TriMesh cube_sphere(int n, double radius);
 
 // Stripes across `direction` with the given period (drawing-frame units), soft edges.
 ColourField stripes(const Eigen::Vector3d& direction, double period);
-// Round spots of `spot_radius` on a jittered 3D lattice of spacing `spacing`.
+// Round spots of `spot_radius` centred on a regular 3D lattice of spacing `spacing` (a pattern
+// that the surroundings of a hole predict, so that ground truth can judge the fill).
 ColourField spots(double spacing, double spot_radius);
 
 // Bakes `field` into a size x size atlas; charts fill the top rows, leaving `free_rows` at the
@@ -62,6 +68,20 @@ struct SeamMeasure {
   double source = 0;
 };
 SeamMeasure seam_gradient(const TexturedMesh& result);
+
+// The quality scenes (sphere, torus, creature x stripes, spots): a surface, a known texture, the
+// hole to cut and a view direction onto it. Shared by the tests and the docs images.
+struct InpaintScene {
+  std::string name;
+  TriMesh mesh;
+  ColourField field;
+  Eigen::Vector3d hole_center;
+  double hole_radius;
+  Eigen::Vector3d view;
+  Eigen::Vector3d stripe_direction = Eigen::Vector3d::Zero();  // zero for spots
+  double stripe_period = 0;
+};
+std::vector<InpaintScene> inpaint_scenes();
 
 // Orthographic view along -view_dir (BGR image), texture-mapped, for the docs images.
 cv::Mat render_view(const TexturedMesh& mesh, const Eigen::Vector3d& view_dir, int size);
