@@ -1,6 +1,7 @@
 // Stage-level tests for surface inpainting: geodesic polar maps, disc features and distance,
 // target parameterisation, Poisson solves and CPU voting.
 #include "pipeline/texture/disc_features.h"
+#include "pipeline/texture/disc_voting.h"
 #include "pipeline/texture/geodesic_polar_map.h"
 #include "pipeline/texture/inpaint_surface.h"
 #include "tests/pipeline/texture/inpaint_test_util.h"
@@ -8,6 +9,7 @@
 #include <gtest/gtest.h>
 #include <Eigen/Geometry>
 
+#include <algorithm>
 #include <cmath>
 #include <numeric>
 
@@ -102,6 +104,100 @@ TEST(TargetParameterization, ChartsAreInjectiveAndDoNotOverlap) {
       EXPECT_GT((1 - v) * H, 0);
       EXPECT_LT((1 - v) * H, free_rect.y);  // charts stay out of the free rows
     }
+}
+
+// Votes the disc at `q` (matched by the rotation-invariant distance) onto the faces of the disc
+// at `p`, and returns the mean L*a*b* error of the voted texels against the baked texture.
+double vote_error(const TexturedMesh& baked, int p, int q, int* rotation_out) {
+  const SurfaceTopology topology = surface_topology(baked.mesh);
+  const double radius = 5 * topology.mean_edge;
+  const GeodesicDisc dp = geodesic_polar_map(baked.mesh, topology, p, radius);
+  const GeodesicDisc dq = geodesic_polar_map(baked.mesh, topology, q, radius);
+  const cv::Mat lab = bgr_to_lab(baked.texture);
+  const SurfaceTexture texture{&baked, lab};
+  const DiscSampling sampling;
+  std::vector<float> fp(static_cast<size_t>(sampling.angles * sampling.radii * 5)), fq(fp.size());
+  disc_features(texture, disc_sample_points(dp, sampling), sampling, radius, 1.0, fp.data());
+  disc_features(texture, disc_sample_points(dq, sampling), sampling, radius, 1.0, fq.data());
+  int rotation = 0;  // by the feature distance unless *rotation_out >= 0 forces one
+  disc_distance(fq.data(), fp.data(), nullptr, sampling, 1e30f, &rotation);
+  if (rotation_out && *rotation_out >= 0) rotation = *rotation_out;  // forced rotation
+  if (rotation_out) *rotation_out = rotation;
+  std::vector<std::uint8_t> target(static_cast<size_t>(baked.num_faces()), 0);
+  for (int f : dp.face_ids) target[f] = 1;
+  VotingProblem problem;
+  problem.mesh = &baked;
+  problem.lab = lab;
+  problem.target_faces = &target;
+  problem.roi = cv::Rect(0, 0, lab.cols, lab.rows);
+  problem.discs.push_back({&dp, &dq, static_cast<float>(2 * M_PI * rotation / sampling.angles)});
+  problem.sigma = static_cast<float>(radius / 2);
+  problem.texels_per_unit = 2.0f;
+  CpuDiscVoter voter;
+  VoteResult votes;
+  std::string error;
+  EXPECT_TRUE(voter.vote(problem, votes, &error)) << error;
+  double sum = 0;
+  int n = 0;
+  for (int y = 0; y < lab.rows; ++y)
+    for (int x = 0; x < lab.cols; ++x) {
+      if (votes.weight.at<float>(y, x) < 0.2f) continue;  // the rim, where few texels vote
+      sum += cv::norm(votes.colour.at<cv::Vec3f>(y, x) - lab.at<cv::Vec3f>(y, x));
+      ++n;
+    }
+  EXPECT_GT(n, 100);
+  return n ? sum / n : 1e9;
+}
+
+TEST(CpuDiscVoting, ReproducesTheTextureThroughARotatedMatch) {
+  // Stripes across z: every disc on the equator looks the same up to a rotation.
+  const TriMesh sphere = icosphere(4, 100);
+  cv::Rect free_rect;
+  const TexturedMesh baked = bake(sphere, stripes({0, 0, 1}, 30), 512, 0, &free_rect);
+  // Two vertices on the equator (z = 0 exactly) a quarter turn apart.
+  int p = -1, q = -1;
+  double best_p = 1e9, best_q = 1e9;
+  for (int v = 0; v < sphere.V.rows(); ++v) {
+    if (std::abs(sphere.V(v, 2)) > 1e-9) continue;
+    const double dp = (sphere.V.row(v) - Eigen::RowVector3d(100, 0, 0)).norm();
+    const double dq = (sphere.V.row(v) - Eigen::RowVector3d(0, 100, 0)).norm();
+    if (dp < best_p) best_p = dp, p = v;
+    if (dq < best_q) best_q = dq, q = v;
+  }
+  ASSERT_GE(p, 0);
+  ASSERT_NE(p, q);
+  EXPECT_LT(vote_error(baked, p, p, nullptr), 2.0);  // the disc onto itself: bilinear error only
+  // Through another disc: the rotation the feature distance picks must be the one whose vote
+  // reproduces the texture best (a sign or mirror slip in voting picks a wrong one), and clearly
+  // so. The residual is the 2 pi / 16 quantisation of the angle.
+  int chosen = -1;
+  vote_error(baked, p, q, &chosen);
+  std::vector<double> errors;
+  for (int l = 0; l < 16; ++l) {
+    int r = l;
+    errors.push_back(vote_error(baked, p, q, &r));
+  }
+  const int best =
+      static_cast<int>(std::min_element(errors.begin(), errors.end()) - errors.begin());
+  EXPECT_EQ(best, chosen);
+  std::vector<double> sorted = errors;
+  std::sort(sorted.begin(), sorted.end());
+  EXPECT_LT(errors[chosen], 0.4 * sorted[8]);
+}
+
+TEST(DiscFeatures, DistanceIsRotationInvariant) {
+  const DiscSampling sampling;
+  const int n = sampling.angles, m = sampling.radii;
+  std::vector<float> a(static_cast<size_t>(n * m * 5)), b(a.size());
+  for (size_t i = 0; i < a.size(); ++i) a[i] = static_cast<float>(std::sin(0.37 * i) * 20);
+  const int shift = 5;  // b(theta_j) = a(theta_j + shift)
+  for (int j = 0; j < n; ++j)
+    for (int k = 0; k < m * 5; ++k) b[(j * m) * 5 + k] = a[(((j + shift) % n) * m) * 5 + k];
+  int rotation = -1;
+  EXPECT_NEAR(disc_distance(a.data(), b.data(), nullptr, sampling, 1e30f, &rotation), 0.0f, 1e-4f);
+  EXPECT_EQ(rotation, shift);
+  // Early exit: a bound below the true distance returns a value above the bound.
+  EXPECT_GT(disc_distance(a.data(), a.data() + 5, nullptr, sampling, 1.0f, nullptr), 1.0f);
 }
 
 }  // namespace
