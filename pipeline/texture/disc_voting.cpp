@@ -67,6 +67,9 @@ bool CpuDiscVoter::vote(const VotingProblem& problem, VoteResult& result, std::s
     const float radius = static_cast<float>(dst.radius);
     const int size = static_cast<int>(std::ceil(2 * radius / h)) + 2;
     const float origin = -0.5f * static_cast<float>(size) * h;  // local coordinate of pixel edge 0
+    // Target texels read within the radius, their +x/+y taps and bilinear footprint a few pixels
+    // out.
+    const float reach2 = (radius + 4 * h) * (radius + 4 * h);
     inter_c.create(size, size, CV_32FC3);
     inter_c.setTo(cv::Scalar::all(0));
     inter_w.create(size, size, CV_32F);
@@ -88,10 +91,11 @@ bool CpuDiscVoter::vote(const VotingProblem& problem, VoteResult& result, std::s
       const Eigen::Vector2f t2 = texel_of(mesh, mesh.face_uv(face, 2), W, H);
       rasterise(turned[f[0]], turned[f[1]], turned[f[2]], 0, 0, size, size,
                 [&](int x, int y, float b0, float b1, float b2) {
-                  const Eigen::Vector2f t = b0 * t0 + b1 * t1 + b2 * t2;
-                  const Eigen::Vector3f c = bilinear_lab(problem.lab, t.x(), t.y());
                   const float lx = origin + (static_cast<float>(x) + 0.5f) * h;
                   const float ly = origin + (static_cast<float>(y) + 0.5f) * h;
+                  if (lx * lx + ly * ly > reach2) return;  // never read: outside the disc
+                  const Eigen::Vector2f t = b0 * t0 + b1 * t1 + b2 * t2;
+                  const Eigen::Vector3f c = bilinear_lab(problem.lab, t.x(), t.y());
                   const float w = std::exp(-(lx * lx + ly * ly) * inv_two_sigma2);
                   inter_c.at<cv::Vec3f>(y, x) = cv::Vec3f(c[0] * w, c[1] * w, c[2] * w);
                   inter_w.at<float>(y, x) = w;

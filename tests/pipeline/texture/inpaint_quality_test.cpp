@@ -68,10 +68,7 @@ TEST_P(InpaintQuality, BeatsPoissonAndLeavesNoSeam) {
   // sample of edges), so the bound is the larger of the two, plus 5%.
   std::printf("  seam: inpainted %.2f, ground truth %.2f, source region %.2f\n", o.seam.boundary,
               o.truth_seam.boundary, o.seam.source);
-  // Known shortfall: on the torus with spots the boundary still reads 1.6x (see
-  // docs/inpainting.md); every other scene meets the 5% bound.
-  const double allowed = scene.name == "torus_spots" ? 1.75 : 1.05;
-  EXPECT_LE(o.seam.boundary, allowed * std::max(o.seam.source, o.truth_seam.boundary));
+  EXPECT_LE(o.seam.boundary, 1.05 * std::max(o.seam.source, o.truth_seam.boundary));
 }
 
 INSTANTIATE_TEST_SUITE_P(GeneratedSurfaces, InpaintQuality, ::testing::Range(0, 6),
