@@ -81,8 +81,8 @@ int main(int argc, char** argv) {
     cv::Mat row;
     cv::hconcat(panels, row);
     cv::imwrite(out + "/" + s.name + ".png", row);
-    // The new chart region of the atlas.
-    cv::imwrite(out + "/" + s.name + "_atlas.png", inpainted.mesh.texture);
+    // One atlas, to show the new chart in the free rows at the bottom.
+    if (s.name == "sphere_stripes") cv::imwrite(out + "/" + s.name + "_atlas.png", inpainted.mesh.texture);
   }
   return 0;
 }
