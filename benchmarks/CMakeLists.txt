@@ -57,3 +57,8 @@ if(TARGET cs_pipeline AND TARGET cs_printer_link)
                    LIBS cs_pipeline cs_printer_link ${OpenCV_LIBS})
   target_include_directories(filament_bench SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 endif()
+
+# Surface inpainting (issue #4); its generated character lives with the inpainting tests.
+if(TARGET cs_pipeline AND TARGET cs_inpaint_test_util)
+  cs_add_benchmark(inpaint_bench SOURCES inpaint_bench.cpp LIBS cs_inpaint_test_util)
+endif()

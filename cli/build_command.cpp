@@ -21,6 +21,7 @@
 #include "pipeline/io/obj_io.h"
 #include "pipeline/io/report_writer.h"
 #include "pipeline/mesh/mesh_checks.h"
+#include "pipeline/texture/inpaint_surface.h"
 #include "render/gles_mesh_renderer.h"
 
 namespace cs::cli {
@@ -201,13 +202,28 @@ int run_build(int argc, char** argv) {
   }
   report.warnings.insert(report.warnings.end(), assembled.warnings.begin(),
                          assembled.warnings.end());
-  const TexturedMesh& creature = assembled.textured;
+  const double ill_fraction = ill_textured_area_fraction(assembled.textured);
+
+  // Stage: inpaint (paper 5.1): the surface no view of the drawing shows.
+  t = Clock::now();
+  TexturedMesh creature;
+  double inpainted_fraction = 0.0;
+  if (args.inpaint) {
+    InpaintOptions inpaint_options;
+    inpaint_options.free_rect = assembled.atlas.reserved;
+    // No GPU voter exists yet: inpaint_surface votes on the CPU, and says so in a warning.
+    InpaintResult inpainted = inpaint_surface(assembled.textured, inpaint_options, nullptr);
+    creature = std::move(inpainted.mesh);
+    inpainted_fraction = inpainted.stats.inpainted_fraction;
+    for (const auto& w : inpainted.warnings) report.warnings.push_back("inpainting: " + w);
+  } else {
+    creature = assembled.textured;
+    if (ill_fraction > 0)
+      report.warnings.push_back("--no-inpaint: the unseen surface keeps its mirrored pixels");
+  }
+  const double inpaint_ms = ms_since(t);
   report.texture = ReportTexture{creature.texture.cols, creature.texture.rows,
-                                 assembled.atlas.density, 0.0,
-                                 ill_textured_area_fraction(creature)};
-  if (args.inpaint)
-    report.warnings.push_back(
-        "inpainting is not built yet: ill-textured regions keep their mirrored drawing pixels");
+                                 assembled.atlas.density, inpainted_fraction, ill_fraction};
 
   // Stage: export. Each file is written under a temporary name and renamed into place; the
   // report is renamed last, so its presence means the run succeeded.
@@ -259,6 +275,7 @@ int run_build(int argc, char** argv) {
                        {"model", model_ms},
                        {"texture", assembled.texture_ms},
                        {"assemble", assemble_ms - assembled.texture_ms},
+                       {"inpaint", inpaint_ms},
                        {"export", export_ms},
                        {"preview", preview_ms},
                        {"total", ms_since(t_total)}};
