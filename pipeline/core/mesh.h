@@ -20,6 +20,10 @@ Eigen::MatrixX2i mesh_edges(const Eigen::MatrixX3i& F);
 // Vertex adjacency lists (sorted, unique), one per vertex of a mesh with num_vertices vertices.
 std::vector<std::vector<int>> vertex_neighbors(const Eigen::MatrixX3i& F, int num_vertices);
 
+// Per-face neighbours across edges (#F x 3: the face across edge (F(f,k), F(f,k+1)), -1 on a
+// boundary or a non-manifold edge).
+Eigen::MatrixX3i face_adjacency(const Eigen::MatrixX3i& F);
+
 // Area-weighted unit vertex normals (#V x 3) and per-vertex areas (one third of incident faces).
 void vertex_normals_and_areas(const Eigen::MatrixX3d& V, const Eigen::MatrixX3i& F,
                               Eigen::MatrixX3d& normals, Eigen::VectorXd& areas);

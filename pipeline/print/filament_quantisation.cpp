@@ -39,7 +39,7 @@ struct Regions {
   std::map<std::pair<int, int>, double> border;
 };
 
-Regions find_regions(const TexturedMesh& mesh, const std::vector<std::array<int, 3>>& adjacency,
+Regions find_regions(const TexturedMesh& mesh, const Eigen::MatrixX3i& adjacency,
                      const std::vector<int>& label, const std::vector<double>& area_mm2,
                      double mm_per_unit) {
   const Eigen::MatrixX3d& V = mesh.mesh.V;
@@ -58,7 +58,7 @@ Regions find_regions(const TexturedMesh& mesh, const std::vector<std::array<int,
     while (!stack.empty()) {
       const int f = stack.back();
       stack.pop_back();
-      for (int g : adjacency[f])
+      for (int g : adjacency.row(f))
         if (g >= 0 && r.of_face[g] < 0 && label[g] == label[seed]) {
           r.of_face[g] = id;
           stack.push_back(g);
@@ -70,7 +70,7 @@ Regions find_regions(const TexturedMesh& mesh, const std::vector<std::array<int,
     ++region.faces;
     region.area_mm2 += area_mm2[f];
     for (int e = 0; e < 3; ++e) {
-      const int g = adjacency[f][e];
+      const int g = adjacency(f, e);
       if (g < 0 || r.of_face[g] == r.of_face[f]) continue;
       const double len = (V.row(F(f, e)) - V.row(F(f, (e + 1) % 3))).norm() * mm_per_unit;
       region.perimeter_mm += len;
@@ -85,7 +85,7 @@ Regions find_regions(const TexturedMesh& mesh, const std::vector<std::array<int,
 // face) of the core are parts thinner than min_width (tails, thin arms) and are marked.
 // Distances run over face centroids (mm); a border face starts at its centroid's distance
 // to the border edge. Returns the number of faces marked.
-int mark_thin_parts(const TexturedMesh& mesh, const std::vector<std::array<int, 3>>& adjacency,
+int mark_thin_parts(const TexturedMesh& mesh, const Eigen::MatrixX3i& adjacency,
                     const std::vector<int>& region_of, const std::vector<Eigen::Vector3d>& c,
                     double mm_per_unit, double min_width, std::vector<char>* marked) {
   const int nf = static_cast<int>(region_of.size());
@@ -102,7 +102,7 @@ int mark_thin_parts(const TexturedMesh& mesh, const std::vector<std::array<int, 
           mesh.mesh.V.row(mesh.mesh.F(f, (e + 1) % 3)).transpose() * mm_per_unit;
       edge_sum += (b - a).norm();
       ++edge_count;
-      const int g = adjacency[f][e];
+      const int g = adjacency(f, e);
       if (g < 0 || region_of[g] == region_of[f]) continue;
       const double t =
           std::clamp((c[f] - a).dot(b - a) / std::max(1e-12, (b - a).squaredNorm()), 0.0, 1.0);
@@ -117,7 +117,7 @@ int mark_thin_parts(const TexturedMesh& mesh, const std::vector<std::array<int, 
       const auto [d, f] = queue.top();
       queue.pop();
       if (d > dist[f]) continue;
-      for (int g : adjacency[f]) {
+      for (int g : adjacency.row(f)) {
         if (g < 0 || region_of[g] != region_of[f]) continue;
         const double nd = d + (c[g] - c[f]).norm();
         if (nd < dist[g]) {
@@ -179,28 +179,6 @@ Eigen::Vector3d sample_face_lab(const TexturedMesh& mesh, const cv::Mat& lab_tex
       std::clamp(static_cast<int>((1.0 - uv.y()) * lab_texture.rows), 0, lab_texture.rows - 1);
   const cv::Vec3f v = lab_texture.at<cv::Vec3f>(row, col);
   return {v[0], v[1], v[2]};
-}
-
-std::vector<std::array<int, 3>> face_adjacency(const Eigen::MatrixX3i& F) {
-  const int nf = static_cast<int>(F.rows());
-  std::vector<std::array<int, 3>> adjacency(nf, {-1, -1, -1});
-  std::unordered_map<std::uint64_t, std::pair<int, int>> first;  // edge -> (face, edge index)
-  first.reserve(static_cast<std::size_t>(nf) * 2);
-  for (int f = 0; f < nf; ++f)
-    for (int e = 0; e < 3; ++e) {
-      const auto a = static_cast<std::uint32_t>(F(f, e)),
-                 b = static_cast<std::uint32_t>(F(f, (e + 1) % 3));
-      const std::uint64_t key = (std::uint64_t(std::min(a, b)) << 32) | std::max(a, b);
-      auto [it, inserted] = first.emplace(key, std::make_pair(f, e));
-      if (inserted) continue;
-      const auto [g, ge] = it->second;
-      if (g >= 0 && adjacency[g][ge] < 0) {  // manifold edges pair up; a third face stays alone
-        adjacency[g][ge] = f;
-        adjacency[f][e] = g;
-        it->second = {-1, -1};
-      }
-    }
-  return adjacency;
 }
 
 FilamentQuantisation quantise_to_filaments(const TexturedMesh& mesh,
@@ -304,7 +282,7 @@ FilamentQuantisation quantise_to_filaments(const TexturedMesh& mesh,
       for (int f = 0; f < nf; ++f) {
         if (label[f] >= 0) continue;
         std::fill(votes.begin(), votes.end(), 0);
-        for (int g : adjacency[f])
+        for (int g : adjacency.row(f))
           if (g >= 0 && label[g] >= 0 && label[g] != before[f]) ++votes[label[g]];
         const int top = *std::max_element(votes.begin(), votes.end());
         if (top == 0) continue;

@@ -73,7 +73,5 @@ cv::Mat lab_texture_of(const cv::Mat& bgr_texture);
 Eigen::Vector3d sample_face_lab(const TexturedMesh& mesh, const cv::Mat& lab_texture, int face,
                                 double b1, double b2);
 
-// Face adjacency across shared edges: for each face, its (up to 3) neighbours, -1 if none.
-std::vector<std::array<int, 3>> face_adjacency(const Eigen::MatrixX3i& F);
 
 }  // namespace cs

@@ -123,7 +123,7 @@ MmuPainting paint_filaments(const TexturedMesh& mesh, const std::vector<Filament
   for (int f = 0; f < nf; ++f) {
     const int own = quantisation.face_filament[f];
     painter.allowed.assign(1, own);
-    for (int g : adjacency[f])
+    for (int g : adjacency.row(f))
       if (g >= 0 && std::find(painter.allowed.begin(), painter.allowed.end(),
                               quantisation.face_filament[g]) == painter.allowed.end())
         painter.allowed.push_back(quantisation.face_filament[g]);

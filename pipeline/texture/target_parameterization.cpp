@@ -299,29 +299,6 @@ bool shelf_pack(const std::vector<cv::Size>& sizes, int width, int height,
 
 }  // namespace
 
-Eigen::MatrixX3i face_adjacency(const Eigen::MatrixX3i& F) {
-  std::unordered_map<std::int64_t, int> directed;
-  directed.reserve(static_cast<size_t>(F.rows()) * 3);
-  auto key = [](int a, int b) {
-    return (static_cast<std::int64_t>(a) << 32) | static_cast<std::uint32_t>(b);
-  };
-  std::unordered_map<std::int64_t, int> count;
-  for (int f = 0; f < F.rows(); ++f)
-    for (int k = 0; k < 3; ++k) {
-      directed[key(F(f, k), F(f, (k + 1) % 3))] = f;
-      ++count[key(std::min(F(f, k), F(f, (k + 1) % 3)), std::max(F(f, k), F(f, (k + 1) % 3)))];
-    }
-  Eigen::MatrixX3i A = Eigen::MatrixX3i::Constant(F.rows(), 3, -1);
-  for (int f = 0; f < F.rows(); ++f)
-    for (int k = 0; k < 3; ++k) {
-      const int a = F(f, k), b = F(f, (k + 1) % 3);
-      if (count[key(std::min(a, b), std::max(a, b))] != 2) continue;
-      const auto it = directed.find(key(b, a));
-      if (it != directed.end()) A(f, k) = it->second;
-    }
-  return A;
-}
-
 TargetParameterization parameterize_target(const TexturedMesh& input,
                                            const std::vector<std::uint8_t>& faces,
                                            const cv::Rect& free_rect,

@@ -49,8 +49,5 @@ TargetParameterization parameterize_target(const TexturedMesh& input,
                                            const cv::Rect& free_rect,
                                            const TargetParameterizationOptions& options = {});
 
-// Per-face neighbours across edges (#F x 3: the face across edge (F(f,k), F(f,k+1)), -1 on a
-// boundary or a non-manifold edge).
-Eigen::MatrixX3i face_adjacency(const Eigen::MatrixX3i& F);
 
 }  // namespace cs
