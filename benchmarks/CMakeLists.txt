@@ -48,3 +48,9 @@ endif()
 if(TARGET cs_render AND TARGET cs_render_test_meshes)
   cs_add_benchmark(render_bench SOURCES render_bench.cpp LIBS cs_render cs_render_test_meshes)
 endif()
+
+# Whole build of the 7-part ground-truth creature, union alone, two-sphere reference (issue #3).
+if(TARGET cs_pipeline AND TARGET cs_creature_ground_truth)
+  cs_add_benchmark(creature_bench SOURCES creature_bench.cpp
+                   LIBS cs_pipeline cs_creature_ground_truth)
+endif()
