@@ -16,10 +16,21 @@
 namespace cs {
 namespace {
 
-TEST(CreatureAccuracy, BuiltSolidIsWithinOnePercentMeanAndSixPercentMaxOfTheTruth) {
-  const testing::GroundTruthCreature truth = testing::ground_truth_creature();
+struct View {
+  double yaw_deg, pitch_deg;
+};
+
+class CreatureAccuracy : public ::testing::TestWithParam<View> {};
+
+TEST_P(CreatureAccuracy, BuiltSolidIsWithinOnePercentMeanAndSixPercentMaxOfTheTruth) {
+  testing::CreatureOptions view;
+  view.yaw_deg = GetParam().yaw_deg;
+  view.pitch_deg = GetParam().pitch_deg;
+  const testing::GroundTruthCreature truth = testing::ground_truth_creature(view);
   ASSERT_TRUE(truth.ok()) << truth.error;
-  cv::imwrite(std::string(CS_BINARY_DIR) + "/creature_accuracy_drawing.png", truth.drawing);
+  cv::imwrite(std::string(CS_BINARY_DIR) + "/creature_accuracy_drawing_yaw" +
+                  std::to_string(static_cast<int>(view.yaw_deg)) + ".png",
+              truth.drawing);
   const TriMesh reference = testing::ground_truth_solid(truth);
   ASSERT_GT(reference.F.rows(), 0) << "union of the true parts failed";
   const MeshChecks truth_checks = check_mesh(reference, {false});
@@ -51,8 +62,10 @@ TEST(CreatureAccuracy, BuiltSolidIsWithinOnePercentMeanAndSixPercentMaxOfTheTrut
 
   const SurfaceDistance d = symmetric_surface_distance(mesh, reference);
   const double diag = bounding_box_diagonal(reference);
-  std::printf("creature: %d vertices, mean %.3f %% max %.3f %% of the diagonal (%.1f px)\n",
-              checks.vertices, 100 * d.mean / diag, 100 * d.max / diag, diag);
+  std::printf(
+      "creature yaw %.0f pitch %.0f: %d vertices, mean %.3f %% max %.3f %% of the diagonal (%.1f "
+      "px)\n",
+      view.yaw_deg, view.pitch_deg, checks.vertices, 100 * d.mean / diag, 100 * d.max / diag, diag);
   RecordProperty("mean_percent", std::to_string(100 * d.mean / diag));
   RecordProperty("max_percent", std::to_string(100 * d.max / diag));
   EXPECT_LE(d.mean, 0.01 * diag);
@@ -61,9 +74,13 @@ TEST(CreatureAccuracy, BuiltSolidIsWithinOnePercentMeanAndSixPercentMaxOfTheTrut
   EXPECT_NEAR(checks.volume, truth_checks.volume, 0.05 * truth_checks.volume);
 }
 
+// Seen turned away (head behind the body, as in the paper's oblique views) and turned toward
+// the viewer.
+INSTANTIATE_TEST_SUITE_P(Oblique, CreatureAccuracy, ::testing::Values(View{40, 20}, View{-35, 15}));
+
 // The bounds can fail: the same creature with one far leg pushed 80 px toward the viewer (a user's
 // depth_offset the truth does not have) is more than 6 % of the diagonal off somewhere.
-TEST(CreatureAccuracy, AMisplacedLegExceedsTheMaximumBound) {
+TEST(CreatureAccuracyControl, AMisplacedLegExceedsTheMaximumBound) {
   testing::GroundTruthCreature truth = testing::ground_truth_creature();
   ASSERT_TRUE(truth.ok()) << truth.error;
   const TriMesh reference = testing::ground_truth_solid(truth);
