@@ -48,6 +48,9 @@ TEST_P(CreatureAccuracy, BuiltSolidIsWithinOnePercentMeanAndSixPercentMaxOfTheTr
     EXPECT_EQ(built.placements[i].rule, truth.parts[i].rule) << truth.parts[i].name;
   }
 
+  long part_vertices = 0;
+  for (const auto& p : built.parts) part_vertices += static_cast<long>(p.mesh.V.rows());
+  std::printf("parts: %ld vertices in all\n", part_vertices);
   const AssembledCreature assembled = assemble_creature(truth.annotations, truth.drawing, built);
   ASSERT_TRUE(assembled.ok()) << assembled.error;
   const TriMesh& mesh = assembled.textured.mesh;
