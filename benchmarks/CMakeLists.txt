@@ -39,6 +39,12 @@ if(TARGET cs_pipeline AND TARGET cs_texture_test_parts)
   cs_add_benchmark(texture_bench SOURCES texture_bench.cpp LIBS cs_pipeline cs_texture_test_parts)
 endif()
 
+# Whole build of the 7-part ground-truth creature, union alone, two-sphere reference (issue #3).
+if(TARGET cs_pipeline AND TARGET cs_creature_ground_truth)
+  cs_add_benchmark(creature_bench SOURCES creature_bench.cpp
+                   LIBS cs_pipeline cs_creature_ground_truth)
+endif()
+
 # Exporters (issue #3): OBJ + MTL + PNG, 3MF, GLB; the generated solid comes from the tests.
 if(TARGET cs_pipeline AND TARGET cs_export_test_mesh)
   cs_add_benchmark(export_bench SOURCES export_bench.cpp LIBS cs_export_test_mesh cs_pipeline)
@@ -47,10 +53,4 @@ endif()
 # Offscreen rendering and preview.png (issue #3, render); the meshes come from the test helpers.
 if(TARGET cs_render AND TARGET cs_render_test_meshes)
   cs_add_benchmark(render_bench SOURCES render_bench.cpp LIBS cs_render cs_render_test_meshes)
-endif()
-
-# Whole build of the 7-part ground-truth creature, union alone, two-sphere reference (issue #3).
-if(TARGET cs_pipeline AND TARGET cs_creature_ground_truth)
-  cs_add_benchmark(creature_bench SOURCES creature_bench.cpp
-                   LIBS cs_pipeline cs_creature_ground_truth)
 endif()
