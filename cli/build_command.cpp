@@ -192,6 +192,9 @@ int run_build(int argc, char** argv) {
   t = Clock::now();
   AssembleOptions assemble_options;
   assemble_options.atlas.max_edge = args.texture_size;
+  // Inpainting packs its charts with gaps and keeps them at the drawing's density: room for
+  // about 4 x the ill-textured area keeps that density on the bundled example.
+  assemble_options.atlas.reserve_factor = 4.0;
   const AssembledCreature assembled =
       assemble_creature(annotations, image.pixels, built, assemble_options);
   const double assemble_ms = ms_since(t);
@@ -215,7 +218,8 @@ int run_build(int argc, char** argv) {
     InpaintResult inpainted = inpaint_surface(assembled.textured, inpaint_options, nullptr);
     creature = std::move(inpainted.mesh);
     inpainted_fraction = inpainted.stats.inpainted_fraction;
-    for (const auto& w : inpainted.warnings) report.warnings.push_back("inpainting: " + w);
+    report.warnings.insert(report.warnings.end(), inpainted.warnings.begin(),
+                           inpainted.warnings.end());
   } else {
     creature = assembled.textured;
     if (ill_fraction > 0)
@@ -248,8 +252,7 @@ int run_build(int argc, char** argv) {
   report.objects = written.objects;
   Write3mfOptions print_options;
   print_options.print.print_height_mm = args.print_height_mm;
-  if (std::string err = write_3mf(creature, print_options, args.out / "creature.3mf");
-      !err.empty())
+  if (std::string err = write_3mf(creature, print_options, args.out / "creature.3mf"); !err.empty())
     return fail_export(err);
   WriteGlbOptions glb_options;
   glb_options.print = print_options.print;
@@ -265,8 +268,8 @@ int run_build(int argc, char** argv) {
     report.warnings.push_back("preview.png not written: no EGL device: " + renderer.error);
   } else {
     const PreviewResult preview = compose_preview(*renderer.renderer, creature);
-    std::string err = preview.ok() ? write_preview_png(args.out / "preview.png", preview.image)
-                                   : preview.error;
+    std::string err =
+        preview.ok() ? write_preview_png(args.out / "preview.png", preview.image) : preview.error;
     if (!err.empty()) report.warnings.push_back("preview.png not written: " + err);
   }
   const double preview_ms = ms_since(t);

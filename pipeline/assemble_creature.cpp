@@ -60,17 +60,16 @@ AssembledCreature assemble_creature(const Annotations& ann, const cv::Mat& drawi
   for (size_t i = 0; i < built.parts.size() && i < ann.parts.size(); ++i) {
     const int near = ann.parts[i].twin;
     if (near < 0 || near >= static_cast<int>(i)) continue;
-    const TwinSide near_side = twin_side(built.parts[static_cast<size_t>(near)],
-                                         textured[static_cast<size_t>(near)].coords,
-                                         junction_point(ann, near));
-    const TwinSide far_side = twin_side(built.parts[i], textured[i].coords,
-                                        junction_point(ann, static_cast<int>(i)));
+    const TwinSide near_side =
+        twin_side(built.parts[static_cast<size_t>(near)],
+                  textured[static_cast<size_t>(near)].coords, junction_point(ann, near));
+    const TwinSide far_side =
+        twin_side(built.parts[i], textured[i].coords, junction_point(ann, static_cast<int>(i)));
     const TwinTransfer transfer = transfer_twin_texture(near_side, far_side, options.twin_transfer);
     if (!transfer.ok()) {
-      out.warnings.push_back("part \"" + built.parts[i].name +
-                             "\" keeps its own texture: the transfer from \"" +
-                             built.parts[static_cast<size_t>(near)].name +
-                             "\" failed: " + transfer.error);
+      out.warnings.push_back(
+          "part \"" + built.parts[i].name + "\" keeps its own texture: the transfer from \"" +
+          built.parts[static_cast<size_t>(near)].name + "\" failed: " + transfer.error);
       continue;
     }
     surfaces[i].coords = transfer.far_coords;

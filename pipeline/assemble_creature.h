@@ -30,7 +30,7 @@ struct AssembledCreature {
   TexturedMesh textured;       // drawing frame; ill_textured set
   TextureAtlasLayout atlas;    // where the drawing's crop and the room for inpainting lie
   std::vector<int> face_part;  // #F
-  MeshChecks checks;                       // of `mesh`
+  MeshChecks checks;           // of `mesh`
   bool smoothed = false;
   double texture_ms = 0, union_ms = 0, smooth_ms = 0;
   std::vector<std::string> warnings;

@@ -39,12 +39,18 @@ double dz_through(const PartResult& part, const Eigen::Vector3d& anchor, double 
 
 const char* to_string(PartPlacement::Rule rule) {
   switch (rule) {
-    case PartPlacement::Rule::kRoot: return "root";
-    case PartPlacement::Rule::kIntersecting: return "intersects parent";
-    case PartPlacement::Rule::kCentral: return "central";
-    case PartPlacement::Rule::kBiasedNear: return "biased (near twin)";
-    case PartPlacement::Rule::kBiasedFar: return "biased (far twin)";
-    case PartPlacement::Rule::kNoOverlap: return "no crossing with parent";
+    case PartPlacement::Rule::kRoot:
+      return "root";
+    case PartPlacement::Rule::kIntersecting:
+      return "intersects parent";
+    case PartPlacement::Rule::kCentral:
+      return "central";
+    case PartPlacement::Rule::kBiasedNear:
+      return "biased (near twin)";
+    case PartPlacement::Rule::kBiasedFar:
+      return "biased (far twin)";
+    case PartPlacement::Rule::kNoOverlap:
+      return "no crossing with parent";
   }
   return "?";
 }

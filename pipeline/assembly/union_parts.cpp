@@ -116,9 +116,9 @@ bool to_surface_mesh(const TriMesh& in, Mesh& out) {
   for (Eigen::Index v = 0; v < in.V.rows(); ++v)
     vi.push_back(out.add_vertex(K::Point_3(in.V(v, 0), in.V(v, 1), in.V(v, 2))));
   for (Eigen::Index f = 0; f < in.F.rows(); ++f) {
-    const FaceIndex face = out.add_face(vi[static_cast<size_t>(in.F(f, 0))],
-                                        vi[static_cast<size_t>(in.F(f, 1))],
-                                        vi[static_cast<size_t>(in.F(f, 2))]);
+    const FaceIndex face =
+        out.add_face(vi[static_cast<size_t>(in.F(f, 0))], vi[static_cast<size_t>(in.F(f, 1))],
+                     vi[static_cast<size_t>(in.F(f, 2))]);
     if (face == Mesh::null_face()) return false;
   }
   return true;
@@ -132,8 +132,7 @@ int count_components(const Mesh& mesh) {
   auto map = boost::make_assoc_property_map(index);
   std::map<FaceIndex, std::size_t> comp;
   auto cmap = boost::make_assoc_property_map(comp);
-  return static_cast<int>(
-      PMP::connected_components(mesh, cmap, params::face_index_map(map)));
+  return static_cast<int>(PMP::connected_components(mesh, cmap, params::face_index_map(map)));
 }
 
 // Compacts the mesh and copies it out; `vertex_of` / `face_of` give the new index of each
@@ -361,8 +360,8 @@ UnionResult union_parts(const std::vector<PartSurface>& parts, const UnionPartsO
   Mesh& mesh = result.mesh;
   double edge_sum = 0;
   for (EdgeIndex e : mesh.edges())
-    edge_sum += std::sqrt(CGAL::squared_distance(mesh.point(mesh.vertex(e, 0)),
-                                                 mesh.point(mesh.vertex(e, 1))));
+    edge_sum += std::sqrt(
+        CGAL::squared_distance(mesh.point(mesh.vertex(e, 0)), mesh.point(mesh.vertex(e, 1))));
   const double mean_edge = edge_sum / std::max<std::size_t>(1, mesh.number_of_edges());
   const double radius = options.band_radius_edges * mean_edge;
   const bool has_junction = parts.size() > 1;
@@ -384,11 +383,11 @@ UnionResult union_parts(const std::vector<PartSurface>& parts, const UnionPartsO
           result.part[f] = -1;
           result.face[f] = -1;
         }
-        PMP::isotropic_remeshing(band_faces, mean_edge, mesh,
-                                 params::number_of_iterations(
-                                     static_cast<unsigned>(options.remesh_iterations))
-                                     .edge_is_constrained_map(marked)
-                                     .protect_constraints(false));
+        PMP::isotropic_remeshing(
+            band_faces, mean_edge, mesh,
+            params::number_of_iterations(static_cast<unsigned>(options.remesh_iterations))
+                .edge_is_constrained_map(marked)
+                .protect_constraints(false));
         mesh.collect_garbage();
         band = band_vertices(mesh, marked, radius);
         band_faces.clear();
@@ -402,10 +401,10 @@ UnionResult union_parts(const std::vector<PartSurface>& parts, const UnionPartsO
       if (options.smoothing_iterations > 0 && !band_faces.empty()) {
         auto fixed = mesh.add_property_map<VertexIndex, bool>("v:fixed", false).first;
         for (VertexIndex v : mesh.vertices()) fixed[v] = !band[v.idx()];
-        PMP::smooth_shape(band_faces, mesh, options.smoothing_time * mean_edge * mean_edge,
-                          params::number_of_iterations(
-                              static_cast<unsigned>(options.smoothing_iterations))
-                              .vertex_is_constrained_map(fixed));
+        PMP::smooth_shape(
+            band_faces, mesh, options.smoothing_time * mean_edge * mean_edge,
+            params::number_of_iterations(static_cast<unsigned>(options.smoothing_iterations))
+                .vertex_is_constrained_map(fixed));
         mesh.remove_property_map(fixed);
       }
       out.smoothed = true;
@@ -472,10 +471,10 @@ UnionResult union_parts(const std::vector<PartSurface>& parts, const UnionPartsO
     int part = face_part[f], face = face_face[f];
     const bool known = part >= 0 && face >= 0;
     if (!known) {
-      const Eigen::Vector3d c = (out.mesh.V.row(out.mesh.F(fi, 0)) +
-                                 out.mesh.V.row(out.mesh.F(fi, 1)) +
-                                 out.mesh.V.row(out.mesh.F(fi, 2))) /
-                                3.0;
+      const Eigen::Vector3d c =
+          (out.mesh.V.row(out.mesh.F(fi, 0)) + out.mesh.V.row(out.mesh.F(fi, 1)) +
+           out.mesh.V.row(out.mesh.F(fi, 2))) /
+          3.0;
       const auto hit = closest(c, -1);
       part = std::get<0>(hit);
       face = std::get<1>(hit);
@@ -495,9 +494,9 @@ UnionResult union_parts(const std::vector<PartSurface>& parts, const UnionPartsO
         const int v = out.mesh.F(fi, k);
         if (!remeshed_vertex_done[static_cast<size_t>(v)]) {
           const auto [p2, f2, point] = closest(x, -1);
-          remeshed_vertex_coords.row(v) = interpolate(parts[static_cast<size_t>(p2)].mesh,
-                                                      parts[static_cast<size_t>(p2)].coords, f2,
-                                                      point);
+          remeshed_vertex_coords.row(v) =
+              interpolate(parts[static_cast<size_t>(p2)].mesh,
+                          parts[static_cast<size_t>(p2)].coords, f2, point);
           remeshed_vertex_done[static_cast<size_t>(v)] = 1;
         }
         out.corner_coords.row(3 * fi + k) = remeshed_vertex_coords.row(v);

@@ -52,7 +52,8 @@ struct UnionResult {
   bool ok() const { return error.empty(); }
 };
 
-UnionResult union_parts(const std::vector<PartSurface>& parts, const UnionPartsOptions& options = {});
+UnionResult union_parts(const std::vector<PartSurface>& parts,
+                        const UnionPartsOptions& options = {});
 
 // True when the two closed solids share a point: their surfaces cross or one holds the other.
 bool solids_intersect(const TriMesh& a, const TriMesh& b);

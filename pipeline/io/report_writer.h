@@ -31,9 +31,9 @@ struct ReportPart {
 };
 
 struct ReportTexture {
-  int width = 0, height = 0;       // the atlas, texels
-  double density = 0;              // atlas texels per drawing pixel on the drawing's crop
-  double inpainted_fraction = 0;   // share of the surface area inpainting filled
+  int width = 0, height = 0;         // the atlas, texels
+  double density = 0;                // atlas texels per drawing pixel on the drawing's crop
+  double inpainted_fraction = 0;     // share of the surface area inpainting filled
   double ill_textured_fraction = 0;  // share of the surface area seen neither directly nor mirrored
 };
 
@@ -41,7 +41,7 @@ struct BuildReport {
   MeshChecks mesh;  // measured on the written creature.obj
   int objects = 0;  // `o` records in creature.obj
   std::vector<ReportPart> parts;
-  std::optional<ReportTexture> texture;  // null while no texture is written
+  std::optional<ReportTexture> texture;                    // null while no texture is written
   std::vector<std::pair<std::string, double>> timings_ms;  // in stage order, "total" last
   std::vector<std::string> warnings;
 };

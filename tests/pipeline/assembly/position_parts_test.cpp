@@ -27,7 +27,8 @@ void add_part(const std::string& name, const Spheroid& s, int parent, int twin, 
               std::vector<PartResult>& parts) {
   PartAnnotation a;
   a.name = name;
-  for (const auto& p : testing::spheroid_outline(s, 120)) a.outline.emplace_back(p.x(), kHeight - p.y());
+  for (const auto& p : testing::spheroid_outline(s, 120))
+    a.outline.emplace_back(p.x(), kHeight - p.y());
   a.parent = parent;
   a.twin = twin;
   ann.parts.push_back(a);

@@ -9,10 +9,10 @@
 
 #include <opencv2/imgcodecs.hpp>
 
+#include "pipeline/export/print_transform.h"
 #include "pipeline/print/filament_preview.h"
 #include "pipeline/print/filament_quantisation.h"
 #include "pipeline/print/mmu_painting.h"
-#include "pipeline/export/print_transform.h"
 #include "tests/pipeline/print/generated_toy.h"
 
 using namespace cs;
@@ -223,9 +223,11 @@ TEST(PrintTransform, MapsDrawingUpToPrinterZ) {
   EXPECT_NEAR((lo.x() + hi.x()) / 2, 125, 1e-9);
   EXPECT_NEAR((lo.y() + hi.y()) / 2, 105, 1e-9);
   // Drawing +Y (up) is printer +Z; drawing +Z (toward the viewer) is printer -Y.
-  const Eigen::Vector3d up = t.apply(Eigen::Vector3d(150, 250, 0)) - t.apply(Eigen::Vector3d(150, 150, 0));
+  const Eigen::Vector3d up =
+      t.apply(Eigen::Vector3d(150, 250, 0)) - t.apply(Eigen::Vector3d(150, 150, 0));
   EXPECT_NEAR(up.z(), 20, 1e-9);
-  const Eigen::Vector3d front = t.apply(Eigen::Vector3d(150, 150, 100)) - t.apply(Eigen::Vector3d(150, 150, 0));
+  const Eigen::Vector3d front =
+      t.apply(Eigen::Vector3d(150, 150, 100)) - t.apply(Eigen::Vector3d(150, 150, 0));
   EXPECT_NEAR(front.y(), -20, 1e-9);
 }
 
