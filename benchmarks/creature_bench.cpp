@@ -35,7 +35,11 @@ cs::BuildOptions build_options() {
 }
 
 const cs::testing::GroundTruthCreature& creature() {
-  static const cs::testing::GroundTruthCreature c = cs::testing::ground_truth_creature();
+  static const cs::testing::GroundTruthCreature c = [] {
+    cs::testing::CreatureOptions options;
+    options.ears = false;  // the 7-part character
+    return cs::testing::ground_truth_creature(options);
+  }();
   return c;
 }
 

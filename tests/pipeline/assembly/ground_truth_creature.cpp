@@ -35,6 +35,8 @@ const std::vector<PosedPart>& creature_parts() {
       {"leg_back_near", {-110, -120, 50}, {0, 1, 0}, 85, 34, 0, -1, {90, 180, 90}},
       {"leg_back_far", {-110, -120, -50}, {0, 1, 0}, 85, 34, 0, 4, {60, 130, 60}},
       {"tail", {-235, 50, 0}, {-1, 0.8, 0}, 75, 22, 0, -1, {160, 60, 180}},
+      {"ear_near", {205, 170, 30}, {-0.3, 1, 0}, 42, 16, 1, -1, {120, 120, 230}},
+      {"ear_far", {205, 170, -30}, {-0.3, 1, 0}, 42, 16, 1, 7, {90, 90, 180}},
   };
   return parts;
 }
@@ -84,7 +86,12 @@ GroundTruthCreature ground_truth_creature(const CreatureOptions& options) {
   Eigen::Vector3d normal = R * Eigen::Vector3d::UnitZ();  // the creature's left-right axis
   if (normal.z() < 0) normal = -normal;
 
-  const auto& posed = creature_parts();
+  std::vector<PosedPart> posed = creature_parts();
+  if (!options.ears)
+    posed.erase(
+        std::remove_if(posed.begin(), posed.end(),
+                       [](const PosedPart& p) { return std::string(p.name).find("ear") == 0; }),
+        posed.end());
   std::vector<std::vector<Point2>> outlines;
   for (size_t i = 0; i < posed.size(); ++i) {
     const PosedPart& p = posed[i];

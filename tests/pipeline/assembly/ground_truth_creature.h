@@ -28,6 +28,7 @@ struct CreatureOptions {
   double pitch_deg = 20;  // tilt toward the viewer (seen a little from above)
   int width = 1024, height = 768;
   int truth_rings = 64, truth_segments = 128;  // resolution of each true part's mesh
+  bool ears = true;  // a mirror_of pair of ears on the head; without them the creature has 7 parts
 };
 
 struct TruthPart {
