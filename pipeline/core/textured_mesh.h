@@ -7,6 +7,7 @@
 #include <opencv2/core.hpp>
 
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 namespace cs {
@@ -25,5 +26,10 @@ struct TexturedMesh {
 
   int num_faces() const { return static_cast<int>(mesh.F.rows()); }
 };
+
+// Calls fn(x, y, face, b1, b2) for every texel of `mesh.texture` whose centre (x + 0.5, y + 0.5)
+// lies inside the uv triangle of one of `faces` (b1, b2: the weights of its corners 1 and 2).
+void for_each_texel(const TexturedMesh& mesh, const std::vector<int>& faces,
+                    const std::function<void(int, int, int, float, float)>& fn);
 
 }  // namespace cs

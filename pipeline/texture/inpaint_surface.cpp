@@ -48,32 +48,11 @@ std::vector<cv::Point> bleed_source_texels(const TexturedMesh& mesh,
   const int W = lab.cols, H = lab.rows;
   // Texels whose centre lies inside a source face's uv triangle.
   cv::Mat valid(H, W, CV_8U, cv::Scalar(0));
-  for (int f = 0; f < mesh.num_faces(); ++f) {
-    if (target[f]) continue;
-    Eigen::Vector2d p[3];
-    for (int k = 0; k < 3; ++k) {
-      const int r = mesh.face_uv(f, k);
-      p[k] = {mesh.uv(r, 0) * W, (1 - mesh.uv(r, 1)) * H};
-    }
-    const double det =
-        (p[1] - p[0]).x() * (p[2] - p[0]).y() - (p[2] - p[0]).x() * (p[1] - p[0]).y();
-    if (std::abs(det) < 1e-12) continue;
-    const int x0 =
-        std::max(0, static_cast<int>(std::floor(std::min({p[0].x(), p[1].x(), p[2].x()}))));
-    const int x1 =
-        std::min(W - 1, static_cast<int>(std::ceil(std::max({p[0].x(), p[1].x(), p[2].x()}))));
-    const int y0 =
-        std::max(0, static_cast<int>(std::floor(std::min({p[0].y(), p[1].y(), p[2].y()}))));
-    const int y1 =
-        std::min(H - 1, static_cast<int>(std::ceil(std::max({p[0].y(), p[1].y(), p[2].y()}))));
-    for (int y = y0; y <= y1; ++y)
-      for (int x = x0; x <= x1; ++x) {
-        const Eigen::Vector2d d = Eigen::Vector2d(x + 0.5, y + 0.5) - p[0];
-        const double b1 = (d.x() * (p[2] - p[0]).y() - d.y() * (p[2] - p[0]).x()) / det;
-        const double b2 = ((p[1] - p[0]).x() * d.y() - (p[1] - p[0]).y() * d.x()) / det;
-        if (b1 >= 0 && b2 >= 0 && b1 + b2 <= 1) valid.at<uchar>(y, x) = 255;
-      }
-  }
+  std::vector<int> source_faces;
+  for (int f = 0; f < mesh.num_faces(); ++f)
+    if (!target[f]) source_faces.push_back(f);
+  for_each_texel(mesh, source_faces,
+                 [&](int x, int y, int, float, float) { valid.at<uchar>(y, x) = 255; });
   for (int ring = 0; ring < rings; ++ring) {
     cv::Mat grown;
     cv::dilate(valid, grown, cv::Mat());

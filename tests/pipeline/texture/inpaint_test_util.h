@@ -40,10 +40,6 @@ TexturedMesh bake(const TriMesh& mesh, const ColourField& field, int size, int f
 // (so that reading them shows).
 void cut_hole(TexturedMesh& mesh, const Eigen::Vector3d& center, double radius);
 
-// Calls fn(x, y, face, b1, b2) for every texel centre inside the uv triangle of the given faces.
-void for_each_texel(const TexturedMesh& mesh, const std::vector<int>& faces,
-                    const std::function<void(int, int, int, float, float)>& fn);
-
 struct RegionQuality {
   double psnr = 0;  // dB, RGB, over the target faces' texels
   double ssim = 0;  // mean SSIM of luminance inside the target charts
