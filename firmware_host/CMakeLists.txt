@@ -18,7 +18,7 @@ add_library(cs_kiosk STATIC
   claim_ticket.cpp
   kiosk.cpp)
 target_include_directories(cs_kiosk PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(cs_kiosk PUBLIC cs_printer_link nlohmann_json::nlohmann_json
+target_link_libraries(cs_kiosk PUBLIC cs_printer_link cs_annotations cs_camera nlohmann_json::nlohmann_json
                       PRIVATE PNG::PNG PkgConfig::QRENCODE cs_warnings)
 
 add_executable(creatureshop-kiosk kiosk_main.cpp)

@@ -13,7 +13,8 @@ constexpr ActionName kActionNames[] = {
     {UiAction::kNone, "none"},       {UiAction::kEnd, "end"},       {UiAction::kTouch, "touch"},
     {UiAction::kShutter, "shutter"}, {UiAction::kRetake, "retake"}, {UiAction::kMakeIt, "make_it"},
     {UiAction::kChange, "change"},   {UiAction::kPrint, "print"},   {UiAction::kDone, "done"},
-    {UiAction::kCancel, "cancel"},
+    {UiAction::kCancel, "cancel"},   {UiAction::kStaffPin, "staff_pin"},
+    {UiAction::kStaffCommand, "staff_command"},
 };
 
 bool inside(int x, int y, int width, int height, double x0, double y0, double x1, double y1) {
@@ -59,7 +60,7 @@ UiAction screen_button_at(SessionState state, int x, int y, int width, int heigh
     case SessionState::kStaff:
       return UiAction::kNone;
   }
-  static_assert(std::size(kActionNames) == 10);
+  static_assert(std::size(kActionNames) == 12);
   return UiAction::kNone;
 }
 

@@ -5,7 +5,15 @@
 #pragma once
 
 #include <chrono>
+#include <cstdint>
+#include <filesystem>
+#include <optional>
 #include <string>
+#include <vector>
+
+#include <opencv2/core/mat.hpp>
+
+#include "pipeline/io/annotations.h"
 
 #include "firmware_host/session_state.h"
 
@@ -24,9 +32,33 @@ enum class UiAction {
   kPrint,    // preview
   kDone,     // ticket
   kCancel,   // capture, annotate: back to attract
+  // Staff: the staff gesture (hold the top-right corner for 3 s, any screen but build) opens
+  // the UI's own PIN pad; its OK button reports kStaffPin, and take_pin() has the digits.
+  kStaffPin,
+  kStaffCommand,  // staff screen: take_staff_command() says which (exit, cancel, ...)
 };
 const char* to_string(UiAction action);
 UiAction parse_ui_action(const std::string& name);  // "make_it" -> kMakeIt; kNone if unknown
+
+// What a screen shows besides its state and message. The daemon calls set_view() before
+// show() whenever it changes; paths are absolute, "" where the state has none.
+struct SessionView {
+  std::string session_id;
+  std::filesystem::path session_dir;    // the session folder (docs/session.md); "" on attract
+  std::filesystem::path drawing;        // annotate, preview: the rectified drawing.png
+  std::filesystem::path annotations;    // annotate: annotations.json to resume from, if any
+  std::filesystem::path model;          // preview: build/creature.glb
+  std::filesystem::path preview_image;  // preview: build/preview.png
+  std::string claim_code, ready_time;   // ticket ("K7Q-4M2", "15:40")
+  std::filesystem::path ticket_qr;      // ticket: ticket_qr.png
+  std::vector<std::string> staff_jobs;  // staff: one line per job, newest first
+};
+
+struct StaffCommand {
+  enum class Verb { kExit, kCancel, kReprint, kApprove };
+  Verb verb = Verb::kExit;
+  int64_t job_id = 0;  // cancel, reprint, approve
+};
 
 class SessionUi {
  public:
@@ -35,6 +67,17 @@ class SessionUi {
   virtual void show(SessionState state, const std::string& message) = 0;
   // Waits at most `timeout` for the child's next action on the screen last shown.
   virtual UiAction next_action(std::chrono::milliseconds timeout) = 0;
+
+  virtual void set_view(const SessionView& view) { (void)view; }
+  // capture: a low-resolution viewfinder frame (BGR), from the camera's thread.
+  virtual void show_viewfinder(const cv::Mat& frame_bgr) { (void)frame_bgr; }
+  // After kMakeIt: the annotations made on the annotate screen (image pixels of the session's
+  // drawing). nullopt when this UI makes none: the daemon then uses SessionInputs.
+  virtual std::optional<Annotations> take_annotations() { return std::nullopt; }
+  // After kStaffPin: the digits typed on the PIN pad.
+  virtual std::string take_pin() { return {}; }
+  // After kStaffCommand.
+  virtual StaffCommand take_staff_command() { return {}; }
 };
 
 // The button under screen point (x, y) on `state`'s screen of a `width` x `height` display;
