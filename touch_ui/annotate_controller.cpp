@@ -285,8 +285,8 @@ ControllerResult AnnotateController::up(const TouchPoint& touch) {
         if (tap) {
           message_ = "Trace all the way around the part.";
         } else {
-          r = editor_.set_outline_from_stroke(snapper_ ? snapper_->snap(stroke_image_)
-                                                       : stroke_image_);
+          const std::vector<Point2> closed = close_stroke(stroke_image_);
+          r = editor_.set_outline_from_stroke(snapper_ ? snapper_->snap(closed) : closed);
           set_message(r);
         }
       } else if (tool_ == Tool::kMidline) {

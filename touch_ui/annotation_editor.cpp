@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "pipeline/core/polygon.h"
 #include "pipeline/io/atomic_file.h"
@@ -136,6 +137,29 @@ SymmetryAnnotation plane_from_drag(const Point2& start, const Point2& end, doubl
   const double angle = std::asin(std::min(length / radius, max_sin)) * 180.0 / kPi;
   s.angle_deg = std::min(max_angle_deg, round_to(angle, 0.1));
   return s;
+}
+
+std::vector<Point2> close_stroke(const std::vector<Point2>& stroke) {
+  std::vector<Point2> pts;
+  for (const Point2& p : stroke)
+    if (p.allFinite()) pts.push_back(p);
+  const int n = static_cast<int>(pts.size());
+  if (n < 8) return pts;
+  std::vector<double> s{0.0};
+  for (int i = 1; i < n; ++i) s.push_back(s.back() + (pts[i] - pts[i - 1]).norm());
+  const double third = s.back() / 3;
+  Eigen::Vector2d lo = pts[0], hi = pts[0];
+  for (const Point2& p : pts) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+  const double ends = (pts.back() - pts.front()).norm();
+  double best = std::numeric_limits<double>::infinity();
+  int best_i = 0, best_j = n - 1;
+  for (int i = 0; i < n && s[i] <= third; ++i)
+    for (int j = n - 1; j > i && s[j] >= s.back() - third; --j) {
+      const double d = (pts[j] - pts[i]).norm();
+      if (d < best) best = d, best_i = i, best_j = j;
+    }
+  if (!(best < 0.5 * ends && best < 0.08 * (hi - lo).norm())) return pts;
+  return std::vector<Point2>(pts.begin() + best_i, pts.begin() + best_j + 1);
 }
 
 Ellipse rotated_circle(const SymmetryAnnotation& symmetry, const Point2& centre, double radius) {
@@ -286,7 +310,7 @@ EditResult AnnotationEditor::make_twin() {
 
 EditResult AnnotationEditor::set_outline_from_stroke(const std::vector<Point2>& stroke) {
   if (!selected_part()) return EditResult::refused("Pick a part first.");
-  std::vector<Point2> pts = merge_close(stroke, options_.min_stroke_px, true);
+  std::vector<Point2> pts = merge_close(close_stroke(stroke), options_.min_stroke_px, true);
   if (pts.size() < 3) return EditResult::refused("Trace all the way around the part.");
   int inside = 0;
   for (const Point2& p : pts)

@@ -49,6 +49,11 @@ struct EditResult {
 SymmetryAnnotation plane_from_drag(const Point2& start, const Point2& end, double radius,
                                    double max_angle_deg = 85.0);
 
+// A finger trace of a closed outline, its ends trimmed where it overshoots its start (or began
+// before the loop): the stroke is cut at the closest pass of its last third by its first third,
+// when that pass is much closer than the two ends are to each other. Image px.
+std::vector<Point2> close_stroke(const std::vector<Point2>& stroke);
+
 // The rotated circle of a plane: a circle of `radius` in the symmetry plane about `centre`,
 // projected into the drawing: an ellipse with semi-axis `radius` across the direction and
 // radius * cos(angle) along it. image px; `axis_deg` is the direction of the long axis.

@@ -57,14 +57,25 @@ OutlineSnapper::OutlineSnapper(const cv::Mat& drawing_bgr8, const std::vector<Po
   cv::Mat gray;
   cv::cvtColor(drawing_bgr8, gray, cv::COLOR_BGR2GRAY);
   gray.convertTo(gray, CV_32F);
-  cv::GaussianBlur(gray, gray, cv::Size(), options_.blur_sigma_px);
-  cv::Mat dx, dy, magnitude;
-  cv::Sobel(gray, dx, CV_32F, 1, 0, 3, 1.0 / 8.0);
-  cv::Sobel(gray, dy, CV_32F, 0, 1, 3, 1.0 / 8.0);
+  // Two kinds of contour: a step between colours (gradient magnitude) and a drawn line (a dark
+  // ridge: difference of Gaussians of the darkness). On a drawn line the ridge wins, so the
+  // snap lands on the line's centre rather than on one of its two sides.
+  cv::Mat smooth, dx, dy, magnitude;
+  cv::GaussianBlur(gray, smooth, cv::Size(), options_.blur_sigma_px);
+  cv::Sobel(smooth, dx, CV_32F, 1, 0, 3, 1.0 / 8.0);
+  cv::Sobel(smooth, dy, CV_32F, 0, 1, 3, 1.0 / 8.0);
   cv::magnitude(dx, dy, magnitude);
-  // A contour of 32 grey levels per pixel counts as full strength: children's felt-tip and
-  // crayon lines on paper are far above it, paper grain far below.
-  cv::Mat feature = cv::min(magnitude / 32.0f, 1.0f);
+  cv::Mat narrow, wide;
+  cv::GaussianBlur(gray, narrow, cv::Size(), 1.0);
+  cv::GaussianBlur(gray, wide, cv::Size(), 3.0);
+  cv::Mat ridge = wide - narrow;
+  ridge = cv::max(ridge, 0.0);  // darker than its surroundings
+  // 32 grey levels per pixel (or of ridge depth) count as full strength: felt-tip and crayon
+  // lines on paper are far above it, paper grain far below.
+  cv::Mat edge_part, ridge_part, feature;
+  edge_part = cv::min(magnitude * (1.0 / 32.0), 0.8);
+  ridge_part = cv::min(ridge * (1.0 / 32.0), 1.0);
+  feature = cv::max(edge_part, ridge_part);
   if (suggested.size() >= 3 && options_.suggestion_weight > 0) {
     cv::Mat line = cv::Mat::zeros(drawing_bgr8.size(), CV_32F);
     std::vector<cv::Point> poly;

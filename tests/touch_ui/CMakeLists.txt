@@ -1,0 +1,7 @@
+add_library(cs_touch_ui_test_util STATIC touch_ui_test_util.cpp)
+target_include_directories(cs_touch_ui_test_util PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(cs_touch_ui_test_util PUBLIC cs_touch_ui_core PRIVATE cs_warnings)
+cs_add_test(touch_ui_snapping_test SOURCES outline_snapping_test.cpp
+            LIBS cs_touch_ui_test_util)
+cs_add_test(touch_ui_editor_test SOURCES annotation_editor_test.cpp
+            LIBS cs_touch_ui_test_util)
