@@ -102,6 +102,7 @@ ControllerResult AnnotateController::handle(const TouchPoint& touch) {
       }
       finger_ = touch.finger;
       down_screen_ = last_screen_ = Eigen::Vector2d(touch.x, touch.y);
+      travel_px_ = 0;
       const Element* e = layout_.hit(touch.x, touch.y);
       gesture_ = Gesture::kIgnored;
       if (!e) return out;
@@ -218,6 +219,7 @@ ControllerResult AnnotateController::down_in_drawing(const Eigen::Vector2d& imag
 ControllerResult AnnotateController::move(const TouchPoint& touch) {
   ControllerResult out;
   last_screen_ = Eigen::Vector2d(touch.x, touch.y);
+  travel_px_ = std::max(travel_px_, (last_screen_ - down_screen_).norm());
   if (!layout_.drawing) return out;
   const Point2 image = viewport().to_image(last_screen_);
   switch (gesture_) {
@@ -266,13 +268,14 @@ ControllerResult AnnotateController::move(const TouchPoint& touch) {
 ControllerResult AnnotateController::up(const TouchPoint& touch) {
   ControllerResult out;
   last_screen_ = Eigen::Vector2d(touch.x, touch.y);
+  travel_px_ = std::max(travel_px_, (last_screen_ - down_screen_).norm());
   const Gesture gesture = gesture_;
   gesture_ = Gesture::kNone;
   finger_ = -1;
   if (!layout_.drawing) return out;
   const int depth_before = editor_.undo_depth();
   const Point2 image = viewport().to_image(last_screen_);
-  const bool tap = (last_screen_ - down_screen_).norm() <= tap_slop_px();
+  const bool tap = travel_px_ <= tap_slop_px();
   EditResult r;
   switch (gesture) {
     case Gesture::kSlider:

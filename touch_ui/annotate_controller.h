@@ -115,6 +115,7 @@ class AnnotateController {
   Gesture gesture_ = Gesture::kNone;
   int finger_ = -1;
   Eigen::Vector2d down_screen_ = Eigen::Vector2d::Zero(), last_screen_ = Eigen::Vector2d::Zero();
+  double travel_px_ = 0;  // farthest the finger got from where it touched
   std::vector<Point2> stroke_image_;
   std::optional<Point2> pending_landmark_;
   int handle_ = -1;

@@ -14,7 +14,12 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-double round_to(double x, double step) { return std::round(x / step) * step; }
+// Rounded to a decimal step (0.01, 0.1): divides by the integer inverse so that the result is
+// the double nearest the decimal, which the writer prints in its shortest form.
+double round_to(double x, double step) {
+  const double inverse = std::round(1.0 / step);
+  return std::round(x * inverse) / inverse;
+}
 Point2 round_point(const Point2& p) { return {round_to(p.x(), 0.01), round_to(p.y(), 0.01)}; }
 
 // Consecutive points closer than `gap` merged (also across the closing edge when `closed`).

@@ -5,3 +5,6 @@ cs_add_test(touch_ui_snapping_test SOURCES outline_snapping_test.cpp
             LIBS cs_touch_ui_test_util)
 cs_add_test(touch_ui_editor_test SOURCES annotation_editor_test.cpp
             LIBS cs_touch_ui_test_util)
+cs_add_test(touch_ui_layout_test SOURCES layout_test.cpp LIBS cs_touch_ui_core cs_kiosk)
+cs_add_test(touch_ui_controller_test SOURCES annotate_controller_test.cpp
+            LIBS cs_touch_ui_test_util cs_kiosk)
