@@ -1,11 +1,18 @@
 #include "touch_ui/live_model.h"
 
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+
 #include <chrono>
 
 #include "pipeline/modeling/symmetry_plane.h"
 #include "touch_ui/annotation_editor.h"
 
 namespace cs::ui {
+namespace {
+constexpr int kWorkerNice = 10;
+}  // namespace
 
 ModelPartOptions live_model_options() {
   ModelPartOptions o;
@@ -40,6 +47,10 @@ std::optional<PartInput> live_part_input(const Annotations& annotations, int ind
 
 LiveModel::LiveModel(const ModelPartOptions& options) : options_(options) {
   worker_ = std::thread([this] { run(); });
+  // Returns once the worker waits for work, so that no request() meets it still starting up
+  // (holding the lock while the scheduler has not run it yet).
+  std::unique_lock<std::mutex> lock(mutex_);
+  idle_cv_.wait(lock, [this] { return started_; });
 }
 
 LiveModel::~LiveModel() {
@@ -48,7 +59,7 @@ LiveModel::~LiveModel() {
     stop_ = true;
     queued_.reset();
   }
-  wake_.notify_all();
+  wake_.release();
   worker_.join();
 }
 
@@ -62,7 +73,7 @@ uint64_t LiveModel::request(const Annotations& annotations, int part) {
     generation = r.generation = ++next_generation_;
     queued_ = std::move(r);  // supersedes a queued request that has not started
   }
-  wake_.notify_one();
+  wake_.release();
   return generation;
 }
 
@@ -97,9 +108,19 @@ bool LiveModel::wait_idle(std::chrono::milliseconds timeout) const {
 }
 
 void LiveModel::run() {
+  // Below the render thread: on a busy CPU the scheduler then keeps the caller running when
+  // the worker wakes (Linux: per-thread nice; raising it needs no privilege).
+  setpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)), kWorkerNice);
   std::unique_lock<std::mutex> lock(mutex_);
+  started_ = true;
+  idle_cv_.notify_all();
   for (;;) {
-    wake_.wait(lock, [this] { return stop_ || queued_.has_value(); });
+    // One release per request: wake-ups for requests already superseded find nothing queued.
+    while (!stop_ && !queued_) {
+      lock.unlock();
+      wake_.acquire();
+      lock.lock();
+    }
     if (stop_) break;
     Request r = std::move(*queued_);
     queued_.reset();

@@ -14,6 +14,7 @@
 #include <cstdint>
 #include <mutex>
 #include <optional>
+#include <semaphore>
 #include <string>
 #include <thread>
 
@@ -68,9 +69,13 @@ class LiveModel {
 
   ModelPartOptions options_;
   mutable std::mutex mutex_;
-  mutable std::condition_variable wake_, idle_cv_;
+  // Wakes the worker. A semaphore, not a condition variable: glibc's pthread_cond_signal can
+  // wait for an earlier-woken waiter to be scheduled, which on a busy CPU blocked request() for
+  // 5-25 ms; a semaphore's release never waits.
+  std::counting_semaphore<1 << 20> wake_{0};
+  mutable std::condition_variable idle_cv_;
   std::optional<Request> queued_;
-  bool running_ = false, stop_ = false;
+  bool running_ = false, stop_ = false, started_ = false;
   uint64_t next_generation_ = 0;
   std::optional<LiveModelResult> result_;
   uint64_t delivered_ = 0;
