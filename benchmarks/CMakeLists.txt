@@ -68,3 +68,8 @@ endif()
 if(TARGET cs_pipeline AND TARGET cs_inpaint_test_util)
   cs_add_benchmark(inpaint_bench SOURCES inpaint_bench.cpp LIBS cs_inpaint_test_util)
 endif()
+
+# Touch UI core (issue #5, uilogic): annotate screen events, outline snapping, live model.
+if(TARGET cs_touch_ui_core AND TARGET cs_touch_ui_test_util)
+  cs_add_benchmark(touch_ui_core_bench SOURCES touch_ui_core_bench.cpp LIBS cs_touch_ui_test_util)
+endif()
