@@ -266,9 +266,8 @@ ControllerResult AnnotateController::move(const TouchPoint& touch) {
 }
 
 ControllerResult AnnotateController::up(const TouchPoint& touch) {
+  (void)touch;  // lifts where the last down or move was
   ControllerResult out;
-  last_screen_ = Eigen::Vector2d(touch.x, touch.y);
-  travel_px_ = std::max(travel_px_, (last_screen_ - down_screen_).norm());
   const Gesture gesture = gesture_;
   gesture_ = Gesture::kNone;
   finger_ = -1;

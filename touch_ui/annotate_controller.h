@@ -26,7 +26,9 @@
 
 namespace cs::ui {
 
-// One touch event (libinput or a touch script), screen px, origin top left.
+// One touch event (libinput or a touch script), screen px, origin top left. An up's position
+// is not used (libinput's touch up and a script's `up ID` have none): the finger lifts where
+// its last down or move put it.
 struct TouchPoint {
   enum class Phase { kDown, kMove, kUp };
   Phase phase = Phase::kDown;

@@ -186,22 +186,6 @@ struct Fixture {
   }
 };
 
-// The "up" of a touch script carries no position: the finger lifts where it last moved.
-// kiosk::TouchEvent's up has x = y = 0, so the replay tracks the last position per finger.
-std::vector<TouchEvent> with_up_positions(std::vector<TouchEvent> events) {
-  int x[10] = {}, y[10] = {};
-  for (TouchEvent& e : events) {
-    if (e.kind == TouchEvent::kDown || e.kind == TouchEvent::kMove) {
-      x[e.finger] = e.x;
-      y[e.finger] = e.y;
-    } else if (e.kind == TouchEvent::kUp) {
-      e.x = x[e.finger];
-      e.y = y[e.finger];
-    }
-  }
-  return events;
-}
-
 TEST(AnnotateController, CheckedInSessionScriptIsTheGeneratedOne) {
   Fixture f;
   auto c = f.controller();
@@ -215,8 +199,7 @@ TEST(AnnotateController, SessionScriptGivesExactlyTheExpectedAnnotationFile) {
   Fixture f;
   auto c = f.controller();
   const fs::path script = kData / "annotate_session.touch";
-  const std::vector<TouchEvent> events =
-      with_up_positions(parse(read_file(script), script.string()));
+  const std::vector<TouchEvent> events = parse(read_file(script), script.string());
   const Replay r = replay(*c, events);
   const std::string file = c->editor().file_text();
   const fs::path expected = kData / "annotate_session.expected.json";
@@ -283,10 +266,9 @@ TEST(AnnotateController, UndoRestoresThePreviousFileByteForByte) {
   auto c = f.controller();
   const fs::path script = kData / "annotate_session.touch";
   std::vector<std::string> files{c->editor().file_text()};
-  replay(*c, with_up_positions(parse(read_file(script), script.string())),
-         [&](const ControllerResult& r) {
-           if (r.annotations_changed) files.push_back(c->editor().file_text());
-         });
+  replay(*c, parse(read_file(script), script.string()), [&](const ControllerResult& r) {
+    if (r.annotations_changed) files.push_back(c->editor().file_text());
+  });
   // Start; trace, plane, midline, bend, new part, trace, two pairs, new part, trace, twin.
   ASSERT_EQ(files.size(), 12u);
   const Eigen::Vector2d undo = c->layout().find("undo")->rect.centre();
