@@ -58,6 +58,21 @@ TEST(OutlineSnapping, SloppyTraceAroundADrawnEllipseLandsWithinTwoPixels) {
   EXPECT_TRUE(editor.valid()) << editor.why_invalid();
 }
 
+TEST(OutlineSnapping, TracesInsideOutsideAndEitherWayRoundLandOnTheEllipse) {
+  const test::DrawnEllipse e{{400, 300}, {250, 180}};
+  cv::Mat img(600, 800, CV_8UC3, cv::Scalar(245, 248, 250));
+  test::draw_ellipse(img, e, cv::Scalar(200, 120, 60));
+  const OutlineSnapper snapper(img);
+  for (double scale : {0.94, 1.06})
+    for (bool clockwise : {false, true}) {
+      std::vector<Point2> trace = test::ellipse_trace(e, 70, 8.0, scale, 2.0, 3);
+      if (clockwise) std::reverse(trace.begin(), trace.end());
+      const Stats s = distances(e, snapper.snap(trace));
+      EXPECT_LE(s.median, 1.5) << scale << " " << clockwise;
+      EXPECT_LE(s.p95, 2.0) << scale << " " << clockwise;
+    }
+}
+
 TEST(OutlineSnapping, WithoutContoursTheSuggestedOutlinePullsTheTrace) {
   // Blank paper, but a suggested outline (the ellipse): the trace lands on the suggestion.
   const cv::Mat blank(600, 800, CV_8UC3, cv::Scalar(245, 248, 250));
