@@ -359,6 +359,13 @@ AnnotateView AnnotateController::view() const {
   v.message = message_;
   if (!layout_.drawing) return v;
   const DrawingViewport& vp = *layout_.drawing;
+  for (const PartAnnotation& part : live_.parts) {
+    v.outlines.emplace_back();
+    for (const Point2& p : part.outline) v.outlines.back().push_back(vp.to_screen(p));
+    v.landmarks.emplace_back();
+    for (const LandmarkPair& pair : part.landmarks)
+      v.landmarks.back().emplace_back(vp.to_screen(pair.first), vp.to_screen(pair.second));
+  }
   for (const Point2& p : stroke_image_) v.stroke.push_back(vp.to_screen(p));
   if (gesture_ != Gesture::kStroke) v.stroke.clear();
   const int i = editor_.selected();

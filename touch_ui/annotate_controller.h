@@ -53,6 +53,9 @@ struct AnnotateControllerOptions {
 struct AnnotateView {
   Tool tool = Tool::kOutline;
   int selected_part = -1;
+  // Every part's outline and landmark pairs as they are now (with the gesture in progress).
+  std::vector<std::vector<Eigen::Vector2d>> outlines;
+  std::vector<std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>>> landmarks;
   std::vector<Eigen::Vector2d> stroke;  // outline or midline stroke in progress
   std::optional<std::pair<Eigen::Vector2d, Eigen::Vector2d>> drag_line;  // plane drag line
   std::optional<Ellipse> rotated_circle;  // plane tool: the live (or current) rotated circle

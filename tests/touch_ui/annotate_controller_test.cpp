@@ -259,6 +259,18 @@ TEST(AnnotateController, SessionScriptGivesExactlyTheExpectedAnnotationFile) {
   EXPECT_EQ(a.parts[3].twin, 2);
   EXPECT_EQ(a.parts[2].parent, 0);
   EXPECT_EQ(a.parts[3].parent, 0);
+
+  // What the painter is told to draw, in screen px.
+  const AnnotateView v = c->view();
+  EXPECT_EQ(v.selected_part, 3);
+  ASSERT_EQ(v.outlines.size(), 4u);
+  ASSERT_EQ(v.outlines[0].size(), a.parts[0].outline.size());
+  EXPECT_LT((v.outlines[0][0] - c->viewport().to_screen(a.parts[0].outline[0])).norm(), 1e-9);
+  ASSERT_EQ(v.landmarks[1].size(), 2u);
+  EXPECT_LT((v.landmarks[1][0].first - c->viewport().to_screen(f.drawing.eye_left)).norm(),
+            c->viewport().scale);
+  EXPECT_TRUE(v.valid);
+  EXPECT_TRUE(v.stroke.empty());
 }
 
 TEST(AnnotateController, UndoRestoresThePreviousFileByteForByte) {
