@@ -45,7 +45,13 @@ AnnotateController::AnnotateController(const ScreenConfig& screen, const cv::Mat
   reset_live();
 }
 
-void AnnotateController::relayout() {
+void AnnotateController::sync() const {
+  if (synced_revision_ == editor_.revision()) return;
+  relayout();
+  reset_live();
+}
+
+void AnnotateController::relayout() const {
   PartListView parts;
   for (const PartAnnotation& p : editor_.annotations().parts) parts.names.push_back(p.name);
   parts.selected = editor_.selected();
@@ -62,9 +68,10 @@ double AnnotateController::tap_slop_px() const {
   return options_.tap_slop_mm * screen_.px_per_mm();
 }
 
-void AnnotateController::reset_live() {
+void AnnotateController::reset_live() const {
   live_ = editor_.annotations();
   ++live_revision_;
+  synced_revision_ = editor_.revision();
 }
 
 void AnnotateController::set_message(const EditResult& r) { message_ = r.ok ? "" : r.reason; }
@@ -90,6 +97,7 @@ void AnnotateController::set_tool(Tool tool) {
 
 ControllerResult AnnotateController::handle(const TouchPoint& touch) {
   ControllerResult out;
+  sync();
   if (!std::isfinite(touch.x) || !std::isfinite(touch.y)) return out;
   if (finger_ >= 0 && touch.finger != finger_) return out;  // one finger at a time
   switch (touch.phase) {
@@ -352,6 +360,7 @@ ControllerResult AnnotateController::up(const TouchPoint& touch) {
 }
 
 AnnotateView AnnotateController::view() const {
+  sync();
   AnnotateView v;
   v.tool = tool_;
   v.selected_part = editor_.selected();

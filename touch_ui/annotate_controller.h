@@ -87,22 +87,34 @@ class AnnotateController {
   // make_it is reported only when the annotations are valid; otherwise it says why.
 
   const AnnotationEditor& editor() const { return editor_; }
+  // Edits made here directly (resume, tests) are picked up by the next call of any method.
   AnnotationEditor& editor() { return editor_; }
-  const ScreenLayout& layout() const { return layout_; }
-  const DrawingViewport& viewport() const { return *layout_.drawing; }
+  const ScreenLayout& layout() const {
+    sync();
+    return layout_;
+  }
+  const DrawingViewport& viewport() const { return *layout().drawing; }
   AnnotateView view() const;
   Tool tool() const { return tool_; }
   void set_tool(Tool tool);
 
   // The annotations with the gesture in progress applied (plane drag, midline dot, slider),
   // for the live 3D view; equal to editor().annotations() when no finger is down.
-  const Annotations& live_annotations() const { return live_; }
-  uint64_t live_revision() const { return live_revision_; }
+  const Annotations& live_annotations() const {
+    sync();
+    return live_;
+  }
+  uint64_t live_revision() const {
+    sync();
+    return live_revision_;
+  }
 
  private:
   enum class Gesture { kNone, kButton, kSlider, kStroke, kPlaneDrag, kLandmark, kHandle, kIgnored };
-  void relayout();
-  void reset_live();
+  // Layout and live annotations follow the editor's revision (relayout and reset_live).
+  void sync() const;
+  void relayout() const;
+  void reset_live() const;
   void set_message(const EditResult& r);
   ControllerResult press(const Element& element);
   ControllerResult down_in_drawing(const Eigen::Vector2d& image);
@@ -115,7 +127,8 @@ class AnnotateController {
   AnnotateControllerOptions options_;
   AnnotationEditor editor_;
   std::unique_ptr<OutlineSnapper> snapper_;
-  ScreenLayout layout_;
+  mutable ScreenLayout layout_;
+  mutable uint64_t synced_revision_ = ~uint64_t{0};
   Tool tool_ = Tool::kOutline;
   Gesture gesture_ = Gesture::kNone;
   int finger_ = -1;
@@ -126,8 +139,8 @@ class AnnotateController {
   int handle_ = -1;
   double slider_live_ = 0.5;
   std::string message_;
-  Annotations live_;
-  uint64_t live_revision_ = 0;
+  mutable Annotations live_;
+  mutable uint64_t live_revision_ = 0;
 };
 
 }  // namespace cs::ui

@@ -211,6 +211,7 @@ const PartAnnotation* AnnotationEditor::selected_part() const {
 }
 
 void AnnotationEditor::revalidate() {
+  ++revision_;
   AnnotationLoadOptions o;
   o.drawing_size = Eigen::Vector2i(width_, height_);
   problems_ = parse_annotations(write_annotations(annotations_), o).problems;
@@ -292,6 +293,7 @@ EditResult AnnotationEditor::add_part() {
 
 EditResult AnnotationEditor::select_part(int index) {
   if (index < 0 || index >= part_count()) return EditResult::refused("There is no such part.");
+  if (index != selected_) ++revision_;
   selected_ = index;
   return {};
 }

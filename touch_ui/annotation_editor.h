@@ -11,6 +11,7 @@
 
 #include <Eigen/Core>
 
+#include <cstdint>
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -85,6 +86,8 @@ class AnnotationEditor {
   std::string file_text() const { return write_annotations(annotations_); }
   int part_count() const { return static_cast<int>(annotations_.parts.size()); }
   int selected() const { return selected_; }  // -1 when there are no parts
+  // Grows with every change of the annotations or the selection (for views to resync).
+  uint64_t revision() const { return revision_; }
   const PartAnnotation* selected_part() const;
   const EditorOptions& options() const { return options_; }
 
@@ -152,6 +155,7 @@ class AnnotationEditor {
   EditorOptions options_;
   Annotations annotations_;
   int selected_ = -1;
+  uint64_t revision_ = 0;
   std::vector<Snapshot> undo_;
   std::vector<Problem> problems_;
   std::filesystem::path autosave_dir_;
