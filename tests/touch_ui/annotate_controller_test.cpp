@@ -347,6 +347,21 @@ TEST(AnnotateController, LiveAnnotationsFollowTheFingerDuringAPlaneDrag) {
               std::asin(80 / c->editor().part_radius(0)) * 180 / M_PI, 0.06);
 }
 
+TEST(AnnotateController, EditsMadeOnTheEditorShowWithoutATouch) {
+  Fixture f;
+  auto c = f.controller();
+  EXPECT_EQ(c->layout().find("part_1"), nullptr);
+  const uint64_t rev = c->live_revision();
+  ASSERT_TRUE(c->editor().set_outline_from_stroke(test::ellipse_trace(f.drawing.body, 100)));
+  ASSERT_TRUE(c->editor().add_part());
+  ASSERT_NE(c->layout().find("part_1"), nullptr);  // resumed or scripted edits relayout
+  EXPECT_EQ(c->layout().find("part_1")->icon, "part_selected");
+  EXPECT_GT(c->live_revision(), rev);
+  EXPECT_EQ(write_annotations(c->live_annotations()), c->editor().file_text());
+  EXPECT_EQ(c->view().outlines.size(), 2u);
+  EXPECT_EQ(c->view().selected_part, 1);
+}
+
 TEST(AnnotateController, StrokeOutsideTheDrawingIsRefusedAndChangesNothing) {
   Fixture f;
   auto c = f.controller();
