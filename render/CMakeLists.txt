@@ -1,5 +1,6 @@
 # GPU work behind the interfaces that pipeline/ declares: an offscreen GLES 3 context on EGL
-# (surfaceless, device or GBM platform), the helpers on it, and the "egl" MeshRenderer.
+# (surfaceless, device or GBM platform), the helpers on it, and the "egl" MeshRenderer and the "egl"
+# DiscVoter (inpainting's voting).
 # Only this target links EGL, GLES and gbm.
 find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc)
 find_package(PkgConfig REQUIRED)
@@ -8,6 +9,7 @@ pkg_check_modules(GLESV2 REQUIRED IMPORTED_TARGET glesv2)
 pkg_check_modules(GBM REQUIRED IMPORTED_TARGET gbm)
 
 add_library(cs_render STATIC
+  disc_voting_egl.cpp
   egl_context.cpp
   gl_resources.cpp
   gles_mesh_renderer.cpp)
