@@ -66,5 +66,5 @@ endif()
 
 # Surface inpainting (issue #4); its generated character lives with the inpainting tests.
 if(TARGET cs_pipeline AND TARGET cs_inpaint_test_util)
-  cs_add_benchmark(inpaint_bench SOURCES inpaint_bench.cpp LIBS cs_inpaint_test_util)
+  cs_add_benchmark(inpaint_bench SOURCES inpaint_bench.cpp LIBS cs_inpaint_test_util cs_render)
 endif()

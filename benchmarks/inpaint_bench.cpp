@@ -1,10 +1,16 @@
 // Surface inpainting on a 20k-vertex character with ~10% of its area ill-textured and a 1024^2
 // atlas (issue #4): whole-run time, and each phase's time as counters (discs, search, vote,
-// Poisson; seconds per run). CPU voting unless an EGL voter is built in.
+// Poisson; seconds per run), with CPU voting and with EGL voting; and the vote phase alone, EGL
+// against CPU on the same voting problems.
 #include "pipeline/texture/inpaint_surface.h"
+#include "render/disc_voting_egl.h"
 #include "tests/pipeline/texture/inpaint_test_util.h"
 
 #include <benchmark/benchmark.h>
+
+#include <chrono>
+#include <memory>
+#include <string>
 
 namespace {
 
@@ -43,6 +49,104 @@ void BM_InpaintCharacter(benchmark::State& state) {
   state.counters["iterations"] = last.iterations;
 }
 BENCHMARK(BM_InpaintCharacter)
+    ->Unit(benchmark::kSecond)
+    ->Iterations(1)
+    ->Repetitions(3)
+    ->ReportAggregatesOnly(false);
+
+// The EGL voter for the binary, or null (the benchmarks that need it then skip with the reason).
+cs::render::EglDiscVoter* egl_voter(std::string& error) {
+  static std::string why;
+  static std::unique_ptr<cs::render::EglDiscVoter> voter = cs::render::EglDiscVoter::create(why);
+  error = why;
+  return voter.get();
+}
+
+// The same run with the default voting, on GLES 3 through EGL (llvmpipe here).
+void BM_InpaintCharacterEgl(benchmark::State& state) {
+  std::string error;
+  cs::render::EglDiscVoter* egl = egl_voter(error);
+  if (!egl) {
+    state.SkipWithError(error.c_str());
+    return;
+  }
+  const TexturedMesh& holed = character();
+  InpaintOptions options;
+  options.free_rect = cv::Rect(0, 768, 1024, 256);
+  InpaintStats last;
+  for (auto _ : state) {
+    const InpaintResult r = inpaint_surface(holed, options, egl);
+    benchmark::DoNotOptimize(r.mesh.texture.data);
+    last = r.stats;
+    if (last.voter != "egl") state.SkipWithError(("voted on " + last.voter).c_str());
+  }
+  state.counters["discs_s"] = last.discs_s;
+  state.counters["search_s"] = last.search_s;
+  state.counters["vote_s"] = last.vote_s;
+  state.counters["poisson_s"] = last.poisson_s + last.parameterization_s;
+  state.counters["iterations"] = last.iterations;
+}
+BENCHMARK(BM_InpaintCharacterEgl)
+    ->Unit(benchmark::kSecond)
+    ->Iterations(1)
+    ->Repetitions(3)
+    ->ReportAggregatesOnly(false);
+
+// Votes every problem of a run with both backends and times each (the run continues on the CPU
+// votes, so both see the same problems).
+class TimingVoter final : public DiscVoter {
+ public:
+  explicit TimingVoter(DiscVoter& egl) : egl_(egl) {}
+  std::string name() const override { return "cpu"; }
+  bool vote(const VotingProblem& problem, VoteResult& result, std::string* error) override {
+    using Clock = std::chrono::steady_clock;
+    auto t0 = Clock::now();
+    VoteResult gpu;
+    if (!egl_.vote(problem, gpu, error)) failed = true;
+    auto t1 = Clock::now();
+    const bool ok = cpu_.vote(problem, result, error);
+    auto t2 = Clock::now();
+    egl_s += std::chrono::duration<double>(t1 - t0).count();
+    cpu_s += std::chrono::duration<double>(t2 - t1).count();
+    ++votes;
+    return ok;
+  }
+  double egl_s = 0, cpu_s = 0;
+  int votes = 0;
+  bool failed = false;
+
+ private:
+  DiscVoter& egl_;
+  CpuDiscVoter cpu_;
+};
+
+// The vote phase of the run, EGL and CPU: seconds per run (all its votes) as counters.
+void BM_VotePhaseEglVsCpu(benchmark::State& state) {
+  std::string error;
+  cs::render::EglDiscVoter* egl = egl_voter(error);
+  if (!egl) {
+    state.SkipWithError(error.c_str());
+    return;
+  }
+  const TexturedMesh& holed = character();
+  InpaintOptions options;
+  options.free_rect = cv::Rect(0, 768, 1024, 256);
+  double egl_s = 0, cpu_s = 0;
+  int votes = 0;
+  for (auto _ : state) {
+    TimingVoter voter(*egl);
+    const InpaintResult r = inpaint_surface(holed, options, &voter);
+    benchmark::DoNotOptimize(r.mesh.texture.data);
+    if (voter.failed) state.SkipWithError("an EGL vote failed");
+    egl_s = voter.egl_s;
+    cpu_s = voter.cpu_s;
+    votes = voter.votes;
+  }
+  state.counters["egl_vote_s"] = egl_s;
+  state.counters["cpu_vote_s"] = cpu_s;
+  state.counters["votes"] = votes;
+}
+BENCHMARK(BM_VotePhaseEglVsCpu)
     ->Unit(benchmark::kSecond)
     ->Iterations(1)
     ->Repetitions(3)

@@ -4,6 +4,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -22,6 +23,7 @@
 #include "pipeline/io/report_writer.h"
 #include "pipeline/mesh/mesh_checks.h"
 #include "pipeline/texture/inpaint_surface.h"
+#include "render/disc_voting_egl.h"
 #include "render/gles_mesh_renderer.h"
 
 namespace cs::cli {
@@ -214,8 +216,19 @@ int run_build(int argc, char** argv) {
   if (args.inpaint) {
     InpaintOptions inpaint_options;
     inpaint_options.free_rect = assembled.atlas.reserved;
-    // No GPU voter exists yet: inpaint_surface votes on the CPU, and says so in a warning.
-    InpaintResult inpainted = inpaint_surface(assembled.textured, inpaint_options, nullptr);
+    // Voting on GLES 3 through EGL by default; without a context (or float render targets) it
+    // runs on the CPU and the report says why. The voter's context goes before the preview's.
+    std::unique_ptr<DiscVoter> voter;
+    if (ill_fraction > 0) {
+      std::string egl_error;
+      voter = render::EglDiscVoter::create(egl_error);
+      if (!voter) {
+        report.warnings.push_back("inpainting: no EGL voting (" + egl_error +
+                                  "); voting on the CPU");
+        voter = std::make_unique<CpuDiscVoter>();
+      }
+    }
+    InpaintResult inpainted = inpaint_surface(assembled.textured, inpaint_options, voter.get());
     creature = std::move(inpainted.mesh);
     inpainted_fraction = inpainted.stats.inpainted_fraction;
     report.warnings.insert(report.warnings.end(), inpainted.warnings.begin(),
