@@ -2,10 +2,13 @@
 
 #include "render/gl_resources.h"
 
+#include <opencv2/imgproc.hpp>
+
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <map>
 #include <unordered_map>
 #include <vector>
 
@@ -161,13 +164,39 @@ void main() {
 }
 )";
 
-// Per-vote instance attributes (both passes read the same buffer, at different locations).
-struct Instance {
-  std::int32_t source_first = 0, source_count = 0;
-  std::int32_t target_first = 0, target_count = 0;
+// Pass 1's instances: one intermediate image (tile) each.
+struct TileInstance {
+  std::int32_t source_first = 0, source_count = 0;  // corners in the source texture
   float cos_alpha = 1, sin_alpha = 0;
   float tile_x = 0, tile_y = 0;
 };
+// Pass 2's instances: one vote each, reading its tile.
+struct VoteInstance {
+  std::int32_t target_first = 0, target_count = 0;  // corners in the target texture
+  float tile_x = 0, tile_y = 0;
+};
+// A run of votes whose tiles fit one tile image.
+struct Batch {
+  size_t tiles_begin = 0, tiles_end = 0, votes_begin = 0, votes_end = 0;
+  int max_source = 0, max_target = 0;  // triangles per instance, the longest
+};
+
+// Distance from the origin to the triangle a, b, c (0 when it holds the origin).
+float distance_to_origin(const Eigen::Vector2f& a, const Eigen::Vector2f& b,
+                         const Eigen::Vector2f& c) {
+  auto cross = [](const Eigen::Vector2f& p, const Eigen::Vector2f& q) {
+    return p.x() * q.y() - p.y() * q.x();
+  };
+  const float s0 = cross(b - a, -a), s1 = cross(c - b, -b), s2 = cross(a - c, -c);
+  if ((s0 >= 0 && s1 >= 0 && s2 >= 0) || (s0 <= 0 && s1 <= 0 && s2 <= 0)) return 0;
+  auto segment = [](const Eigen::Vector2f& p, const Eigen::Vector2f& q) {
+    const Eigen::Vector2f d = q - p;
+    const float len2 = d.squaredNorm();
+    const float t = len2 > 0 ? std::clamp(-p.dot(d) / len2, 0.0f, 1.0f) : 0.0f;
+    return (p + t * d).norm();
+  };
+  return std::min({segment(a, b), segment(b, c), segment(c, a)});
+}
 
 constexpr int kGeometryWidth = 1024;  // texels per row of the corner textures
 
@@ -207,7 +236,7 @@ struct EglDiscVoter::State {
   EglDiscVoterOptions options;
   GlProgram intermediate, accumulate;
   GlVertexArray vao;
-  GlBuffer instances;
+  GlBuffer tile_instances, vote_instances;
   GlTexture lab, source_corners, target_corners, tiles;
   GlTexture sums[3];
   GlFramebuffer tile_fbo, sum_fbo;
@@ -218,7 +247,8 @@ struct EglDiscVoter::State {
     if (context && context->make_current()) return;
     for (GlProgram* p : {&intermediate, &accumulate}) p->release();
     vao.release();
-    instances.release();
+    tile_instances.release();
+    vote_instances.release();
     for (GlTexture* t :
          {&lab, &source_corners, &target_corners, &tiles, &sums[0], &sums[1], &sums[2]})
       t->release();
@@ -262,7 +292,8 @@ std::unique_ptr<EglDiscVoter> EglDiscVoter::create(std::string& error,
   state->intermediate = std::move(*intermediate);
   state->accumulate = std::move(*accumulate);
   state->vao = make_vertex_array();
-  state->instances = make_buffer();
+  state->tile_instances = make_buffer();
+  state->vote_instances = make_buffer();
   for (GlTexture* t : {&state->lab, &state->source_corners, &state->target_corners, &state->tiles,
                        &state->sums[0], &state->sums[1], &state->sums[2]})
     *t = make_texture();
@@ -299,43 +330,83 @@ bool EglDiscVoter::vote(const VotingProblem& problem, VoteResult& result, std::s
     return fail("atlas or roi larger than GL_MAX_TEXTURE_SIZE");
   }
 
-  // Every vote's discs have the radius of the scale; the CPU sizes each intermediate image by its
-  // own target disc, so tiles take the largest and each vote keeps its own size and origin.
+  // Every vote's discs have the radius of the scale (the CPU sizes each intermediate image by its
+  // target disc's radius; they agree).
   const float h = 1.0f / problem.texels_per_unit;
   double radius_max = 0;
   for (const VoteDisc& vd : problem.discs) {
     if (!vd.source || !vd.target) return fail("a vote without its discs");
     radius_max = std::max(radius_max, vd.target->radius);
   }
-  // Geometry: corners of each distinct source disc (GPC, atlas texel), and of each vote's target
-  // faces (GPC, roi texel).
+  const float radius = static_cast<float>(radius_max);
+  const float reach = radius + 4 * h;  // the CPU writes intermediate pixels this far out
+  const int tile = static_cast<int>(std::ceil(2 * radius / h)) + 2;
+  const int side_limit = std::min(s.options.max_tile_image_size, caps.max_texture_size);
+  if (tile > side_limit) return fail("a disc's intermediate image exceeds the tile image");
+  const int tiles_x = side_limit / tile;
+  const int per_batch = tiles_x * (side_limit / tile);
+
+  // Geometry: corners of each distinct source disc (GPC, atlas texel), without the faces that lie
+  // wholly beyond `reach` (they write no intermediate pixel), and of each vote's target faces
+  // (GPC, roi texel).
   std::vector<float> source_corners, target_corners;
   std::unordered_map<const GeodesicDisc*, std::pair<int, int>> source_range;
-  std::vector<Instance> instances(problem.discs.size());
+  auto pack_source = [&](const GeodesicDisc& src) {
+    const int first = static_cast<int>(source_corners.size() / 4);
+    int count = 0;
+    for (size_t fi = 0; fi < src.faces.size(); ++fi) {
+      const Eigen::Vector2f x[3] = {src.coords[src.faces[fi][0]], src.coords[src.faces[fi][1]],
+                                    src.coords[src.faces[fi][2]]};
+      if (distance_to_origin(x[0], x[1], x[2]) > reach) continue;
+      const int face = src.face_ids[fi];
+      for (int k = 0; k < 3; ++k) {
+        const Eigen::Vector2f t = texel_of(mesh, mesh.face_uv(face, k), W, H);
+        source_corners.insert(source_corners.end(), {x[k].x(), x[k].y(), t.x(), t.y()});
+      }
+      ++count;
+    }
+    return std::pair{first, count};
+  };
+  // An intermediate image depends on the source disc and the rotation only (rotations are
+  // multiples of 2 pi / n): votes that share both share a tile. Batches are runs of votes, in
+  // order, whose tiles fit one tile image.
+  std::vector<TileInstance> tiles;
+  std::vector<VoteInstance> votes(problem.discs.size());
+  std::vector<Batch> batches;
+  std::map<std::pair<const GeodesicDisc*, float>, int> slot_of;
+  Batch batch;
   for (size_t i = 0; i < problem.discs.size(); ++i) {
     const VoteDisc& vd = problem.discs[i];
-    Instance& inst = instances[i];
-    auto it = source_range.find(vd.source);
-    if (it == source_range.end()) {
-      const GeodesicDisc& src = *vd.source;
-      const int first = static_cast<int>(source_corners.size() / 4);
-      for (size_t fi = 0; fi < src.faces.size(); ++fi) {
-        const int face = src.face_ids[fi];
-        for (int k = 0; k < 3; ++k) {
-          const Eigen::Vector2f x = src.coords[src.faces[fi][k]];
-          const Eigen::Vector2f t = texel_of(mesh, mesh.face_uv(face, k), W, H);
-          source_corners.insert(source_corners.end(), {x.x(), x.y(), t.x(), t.y()});
-        }
+    const auto key = std::pair{vd.source, vd.rotation};
+    auto slot = slot_of.find(key);
+    if (slot == slot_of.end()) {
+      if (static_cast<int>(slot_of.size()) == per_batch) {
+        batch.tiles_end = tiles.size();
+        batch.votes_end = i;
+        batches.push_back(batch);
+        batch = Batch{tiles.size(), tiles.size(), i, i, 0, 0};
+        slot_of.clear();
       }
-      it = source_range.emplace(vd.source, std::pair{first, static_cast<int>(src.faces.size())})
-               .first;
+      auto range = source_range.find(vd.source);
+      if (range == source_range.end())
+        range = source_range.emplace(vd.source, pack_source(*vd.source)).first;
+      const int n_slot = static_cast<int>(slot_of.size());
+      TileInstance t;
+      t.source_first = range->second.first;
+      t.source_count = range->second.second;
+      t.cos_alpha = std::cos(vd.rotation);
+      t.sin_alpha = std::sin(vd.rotation);
+      t.tile_x = static_cast<float>((n_slot % tiles_x) * tile);
+      t.tile_y = static_cast<float>((n_slot / tiles_x) * tile);
+      tiles.push_back(t);
+      batch.max_source = std::max(batch.max_source, t.source_count);
+      slot = slot_of.emplace(key, static_cast<int>(tiles.size() - 1)).first;
     }
-    inst.source_first = it->second.first;
-    inst.source_count = it->second.second;
-    inst.cos_alpha = std::cos(vd.rotation);
-    inst.sin_alpha = std::sin(vd.rotation);
+    VoteInstance& v = votes[i];
+    v.tile_x = tiles[static_cast<size_t>(slot->second)].tile_x;
+    v.tile_y = tiles[static_cast<size_t>(slot->second)].tile_y;
     const GeodesicDisc& dst = *vd.target;
-    inst.target_first = static_cast<int>(target_corners.size() / 4);
+    v.target_first = static_cast<int>(target_corners.size() / 4);
     for (size_t fi = 0; fi < dst.faces.size(); ++fi) {
       const int face = dst.face_ids[fi];
       if (face < 0 || static_cast<size_t>(face) >= target_faces.size() || !target_faces[face])
@@ -347,9 +418,13 @@ bool EglDiscVoter::vote(const VotingProblem& problem, VoteResult& result, std::s
             Eigen::Vector2f(static_cast<float>(roi.x), static_cast<float>(roi.y));
         target_corners.insert(target_corners.end(), {x.x(), x.y(), t.x(), t.y()});
       }
-      ++inst.target_count;
+      ++v.target_count;
     }
+    batch.max_target = std::max(batch.max_target, v.target_count);
   }
+  batch.tiles_end = tiles.size();
+  batch.votes_end = votes.size();
+  if (batch.votes_end > batch.votes_begin) batches.push_back(batch);
   const size_t corner_rows_limit = static_cast<size_t>(caps.max_texture_size) * kGeometryWidth;
   if (source_corners.size() / 4 > corner_rows_limit ||
       target_corners.size() / 4 > corner_rows_limit) {
@@ -374,46 +449,39 @@ bool EglDiscVoter::vote(const VotingProblem& problem, VoteResult& result, std::s
   glClearColor(0, 0, 0, 0);
   glClear(GL_COLOR_BUFFER_BIT);
 
-  if (!instances.empty()) {
+  if (!batches.empty()) {
     // Inputs: the atlas (rows as the image's) and the corner textures.
-    cv::Mat lab = problem.lab.isContinuous() ? problem.lab : problem.lab.clone();
-    define_float_texture(s.lab.get(), GL_RGB32F, GL_RGB, W, H, lab.data);
+    // RGBA32F: four-channel float texels are llvmpipe's fast path.
+    cv::Mat lab;
+    cv::cvtColor(problem.lab, lab, cv::COLOR_BGR2BGRA);  // channel order kept, a 4th appended
+    define_float_texture(s.lab.get(), GL_RGBA32F, GL_RGBA, W, H, lab.data);
     upload_corners(s.source_corners.get(), source_corners);
     upload_corners(s.target_corners.get(), target_corners);
 
-    // Tiles: one per vote, side as the CPU's intermediate image for the largest radius.
-    const int tile = static_cast<int>(std::ceil(2 * static_cast<float>(radius_max) / h)) + 2;
-    const int side_limit = std::min(s.options.max_tile_image_size, caps.max_texture_size);
-    if (tile > side_limit) return fail("a disc's intermediate image exceeds the tile image");
-    const int tiles_x = side_limit / tile;
-    const int per_batch = tiles_x * (side_limit / tile);
-    const int n = static_cast<int>(instances.size());
-    const int batch_tiles = std::min(per_batch, n);
-    const int tile_rows = (batch_tiles + tiles_x - 1) / tiles_x;
-    const int tile_w = std::min(tiles_x, batch_tiles) * tile, tile_h = tile_rows * tile;
+    size_t most_tiles = 0;
+    for (const Batch& b : batches) most_tiles = std::max(most_tiles, b.tiles_end - b.tiles_begin);
+    const int tile_rows = static_cast<int>((most_tiles + tiles_x - 1) / tiles_x);
+    const int tile_w = std::min<int>(tiles_x, static_cast<int>(most_tiles)) * tile,
+              tile_h = tile_rows * tile;
     glBindFramebuffer(GL_FRAMEBUFFER, s.tile_fbo.get());
     define_float_texture(s.tiles.get(), GL_RGBA32F, GL_RGBA, tile_w, tile_h, nullptr);
     glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, s.tiles.get(), 0);
     if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
       return fail("the RGBA32F tile image is not a complete framebuffer");
-    for (int i = 0; i < n; ++i) {
-      const int slot = i % per_batch;
-      instances[i].tile_x = static_cast<float>((slot % tiles_x) * tile);
-      instances[i].tile_y = static_cast<float>((slot / tiles_x) * tile);
-    }
     glBindVertexArray(s.vao.get());
-    glBindBuffer(GL_ARRAY_BUFFER, s.instances.get());
-    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(instances.size() * sizeof(Instance)),
-                 instances.data(), GL_STREAM_DRAW);
+    glBindBuffer(GL_ARRAY_BUFFER, s.tile_instances.get());
+    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(tiles.size() * sizeof(TileInstance)),
+                 tiles.data(), GL_STREAM_DRAW);
+    glBindBuffer(GL_ARRAY_BUFFER, s.vote_instances.get());
+    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(votes.size() * sizeof(VoteInstance)),
+                 votes.data(), GL_STREAM_DRAW);
     for (GLuint loc : {0u, 1u, 2u}) {
       glEnableVertexAttribArray(loc);
       glVertexAttribDivisor(loc, 1);
     }
 
-    // The CPU's per-disc constants; the disc radius is the scale's (they all agree).
-    const float radius = static_cast<float>(radius_max);
+    // The CPU's per-disc constants.
     const float origin = -0.5f * static_cast<float>(tile) * h;
-    const float reach = radius + 4 * h;
     const float inv_two_sigma2 = 1.0f / (2.0f * problem.sigma * problem.sigma);
 
     const GLuint p1 = s.intermediate.get(), p2 = s.accumulate.get();
@@ -439,17 +507,10 @@ bool EglDiscVoter::vote(const VotingProblem& problem, VoteResult& result, std::s
     glUniform1f(uniform(p2, "u_radius"), radius);
     glUniform1i(uniform(p2, "u_tile_size"), tile);
 
-    for (int first = 0; first < n; first += per_batch) {
-      const int count = std::min(per_batch, n - first);
-      int max_source = 0, max_target = 0;
-      for (int i = first; i < first + count; ++i) {
-        max_source = std::max(max_source, instances[i].source_count);
-        max_target = std::max(max_target, instances[i].target_count);
-      }
-      const auto offset = [&](size_t member) {
-        return reinterpret_cast<const void*>(
-            static_cast<std::uintptr_t>(static_cast<size_t>(first) * sizeof(Instance) + member));
-      };
+    const auto at = [](size_t first, size_t stride, size_t member) {
+      return reinterpret_cast<const void*>(static_cast<std::uintptr_t>(first * stride + member));
+    };
+    for (const Batch& b : batches) {
       // Pass 1: the intermediate images, overwritten in primitive order as the CPU does.
       glBindFramebuffer(GL_FRAMEBUFFER, s.tile_fbo.get());
       glViewport(0, 0, tile_w, tile_h);
@@ -460,14 +521,20 @@ bool EglDiscVoter::vote(const VotingProblem& problem, VoteResult& result, std::s
       glBindTexture(GL_TEXTURE_2D, s.source_corners.get());
       glActiveTexture(GL_TEXTURE1);
       glBindTexture(GL_TEXTURE_2D, s.lab.get());
-      glVertexAttribIPointer(0, 2, GL_INT, sizeof(Instance),
-                             offset(offsetof(Instance, source_first)));
-      glVertexAttribPointer(1, 2, GL_FLOAT, GL_FALSE, sizeof(Instance),
-                            offset(offsetof(Instance, cos_alpha)));
-      glVertexAttribPointer(2, 2, GL_FLOAT, GL_FALSE, sizeof(Instance),
-                            offset(offsetof(Instance, tile_x)));
-      if (max_source > 0) {
-        glDrawArraysInstanced(GL_TRIANGLES, 0, 3 * max_source, count);
+      glBindBuffer(GL_ARRAY_BUFFER, s.tile_instances.get());
+      glEnableVertexAttribArray(1);
+      glVertexAttribIPointer(
+          0, 2, GL_INT, sizeof(TileInstance),
+          at(b.tiles_begin, sizeof(TileInstance), offsetof(TileInstance, source_first)));
+      glVertexAttribPointer(
+          1, 2, GL_FLOAT, GL_FALSE, sizeof(TileInstance),
+          at(b.tiles_begin, sizeof(TileInstance), offsetof(TileInstance, cos_alpha)));
+      glVertexAttribPointer(
+          2, 2, GL_FLOAT, GL_FALSE, sizeof(TileInstance),
+          at(b.tiles_begin, sizeof(TileInstance), offsetof(TileInstance, tile_x)));
+      if (b.max_source > 0) {
+        glDrawArraysInstanced(GL_TRIANGLES, 0, 3 * b.max_source,
+                              static_cast<GLsizei>(b.tiles_end - b.tiles_begin));
         ++s.draw_calls;
       }
       // Pass 2: accumulate into the roi by additive blending.
@@ -481,10 +548,17 @@ bool EglDiscVoter::vote(const VotingProblem& problem, VoteResult& result, std::s
       glBindTexture(GL_TEXTURE_2D, s.target_corners.get());
       glActiveTexture(GL_TEXTURE1);
       glBindTexture(GL_TEXTURE_2D, s.tiles.get());
-      glVertexAttribIPointer(0, 2, GL_INT, sizeof(Instance),
-                             offset(offsetof(Instance, target_first)));
-      if (max_target > 0) {
-        glDrawArraysInstanced(GL_TRIANGLES, 0, 3 * max_target, count);
+      glBindBuffer(GL_ARRAY_BUFFER, s.vote_instances.get());
+      glDisableVertexAttribArray(1);  // the accumulation reads no rotation
+      glVertexAttribIPointer(
+          0, 2, GL_INT, sizeof(VoteInstance),
+          at(b.votes_begin, sizeof(VoteInstance), offsetof(VoteInstance, target_first)));
+      glVertexAttribPointer(
+          2, 2, GL_FLOAT, GL_FALSE, sizeof(VoteInstance),
+          at(b.votes_begin, sizeof(VoteInstance), offsetof(VoteInstance, tile_x)));
+      if (b.max_target > 0) {
+        glDrawArraysInstanced(GL_TRIANGLES, 0, 3 * b.max_target,
+                              static_cast<GLsizei>(b.votes_end - b.votes_begin));
         ++s.draw_calls;
       }
       glActiveTexture(GL_TEXTURE1);

@@ -1,14 +1,18 @@
 // The "egl" DiscVoter (paper section 5.1, Fig. 10; issue #4): disc voting on GLES 3 through an
 // offscreen EGL context. It computes what CpuDiscVoter (pipeline/texture/disc_voting.h) computes,
 // in two instanced passes per batch of discs:
-//   1. intermediate images: every vote's source disc D(q), its GPC turned by -alpha, is rasterised
-//      into its own tile of an RGBA32F image (premultiplied L*a*b* * w, w) with the Gaussian
-//      falloff w, reading the atlas bilinearly (one instance per vote, gl_InstanceID's geometry
-//      fetched from a texture of GPC and atlas texel coordinates);
-//   2. the target disc D(p)'s target faces are rasterised in the roi with their GPC as attribute;
-//      each texel reads its tile at the GPC and at the +x/+y taps (bilinear, as the CPU) and adds
-//      (w * colour, w), w * grad_x and w * grad_y into three float render targets by additive
-//      blending.
+//   1. intermediate images: each distinct (source disc D(q), rotation alpha) of the problem's
+//   votes,
+//      D(q)'s GPC turned by -alpha, is rasterised into its own tile of an RGBA32F image
+//      (premultiplied L*a*b* * w, w) with the Gaussian falloff w, reading the atlas bilinearly
+//      (one instance per tile; gl_InstanceID's geometry fetched by gl_VertexID from a texture of
+//      GPC and atlas texel coordinates; faces wholly beyond the pixels the CPU writes are left
+//      out). Votes that share a source disc and a rotation (rotations are multiples of 2 pi / n)
+//      share the tile: the CPU would build the same image for each;
+//   2. one instance per vote: the target disc D(p)'s target faces are rasterised in the roi with
+//      their GPC as attribute; each texel reads the vote's tile at the GPC and at the +x/+y taps
+//      (bilinear, as the CPU) and adds (w * colour, w), w * grad_x and w * grad_y into three
+//      float render targets by additive blending, in vote order.
 // The sums are read back and divided by the weight. The accumulators are RGBA32F and need
 // EXT_color_buffer_float and EXT_float_blend (Mesa llvmpipe has both); without them create()
 // fails with the reason and the caller votes on the CPU.
