@@ -318,6 +318,11 @@ TEST(EglDiscVoter, RefusesAnIncompleteProblemWithAReason) {
   EXPECT_FALSE(egl->vote(problem, r, &error));
   EXPECT_NE(error.find("incomplete problem"), std::string::npos) << error;
   EXPECT_EQ(egl->name(), "egl");
+  // What it runs on (the voter exists only with float targets and float blending).
+  std::printf("%s, %s\n", egl->context().gl_renderer().c_str(),
+              egl->context().gl_version().c_str());
+  EXPECT_TRUE(egl->context().has_gl_extension("GL_EXT_color_buffer_float"));
+  EXPECT_TRUE(egl->context().has_gl_extension("GL_EXT_float_blend"));
 }
 
 TEST(EglDiscVoter, AnUnknownPlatformFailsWithItsName) {
