@@ -1,6 +1,7 @@
 // A machine without an EGL driver: glvnd is pointed at a vendor file that does not exist before
 // anything touches EGL (this binary runs alone, so no other test has loaded a driver yet).
 #include "pipeline/export/mesh_renderer.h"
+#include "render/disc_voting_egl.h"
 #include "render/egl_context.h"
 #include "render/gles_mesh_renderer.h"
 
@@ -30,6 +31,15 @@ TEST(EglUnavailable, MeshRendererFactoryReturnsNullAndTheReason) {
   cs::MeshRendererCreateResult created = cs::create_mesh_renderer("egl");
   EXPECT_EQ(created.renderer, nullptr);
   EXPECT_NE(created.error.find("no GLES 3 context"), std::string::npos) << created.error;
+}
+
+// The build then votes on the CPU and says why (cli/build_command.cpp).
+TEST(EglUnavailable, DiscVoterCreationReturnsNullAndTheReason) {
+  ASSERT_TRUE(kNoVendor);
+  std::string error;
+  auto voter = cs::render::EglDiscVoter::create(error);
+  EXPECT_EQ(voter, nullptr);
+  EXPECT_NE(error.find("egl voting: no GLES 3 context"), std::string::npos) << error;
 }
 
 }  // namespace
