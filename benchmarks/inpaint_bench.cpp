@@ -9,6 +9,7 @@
 #include <benchmark/benchmark.h>
 
 #include <chrono>
+#include <ctime>
 #include <memory>
 #include <string>
 
@@ -92,26 +93,37 @@ BENCHMARK(BM_InpaintCharacterEgl)
     ->Repetitions(3)
     ->ReportAggregatesOnly(false);
 
-// Votes every problem of a run with both backends and times each (the run continues on the CPU
-// votes, so both see the same problems).
+// Votes every problem of a run with both backends and times each, wall and process CPU time (the
+// latter counts llvmpipe's threads); the run continues on the CPU votes, so both see the same
+// problems.
 class TimingVoter final : public DiscVoter {
  public:
   explicit TimingVoter(DiscVoter& egl) : egl_(egl) {}
   std::string name() const override { return "cpu"; }
   bool vote(const VotingProblem& problem, VoteResult& result, std::string* error) override {
     using Clock = std::chrono::steady_clock;
-    auto t0 = Clock::now();
+    const auto t0 = Clock::now();
+    const double c0 = process_cpu_s();
     VoteResult gpu;
     if (!egl_.vote(problem, gpu, error)) failed = true;
-    auto t1 = Clock::now();
+    const auto t1 = Clock::now();
+    const double c1 = process_cpu_s();
     const bool ok = cpu_.vote(problem, result, error);
-    auto t2 = Clock::now();
+    const auto t2 = Clock::now();
+    const double c2 = process_cpu_s();
     egl_s += std::chrono::duration<double>(t1 - t0).count();
     cpu_s += std::chrono::duration<double>(t2 - t1).count();
+    egl_cpu_s += c1 - c0;
+    cpu_cpu_s += c2 - c1;
     ++votes;
     return ok;
   }
-  double egl_s = 0, cpu_s = 0;
+  static double process_cpu_s() {
+    timespec ts;
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+  }
+  double egl_s = 0, cpu_s = 0, egl_cpu_s = 0, cpu_cpu_s = 0;
   int votes = 0;
   bool failed = false;
 
@@ -120,7 +132,8 @@ class TimingVoter final : public DiscVoter {
   CpuDiscVoter cpu_;
 };
 
-// The vote phase of the run, EGL and CPU: seconds per run (all its votes) as counters.
+// The vote phase of the run, EGL and CPU: seconds per run (all its votes) as counters, wall
+// and process CPU time.
 void BM_VotePhaseEglVsCpu(benchmark::State& state) {
   std::string error;
   cs::render::EglDiscVoter* egl = egl_voter(error);
@@ -131,7 +144,7 @@ void BM_VotePhaseEglVsCpu(benchmark::State& state) {
   const TexturedMesh& holed = character();
   InpaintOptions options;
   options.free_rect = cv::Rect(0, 768, 1024, 256);
-  double egl_s = 0, cpu_s = 0;
+  double egl_s = 0, cpu_s = 0, egl_cpu_s = 0, cpu_cpu_s = 0;
   int votes = 0;
   for (auto _ : state) {
     TimingVoter voter(*egl);
@@ -140,10 +153,14 @@ void BM_VotePhaseEglVsCpu(benchmark::State& state) {
     if (voter.failed) state.SkipWithError("an EGL vote failed");
     egl_s = voter.egl_s;
     cpu_s = voter.cpu_s;
+    egl_cpu_s = voter.egl_cpu_s;
+    cpu_cpu_s = voter.cpu_cpu_s;
     votes = voter.votes;
   }
   state.counters["egl_vote_s"] = egl_s;
   state.counters["cpu_vote_s"] = cpu_s;
+  state.counters["egl_vote_cpu_time_s"] = egl_cpu_s;
+  state.counters["cpu_vote_cpu_time_s"] = cpu_cpu_s;
   state.counters["votes"] = votes;
 }
 BENCHMARK(BM_VotePhaseEglVsCpu)
