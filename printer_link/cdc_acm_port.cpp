@@ -102,6 +102,27 @@ std::vector<CdcAcmInterface> find_cdc_acm_interfaces(const ConfigDescriptor& con
   return found;
 }
 
+void set_cdc_acm_port(const CdcAcmInterface& port, UsbDeviceId* id) {
+  id->interface = port.bulk_pair();
+  id->kind = UsbInterfaceKind::kCdcAcm;
+  id->control_interface = port.control_interface;
+}
+
+CdcAcmInterface cdc_acm_port_of(const UsbDeviceId& id) {
+  CdcAcmInterface port;
+  port.config_value = id.interface.config_value;
+  port.data_interface = id.interface.number;
+  port.control_interface =
+      id.kind == UsbInterfaceKind::kCdcAcm
+          ? id.control_interface
+          : static_cast<uint8_t>(id.interface.number > 0 ? id.interface.number - 1 : 0);
+  port.bulk_in = id.interface.bulk_in;
+  port.bulk_out = id.interface.bulk_out;
+  port.max_packet_in = id.interface.max_packet_in;
+  port.max_packet_out = id.interface.max_packet_out;
+  return port;
+}
+
 std::array<uint8_t, 7> encode_line_coding(const LineCoding& c) {
   return {static_cast<uint8_t>(c.baud & 0xff),
           static_cast<uint8_t>((c.baud >> 8) & 0xff),

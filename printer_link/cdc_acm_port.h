@@ -31,6 +31,12 @@ struct CdcAcmInterface {
 std::vector<CdcAcmInterface> find_cdc_acm_interfaces(const ConfigDescriptor& config,
                                                      std::vector<std::string>* rejected);
 
+// The device id of a CDC-ACM port (kind kCdcAcm, data interface as the bulk pair, control
+// interface number), and back: the port a device id names (the control interface is the
+// one before the data interface when the id is not a CDC-ACM one, as on the fake).
+void set_cdc_acm_port(const CdcAcmInterface& port, UsbDeviceId* id);
+CdcAcmInterface cdc_acm_port_of(const UsbDeviceId& id);
+
 // CDC PSTN 1.2, 6.3.10/6.3.11: the 7-byte line coding (little-endian dwDTERate, bCharFormat,
 // bParityType, bDataBits).
 struct LineCoding {

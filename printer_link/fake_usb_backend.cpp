@@ -1,5 +1,7 @@
 #include "printer_link/fake_usb_backend.h"
 
+#include "printer_link/cdc_acm_port.h"
+
 #include <arpa/inet.h>
 #include <fcntl.h>
 #include <netdb.h>
@@ -303,8 +305,16 @@ std::vector<UsbDeviceId> FakeUsbBackend::enumerate() {
     }
     std::vector<std::string> why;
     auto interfaces = find_ipp_usb_interfaces(config, &why);
+    if (interfaces.empty()) {
+      // A serial (CDC-ACM) printer, e.g. with cdc_acm_config_descriptor().
+      auto ports = find_cdc_acm_interfaces(config, &why);
+      for (auto& w : why) rejected_.push_back(id.describe() + ": " + w);
+      if (ports.empty()) continue;
+      set_cdc_acm_port(ports.front(), &id);
+      found.push_back(id);
+      continue;
+    }
     for (auto& w : why) rejected_.push_back(id.describe() + ": " + w);
-    if (interfaces.empty()) continue;
     id.interface = interfaces.front();
     found.push_back(id);
   }

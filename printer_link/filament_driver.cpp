@@ -78,12 +78,10 @@ class SerialFilamentDriver final : public FilamentDriver {
     std::unique_ptr<UsbDevice> device = backend_->open(*id, &status);
     if (!device)
       return {DriverError::kNoPrinter, std::string("cannot open printer: ") + to_string(status), 0};
-    // The id's interface is the CDC data interface; its control interface is the one before
-    // (find_cdc_acm_interfaces pairs them so). Backends without class requests (the fake)
-    // answer kInvalid, which is not an error here.
-    CdcAcmInterface port;
-    port.control_interface =
-        static_cast<uint8_t>(id->interface.number > 0 ? id->interface.number - 1 : 0);
+    // The id's interface is the CDC data interface and control_interface the one that takes
+    // the class requests. Backends without class requests (the fake) answer kInvalid, which
+    // is not an error here.
+    const CdcAcmInterface port = cdc_acm_port_of(*id);
     const UsbStatus coded = configure_cdc_acm(*device, port, options_.line_coding);
     if (coded != UsbStatus::kOk && coded != UsbStatus::kInvalid)  // kInvalid: no class requests
       return {DriverError::kNoPrinter, std::string("cannot set line coding: ") + to_string(coded),
@@ -203,10 +201,15 @@ class SerialFilamentDriver final : public FilamentDriver {
       if (!stream_state_final(job->streamer.progress().state)) return true;
     return false;
   }
+  // A CDC-ACM port first; a bare bulk pair (the fake's IPP-style descriptors) otherwise.
   std::optional<UsbDeviceId> find_locked() const {
-    for (const UsbDeviceId& d : backend_->enumerate())
-      if (matches(options_.usb_id, d)) return d;
-    return std::nullopt;
+    std::optional<UsbDeviceId> bulk_only;
+    for (const UsbDeviceId& d : backend_->enumerate()) {
+      if (!matches(options_.usb_id, d)) continue;
+      if (d.kind == UsbInterfaceKind::kCdcAcm) return d;
+      if (!bulk_only) bulk_only = d;
+    }
+    return bulk_only;
   }
   Job* find_job(int job_id) {
     std::lock_guard lock(mutex_);

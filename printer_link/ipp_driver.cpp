@@ -484,8 +484,9 @@ DriverError UsbPrinterPort::acquire(IppTarget* target) {
   if (!bridge_) {
     if (!backend_) return {DriverError::kNoPrinter, "no USB backend", 0};
     std::vector<UsbDeviceId> found = backend_->enumerate();
-    auto it = std::find_if(found.begin(), found.end(),
-                           [&](const UsbDeviceId& id) { return matches(id); });
+    auto it = std::find_if(found.begin(), found.end(), [&](const UsbDeviceId& id) {
+      return id.kind == UsbInterfaceKind::kIppUsb && matches(id);
+    });
     if (it == found.end()) {
       std::string why = "no IPP-over-USB printer found";
       auto rejected = backend_->rejected();

@@ -1,14 +1,17 @@
-// libusb 1.0 backend: enumeration and hotplug of IPP-USB interfaces, claim with kernel
-// driver auto-detach, bulk transfers with timeouts. Transfers are libusb's asynchronous
+// libusb 1.0 backend: enumeration and hotplug of IPP-USB interfaces and CDC-ACM serial ports
+// (control + data interface pairs), claim with kernel driver auto-detach (usblp, cdc_acm),
+// class requests on endpoint 0, bulk transfers with timeouts. Transfers are libusb's asynchronous
 // ones, waited for in the calling thread (what libusb_bulk_transfer does inside), so that
 // another thread can libusb_cancel_transfer them.
 #include <libusb.h>
 
 #include <algorithm>
 #include <mutex>
+#include <optional>
 #include <set>
 
 #include "printer_link/builtin_backends.h"
+#include "printer_link/cdc_acm_port.h"
 
 namespace cs::printer {
 namespace {
@@ -84,6 +87,8 @@ class LibusbDevice final : public UsbDevice {
       : ctx_(ctx), handle_(handle), id_(id) {}
   ~LibusbDevice() override {
     libusb_release_interface(handle_, id_.interface.number);
+    if (id_.kind == UsbInterfaceKind::kCdcAcm)
+      libusb_release_interface(handle_, id_.control_interface);
     libusb_close(handle_);  // the kernel driver is re-attached by auto-detach
   }
   const UsbDeviceId& id() const override { return id_; }
@@ -217,7 +222,16 @@ class LibusbBackend final : public UsbBackend {
         rc = libusb_get_configuration(handle, &current);
         if (rc == 0 && current != id.interface.config_value)
           rc = libusb_set_configuration(handle, id.interface.config_value);
+        // A serial port's communications interface takes the class requests
+        // (SET_LINE_CODING, SET_CONTROL_LINE_STATE) and must be claimed too, or cdc_acm
+        // stays bound to it and would fight over the line state.
+        bool control_claimed = false;
+        if (rc == 0 && id.kind == UsbInterfaceKind::kCdcAcm) {
+          rc = libusb_claim_interface(handle, id.control_interface);
+          control_claimed = rc == 0;
+        }
         if (rc == 0) rc = libusb_claim_interface(handle, id.interface.number);
+        if (rc != 0 && control_claimed) libusb_release_interface(handle, id.control_interface);
         if (rc == 0 && id.interface.alt_setting != 0)
           rc = libusb_set_interface_alt_setting(handle, id.interface.number,
                                                 id.interface.alt_setting);
@@ -253,7 +267,47 @@ class LibusbBackend final : public UsbBackend {
   }
 
  private:
-  // Fills `id` if the device has a valid IPP-USB interface.
+  // Checks the class-specific (functional) descriptors of a CDC communications interface:
+  // each well formed, and a Union descriptor, if there is one, naming this control interface
+  // as master and `data_interface` among its subordinates.
+  static bool check_cdc_functional(const libusb_config_descriptor& cfg, uint8_t control,
+                                   uint8_t data_interface, std::string* why) {
+    for (int i = 0; i < cfg.bNumInterfaces; ++i) {
+      const libusb_interface& intf = cfg.interface[i];
+      if (intf.num_altsetting < 1 || intf.altsetting[0].bInterfaceNumber != control) continue;
+      const libusb_interface_descriptor& alt = intf.altsetting[0];
+      const unsigned char* p = alt.extra;
+      int left = alt.extra_length;
+      while (left > 0) {
+        const int len = p[0];
+        if (len < 2 || len > left) {
+          *why = "interface " + std::to_string(control) +
+                 ": truncated class-specific descriptor (bLength " + std::to_string(len) + ")";
+          return false;
+        }
+        constexpr uint8_t kCsInterface = 0x24, kUnion = 0x06;
+        if (p[1] == kCsInterface && len >= 3 && p[2] == kUnion) {
+          if (len < 5 || p[3] != control) {
+            *why = "interface " + std::to_string(control) + ": Union descriptor does not name it";
+            return false;
+          }
+          if (std::find(p + 4, p + len, data_interface) == p + len) {
+            *why = "interface " + std::to_string(control) +
+                   ": Union descriptor does not include data interface " +
+                   std::to_string(data_interface);
+            return false;
+          }
+        }
+        p += len;
+        left -= len;
+      }
+      return true;
+    }
+    *why = "interface " + std::to_string(control) + ": not in the configuration";
+    return false;
+  }
+
+  // Fills `id` if the device has a valid IPP-USB interface, or else a valid CDC-ACM pair.
   static bool describe(libusb_device* dev, UsbDeviceId* id, std::vector<std::string>* rejected) {
     libusb_device_descriptor dd{};
     if (libusb_get_device_descriptor(dev, &dd) != 0) return false;
@@ -274,11 +328,27 @@ class LibusbBackend final : public UsbBackend {
         continue;
       }
       std::vector<std::string> why;
-      auto found = find_ipp_usb_interfaces(convert(*cfg), &why);
+      const ConfigDescriptor config = convert(*cfg);
+      auto found = find_ipp_usb_interfaces(config, &why);
+      if (!found.empty()) {
+        libusb_free_config_descriptor(cfg);
+        for (auto& w : why) rejected->push_back(id->describe() + ": " + w);
+        id->interface = found.front();
+        return true;
+      }
+      std::optional<CdcAcmInterface> port;
+      for (const CdcAcmInterface& p : find_cdc_acm_interfaces(config, &why)) {
+        std::string bad;
+        if (check_cdc_functional(*cfg, p.control_interface, p.data_interface, &bad)) {
+          port = p;
+          break;
+        }
+        why.push_back(bad);
+      }
       libusb_free_config_descriptor(cfg);
       for (auto& w : why) rejected->push_back(id->describe() + ": " + w);
-      if (!found.empty()) {
-        id->interface = found.front();
+      if (port) {
+        set_cdc_acm_port(*port, id);
         return true;
       }
     }

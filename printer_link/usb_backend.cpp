@@ -156,10 +156,18 @@ std::vector<IppUsbInterface> find_ipp_usb_interfaces(const ConfigDescriptor& con
   return found;
 }
 
+const char* to_string(UsbInterfaceKind kind) {
+  return kind == UsbInterfaceKind::kCdcAcm ? "cdc-acm" : "ipp-usb";
+}
+
 std::string UsbDeviceId::describe() const {
   char buf[96];
-  std::snprintf(buf, sizeof buf, "bus %u addr %u (%04x:%04x) if %u", bus, address, vendor, product,
-                interface.number);
+  if (kind == UsbInterfaceKind::kCdcAcm)
+    std::snprintf(buf, sizeof buf, "bus %u addr %u (%04x:%04x) if %u+%u (cdc-acm)", bus, address,
+                  vendor, product, control_interface, interface.number);
+  else
+    std::snprintf(buf, sizeof buf, "bus %u addr %u (%04x:%04x) if %u", bus, address, vendor,
+                  product, interface.number);
   return buf;
 }
 

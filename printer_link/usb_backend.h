@@ -1,7 +1,9 @@
-// USB transport for IPP-over-USB printers (USB printer class 7, subclass 1, protocol 4).
+// USB transport for IPP-over-USB printers (USB printer class 7, subclass 1, protocol 4) and
+// USB serial (CDC-ACM) filament printers.
 //
-// A UsbBackend finds printer-class interfaces and opens them; a UsbDevice is one claimed
-// interface with its bulk IN/OUT endpoint pair. Backends are registered by name ("libusb",
+// A UsbBackend finds printer-class interfaces, and CDC-ACM control + data interface pairs, and
+// opens them; a UsbDevice is one claimed interface (CDC-ACM: the claimed pair) with its bulk
+// IN/OUT endpoint pair. Backends are registered by name ("libusb",
 // "fake"). Errors are returned as UsbStatus values, never thrown.
 #pragma once
 
@@ -75,12 +77,19 @@ struct IppUsbInterface {
 std::vector<IppUsbInterface> find_ipp_usb_interfaces(const ConfigDescriptor& config,
                                                      std::vector<std::string>* rejected);
 
+// What the interface of a UsbDeviceId is: an IPP-USB printer interface, or the data interface
+// of a CDC-ACM serial port (a Marlin board), whose control interface takes the class requests.
+enum class UsbInterfaceKind { kIppUsb, kCdcAcm };
+const char* to_string(UsbInterfaceKind kind);
+
 struct UsbDeviceId {
   uint8_t bus = 0, address = 0;
   uint16_t vendor = 0, product = 0;
   std::string serial;
-  IppUsbInterface interface;
-  std::string describe() const;  // "bus 1 addr 4 (04f9:2042) if 0"
+  IppUsbInterface interface;  // kCdcAcm: the data interface (bulk IN/OUT)
+  UsbInterfaceKind kind = UsbInterfaceKind::kIppUsb;
+  uint8_t control_interface = 0;  // kCdcAcm: the communications interface, claimed too
+  std::string describe() const;   // "bus 1 addr 4 (04f9:2042) if 0", "... if 0+1 (cdc-acm)"
   bool same_device(const UsbDeviceId& other) const {
     return bus == other.bus && address == other.address;
   }
@@ -116,12 +125,13 @@ using HotplugCallback = std::function<void(HotplugEvent, const UsbDeviceId&)>;
 class UsbBackend {
  public:
   virtual ~UsbBackend() = default;
-  // IPP-USB interfaces whose descriptors passed validation, one entry per device (the
-  // first usable interface).
+  // IPP-USB interfaces, and CDC-ACM pairs, whose descriptors passed validation, one entry per
+  // device (the first usable IPP-USB interface, else the first CDC-ACM pair).
   virtual std::vector<UsbDeviceId> enumerate() = 0;
   // Devices that looked like printers but were refused, with the reason.
   virtual std::vector<std::string> rejected() const = 0;
-  // Opens the device and claims the interface, detaching a kernel driver if needed.
+  // Opens the device and claims the interface (CDC-ACM: both), detaching a kernel driver
+  // (usblp, cdc_acm) if needed.
   virtual std::unique_ptr<UsbDevice> open(const UsbDeviceId& id, UsbStatus* status) = 0;
   // Registers the callback; returns false if the backend cannot hotplug (then poll enumerate).
   virtual bool set_hotplug_callback(HotplugCallback callback) = 0;

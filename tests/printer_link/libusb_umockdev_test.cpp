@@ -1,7 +1,8 @@
-// The libusb backend against an emulated printer-class USB device (umockdev). The test plays
-// the kernel's usbfs: it answers the ioctls libusb issues (claim, submit/reap URBs, clear
-// halt), so enumeration, hotplug, claim, bulk transfers, timeouts, stalls and unplug go
-// through libusb's real Linux code path. Runs under umockdev-wrapper (LD_PRELOAD).
+// The libusb backend against an emulated printer-class USB device, and an emulated CDC-ACM
+// Marlin board (umockdev). The test plays the kernel's usbfs: it answers the ioctls libusb
+// issues (claim, submit/reap bulk and control URBs, clear halt), so enumeration, hotplug,
+// claim, class requests, bulk transfers, timeouts, stalls and unplug go through libusb's real
+// Linux code path. Runs under umockdev-wrapper (LD_PRELOAD).
 #include <gtest/gtest.h>
 #include <linux/ioctl.h>
 #include <linux/usbdevice_fs.h>
@@ -15,7 +16,10 @@
 #include <mutex>
 #include <thread>
 
+#include "printer_link/cdc_acm_port.h"
 #include "printer_link/fake_usb_backend.h"
+#include "printer_link/marlin_protocol.h"
+#include "printer_link/marlin_streamer.h"
 #include "printer_link/usb_backend.h"
 
 using namespace cs::printer;
@@ -37,6 +41,19 @@ std::vector<uint8_t> device_descriptor() {
   return {18, 1, 0x00, 0x02, 0, 0, 0, 64, 0x50, 0x1d, 0x3d, 0x3d, 0x00, 0x01, 1, 2, 3, 1};
 }
 
+// A Prusa Research board (2c99:0002, Original Prusa i3 MK3): device class 2 (communications),
+// one configuration with the CDC-ACM pair of cdc_acm_config_descriptor().
+std::vector<uint8_t> prusa_device_descriptor() {
+  return {18, 1, 0x00, 0x02, 2, 0, 0, 64, 0x99, 0x2c, 0x02, 0x00, 0x00, 0x01, 1, 2, 3, 1};
+}
+
+// One control request as the device saw it: the 8-byte setup packet and the data stage.
+struct ControlRequest {
+  uint8_t request_type = 0, request = 0;
+  uint16_t value = 0, index = 0;
+  std::vector<uint8_t> data;
+};
+
 // The emulated device: what the host wrote to bulk OUT, what it will answer on bulk IN.
 struct EmulatedPrinter {
   std::mutex mutex;
@@ -46,6 +63,9 @@ struct EmulatedPrinter {
   std::vector<UMockdevIoctlData*> pending_in;  // IN URBs waiting for data
   bool stall_next_out = false;
   bool gone = false;
+  bool marlin = false;  // answer "ok" to every line received on bulk OUT, like Marlin
+  std::vector<ControlRequest> control;
+  std::vector<unsigned> claimed, released;  // interface numbers, in order
   std::atomic<int> claims{0}, clear_halts{0}, discards{0};
 
   ~EmulatedPrinter() {
@@ -88,11 +108,22 @@ gboolean handle_ioctl(UMockdevIoctlBase*, UMockdevIoctlClient* client, gpointer 
       return TRUE;
     }
     case USBDEVFS_CLAIMINTERFACE:
-    case USBDEVFS_DISCONNECT_CLAIM:
+    case USBDEVFS_DISCONNECT_CLAIM: {
+      // Both start with the interface number (unsigned int).
+      UMockdevIoctlData* d = umockdev_ioctl_data_resolve(arg, 0, sizeof(unsigned), nullptr);
+      dev->claimed.push_back(*reinterpret_cast<unsigned*>(d->data));
+      umockdev_ioctl_data_unref(d);
       ++dev->claims;
       umockdev_ioctl_client_complete(client, dev->gone ? -1 : 0, dev->gone ? ENODEV : 0);
       return TRUE;
-    case USBDEVFS_RELEASEINTERFACE:
+    }
+    case USBDEVFS_RELEASEINTERFACE: {
+      UMockdevIoctlData* d = umockdev_ioctl_data_resolve(arg, 0, sizeof(unsigned), nullptr);
+      dev->released.push_back(*reinterpret_cast<unsigned*>(d->data));
+      umockdev_ioctl_data_unref(d);
+      umockdev_ioctl_client_complete(client, 0, 0);
+      return TRUE;
+    }
     case USBDEVFS_RESET:
     case USBDEVFS_IOCTL:  // reconnect of the kernel driver after release (auto-detach)
       umockdev_ioctl_client_complete(client, 0, 0);
@@ -114,6 +145,23 @@ gboolean handle_ioctl(UMockdevIoctlBase*, UMockdevIoctlClient* client, gpointer 
       auto* urb = reinterpret_cast<usbdevfs_urb*>(urb_data->data);
       UMockdevIoctlData* buf = umockdev_ioctl_data_resolve(
           urb_data, G_STRUCT_OFFSET(usbdevfs_urb, buffer), urb->buffer_length, nullptr);
+      if (urb->type == USBDEVFS_URB_TYPE_CONTROL && urb->buffer_length >= 8) {
+        // libusb puts the setup packet in front of the data stage.
+        const auto* p = static_cast<const uint8_t*>(buf->data);
+        ControlRequest c;
+        c.request_type = p[0];
+        c.request = p[1];
+        c.value = static_cast<uint16_t>(p[2] | p[3] << 8);
+        c.index = static_cast<uint16_t>(p[4] | p[5] << 8);
+        c.data.assign(p + 8, p + urb->buffer_length);
+        dev->control.push_back(std::move(c));
+        urb->actual_length = urb->buffer_length - 8;
+        urb->status = 0;
+        dev->done.push_back(urb_data);
+        umockdev_ioctl_data_unref(buf);
+        umockdev_ioctl_client_complete(client, 0, 0);
+        return TRUE;
+      }
       if (urb->type != USBDEVFS_URB_TYPE_BULK) {
         umockdev_ioctl_data_unref(buf);
         umockdev_ioctl_data_unref(urb_data);
@@ -134,6 +182,12 @@ gboolean handle_ioctl(UMockdevIoctlBase*, UMockdevIoctlClient* client, gpointer 
         urb->actual_length = urb->buffer_length;
         urb->status = 0;
         dev->done.push_back(urb_data);
+        if (dev->marlin) {
+          for (int i = 0; i < urb->buffer_length; ++i)
+            if (p[i] == '\n')
+              for (char ch : std::string("ok\n")) dev->to_host.push_back(static_cast<uint8_t>(ch));
+          dev->fill_pending();
+        }
       }
       umockdev_ioctl_data_unref(buf);
       umockdev_ioctl_client_complete(client, 0, 0);
@@ -192,12 +246,13 @@ class LibusbUmockdev : public ::testing::Test {
   }
 
   // Adds a USB device at bus 1 address `devnum` with the given configuration descriptor.
-  std::string add_device(int devnum, const std::vector<uint8_t>& config) {
+  std::string add_device(int devnum, const std::vector<uint8_t>& config,
+                         const std::vector<uint8_t>& device = device_descriptor()) {
     char node[64], path[64];
     std::snprintf(node, sizeof node, "/dev/bus/usb/001/%03d", devnum);
     std::snprintf(path, sizeof path, "/devices/usb1/1-%d", devnum);
     EXPECT_TRUE(umockdev_testbed_attach_ioctl(testbed_, node, handler_, nullptr));
-    std::vector<uint8_t> descriptors = device_descriptor();
+    std::vector<uint8_t> descriptors = device;
     descriptors.insert(descriptors.end(), config.begin(), config.end());
     std::string spec =
         std::string("P: ") + path + "\nN: " + (node + 5) +
@@ -357,6 +412,175 @@ TEST_F(LibusbUmockdev, HotplugReportsArrivalAndRemoval) {
   ASSERT_EQ(events.size(), 2u);
   EXPECT_EQ(events[1].first, HotplugEvent::kLeft);
   EXPECT_EQ(events[1].second.address, 4);
+}
+
+}  // namespace
+
+namespace {
+
+// ---- CDC-ACM (Marlin boards): the second kind of device the backend finds.
+
+TEST_F(LibusbUmockdev, CdcAcmPortIsFoundClaimedAndTakesTheLineCoding) {
+  add_device(5, cdc_acm_config_descriptor(), prusa_device_descriptor());
+  auto backend = create_usb_backend("libusb");
+  ASSERT_NE(backend, nullptr);
+  auto found = backend->enumerate();
+  ASSERT_EQ(found.size(), 1u);
+  EXPECT_EQ(found[0].vendor, 0x2c99);
+  EXPECT_EQ(found[0].product, 0x0002);
+  EXPECT_EQ(found[0].kind, UsbInterfaceKind::kCdcAcm);
+  EXPECT_EQ(found[0].control_interface, 0);
+  EXPECT_EQ(found[0].interface.number, 1);
+  EXPECT_EQ(found[0].interface.bulk_in, 0x81);
+  EXPECT_EQ(found[0].interface.bulk_out, 0x02);
+  EXPECT_EQ(found[0].describe(), "bus 1 addr 5 (2c99:0002) if 0+1 (cdc-acm)");
+
+  UsbStatus status = UsbStatus::kIo;
+  {
+    auto device = backend->open(found[0], &status);
+    ASSERT_NE(device, nullptr) << to_string(status);
+    {
+      std::lock_guard lock(printer_.mutex);
+      EXPECT_EQ(printer_.claimed, (std::vector<unsigned>{0, 1}));  // control, then data
+    }
+    LineCoding coding;
+    coding.baud = 250000;
+    ASSERT_EQ(configure_cdc_acm(*device, cdc_acm_port_of(device->id()), coding), UsbStatus::kOk);
+    {
+      std::lock_guard lock(printer_.mutex);
+      ASSERT_EQ(printer_.control.size(), 2u);
+      const ControlRequest& line = printer_.control[0];
+      EXPECT_EQ(line.request_type, 0x21);
+      EXPECT_EQ(line.request, 0x20);  // SET_LINE_CODING
+      EXPECT_EQ(line.index, 0);       // the control interface
+      EXPECT_EQ(line.data, (std::vector<uint8_t>{0x90, 0xd0, 0x03, 0x00, 0, 0, 8}));  // 250000 8N1
+      const ControlRequest& state = printer_.control[1];
+      EXPECT_EQ(state.request, 0x22);  // SET_CONTROL_LINE_STATE
+      EXPECT_EQ(state.value, 3);       // DTR | RTS
+      EXPECT_TRUE(state.data.empty());
+    }
+    const std::string m110 = numbered_line(0, "M110 N0") + "\n";
+    std::vector<uint8_t> out(m110.begin(), m110.end());
+    UsbTransfer t = device->bulk_write(out, 1000ms);
+    EXPECT_EQ(t.status, UsbStatus::kOk);
+    EXPECT_EQ(t.transferred, out.size());
+    {
+      std::lock_guard lock(printer_.mutex);
+      EXPECT_EQ(printer_.received, out);
+      const std::string reply = "start\nok\n";
+      printer_.to_host.assign(reply.begin(), reply.end());
+    }
+    std::vector<uint8_t> in(64);
+    t = device->bulk_read(in, 1000ms);
+    EXPECT_EQ(t.status, UsbStatus::kOk);
+    EXPECT_EQ(std::string(in.begin(), in.begin() + t.transferred), "start\nok\n");
+  }
+  std::lock_guard lock(printer_.mutex);
+  std::vector<unsigned> released = printer_.released;
+  std::sort(released.begin(), released.end());
+  EXPECT_EQ(released, (std::vector<unsigned>{0, 1}));  // both given back on close
+}
+
+TEST_F(LibusbUmockdev, MarlinStreamRunsOverTheCdcAcmBulkPair) {
+  add_device(5, cdc_acm_config_descriptor(), prusa_device_descriptor());
+  printer_.marlin = true;
+  auto backend = create_usb_backend("libusb");
+  auto found = backend->enumerate();
+  ASSERT_EQ(found.size(), 1u);
+  UsbStatus status;
+  auto device = backend->open(found[0], &status);
+  ASSERT_NE(device, nullptr) << to_string(status);
+  ASSERT_EQ(configure_cdc_acm(*device, cdc_acm_port_of(device->id()), LineCoding{}),
+            UsbStatus::kOk);
+  std::string gcode = "; sliced\nG28 ; home\nM104 S215\n";
+  for (int i = 0; i < 200; ++i) gcode += "G1 X" + std::to_string(i % 50) + " Y10 E0.5\n";
+  const GcodeProgram program = parse_gcode(gcode);
+  ASSERT_EQ(program.commands.size(), 202u);
+  MarlinStreamer streamer;
+  const StreamProgress done = streamer.run(*device, program);
+  EXPECT_EQ(done.state, StreamState::kDone) << done.message;
+  EXPECT_EQ(done.acked_lines, 202);
+  EXPECT_LE(done.max_in_flight, 4);
+  // What reached the device: M110, then every command once, numbered and checksummed.
+  std::lock_guard lock(printer_.mutex);
+  std::vector<ReceivedLine> lines;
+  std::string text(printer_.received.begin(), printer_.received.end());
+  for (std::size_t start = 0, end; (end = text.find('\n', start)) != std::string::npos;
+       start = end + 1)
+    lines.push_back(parse_received_line(text.substr(start, end - start)));
+  ASSERT_EQ(lines.size(), 203u);
+  EXPECT_EQ(lines[0].command, "M110 N0");
+  for (std::size_t i = 1; i < lines.size(); ++i) {
+    EXPECT_TRUE(lines[i].checksum_ok) << i;
+    EXPECT_EQ(lines[i].number, static_cast<long>(i));
+    EXPECT_EQ(lines[i].command, program.commands[i - 1]);
+  }
+}
+
+TEST_F(LibusbUmockdev, CdcAcmUnplugAndStallMapToNoDeviceAndClearHalt) {
+  add_device(5, cdc_acm_config_descriptor(), prusa_device_descriptor());
+  auto backend = create_usb_backend("libusb");
+  auto found = backend->enumerate();
+  ASSERT_EQ(found.size(), 1u);
+  UsbStatus status;
+  auto device = backend->open(found[0], &status);
+  ASSERT_NE(device, nullptr);
+  printer_.stall_next_out = true;
+  std::vector<uint8_t> out(40, 'G');
+  UsbTransfer t = write_all(*device, out, 500ms, 2000ms);
+  EXPECT_EQ(t.status, UsbStatus::kOk);
+  EXPECT_EQ(printer_.clear_halts.load(), 1);
+  {
+    std::lock_guard lock(printer_.mutex);
+    printer_.gone = true;
+  }
+  EXPECT_EQ(device->bulk_write(out, 500ms).status, UsbStatus::kNoDevice);
+  EXPECT_EQ(configure_cdc_acm(*device, cdc_acm_port_of(device->id()), LineCoding{}),
+            UsbStatus::kNoDevice);
+}
+
+TEST_F(LibusbUmockdev, BadCdcAcmDescriptorsAreRefusedWithAReason) {
+  // The Union functional descriptor names interface 2 as the data interface, not 1.
+  auto wrong_union = cdc_acm_config_descriptor();
+  const std::size_t union_at = 9 + 9 + 5 + 5 + 4;
+  ASSERT_EQ(wrong_union[union_at + 2], 6);  // Union subtype
+  wrong_union[union_at + 4] = 2;
+  add_device(6, wrong_union, prusa_device_descriptor());
+  // The data interface has only a bulk IN endpoint (the OUT one is an interrupt endpoint).
+  auto no_out = cdc_acm_config_descriptor();
+  no_out[no_out.size() - 4] = 3;
+  add_device(7, no_out, prusa_device_descriptor());
+  auto backend = create_usb_backend("libusb");
+  EXPECT_TRUE(backend->enumerate().empty());
+  const auto rejected = backend->rejected();
+  auto mentions = [&](const std::string& what) {
+    return std::any_of(rejected.begin(), rejected.end(),
+                       [&](const std::string& r) { return r.find(what) != std::string::npos; });
+  };
+  EXPECT_TRUE(mentions("addr 6")) << ::testing::PrintToString(rejected);
+  EXPECT_TRUE(mentions("Union descriptor does not include data interface 1"));
+  EXPECT_TRUE(mentions("addr 7"));
+  EXPECT_TRUE(mentions("one bulk IN and one bulk OUT"));
+}
+
+TEST_F(LibusbUmockdev, HotplugReportsACdcAcmArrival) {
+  auto backend = create_usb_backend("libusb");
+  std::vector<std::pair<HotplugEvent, UsbDeviceId>> events;
+  if (!backend->set_hotplug_callback([&](HotplugEvent e, const UsbDeviceId& id) {
+        events.push_back({e, id});
+      }))
+    GTEST_SKIP() << "libusb reports no hotplug capability";
+  const std::string syspath = add_device(8, cdc_acm_config_descriptor(), prusa_device_descriptor());
+  for (int i = 0; i < 50 && events.empty(); ++i) backend->handle_events(20ms);
+  ASSERT_FALSE(events.empty()) << "no arrival event from the udev monitor";
+  EXPECT_EQ(events[0].first, HotplugEvent::kArrived);
+  EXPECT_EQ(events[0].second.kind, UsbInterfaceKind::kCdcAcm);
+  EXPECT_EQ(events[0].second.control_interface, 0);
+  umockdev_testbed_uevent(testbed_, syspath.c_str(), "remove");
+  umockdev_testbed_remove_device(testbed_, syspath.c_str());
+  for (int i = 0; i < 50 && events.size() < 2; ++i) backend->handle_events(20ms);
+  ASSERT_EQ(events.size(), 2u);
+  EXPECT_EQ(events[1].first, HotplugEvent::kLeft);
 }
 
 }  // namespace
