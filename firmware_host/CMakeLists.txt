@@ -19,7 +19,7 @@ add_library(cs_kiosk STATIC
   kiosk.cpp)
 target_include_directories(cs_kiosk PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(cs_kiosk PUBLIC cs_printer_link cs_annotations cs_camera nlohmann_json::nlohmann_json
-                      PRIVATE PNG::PNG PkgConfig::QRENCODE cs_warnings)
+                      PRIVATE cs_pipeline PNG::PNG PkgConfig::QRENCODE cs_warnings)
 
 add_executable(creatureshop-kiosk kiosk_main.cpp)
 target_link_libraries(creatureshop-kiosk PRIVATE cs_kiosk PkgConfig::LIBSYSTEMD cs_warnings)

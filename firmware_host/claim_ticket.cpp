@@ -5,6 +5,7 @@
 #include <sys/random.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <nlohmann/json.hpp>
@@ -129,6 +130,33 @@ int64_t expected_ready_time(int64_t now, int jobs_ahead, int minutes_per_job) {
   return now + int64_t{jobs_ahead + 1} * minutes_per_job * 60;
 }
 
+int64_t job_print_seconds(const printer::Job& job, int minutes_per_job) {
+  if (job.estimated_print_s > 0) return static_cast<int64_t>(std::ceil(job.estimated_print_s));
+  return int64_t{minutes_per_job} * 60;
+}
+
+int64_t expected_ready_time(int64_t now, const std::vector<printer::Job>& ahead,
+                            const printer::Job& job, int minutes_per_job) {
+  int64_t t = now + job_print_seconds(job, minutes_per_job);
+  for (const printer::Job& j : ahead) t += job_print_seconds(j, minutes_per_job);
+  return t;
+}
+
+bool make_claim_ticket(const printer::JobQueue& queue, int64_t job_id, int64_t now,
+                       int minutes_per_job, ClaimTicket* ticket) {
+  const std::optional<printer::Job> job = queue.get(job_id);
+  if (!job) return false;
+  const std::vector<printer::Job> ahead = queue.active_jobs_ahead_of(job_id);
+  ticket->code = job->claim_code;
+  ticket->job_id = job_id;
+  ticket->jobs_ahead = static_cast<int>(ahead.size());
+  ticket->print_time_s =
+      job->estimated_print_s > 0 ? static_cast<int64_t>(std::ceil(job->estimated_print_s)) : 0;
+  ticket->filament_g = job->filament_g;
+  ticket->ready_at = expected_ready_time(now, ahead, *job, minutes_per_job);
+  return true;
+}
+
 bool write_claim_ticket(const std::string& dir, const ClaimTicket& t, const std::string& drawing,
                         std::string* error) {
   if (!write_qr_png("CREATURESHOP:" + t.code, dir + "/ticket_qr.png", 8, error)) return false;
@@ -141,6 +169,8 @@ bool write_claim_ticket(const std::string& dir, const ClaimTicket& t, const std:
                       {"jobs_ahead", t.jobs_ahead},
                       {"qr", "ticket_qr.png"},
                       {"thumbnail", "thumbnail.png"}};
+  if (t.print_time_s > 0) j["estimated_print_s"] = t.print_time_s;
+  if (t.filament_g > 0) j["filament_g"] = t.filament_g;
   return write_file_atomic(dir + "/ticket.json", j.dump(2) + "\n", error);
 }
 

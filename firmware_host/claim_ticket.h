@@ -5,6 +5,9 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
+
+#include "printer_link/job_queue.h"
 
 namespace cs::kiosk {
 
@@ -25,9 +28,23 @@ struct ClaimTicket {
   int64_t job_id = 0;
   int64_t ready_at = 0;  // unix seconds
   int jobs_ahead = 0;
+  // The slicer's estimates for this job (filament printers); 0 = unknown, not written.
+  int64_t print_time_s = 0;
+  double filament_g = 0;
 };
 // Expected ready time: now + (jobs ahead + 1) * minutes per job.
 int64_t expected_ready_time(int64_t now, int jobs_ahead, int minutes_per_job);
+// How long a job takes at the printer: the slicer's estimate when the job has one, else
+// minutes_per_job.
+int64_t job_print_seconds(const printer::Job& job, int minutes_per_job);
+// Expected ready time from the queue: now + the print time of every active job ahead and of
+// `job` itself, each the slicer's estimate where there is one.
+int64_t expected_ready_time(int64_t now, const std::vector<printer::Job>& ahead,
+                            const printer::Job& job, int minutes_per_job);
+// The ticket of a queued job: code, jobs ahead, estimates and the ready time as above.
+// Returns false (ticket untouched) for an unknown job id.
+bool make_claim_ticket(const printer::JobQueue& queue, int64_t job_id, int64_t now,
+                       int minutes_per_job, ClaimTicket* ticket);
 
 // Writes ticket.json, ticket_qr.png and thumbnail.png into `dir`.
 bool write_claim_ticket(const std::string& dir, const ClaimTicket& ticket,

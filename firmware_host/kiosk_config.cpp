@@ -73,6 +73,34 @@ std::string sha256_hex(const std::string& data) {
 
 }  // namespace
 
+bool parse_filament_list(const std::string& text, std::vector<FilamentColour>* out) {
+  std::vector<FilamentColour> list;
+  std::stringstream items(text);
+  std::string item;
+  while (std::getline(items, item, ',')) {
+    item = trim(item);
+    const auto colon = item.rfind(':');
+    if (colon == std::string::npos || colon == 0) return false;
+    FilamentColour f;
+    f.name = trim(item.substr(0, colon));
+    const std::string colour = trim(item.substr(colon + 1));
+    unsigned r, g, b;
+    char rest[2];
+    // RRGGBB (a '#' would start a comment in kiosk.conf); "#RRGGBB" is taken too.
+    const std::size_t hex_at = !colour.empty() && colour[0] == '#' ? 1 : 0;
+    if (colour.size() != hex_at + 6 ||
+        colour.find_first_not_of("0123456789abcdefABCDEF", hex_at) != std::string::npos ||
+        std::sscanf(colour.c_str() + hex_at, "%2x%2x%2x%1s", &r, &g, &b, rest) != 3)
+      return false;
+    f.srgb = {static_cast<std::uint8_t>(r), static_cast<std::uint8_t>(g),
+              static_cast<std::uint8_t>(b)};
+    list.push_back(std::move(f));
+  }
+  if (list.size() < 2 || list.size() > 5) return false;
+  *out = std::move(list);
+  return true;
+}
+
 std::vector<std::string> parse_kiosk_config(const std::string& text, const std::string& file,
                                             KioskConfig* c) {
   using Setter = std::function<bool(const std::string&)>;
@@ -101,7 +129,7 @@ std::vector<std::string> parse_kiosk_config(const std::string& text, const std::
       {"timeouts.build_s", integer(&c->build_timeout_s, 5, 86400)},
       {"timeouts.ticket_s", integer(&c->ticket_timeout_s, 1, 86400)},
       {"printer.backend", one_of(&c->printer_backend, {"libusb", "fake"})},
-      {"printer.driver", one_of(&c->printer_driver, {"ipp"})},
+      {"printer.driver", one_of(&c->printer_driver, {"ipp", "marlin"})},
       {"printer.usb_id",
        [c](const std::string& v) {
          unsigned a, b;
@@ -116,6 +144,11 @@ std::vector<std::string> parse_kiosk_config(const std::string& text, const std::
       {"print.staff_approval",
        [c](const std::string& v) { return parse_bool(v, &c->print_staff_approval); }},
       {"print.minutes_per_job", integer(&c->print_minutes_per_job, 1, 10000)},
+      {"print.filaments",
+       [c](const std::string& v) { return parse_filament_list(v, &c->print_filaments); }},
+      {"print.slicer", string(&c->print_slicer)},
+      {"print.slicer_profile", string(&c->print_slicer_profile)},
+      {"timeouts.slice_s", integer(&c->slice_timeout_s, 5, 86400)},
       {"staff.pin_hash",
        [c](const std::string& v) {
          if (!v.empty() && v.rfind("sha256:", 0) != 0) return false;

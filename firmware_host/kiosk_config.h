@@ -3,10 +3,22 @@
 // reported (FILE:LINE: what) and the default is kept.
 #pragma once
 
+#include <array>
+#include <cstdint>
 #include <string>
 #include <vector>
 
 namespace cs::kiosk {
+
+// One loaded filament of a multi-material printer (printer.driver = marlin): a name and its
+// colour as sRGB. `print.filaments` lists them in extruder order: T0 first.
+struct FilamentColour {
+  std::string name;
+  std::array<std::uint8_t, 3> srgb{};  // R, G, B
+};
+// "white:f4f4f4, red:c0282d" (NAME:RRGGBB, '#' before the hex digits allowed outside
+// kiosk.conf, where it starts a comment) -> 2 to 5 filaments; false (out untouched) otherwise.
+bool parse_filament_list(const std::string& text, std::vector<FilamentColour>* out);
 
 struct KioskConfig {
   int screen_width_px = 1920, screen_height_px = 1080;
@@ -22,6 +34,12 @@ struct KioskConfig {
   int print_daily_cap = 40;
   bool print_staff_approval = false;
   int print_minutes_per_job = 120;
+  // Filament printers (printer.driver = marlin): loaded filaments, slicer and its profile.
+  std::vector<FilamentColour> print_filaments;
+  std::string print_slicer = "/usr/bin/prusa-slicer";
+  std::string print_slicer_profile =
+      "/usr/share/creatureshop/profiles/creatureshop_marlin_mmu5.ini";
+  int slice_timeout_s = 600;
   std::string staff_pin_hash;  // sha256:SALT_HEX:HASH_HEX
   int retention_hours = 72;
   std::string pipeline_command = "/usr/bin/creatureshop";

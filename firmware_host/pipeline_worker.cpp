@@ -3,17 +3,224 @@
 #include <fcntl.h>
 #include <signal.h>
 #include <spawn.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
+#include <new>
+#include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <sstream>
 #include <thread>
 #include <vector>
+
+#include "firmware_host/session_store.h"
+#include "pipeline/export/print_transform.h"
+#include "pipeline/io/obj_io.h"
+#include "pipeline/print/filament_quantisation.h"
+#include "pipeline/print/mmu_3mf_writer.h"
+#include "pipeline/print/mmu_painting.h"
+#include "pipeline/print/prusa_slicer.h"
 
 extern char** environ;
 
 namespace cs::kiosk {
+namespace {
+
+namespace fs = std::filesystem;
+
+enum class Waited { kExited, kTimedOut, kLost };
+
+// Waits for `pid` (leader of its own process group) until `timeout`; on timeout the whole
+// group is killed. Leftovers of the group are killed in any case.
+Waited wait_for_child(pid_t pid, std::chrono::milliseconds timeout,
+                      const std::function<void()>& on_wait, int* status) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  for (;;) {
+    const pid_t done = ::waitpid(pid, status, WNOHANG);
+    if (done == pid) break;
+    if (done < 0 && errno != EINTR) return Waited::kLost;
+    if (std::chrono::steady_clock::now() >= deadline) {
+      ::kill(-pid, SIGKILL);
+      ::waitpid(pid, status, 0);
+      return Waited::kTimedOut;
+    }
+    if (on_wait) on_wait();
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  ::kill(-pid, SIGKILL);  // leftovers of the group, if any
+  return Waited::kExited;
+}
+
+// The last non-empty line of a log, for the job's message.
+std::string last_line(const std::string& path) {
+  std::ifstream in(path);
+  std::string line, last;
+  while (std::getline(in, line))
+    if (!line.empty()) last = line;
+  return last;
+}
+
+// The paint stage, run in the forked child: exit 0 when painted.3mf was written; 3 bad or
+// missing model, 4 quantisation refused it, 5 write failed, 6 out of memory.
+int paint_model(const BuildRequest& req, std::FILE* log) {
+  auto say = [&](const std::string& line) {
+    std::fprintf(log, "%s\n", line.c_str());
+    std::fflush(log);
+  };
+  const FilamentSliceRequest& fr = *req.filament;
+  const ObjReadResult obj = read_obj(req.out_dir + "/creature.obj");
+  if (!obj.error.empty()) return say("cannot read creature.obj: " + obj.error), 3;
+  if (obj.mesh.F.rows() == 0 || obj.face_uv.rows() != obj.mesh.F.rows())
+    return say("creature.obj has no faces or no texture coordinates"), 3;
+  TexturedMesh mesh;
+  mesh.mesh = obj.mesh;
+  mesh.uv = obj.uv;
+  mesh.face_uv = obj.face_uv;
+  mesh.texture = cv::imread(req.out_dir + "/creature_texture.png", cv::IMREAD_COLOR);
+  if (mesh.texture.empty()) return say("cannot read creature_texture.png"), 3;
+  const PrintTransform transform = print_transform(mesh.mesh.V, {req.print_height_mm, {125, 105}});
+  if (!transform.ok()) return say("print transform: " + transform.error), 3;
+  std::vector<Filament> filaments;
+  for (const FilamentColour& f : fr.filaments) filaments.push_back({f.name, f.srgb});
+  FilamentQuantisationOptions q;
+  q.mm_per_unit = transform.scale;
+  q.min_region_area_mm2 = fr.min_region_area_mm2;
+  q.min_region_width_mm = fr.min_region_width_mm;
+  const FilamentQuantisation quantised = quantise_to_filaments(mesh, filaments, q);
+  if (!quantised.error.empty()) return say("quantisation: " + quantised.error), 4;
+  MmuPaintingOptions p;
+  p.mm_per_unit = transform.scale;
+  const MmuPainting painting = paint_filaments(mesh, filaments, quantised, p);
+  const std::string error = write_mmu_3mf(req.out_dir + "/painted.3mf",
+                                          to_print_frame(mesh.mesh, transform), painting.face_code);
+  if (!error.empty()) return say("painted 3MF: " + error), 5;
+  for (const FilamentRegion& r : quantised.regions) {
+    char line[160];
+    std::snprintf(line, sizeof line, "region T%d: %d faces, %.1f mm2, Delta E %.1f", r.filament,
+                  r.faces, r.area_mm2, r.delta_e);
+    say(line);
+  }
+  say("painted " + std::to_string(mesh.num_faces()) + " faces, " +
+      std::to_string(painting.split_faces) + " split, " + std::to_string(quantised.regions.size()) +
+      " regions");
+  return 0;
+}
+
+// Forks the paint stage into its own process group with rlimits; fills `result` on failure.
+bool run_paint_stage(const BuildRequest& req, BuildResult* result) {
+  const std::string log_path = req.out_dir + "/paint.log";
+  std::FILE* log = std::fopen(log_path.c_str(), "w");
+  if (!log) {
+    result->outcome = BuildResult::kFailed;
+    result->message = "cannot write " + log_path;
+    return false;
+  }
+  const FilamentSliceRequest& fr = *req.filament;
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    ::setpgid(0, 0);
+    const rlim_t as = fr.paint_address_space_bytes;
+    const rlim_t cpu = static_cast<rlim_t>(fr.paint_timeout.count() / 1000 + 1);
+    const rlimit as_limit{as, as}, cpu_limit{cpu, cpu}, no_core{0, 0};
+    ::setrlimit(RLIMIT_AS, &as_limit);
+    ::setrlimit(RLIMIT_CPU, &cpu_limit);
+    ::setrlimit(RLIMIT_CORE, &no_core);
+    int code = 6;
+    try {
+      cv::setNumThreads(0);  // the parent's thread pool did not survive the fork
+      code = paint_model(req, log);
+    } catch (const std::bad_alloc&) {
+      std::fprintf(log, "out of memory (address space limit)\n");
+    } catch (const std::exception& e) {
+      std::fprintf(log, "paint failed: %s\n", e.what());
+      code = 5;
+    }
+    std::fflush(log);
+    ::_exit(code);
+  }
+  std::fclose(log);
+  if (pid < 0) {
+    result->outcome = BuildResult::kNotStarted;
+    result->message = std::string("cannot start the paint stage: ") + std::strerror(errno);
+    return false;
+  }
+  ::setpgid(pid, pid);
+  int status = 0;
+  const Waited waited = wait_for_child(pid, fr.paint_timeout, req.on_wait, &status);
+  if (waited == Waited::kExited && WIFEXITED(status) && WEXITSTATUS(status) == 0) return true;
+  result->stage = "paint";
+  if (waited == Waited::kTimedOut) {
+    result->outcome = BuildResult::kTimedOut;
+    result->message = "painting the filaments took longer than " +
+                      std::to_string(fr.paint_timeout.count() / 1000) + " s";
+  } else if (waited == Waited::kExited && WIFSIGNALED(status)) {
+    result->outcome = BuildResult::kCrashed;
+    result->signal = WTERMSIG(status);
+    result->message =
+        std::string("painting the filaments crashed (") + strsignal(result->signal) + ")";
+  } else {
+    result->outcome = BuildResult::kFailed;
+    result->exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    result->message = "painting the filaments failed: " + last_line(log_path);
+  }
+  return false;
+}
+
+bool run_slice_stage(const BuildRequest& req, BuildResult* result) {
+  const FilamentSliceRequest& fr = *req.filament;
+  SliceRequest slice;
+  slice.executable = fr.slicer;
+  slice.model_3mf = req.out_dir + "/painted.3mf";
+  slice.profile_ini = fr.profile_ini;
+  slice.output_gcode = req.out_dir + "/creature.gcode";
+  slice.log_path = req.out_dir + "/slice.log";
+  slice.timeout = fr.slice_timeout;
+  slice.on_wait = req.on_wait;
+  const SliceResult sliced = slice_with_prusa_slicer(slice);
+  if (sliced.outcome != SliceResult::kSliced) {
+    result->stage = "slice";
+    result->outcome = sliced.outcome == SliceResult::kTimedOut     ? BuildResult::kTimedOut
+                      : sliced.outcome == SliceResult::kCrashed    ? BuildResult::kCrashed
+                      : sliced.outcome == SliceResult::kNotStarted ? BuildResult::kNotStarted
+                                                                   : BuildResult::kFailed;
+    result->exit_code = sliced.exit_code;
+    result->signal = sliced.signal;
+    result->message = std::string("slicing ") + to_string(sliced.outcome) + ": " + sliced.message;
+    return false;
+  }
+  SliceEstimate estimate;
+  estimate.print_time_s = sliced.stats.print_time_s;
+  estimate.tool_changes = sliced.stats.tool_changes;
+  for (double g : sliced.stats.filament_g) estimate.filament_g += g;
+  if (sliced.stats.total_filament_g > 0) estimate.filament_g = sliced.stats.total_filament_g;
+  for (double mm : sliced.stats.filament_mm) estimate.filament_mm += mm;
+  estimate.gcode_path = slice.output_gcode;
+  const nlohmann::json j = {{"format", "creatureshop.slice"},
+                            {"version", 1},
+                            {"gcode", "creature.gcode"},
+                            {"estimated_print_s", estimate.print_time_s},
+                            {"filament_g", estimate.filament_g},
+                            {"filament_mm", estimate.filament_mm},
+                            {"tool_changes", estimate.tool_changes},
+                            {"slice_wall_s", sliced.wall_s}};
+  std::string error;
+  if (!write_file_atomic(req.out_dir + "/slice.json", j.dump(2) + "\n", &error)) {
+    result->stage = "slice";
+    result->outcome = BuildResult::kFailed;
+    result->message = "cannot record the slicer's estimates: " + error;
+    return false;
+  }
+  result->slice = estimate;
+  return true;
+}
+
+}  // namespace
 
 const char* to_string(BuildResult::Outcome outcome) {
   switch (outcome) {
@@ -72,26 +279,18 @@ BuildResult run_build(const BuildRequest& req) {
     result.message = "cannot start the pipeline: " + std::string(std::strerror(rc));
     return result;
   }
-  const auto deadline = std::chrono::steady_clock::now() + req.timeout;
+  result.stage = "build";
   int status = 0;
-  for (;;) {
-    const pid_t done = ::waitpid(pid, &status, WNOHANG);
-    if (done == pid) break;
-    if (done < 0 && errno != EINTR) {
-      result.message = "lost the pipeline worker";
-      return result;
-    }
-    if (std::chrono::steady_clock::now() >= deadline) {
-      ::kill(-pid, SIGKILL);
-      ::waitpid(pid, &status, 0);
-      result.outcome = BuildResult::kTimedOut;
-      result.message = "the build took longer than the configured timeout";
-      return result;
-    }
-    if (req.on_wait) req.on_wait();
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  const Waited waited = wait_for_child(pid, req.timeout, req.on_wait, &status);
+  if (waited == Waited::kLost) {
+    result.message = "lost the pipeline worker";
+    return result;
   }
-  ::kill(-pid, SIGKILL);  // leftovers of the group, if any
+  if (waited == Waited::kTimedOut) {
+    result.outcome = BuildResult::kTimedOut;
+    result.message = "the build took longer than the configured timeout";
+    return result;
+  }
   if (WIFSIGNALED(status)) {
     result.outcome = BuildResult::kCrashed;
     result.signal = WTERMSIG(status);
@@ -102,6 +301,12 @@ BuildResult run_build(const BuildRequest& req) {
   if (result.exit_code == 0) {
     if (std::filesystem::exists(req.out_dir + "/creature.3mf")) {
       result.outcome = BuildResult::kBuilt;
+      if (req.filament) {
+        // A re-slice never streams an older G-code.
+        for (const char* stale : {"/painted.3mf", "/creature.gcode", "/slice.json"})
+          fs::remove(req.out_dir + stale, ec);
+        if (run_paint_stage(req, &result)) run_slice_stage(req, &result);
+      }
     } else {
       result.outcome = BuildResult::kFailed;
       result.message = "the build reported success but wrote no creature.3mf";
@@ -114,6 +319,37 @@ BuildResult run_build(const BuildRequest& req) {
     result.message = "the build failed (exit " + std::to_string(result.exit_code) + ")";
   }
   return result;
+}
+
+}  // namespace cs::kiosk
+
+namespace cs::kiosk {
+
+std::optional<SliceEstimate> read_slice_estimate(const std::string& out_dir, std::string* error) {
+  std::ifstream in(out_dir + "/slice.json");
+  if (!in) {
+    if (error) *error = "no slice.json in " + out_dir;
+    return std::nullopt;
+  }
+  std::stringstream text;
+  text << in.rdbuf();
+  const nlohmann::json j = nlohmann::json::parse(text.str(), nullptr, false);
+  auto number = [&](const char* key) {
+    return j.contains(key) && j[key].is_number() ? j[key].get<double>() : -1.0;
+  };
+  if (j.is_discarded() || !j.is_object() || j.value("format", "") != "creatureshop.slice" ||
+      number("estimated_print_s") < 0 || number("filament_g") < 0 || number("filament_mm") < 0 ||
+      j.value("gcode", "creature.gcode").find('/') != std::string::npos) {
+    if (error) *error = out_dir + "/slice.json is malformed";
+    return std::nullopt;
+  }
+  SliceEstimate e;
+  e.print_time_s = number("estimated_print_s");
+  e.filament_g = number("filament_g");
+  e.filament_mm = number("filament_mm");
+  e.tool_changes = static_cast<int>(std::max(0.0, number("tool_changes")));
+  e.gcode_path = out_dir + "/" + j.value("gcode", "creature.gcode");
+  return e;
 }
 
 }  // namespace cs::kiosk

@@ -20,3 +20,5 @@ add_library(cs_printer_link STATIC
 target_include_directories(cs_printer_link PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(cs_printer_link PUBLIC Cups::Cups Threads::Threads
                       PRIVATE PkgConfig::LIBUSB SQLite::SQLite3 cs_warnings)
+# The slicer profile the pipeline worker uses for filament printers (print.slicer_profile).
+install(FILES profiles/creatureshop_marlin_mmu5.ini DESTINATION share/creatureshop/profiles)

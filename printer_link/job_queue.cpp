@@ -2,7 +2,9 @@
 
 #include <sqlite3.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <ctime>
 #include <filesystem>
 #include <thread>
@@ -88,7 +90,12 @@ class Stmt {
     return *this;
   }
   int step() { return stmt_ ? sqlite3_step(stmt_) : SQLITE_ERROR; }
+  Stmt& bind_real(int i, double v) {
+    sqlite3_bind_double(stmt_, i, v);
+    return *this;
+  }
   int64_t integer(int col) const { return sqlite3_column_int64(stmt_, col); }
+  double real(int col) const { return sqlite3_column_double(stmt_, col); }
   std::string text(int col) const {
     const unsigned char* t = sqlite3_column_text(stmt_, col);
     return t ? reinterpret_cast<const char*>(t) : "";
@@ -100,7 +107,7 @@ class Stmt {
 
 constexpr const char* kJobColumns =
     "id, session, claim_code, model_path, sha256, state, printer_job_id, message, created, "
-    "updated, approved, reprint_of, cancel_requested";
+    "updated, approved, reprint_of, cancel_requested, estimated_print_s, filament_g, filament_mm";
 
 Job read_job(const Stmt& s) {
   Job j;
@@ -117,6 +124,9 @@ Job read_job(const Stmt& s) {
   j.approved = s.integer(10) != 0;
   j.reprint_of = s.integer(11);
   j.cancel_requested = s.integer(12) != 0;
+  j.estimated_print_s = s.real(13);
+  j.filament_g = s.real(14);
+  j.filament_mm = s.real(15);
   return j;
 }
 
@@ -167,6 +177,37 @@ int log_event(sqlite3* db, int64_t job, const char* from, const char* to,
   return s.step();
 }
 
+// Databases from before staff cancel (user_version 0) and before the slicer's estimates
+// (user_version 1) get the missing columns, all in one transaction, so that a crash halfway
+// leaves the old schema, never half a new one.
+constexpr int kSchemaVersion = 2;
+bool upgrade_schema(sqlite3* db) {
+  {
+    Stmt version(db, "PRAGMA user_version");
+    if (version.step() == SQLITE_ROW && version.integer(0) >= kSchemaVersion) return true;
+  }
+  Transaction tx(db);
+  if (!tx.begun()) return false;
+  std::vector<std::string> have;
+  {
+    Stmt columns(db, "PRAGMA table_info(jobs)");
+    while (columns.step() == SQLITE_ROW) have.push_back(columns.text(1));
+  }
+  const std::pair<const char*, const char*> wanted[] = {
+      {"cancel_requested", "INTEGER NOT NULL DEFAULT 0"},
+      {"estimated_print_s", "REAL NOT NULL DEFAULT 0"},
+      {"filament_g", "REAL NOT NULL DEFAULT 0"},
+      {"filament_mm", "REAL NOT NULL DEFAULT 0"}};
+  for (const auto& [name, type] : wanted) {
+    if (std::find(have.begin(), have.end(), name) != have.end()) continue;
+    const std::string sql = std::string("ALTER TABLE jobs ADD COLUMN ") + name + " " + type;
+    if (sqlite3_exec(db, sql.c_str(), nullptr, nullptr, nullptr) != SQLITE_OK) return false;
+  }
+  const std::string pragma = "PRAGMA user_version=" + std::to_string(kSchemaVersion);
+  if (sqlite3_exec(db, pragma.c_str(), nullptr, nullptr, nullptr) != SQLITE_OK) return false;
+  return tx.commit() == SQLITE_OK;
+}
+
 }  // namespace
 
 std::unique_ptr<JobQueue> JobQueue::open(const std::string& db_path, std::string* error,
@@ -192,7 +233,9 @@ std::unique_ptr<JobQueue> JobQueue::open(const std::string& db_path, std::string
       " printer_job_id INTEGER NOT NULL DEFAULT 0, message TEXT NOT NULL DEFAULT '',"
       " created INTEGER NOT NULL, updated INTEGER NOT NULL,"
       " approved INTEGER NOT NULL DEFAULT 1, reprint_of INTEGER NOT NULL DEFAULT 0,"
-      " cancel_requested INTEGER NOT NULL DEFAULT 0);"
+      " cancel_requested INTEGER NOT NULL DEFAULT 0,"
+      " estimated_print_s REAL NOT NULL DEFAULT 0, filament_g REAL NOT NULL DEFAULT 0,"
+      " filament_mm REAL NOT NULL DEFAULT 0);"
       "CREATE UNIQUE INDEX IF NOT EXISTS jobs_dedupe ON jobs(session, sha256)"
       " WHERE reprint_of = 0;"
       "CREATE TABLE IF NOT EXISTS job_events("
@@ -212,15 +255,7 @@ std::unique_ptr<JobQueue> JobQueue::open(const std::string& db_path, std::string
     wal = schema_rc == SQLITE_OK && mode.step() == SQLITE_ROW && mode.text(0) == "wal";
   }
   if (!wal) return fail("WAL mode refused");
-  {  // Databases from before staff cancel was recorded get the column.
-    bool has_cancel = false;
-    Stmt columns(db, "PRAGMA table_info(jobs)");
-    while (columns.step() == SQLITE_ROW) has_cancel |= columns.text(1) == "cancel_requested";
-    if (!has_cancel &&
-        sqlite3_exec(db, "ALTER TABLE jobs ADD COLUMN cancel_requested INTEGER NOT NULL DEFAULT 0",
-                     nullptr, nullptr, nullptr) != SQLITE_OK)
-      return fail("schema upgrade");
-  }
+  if (!upgrade_schema(db)) return fail("schema upgrade");
   if (options.max_page_count > 0) {
     const std::string pragma = "PRAGMA max_page_count=" + std::to_string(options.max_page_count);
     sqlite3_exec(db, pragma.c_str(), nullptr, nullptr, nullptr);
@@ -311,6 +346,27 @@ QueueResult JobQueue::approve(int64_t id) {
   return {QueueResult::kOk, "", id};
 }
 
+QueueResult JobQueue::set_estimates(int64_t id, double print_s, double filament_g,
+                                    double filament_mm) {
+  for (double v : {print_s, filament_g, filament_mm})
+    if (!std::isfinite(v) || v < 0)
+      return {QueueResult::kBadInput, "estimates must be finite and not negative", id};
+  Transaction tx(db_);
+  if (!tx.begun()) return exec_error("begin");
+  Stmt update(db_,
+              "UPDATE jobs SET estimated_print_s = ?, filament_g = ?, filament_mm = ?, "
+              "updated = ? WHERE id = ?");
+  update.bind_real(1, print_s)
+      .bind_real(2, filament_g)
+      .bind_real(3, filament_mm)
+      .bind(4, now())
+      .bind(5, id);
+  if (update.step() != SQLITE_DONE) return exec_error("set estimates");
+  if (sqlite3_changes(db_) != 1) return {QueueResult::kNotFound, "no such job", id};
+  if (tx.commit() != SQLITE_OK) return exec_error("commit");
+  return {QueueResult::kOk, "", id};
+}
+
 QueueResult JobQueue::reprint(int64_t id) {
   auto job = get(id);
   if (!job) return {QueueResult::kNotFound, "no such job", id};
@@ -323,7 +379,8 @@ QueueResult JobQueue::reprint(int64_t id) {
   if (!tx.begun()) return exec_error("begin");
   Stmt insert(db_,
               "INSERT INTO jobs(session, claim_code, model_path, sha256, state, created, "
-              "updated, approved, reprint_of) VALUES(?, ?, ?, ?, 'queued', ?, ?, 1, ?)");
+              "updated, approved, reprint_of, estimated_print_s, filament_g, filament_mm) "
+              "VALUES(?, ?, ?, ?, 'queued', ?, ?, 1, ?, ?, ?, ?)");
   const int64_t t = now();
   insert.bind(1, job->session)
       .bind(2, job->claim_code)
@@ -331,7 +388,10 @@ QueueResult JobQueue::reprint(int64_t id) {
       .bind(4, job->sha256)
       .bind(5, t)
       .bind(6, t)
-      .bind(7, id);
+      .bind(7, id)
+      .bind_real(8, job->estimated_print_s)  // the same model: the same estimates
+      .bind_real(9, job->filament_g)
+      .bind_real(10, job->filament_mm);
   if (insert.step() != SQLITE_DONE) return exec_error("insert reprint");
   const int64_t new_id = sqlite3_last_insert_rowid(db_);
   if (log_event(db_, new_id, "", "queued", "staff reprint of job " + std::to_string(id)) !=
@@ -414,6 +474,17 @@ int JobQueue::jobs_ahead_of(int64_t id) const {
          "('queued', 'sending', 'sent', 'printing')");
   s.bind(1, id);
   return s.step() == SQLITE_ROW ? static_cast<int>(s.integer(0)) : 0;
+}
+
+std::vector<Job> JobQueue::active_jobs_ahead_of(int64_t id) const {
+  Stmt s(db_, (std::string("SELECT ") + kJobColumns +
+               " FROM jobs WHERE id < ? AND state IN ('queued', 'sending', 'sent', 'printing')"
+               " ORDER BY id")
+                  .c_str());
+  s.bind(1, id);
+  std::vector<Job> out;
+  while (s.step() == SQLITE_ROW) out.push_back(read_job(s));
+  return out;
 }
 
 int JobQueue::jobs_created_since(int64_t unix_seconds) const {

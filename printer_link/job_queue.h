@@ -53,6 +53,9 @@ struct Job {
   bool approved = true;
   int64_t reprint_of = 0;         // 0 for an original job
   bool cancel_requested = false;  // staff asked; the printer thread cancels it at the printer
+  // The slicer's estimates for a sliced (filament) job; 0 when unknown (IPP jobs).
+  double estimated_print_s = 0;
+  double filament_g = 0, filament_mm = 0;  // all extruders together
 };
 
 struct QueueResult {
@@ -83,6 +86,8 @@ class JobQueue {
   QueueResult transition(int64_t id, JobState to, const std::string& message = {},
                          int printer_job_id = 0);
   QueueResult approve(int64_t id);
+  // Stores the slicer's estimates with the job (seconds, grams, millimetres; >= 0, finite).
+  QueueResult set_estimates(int64_t id, double print_s, double filament_g, double filament_mm);
   // Staff: a new queued job for the same model (after failed, cancelled, interrupted, done).
   QueueResult reprint(int64_t id);
   // Staff cancel, safe from any process: a queued or interrupted job is cancelled at once; a
@@ -94,15 +99,19 @@ class JobQueue {
   std::optional<Job> cancel_requested() const;
 
   std::optional<Job> get(int64_t id) const;
-  std::vector<Job> list() const;                       // all jobs, oldest first
-  std::optional<Job> next_to_send() const;             // oldest approved queued job
-  std::optional<Job> in_flight() const;                // a job in sent/printing, if any
-  int jobs_ahead_of(int64_t id) const;                 // active jobs created before it
-  int jobs_created_since(int64_t unix_seconds) const;  // for the daily cap
+  std::vector<Job> list() const;                            // all jobs, oldest first
+  std::optional<Job> next_to_send() const;                  // oldest approved queued job
+  std::optional<Job> in_flight() const;                     // a job in sent/printing, if any
+  int jobs_ahead_of(int64_t id) const;                      // active jobs created before it
+  std::vector<Job> active_jobs_ahead_of(int64_t id) const;  // the same jobs, oldest first
+  int jobs_created_since(int64_t unix_seconds) const;       // for the daily cap
 
   // After a restart: a job left in `sending` may be half-received: it becomes interrupted
   // (cancelled, if staff had asked for that).
   // sent/printing jobs keep their state (the printer job id is known: tracking resumes).
+  //
+  // Schema: PRAGMA user_version 2. open() upgrades older databases (no cancel_requested,
+  // no estimate columns) in one transaction: either every column is added or none.
   int recover_after_restart();
 
  private:

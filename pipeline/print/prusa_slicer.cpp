@@ -206,6 +206,7 @@ SliceResult slice_with_prusa_slicer(const SliceRequest& request) {
       timed_out = true;
       break;
     }
+    if (request.on_wait) request.on_wait();
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
   ::kill(-pid, SIGKILL);  // helpers the slicer left behind

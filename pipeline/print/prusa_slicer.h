@@ -8,6 +8,7 @@
 
 #include <chrono>
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -24,6 +25,7 @@ struct SliceRequest {
   std::uint64_t address_space_bytes = std::uint64_t(8) << 30;
   std::uint64_t max_file_bytes = std::uint64_t(1) << 30;
   int cpu_seconds = 1800;
+  std::function<void()> on_wait;  // called every ~20 ms while the slicer runs (a heartbeat)
 };
 
 // What PrusaSlicer writes into its G-code, and what the streamer will send.

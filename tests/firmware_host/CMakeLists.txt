@@ -16,3 +16,7 @@ cs_add_test(kiosk_store_test SOURCES session_store_test.cpp
             LIBS cs_kiosk cs_kiosk_test_util PNG::PNG PkgConfig::QRENCODE_T)
 cs_add_test(kiosk_daemon_test SOURCES kiosk_daemon_test.cpp LIBS cs_kiosk cs_kiosk_test_util)
 add_dependencies(kiosk_daemon_test creatureshop-kiosk)
+# Slicing in the worker (filament printers): the generated toy stands in for a built model.
+cs_add_test(kiosk_filament_slicing_test
+            SOURCES filament_slicing_test.cpp ${PROJECT_SOURCE_DIR}/tests/pipeline/print/generated_toy.cpp
+            LIBS cs_kiosk cs_pipeline cs_ipp_test_printer)

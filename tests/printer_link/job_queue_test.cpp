@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 #include <sqlite3.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <set>
@@ -306,6 +307,92 @@ TEST(JobQueueDisk, FullTmpfsOnEnqueueLosesNothing) {
   EXPECT_EQ(reopened->list().back().session, "after");
   reopened.reset();
   ::umount(mnt.c_str());
+  cs::testing::remove_tree(dir);
+}
+
+}  // namespace
+
+namespace {
+
+int64_t pragma_int(const std::string& db_path, const char* pragma) {
+  sqlite3* db = nullptr;
+  sqlite3_open(db_path.c_str(), &db);
+  sqlite3_stmt* st = nullptr;
+  sqlite3_prepare_v2(db, pragma, -1, &st, nullptr);
+  const int64_t v = sqlite3_step(st) == SQLITE_ROW ? sqlite3_column_int64(st, 0) : -1;
+  sqlite3_finalize(st);
+  sqlite3_close(db);
+  return v;
+}
+
+TEST_F(JobQueueTest, SlicerEstimatesAreStoredAndCopiedToAReprint) {
+  const int64_t id = job_in(JobState::kQueued, "s1");
+  EXPECT_EQ(queue_->get(id)->estimated_print_s, 0);  // unknown until sliced
+  EXPECT_FALSE(queue_->set_estimates(id, 3723.5, 41.25, 13800));
+  const Job job = *queue_->get(id);
+  EXPECT_DOUBLE_EQ(job.estimated_print_s, 3723.5);
+  EXPECT_DOUBLE_EQ(job.filament_g, 41.25);
+  EXPECT_DOUBLE_EQ(job.filament_mm, 13800);
+  EXPECT_EQ(queue_->set_estimates(id, -1, 0, 0).code, QueueResult::kBadInput);
+  EXPECT_EQ(queue_->set_estimates(id, std::nan(""), 0, 0).code, QueueResult::kBadInput);
+  EXPECT_EQ(queue_->set_estimates(9999, 1, 1, 1).code, QueueResult::kNotFound);
+  ASSERT_FALSE(queue_->transition(id, JobState::kCancelled));
+  QueueResult again = queue_->reprint(id);
+  ASSERT_FALSE(again) << again.message;
+  EXPECT_DOUBLE_EQ(queue_->get(again.job_id)->estimated_print_s, 3723.5);
+  // The jobs ahead, with their estimates, for the ticket.
+  const int64_t later = job_in(JobState::kQueued, "s2");
+  const std::vector<Job> ahead = queue_->active_jobs_ahead_of(later);
+  ASSERT_EQ(ahead.size(), 1u);
+  EXPECT_EQ(ahead[0].id, again.job_id);
+  EXPECT_DOUBLE_EQ(ahead[0].filament_g, 41.25);
+  EXPECT_EQ(queue_->jobs_ahead_of(later), 1);
+}
+
+// A database as the first release wrote it (no cancel_requested, no estimates, user_version
+// 0) opens, keeps its jobs and gets the new columns.
+TEST(JobQueueSchema, AnOldDatabaseMigratesInPlace) {
+  const std::string dir = cs::testing::make_temp_dir("queue_old");
+  const std::string db_path = dir + "/jobs.sqlite";
+  {
+    sqlite3* db = nullptr;
+    ASSERT_EQ(sqlite3_open(db_path.c_str(), &db), SQLITE_OK);
+    const char* v0 =
+        "CREATE TABLE jobs(id INTEGER PRIMARY KEY AUTOINCREMENT,"
+        " session TEXT NOT NULL, claim_code TEXT NOT NULL, model_path TEXT NOT NULL,"
+        " sha256 TEXT NOT NULL, state TEXT NOT NULL,"
+        " printer_job_id INTEGER NOT NULL DEFAULT 0, message TEXT NOT NULL DEFAULT '',"
+        " created INTEGER NOT NULL, updated INTEGER NOT NULL,"
+        " approved INTEGER NOT NULL DEFAULT 1, reprint_of INTEGER NOT NULL DEFAULT 0);"
+        "CREATE TABLE job_events(id INTEGER PRIMARY KEY, job INTEGER NOT NULL,"
+        " at INTEGER NOT NULL, from_state TEXT NOT NULL, to_state TEXT NOT NULL,"
+        " message TEXT NOT NULL);"
+        "INSERT INTO jobs(session, claim_code, model_path, sha256, state, printer_job_id,"
+        " message, created, updated) VALUES('old-session', 'K7Q-4M2', '/m.3mf', 'ab', 'printing',"
+        " 12, 'at the printer', 100, 200);";
+    ASSERT_EQ(sqlite3_exec(db, v0, nullptr, nullptr, nullptr), SQLITE_OK);
+    sqlite3_close(db);
+  }
+  ASSERT_EQ(pragma_int(db_path, "PRAGMA user_version"), 0);
+  std::string error;
+  auto queue = JobQueue::open(db_path, &error);
+  ASSERT_NE(queue, nullptr) << error;
+  const auto jobs = queue->list();
+  ASSERT_EQ(jobs.size(), 1u);
+  EXPECT_EQ(jobs[0].session, "old-session");
+  EXPECT_EQ(jobs[0].state, JobState::kPrinting);
+  EXPECT_EQ(jobs[0].printer_job_id, 12);
+  EXPECT_FALSE(jobs[0].cancel_requested);
+  EXPECT_EQ(jobs[0].estimated_print_s, 0);
+  EXPECT_FALSE(queue->set_estimates(jobs[0].id, 600, 5, 1700));
+  EXPECT_DOUBLE_EQ(queue->get(jobs[0].id)->estimated_print_s, 600);
+  queue.reset();
+  EXPECT_EQ(pragma_int(db_path, "PRAGMA user_version"), 2);
+  // Opening the migrated database again changes nothing.
+  queue = JobQueue::open(db_path, &error);
+  ASSERT_NE(queue, nullptr) << error;
+  EXPECT_DOUBLE_EQ(queue->get(jobs[0].id)->filament_mm, 1700);
+  queue.reset();
   cs::testing::remove_tree(dir);
 }
 
