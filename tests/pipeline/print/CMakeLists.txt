@@ -3,7 +3,7 @@ pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET libzip)
 find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc imgcodecs)
 cs_add_test(pipeline_print_quantisation_test
             SOURCES filament_quantisation_test.cpp generated_toy.cpp
-            LIBS cs_pipeline ${OpenCV_LIBS})
+            LIBS cs_pipeline cs_render ${OpenCV_LIBS})
 cs_add_test(pipeline_print_slicer_test
             SOURCES prusa_slicer_test.cpp generated_toy.cpp
             LIBS cs_pipeline cs_printer_link PkgConfig::LIBZIP ${OpenCV_LIBS})

@@ -7,12 +7,15 @@
 #include <cstdio>
 #include <random>
 
+#include <Eigen/Geometry>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "pipeline/export/print_transform.h"
 #include "pipeline/print/filament_preview.h"
 #include "pipeline/print/filament_quantisation.h"
 #include "pipeline/print/mmu_painting.h"
+#include "render/gles_mesh_renderer.h"
 #include "tests/pipeline/print/generated_toy.h"
 
 using namespace cs;
@@ -231,6 +234,61 @@ TEST(PrintTransform, MapsDrawingUpToPrinterZ) {
   EXPECT_NEAR(front.y(), -20, 1e-9);
 }
 
+MeshRenderer& egl_renderer() {
+  static std::unique_ptr<MeshRenderer> instance = [] {
+    render::register_mesh_renderers();
+    MeshRendererCreateResult created = create_mesh_renderer("egl");
+    if (!created.renderer) ADD_FAILURE() << created.error;
+    return std::move(created.renderer);
+  }();
+  if (!instance) throw std::runtime_error("no renderer");
+  return *instance;
+}
+
+// Where drawing-frame point p lands in a panel of the preview (mesh_renderer.h's camera).
+cv::Point project(const MeshCamera& camera, const Eigen::Vector3d& p) {
+  const Eigen::Vector3d q = camera.rotation * (p - camera.pivot);
+  return cv::Point(static_cast<int>(camera.pivot_pixel.x() + camera.scale * q.x()),
+                   static_cast<int>(camera.pivot_pixel.y() - camera.scale * q.y()));
+}
+
+TEST_F(ToyQuantisation, FilamentColouredMeshIsThePaintedParts) {
+  MmuPaintingOptions options;
+  options.mm_per_unit = kMmPerPixel;
+  const auto filaments = cs::testing::toy_filaments();
+  const MmuPainting painting = paint_filaments(*toy_, filaments, *q_, options);
+  const FilamentColouredMesh coloured = filament_coloured_mesh(*toy_, painting, filaments);
+  EXPECT_EQ(coloured.undecodable, 0);
+  ASSERT_EQ(coloured.mesh.num_faces(), painting.leaves);
+  EXPECT_GT(painting.leaves, toy_->num_faces());  // border faces were split
+  EXPECT_EQ(check_renderable(coloured.mesh), "");
+  // The same surface: equal area, and every part's palette texel is its filament's colour.
+  auto area = [](const TriMesh& m) {
+    double a = 0;
+    for (int f = 0; f < m.F.rows(); ++f) {
+      const Eigen::Vector3d u = m.V.row(m.F(f, 1)) - m.V.row(m.F(f, 0)),
+                            v = m.V.row(m.F(f, 2)) - m.V.row(m.F(f, 0));
+      a += 0.5 * u.cross(v).norm();
+    }
+    return a;
+  };
+  EXPECT_NEAR(area(coloured.mesh.mesh), area(toy_->mesh), 1e-6 * area(toy_->mesh));
+  std::vector<int> per_filament(filaments.size(), 0);
+  for (int f = 0; f < coloured.mesh.num_faces(); ++f) {
+    const Eigen::Vector2d uv = coloured.mesh.uv.row(coloured.mesh.face_uv(f, 0));
+    const cv::Vec3b texel = coloured.mesh.texture.at<cv::Vec3b>(
+        static_cast<int>((1 - uv.y()) * coloured.mesh.texture.rows),
+        static_cast<int>(uv.x() * coloured.mesh.texture.cols));
+    const auto& rgb = filaments[coloured.face_filament[f]].srgb;
+    ASSERT_EQ(texel, cv::Vec3b(rgb[2], rgb[1], rgb[0])) << f;
+    ++per_filament[coloured.face_filament[f]];
+  }
+  for (int k = 0; k < 4; ++k) EXPECT_GT(per_filament[k], 0) << k;
+  EXPECT_EQ(per_filament[4], 0);  // white is loaded but not painted
+  // Corners are shared like the input's: no more vertices than parts' distinct corners need.
+  EXPECT_LT(coloured.mesh.mesh.V.rows(), 3 * coloured.mesh.num_faces() / 2);
+}
+
 TEST_F(ToyQuantisation, PreviewShowsTextureBesideFilaments) {
   MmuPaintingOptions options;
   options.mm_per_unit = kMmPerPixel;
@@ -238,29 +296,67 @@ TEST_F(ToyQuantisation, PreviewShowsTextureBesideFilaments) {
   const MmuPainting painting = paint_filaments(*toy_, filaments, *q_, options);
   FilamentPreviewOptions view;
   view.panel_px = 400;
-  view.yaw_deg = 0;  // straight at the front, so the disc centre is known
+  view.yaw_deg = 0;  // straight at the front, so the disc and the dot are in view
   view.pitch_deg = 0;
-  const cv::Mat image = render_filament_preview(*toy_, painting, filaments, view);
+  const FilamentPreviewResult front =
+      render_filament_preview(egl_renderer(), *toy_, painting, filaments, view);
+  ASSERT_TRUE(front.ok()) << front.error;
+  const cv::Mat& image = front.image;
   ASSERT_EQ(image.cols, 800);
+  ASSERT_EQ(image.rows, 470);
+  const cv::Point down(0, front.panel_top), across(400, 0);
   cv::imwrite(std::string(CS_BINARY_DIR) + "/filament_preview_front.png", image);
-  // The front is the 200 px square scaled to 0.9 * 400 px: the disc centre (-30, -40) is at
-  // 200 + (-30) * 1.8, 200 + 40 * 1.8 in each panel.
-  const cv::Point disc(200 - 54, 200 + 72);
-  const cv::Vec3b left = image.at<cv::Vec3b>(disc),
-                  right = image.at<cv::Vec3b>(disc + cv::Point(400, 0));
+  const Eigen::Vector3d centre(cs::testing::kToyCentre, cs::testing::kToyCentre, 0);
+  const double h = cs::testing::kToyHalf;
+  // The green disc (centre (-30, -40) on the front face): green in both panels, and in the
+  // right one exactly the filament's colour, shaded.
+  const cv::Point disc = project(front.camera, centre + Eigen::Vector3d(-30, -40, h)) + down;
+  const cv::Vec3b left = image.at<cv::Vec3b>(disc), right = image.at<cv::Vec3b>(disc + across);
   EXPECT_GT(left[1], left[2]);  // green-ish texture (BGR)
   EXPECT_GT(left[1], left[0]);
-  const auto& green = filaments[2].srgb;  // the filament panel shows the filament's colour
+  const auto& green = filaments[2].srgb;
   const double shade = static_cast<double>(right[1]) / green[1];
-  EXPECT_NEAR(right[2], green[0] * shade, 2.0);
-  EXPECT_NEAR(right[0], green[2] * shade, 2.0);
-  // Where the yellow dot was, the texture panel is yellow but the filament panel is red.
-  const cv::Point dot(200 + 90, 200 - 90);
-  EXPECT_GT(image.at<cv::Vec3b>(dot)[1], 120);                     // yellow: much green
-  EXPECT_LT(image.at<cv::Vec3b>(dot + cv::Point(400, 0))[1], 60);  // red filament: little
-  FilamentPreviewOptions turned;
-  cv::imwrite(std::string(CS_BINARY_DIR) + "/filament_preview.png",
-              render_filament_preview(*toy_, painting, filaments, turned));
+  EXPECT_GT(shade, 0.5);
+  EXPECT_NEAR(right[2], green[0] * shade, 3.0);
+  EXPECT_NEAR(right[0], green[2] * shade, 3.0);
+  // Where the yellow dot is (too small to print): yellow texture, red filament.
+  const cv::Point dot = project(front.camera, centre + Eigen::Vector3d(50, 50, h)) + down;
+  EXPECT_GT(image.at<cv::Vec3b>(dot)[1], 120);          // yellow: much green
+  EXPECT_LT(image.at<cv::Vec3b>(dot + across)[1], 60);  // red filament: little
+  // One camera for both panels: the silhouettes agree.
+  cv::Mat left_bg, right_bg, differ;
+  cv::inRange(image(cv::Rect(0, front.panel_top, 400, 400)), view.background, view.background,
+              left_bg);
+  cv::inRange(image(cv::Rect(400, front.panel_top, 400, 400)), view.background, view.background,
+              right_bg);
+  cv::bitwise_xor(left_bg, right_bg, differ);
+  EXPECT_GT(cv::countNonZero(255 - left_bg), 50000);  // the cube fills most of the panel
+  EXPECT_LT(cv::countNonZero(differ), 800);           // anti-aliased edges only
+  // The swatches show each filament.
+  const auto& blue = filaments[1].srgb;
+  EXPECT_EQ(image.at<cv::Vec3b>(front.panel_top + 400 + 30, 160 + 150),
+            cv::Vec3b(blue[2], blue[1], blue[0]));
+
+  const FilamentPreviewResult turned =
+      render_filament_preview(egl_renderer(), *toy_, painting, filaments, {});
+  ASSERT_TRUE(turned.ok()) << turned.error;
+  cv::imwrite(std::string(CS_BINARY_DIR) + "/filament_preview.png", turned.image);
+}
+
+TEST_F(ToyQuantisation, PreviewWithoutARendererSaysSo) {
+  const auto filaments = cs::testing::toy_filaments();
+  const MmuPainting painting = paint_filaments(*toy_, filaments, *q_, {});
+  const FilamentPreviewResult r =
+      render_filament_preview("no-such-renderer", *toy_, painting, filaments);
+  EXPECT_FALSE(r.ok());
+  EXPECT_TRUE(r.image.empty());
+  EXPECT_NE(r.error.find("no mesh renderer 'no-such-renderer'"), std::string::npos) << r.error;
+  // A painting of another mesh is refused, not drawn.
+  MmuPainting short_painting = painting;
+  short_painting.face_code.pop_back();
+  const FilamentPreviewResult bad =
+      render_filament_preview(egl_renderer(), *toy_, short_painting, filaments);
+  EXPECT_NE(bad.error.find("does not match"), std::string::npos) << bad.error;
 }
 
 TEST(MmuPainting, RandomCodesDecodeOrRefuse) {
