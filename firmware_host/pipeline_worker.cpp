@@ -325,6 +325,20 @@ BuildResult run_build(const BuildRequest& req) {
 
 namespace cs::kiosk {
 
+std::optional<FilamentSliceRequest> filament_slice_request(const KioskConfig& config) {
+  if (config.printer_driver != "marlin") return std::nullopt;
+  FilamentSliceRequest r;
+  r.filaments = config.print_filaments;
+  r.slicer = config.print_slicer;
+  r.profile_ini = config.print_slicer_profile;
+  r.slice_timeout = std::chrono::seconds(config.slice_timeout_s);
+  return r;
+}
+
+std::string print_document(const KioskConfig& config, const std::string& out_dir) {
+  return out_dir + (config.printer_driver == "marlin" ? "/creature.gcode" : "/creature.3mf");
+}
+
 std::optional<SliceEstimate> read_slice_estimate(const std::string& out_dir, std::string* error) {
   std::ifstream in(out_dir + "/slice.json");
   if (!in) {

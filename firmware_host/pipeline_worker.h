@@ -67,6 +67,13 @@ const char* to_string(BuildResult::Outcome outcome);
 
 BuildResult run_build(const BuildRequest& request);
 
+// The filament request of a kiosk configured for a filament printer (printer.driver =
+// marlin): filaments, slicer, profile and timeouts.slice_s; nullopt for other drivers.
+std::optional<FilamentSliceRequest> filament_slice_request(const KioskConfig& config);
+// The print document of a build folder for the configured driver: creature.gcode for a
+// filament printer, creature.3mf otherwise.
+std::string print_document(const KioskConfig& config, const std::string& out_dir);
+
 // slice.json of a build folder (written by run_build after slicing); nullopt and a reason
 // when it is missing or malformed.
 std::optional<SliceEstimate> read_slice_estimate(const std::string& out_dir, std::string* error);

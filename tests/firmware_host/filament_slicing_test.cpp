@@ -213,6 +213,26 @@ TEST(FilamentConfig, FilamentListsParse) {
   EXPECT_EQ(config.print_slicer, "/opt/slicer");
   EXPECT_EQ(config.print_slicer_profile, "/etc/p.ini");
   EXPECT_EQ(config.slice_timeout_s, 90);
+
+  // What the daemon hands the worker for each driver.
+  const auto request = filament_slice_request(config);
+  ASSERT_TRUE(request.has_value());
+  EXPECT_EQ(request->filaments.size(), 2u);
+  EXPECT_EQ(request->slicer, "/opt/slicer");
+  EXPECT_EQ(request->slice_timeout, 90s);
+  EXPECT_EQ(print_document(config, "/s/build"), "/s/build/creature.gcode");
+  KioskConfig ipp;
+  EXPECT_FALSE(filament_slice_request(ipp).has_value());
+  EXPECT_EQ(print_document(ipp, "/s/build"), "/s/build/creature.3mf");
+}
+
+TEST_F(FilamentWorker, NoFilamentsConfiguredIsAClearError) {
+  BuildRequest r = request("exit 1");
+  r.filament->filaments.clear();  // printer.driver = marlin without print.filaments
+  const BuildResult res = run_build(r);
+  EXPECT_EQ(res.outcome, BuildResult::kFailed);
+  EXPECT_EQ(res.stage, "paint");
+  EXPECT_NE(res.message.find("quantisation"), std::string::npos) << res.message;
 }
 
 }  // namespace

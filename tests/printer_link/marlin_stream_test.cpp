@@ -330,3 +330,26 @@ TEST(FilamentDriver, NoPrinterLeavesJobQueued) {
   ticket.document_path = (q.dir / "creature.3mf").string();
   EXPECT_EQ(driver->validate(ticket).code, DriverError::kUnsupported);
 }
+
+// The fake printer with the descriptors of a real serial board: listed as a CDC-ACM port
+// (control interface 0, data interface 1), and the driver streams to it.
+TEST(FilamentDriver, FindsTheCdcAcmPortOfASerialBoard) {
+  QueueRig q;
+  ASSERT_TRUE(q.queue);
+  Rig rig;
+  rig.printer->set_descriptors(cdc_acm_config_descriptor());
+  const auto ids = rig.backend->enumerate();
+  ASSERT_EQ(ids.size(), 1u);
+  EXPECT_EQ(ids[0].kind, UsbInterfaceKind::kCdcAcm);
+  EXPECT_EQ(ids[0].control_interface, 0);
+  EXPECT_EQ(ids[0].interface.number, 1);
+  EXPECT_EQ(cdc_acm_port_of(ids[0]).control_interface, 0);
+  FilamentDriverOptions options;
+  options.stream = fast_options();
+  auto driver = make_filament_driver(rig.backend, options);
+  PrintSpooler spooler(*q.queue, *driver);
+  const QueueResult r = q.queue->enqueue("s1", "CLAIM-1", q.gcode);
+  ASSERT_FALSE(r) << r.message;
+  EXPECT_EQ(run_spooler(spooler, *q.queue, r.job_id), JobState::kDone);
+  EXPECT_EQ(rig.sim.executed().size(), make_program(800).commands.size());
+}
