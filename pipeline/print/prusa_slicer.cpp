@@ -6,7 +6,9 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cctype>
+#include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -127,6 +129,17 @@ GcodeStats read_gcode_stats(std::string_view gcode) {
       line.remove_prefix(1);
     if (line.empty()) continue;
     ++stats.command_lines;
+    if (line.size() > 2 && line[0] == 'G' && (line[1] == '0' || line[1] == '1') &&
+        (line.size() == 2 || line[2] == ' ')) {
+      for (std::size_t i = 2; i < line.size(); ++i) {
+        if ((line[i] != 'X' && line[i] != 'Y') || line[i - 1] != ' ') continue;
+        const std::string word(line.substr(i + 1, line.find(' ', i) - (i + 1)));
+        char* parsed_to = nullptr;
+        const double v = std::strtod(word.c_str(), &parsed_to);
+        if (word.empty() || *parsed_to || !std::isfinite(v) || std::abs(v) > 1000)
+          ++stats.bad_coordinates;
+      }
+    }
     if (line.size() > 1 && line[0] == 'T' && std::isdigit(static_cast<unsigned char>(line[1]))) {
       const int tool = std::atoi(std::string(line.substr(1, 4)).c_str());
       if (current >= 0 && tool != current) ++stats.tool_changes;
@@ -140,7 +153,9 @@ GcodeStats read_gcode_stats(std::string_view gcode) {
   return stats;
 }
 
-SliceResult slice_with_prusa_slicer(const SliceRequest& request) {
+namespace {
+
+SliceResult slice_once(const SliceRequest& request) {
   SliceResult result;
   namespace fs = std::filesystem;
   std::error_code ec;
@@ -241,9 +256,36 @@ SliceResult slice_with_prusa_slicer(const SliceRequest& request) {
   result.stats = read_gcode_stats(text.str());
   if (result.stats.command_lines == 0 || result.stats.print_time_s <= 0)
     return fail(SliceResult::kBadOutput, "the G-code has no commands or no time estimate");
+  if (result.stats.bad_coordinates > 0 || result.stats.print_time_s > kMaxPlausiblePrintSeconds)
+    return fail(SliceResult::kBadOutput,
+                "the slicer wrote " + std::to_string(result.stats.bad_coordinates) +
+                    " non-finite or out-of-range coordinates (estimate " +
+                    std::to_string(static_cast<long long>(result.stats.print_time_s)) + " s)");
   if (std::string err = commit_temporary(temporary, target); !err.empty())
     return fail(SliceResult::kBadOutput, err);
   result.outcome = SliceResult::kSliced;
+  return result;
+}
+
+}  // namespace
+
+SliceResult slice_with_prusa_slicer(const SliceRequest& request) {
+  // Bad output of PrusaSlicer 2.5.0 (see GcodeStats::bad_coordinates) does not repeat run to
+  // run: slice again, in what is left of the time limit.
+  const auto started = std::chrono::steady_clock::now();
+  SliceRequest attempt = request;
+  SliceResult result;
+  double wall_s = 0;
+  for (int i = 0; i < std::max(1, request.attempts); ++i) {
+    const auto used = std::chrono::duration_cast<std::chrono::milliseconds>(
+        std::chrono::steady_clock::now() - started);
+    if (i > 0 && used >= request.timeout) break;
+    attempt.timeout = request.timeout - (i > 0 ? used : std::chrono::milliseconds(0));
+    result = slice_once(attempt);
+    wall_s += result.wall_s;
+    result.wall_s = wall_s;
+    if (result.outcome != SliceResult::kBadOutput) break;
+  }
   return result;
 }
 

@@ -26,6 +26,8 @@ struct SliceRequest {
   std::uint64_t max_file_bytes = std::uint64_t(1) << 30;
   int cpu_seconds = 1800;
   std::function<void()> on_wait;  // called every ~20 ms while the slicer runs (a heartbeat)
+  // Slicing again after bad output (see GcodeStats::bad_coordinates), within `timeout` in all.
+  int attempts = 3;
 };
 
 // What PrusaSlicer writes into its G-code, and what the streamer will send.
@@ -37,8 +39,14 @@ struct GcodeStats {
   int tool_changes = 0;  // T<n> selecting another tool than the current one
   std::vector<int> tools_used;
   long command_lines = 0;  // non-empty lines after stripping comments
+  // G0/G1 X or Y words that are not finite numbers or lie outside [-1000, 1000] mm:
+  // PrusaSlicer 2.5.0 sometimes writes "X-inf" or "X465367" on wipe tower moves (not
+  // reproducible run to run), and its time estimate is then garbage too.
+  long bad_coordinates = 0;
 };
 GcodeStats read_gcode_stats(std::string_view gcode);
+// An estimate longer than this (a week) is treated as the slicer's garbage, not a print.
+constexpr double kMaxPlausiblePrintSeconds = 7 * 24 * 3600;
 // "1d 2h 3m 4s" and the like; negative when unreadable.
 double parse_prusa_duration(std::string_view text);
 

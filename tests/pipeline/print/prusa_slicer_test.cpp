@@ -7,15 +7,16 @@
 #include <unistd.h>
 #include <zip.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <set>
 #include <sstream>
 
+#include "pipeline/export/print_transform.h"
 #include "pipeline/print/filament_quantisation.h"
 #include "pipeline/print/mmu_3mf_writer.h"
 #include "pipeline/print/mmu_painting.h"
-#include "pipeline/export/print_transform.h"
 #include "pipeline/print/prusa_slicer.h"
 #include "printer_link/fake_usb_backend.h"
 #include "printer_link/marlin_simulator.h"
@@ -176,6 +177,52 @@ TEST(PrusaSlicerRun, FailuresAreOutcomesWithMessages) {
   EXPECT_EQ(slice_with_prusa_slicer(r).outcome, SliceResult::kNotStarted);
 }
 
+// PrusaSlicer 2.5.0 now and then writes wipe tower moves to X-inf or X465367 (and a time
+// estimate of days or INT_MIN seconds) for the same input that slices fine the next time.
+TEST(PrusaSlicerRun, GarbageCoordinatesAreBadOutputAndSlicedAgain) {
+  const GcodeStats bad = read_gcode_stats(
+      "G1 X-inf Y169.300\nG1  X465367.188 Y0.260 F7800\nG0 X10 Y-5000\nG1 X10.5 Y20 E1\n"
+      "G28 X0 Y0\nM104 S200\n; estimated printing time (normal mode) = 7d 3h 16m 42s\n");
+  EXPECT_EQ(bad.bad_coordinates, 3);
+  EXPECT_GT(bad.print_time_s, kMaxPlausiblePrintSeconds);
+  TempDir dir;
+  std::ofstream(dir.path / "m.3mf") << "x";
+  SliceRequest r;
+  r.model_3mf = (dir.path / "m.3mf").string();
+  r.profile_ini = kProfile;
+  r.output_gcode = (dir.path / "out.gcode").string();
+  const std::string runs = (dir.path / "runs").string();
+  // Garbage on the first run, a good G-code after.
+  r.executable =
+      write_script(dir.path,
+                   "out=''; prev=''\nfor a in \"$@\"; do [ \"$prev\" = --output ] && out=\"$a\"; "
+                   "prev=\"$a\"; done\necho run >> " +
+                       runs +
+                       "\n"
+                       "if [ $(wc -l < " +
+                       runs +
+                       ") -eq 1 ]; then\n"
+                       "  printf 'T0\\nG1 X-inf Y169.3\\nG1 X465367.188 Y0.26\\n"
+                       "; estimated printing time (normal mode) = 7d 3h 16m 42s\\n' > \"$out\"\n"
+                       "else\n  printf 'T0\\nG1 X10 Y10 E1\\n"
+                       "; estimated printing time (normal mode) = 1h 2m 3s\\n' > \"$out\"\nfi");
+  r.attempts = 1;
+  SliceResult result = slice_with_prusa_slicer(r);
+  EXPECT_EQ(result.outcome, SliceResult::kBadOutput);
+  EXPECT_NE(result.message.find("2 non-finite or out-of-range coordinates"), std::string::npos)
+      << result.message;
+  EXPECT_FALSE(fs::exists(r.output_gcode));  // never renamed into place
+  fs::remove(runs);
+  r.attempts = 2;
+  result = slice_with_prusa_slicer(r);
+  EXPECT_EQ(result.outcome, SliceResult::kSliced) << result.message;
+  EXPECT_DOUBLE_EQ(result.stats.print_time_s, 3723);
+  EXPECT_EQ(result.stats.bad_coordinates, 0);
+  std::ifstream in(runs);
+  EXPECT_EQ(std::count(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>(), '\n'),
+            2);
+}
+
 TEST(PrusaSlicerRoundTrip, SlicesThePaintedToyWithThePaintedFilaments) {
   if (!have_prusa_slicer()) GTEST_SKIP() << "prusa-slicer not installed";
   TempDir dir;
@@ -196,6 +243,8 @@ TEST(PrusaSlicerRoundTrip, SlicesThePaintedToyWithThePaintedFilaments) {
   EXPECT_EQ(result.stats.tools_used, (std::vector<int>{0, 1, 2, 3}));
   EXPECT_GT(result.stats.tool_changes, 10);
   EXPECT_GT(result.stats.print_time_s, 60);
+  EXPECT_LT(result.stats.print_time_s, kMaxPlausiblePrintSeconds);
+  EXPECT_EQ(result.stats.bad_coordinates, 0);
   EXPECT_GE(result.stats.filament_g.size(), 4u);
   EXPECT_GT(result.stats.total_filament_g, 0);
   std::printf("toy: %d tool changes, %.0f s, %.2f g, %ld lines, sliced in %.1f s\n",
