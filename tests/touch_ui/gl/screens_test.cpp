@@ -1,0 +1,186 @@
+// Golden screenshots: every screen rendered offscreen at 1920 x 1080 (the configured 344 x 194 mm
+// screen) from fixed inputs, compared with docs/screens/NAME.png: a pixel differs when a channel
+// is more than 24 levels away, and at most 0.5 % of the pixels may differ. CS_UPDATE_SCREENS=1
+// rewrites the goldens (then look at every one).
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "firmware_host/claim_ticket.h"
+#include "touch_ui/gl/display.h"
+#include "touch_ui/gl/screens.h"
+#include "ui_fixtures.h"
+
+namespace cs::touch_ui {
+namespace {
+
+using kiosk::SessionState;
+
+class ScreensTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    auto d = create_display("offscreen", {1920, 1080, 4});
+    ASSERT_TRUE(d) << d.error();
+    display_ = std::move(*d);
+    auto s = Screens::create(ScreenMetrics{});
+    ASSERT_TRUE(s) << s.error();
+    screens_ = std::move(*s);
+    screens_->set_drawing(testing::pig_drawing());
+    screens_->set_viewfinder(testing::viewfinder_frame());
+    const TriMesh head = testing::ellipsoid(460, 352 - 100, 95, 85, 60);
+    screens_->set_live_mesh(head);
+    ASSERT_TRUE(screens_->set_preview_mesh(testing::textured_pig_blob()));
+    const auto dir = std::filesystem::temp_directory_path() / "cs_touch_ui_screens";
+    std::filesystem::create_directories(dir);
+    std::string error;
+    ASSERT_GT(kiosk::write_qr_png("CREATURESHOP:K7Q-4M2", (dir / "qr.png").string(), 1, &error), 0)
+        << error;
+    ASSERT_TRUE(kiosk::write_thumbnail_png(testing::pig_drawing_path().string(),
+                                           (dir / "thumb.png").string(), 256, &error))
+        << error;
+    screens_->set_ticket_images(cv::imread((dir / "qr.png").string(), cv::IMREAD_COLOR),
+                                cv::imread((dir / "thumb.png").string(), cv::IMREAD_COLOR));
+  }
+  static void TearDownTestSuite() {
+    screens_.reset();
+    display_.reset();
+  }
+
+  static cv::Mat render(const FrameModel& m) {
+    EXPECT_TRUE(display_->begin_frame());
+    screens_->draw(m, display_->width(), display_->height());
+    EXPECT_TRUE(display_->end_frame());
+    auto frame = display_->read_frame();
+    EXPECT_TRUE(frame) << frame.error();
+    cv::Mat bgr;
+    cv::cvtColor(*frame, bgr, cv::COLOR_BGRA2BGR);
+    return bgr;
+  }
+
+  // Compares with the golden (or writes it when CS_UPDATE_SCREENS is set).
+  static void check(const std::string& name, const FrameModel& m) {
+    const cv::Mat frame = render(m);
+    ASSERT_EQ(frame.cols, 1920);
+    ASSERT_EQ(frame.rows, 1080);
+    const auto golden_path = std::filesystem::path(CS_SOURCE_DIR) / "docs/screens" / (name + ".png");
+    if (const char* update = std::getenv("CS_UPDATE_SCREENS"); update && *update) {
+      std::filesystem::create_directories(golden_path.parent_path());
+      ASSERT_TRUE(cv::imwrite(golden_path.string(), frame));
+      return;
+    }
+    const cv::Mat golden = cv::imread(golden_path.string(), cv::IMREAD_COLOR);
+    ASSERT_FALSE(golden.empty()) << "missing " << golden_path;
+    ASSERT_EQ(golden.size(), frame.size());
+    cv::Mat diff, worst;
+    cv::absdiff(frame, golden, diff);
+    cv::Mat channels[3];
+    cv::split(diff, channels);
+    cv::max(channels[0], channels[1], worst);
+    cv::max(worst, channels[2], worst);
+    const double differing = cv::countNonZero(worst > 24) / static_cast<double>(worst.total());
+    EXPECT_LT(differing, 0.005) << name << ": " << differing * 100 << " % of pixels differ";
+    if (differing >= 0.005) {
+      cv::imwrite((std::filesystem::path(CS_BINARY_DIR) / (name + "_actual.png")).string(), frame);
+    }
+  }
+
+  static FrameModel annotate_model() {
+    FrameModel m;
+    m.state = SessionState::kAnnotate;
+    m.time_s = 0.5;
+    m.annotate.annotations = testing::pig_annotations();
+    m.annotate.selected_part = 0;
+    m.annotate.tool = AnnotateTool::kOutline;
+    m.annotate.can_undo = true;
+    m.annotate.hint = "Trace around each part";
+    return m;
+  }
+
+  static std::unique_ptr<Display> display_;
+  static std::unique_ptr<Screens> screens_;
+};
+std::unique_ptr<Display> ScreensTest::display_;
+std::unique_ptr<Screens> ScreensTest::screens_;
+
+TEST_F(ScreensTest, Attract) {
+  FrameModel m;
+  m.time_s = 1.0;
+  check("attract", m);
+}
+
+TEST_F(ScreensTest, Capture) {
+  FrameModel m;
+  m.state = SessionState::kCapture;
+  m.time_s = 1.0;
+  check("capture", m);
+}
+
+TEST_F(ScreensTest, Annotate) { check("annotate", annotate_model()); }
+
+TEST_F(ScreensTest, AnnotateIdleCountdown) {
+  FrameModel m = annotate_model();
+  m.idle_seconds_left = 7;
+  check("annotate_countdown", m);
+}
+
+TEST_F(ScreensTest, Build) {
+  FrameModel m;
+  m.state = SessionState::kBuild;
+  m.time_s = 2.0;
+  check("build", m);
+}
+
+TEST_F(ScreensTest, Preview) {
+  FrameModel m;
+  m.state = SessionState::kPreview;
+  m.turntable_yaw = 0.6f;
+  check("preview", m);
+}
+
+TEST_F(ScreensTest, Print) {
+  FrameModel m;
+  m.state = SessionState::kPrint;
+  m.time_s = 0.8;
+  check("print", m);
+}
+
+TEST_F(ScreensTest, Ticket) {
+  FrameModel m;
+  m.state = SessionState::kTicket;
+  m.claim_code = "K7Q-4M2";
+  m.ready_time = "15:40";
+  check("ticket", m);
+}
+
+TEST_F(ScreensTest, StaffPinPad) {
+  FrameModel m;
+  m.state = SessionState::kAttract;
+  m.time_s = 1.0;
+  m.pin_pad = true;
+  m.pin_digits = "12";
+  check("staff_pin", m);
+}
+
+TEST_F(ScreensTest, Staff) {
+  FrameModel m;
+  m.state = SessionState::kStaff;
+  m.staff_jobs = {"#14  K7Q-4M2  waiting for approval", "#13  P2X-9RT  printing",
+                  "#12  HH4-7QA  done"};
+  check("staff", m);
+}
+
+// A message from the daemon is shown on the screen it is for.
+TEST_F(ScreensTest, PreviewWithMessage) {
+  FrameModel m;
+  m.state = SessionState::kPreview;
+  m.turntable_yaw = 0.6f;
+  m.message = "Today's prints are all used up";
+  check("preview_message", m);
+}
+
+}  // namespace
+}  // namespace cs::touch_ui

@@ -1,0 +1,113 @@
+#include "touch_ui/gl/display.h"
+
+#include <algorithm>
+#include <mutex>
+#include <optional>
+#include <utility>
+
+#include "render/gl_resources.h"
+
+namespace cs::touch_ui {
+namespace {
+
+class OffscreenDisplay final : public Display {
+ public:
+  static render::Expected<std::unique_ptr<Display>> create(const DisplayOptions& options) {
+    if (options.width <= 0 || options.height <= 0) {
+      return render::Unexpected{"offscreen display: bad size " + std::to_string(options.width) +
+                                " x " + std::to_string(options.height)};
+    }
+    auto context = render::EglContext::create({options.egl_platform, "", 0});
+    if (!context) return render::Unexpected{"offscreen display: " + context.error()};
+    const int samples =
+        options.samples > 1 ? std::min(options.samples, (*context)->capabilities().max_samples) : 0;
+    auto fb = render::Framebuffer::create(
+        (*context)->capabilities(),
+        {options.width, options.height, render::ColorFormat::kRGBA8, true, samples});
+    if (!fb) return render::Unexpected{"offscreen display: " + fb.error()};
+    std::unique_ptr<OffscreenDisplay> d(new OffscreenDisplay);
+    d->context_ = std::move(*context);
+    d->framebuffer_.emplace(std::move(*fb));
+    return std::unique_ptr<Display>(std::move(d));
+  }
+  ~OffscreenDisplay() override {
+    // The framebuffer's names belong to the context: delete them while it is current.
+    if (context_ && context_->make_current()) {
+      framebuffer_.reset();
+    } else if (framebuffer_) {
+      framebuffer_->abandon();
+    }
+  }
+  std::string_view name() const override { return "offscreen"; }
+  int width() const override { return framebuffer_->spec().width; }
+  int height() const override { return framebuffer_->spec().height; }
+  render::Status begin_frame() override {
+    framebuffer_->bind();
+    return {};
+  }
+  render::Status end_frame() override {
+    glFlush();
+    return render::check_gl_errors("offscreen frame");
+  }
+  render::Expected<cv::Mat> read_frame() override { return framebuffer_->read_color(); }
+  const render::EglContext& context() const override { return *context_; }
+
+ private:
+  OffscreenDisplay() = default;
+  std::unique_ptr<render::EglContext> context_;
+  std::optional<render::Framebuffer> framebuffer_;
+};
+
+struct Registry {
+  std::mutex mutex;
+  std::vector<std::pair<std::string, DisplayFactory>> factories{
+      {"offscreen", OffscreenDisplay::create}, {"kms", create_kms_display}};
+};
+Registry& registry() {
+  static Registry r;
+  return r;
+}
+
+}  // namespace
+
+bool register_display_backend(const std::string& name, DisplayFactory factory) {
+  if (name.empty() || !factory) return false;
+  Registry& r = registry();
+  std::lock_guard lock(r.mutex);
+  for (auto& [n, f] : r.factories) {
+    if (n == name) {
+      f = std::move(factory);
+      return true;
+    }
+  }
+  r.factories.emplace_back(name, std::move(factory));
+  return true;
+}
+
+std::vector<std::string> display_backends() {
+  Registry& r = registry();
+  std::lock_guard lock(r.mutex);
+  std::vector<std::string> names;
+  for (const auto& entry : r.factories) names.push_back(entry.first);
+  return names;
+}
+
+render::Expected<std::unique_ptr<Display>> create_display(const std::string& name,
+                                                          const DisplayOptions& options) {
+  DisplayFactory factory;
+  std::string known;
+  {
+    Registry& r = registry();
+    std::lock_guard lock(r.mutex);
+    for (const auto& [n, f] : r.factories) {
+      known += (known.empty() ? "" : ", ") + n;
+      if (n == name) factory = f;
+    }
+  }
+  if (!factory) {
+    return render::Unexpected{"unknown display backend '" + name + "' (known: " + known + ")"};
+  }
+  return factory(options);
+}
+
+}  // namespace cs::touch_ui

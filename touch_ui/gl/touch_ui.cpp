@@ -1,0 +1,491 @@
+#include "touch_ui/gl/touch_ui.h"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "pipeline/io/obj_io.h"
+
+namespace cs::touch_ui {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using kiosk::SessionState;
+using kiosk::UiAction;
+
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+// The job id of a staff line: its first run of digits ("#12 K7Q-4M2 queued" -> 12), 0 if none.
+int64_t job_id_of(const std::string& line) {
+  for (size_t i = 0; i < line.size(); ++i) {
+    if (std::isdigit(static_cast<unsigned char>(line[i]))) {
+      int64_t id = 0;
+      for (; i < line.size() && std::isdigit(static_cast<unsigned char>(line[i])); ++i) {
+        id = id * 10 + (line[i] - '0');
+        if (id > (int64_t{1} << 50)) break;
+      }
+      return id;
+    }
+  }
+  return 0;
+}
+
+// build/creature.obj + creature_texture.png next to the model the daemon names.
+std::optional<TexturedMesh> load_preview_model(const std::filesystem::path& model) {
+  if (model.empty()) return std::nullopt;
+  const std::filesystem::path dir = model.parent_path();
+  const ObjReadResult obj = read_obj(dir / "creature.obj");
+  if (!obj.error.empty() || obj.mesh.F.rows() == 0) return std::nullopt;
+  TexturedMesh out;
+  out.mesh = obj.mesh;
+  if (obj.face_uv.rows() == obj.mesh.F.rows()) {
+    cv::Mat texture = cv::imread((dir / "creature_texture.png").string(), cv::IMREAD_COLOR);
+    if (!texture.empty()) {
+      out.uv = obj.uv;
+      out.face_uv = obj.face_uv;
+      out.texture = texture;
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+TouchUi::TouchUi(TouchUiOptions options) : options_(std::move(options)) {}
+
+render::Expected<std::unique_ptr<TouchUi>> TouchUi::create(TouchUiOptions options) {
+  std::unique_ptr<TouchUi> ui(new TouchUi(std::move(options)));
+  std::promise<std::string> started;
+  std::future<std::string> result = started.get_future();
+  ui->thread_ = std::thread([raw = ui.get(), &started] { raw->render_loop(&started); });
+  const std::string error = result.get();
+  if (!error.empty()) {
+    ui->thread_.join();
+    return render::Unexpected{error};
+  }
+  return ui;
+}
+
+TouchUi::~TouchUi() {
+  stop_ = true;
+  if (thread_.joinable()) thread_.join();
+}
+
+render::Expected<std::unique_ptr<kiosk::SessionUi>> make_touch_ui(TouchUiOptions options) {
+  auto ui = TouchUi::create(std::move(options));
+  if (!ui) return render::Unexpected{ui.error()};
+  return std::unique_ptr<kiosk::SessionUi>(std::move(*ui));
+}
+
+void TouchUi::show(SessionState state, const std::string& message) {
+  std::lock_guard lock(mutex_);
+  state_ = state;
+  message_ = message;
+  state_changed_ = true;
+}
+
+UiAction TouchUi::next_action(std::chrono::milliseconds timeout) {
+  std::unique_lock lock(mutex_);
+  actions_cv_.wait_for(lock, timeout, [&] { return !actions_.empty() || input_ended_; });
+  if (!actions_.empty()) {
+    const UiAction a = actions_.front();
+    actions_.pop_front();
+    return a;
+  }
+  return input_ended_ ? UiAction::kEnd : UiAction::kNone;
+}
+
+void TouchUi::set_view(const kiosk::SessionView& view) {
+  // Files are read here, on the daemon's thread, so that the render thread never waits on disk.
+  cv::Mat drawing;
+  if (!view.drawing.empty()) drawing = cv::imread(view.drawing.string(), cv::IMREAD_COLOR);
+  std::optional<Annotations> resume;
+  if (!view.annotations.empty() && std::filesystem::exists(view.annotations)) {
+    AnnotationLoadResult loaded = load_annotations(view.annotations);
+    if (loaded.ok()) resume = std::move(loaded.annotations);
+  }
+  std::optional<TexturedMesh> model = load_preview_model(view.model);
+  cv::Mat qr, thumbnail;
+  if (!view.ticket_qr.empty()) qr = cv::imread(view.ticket_qr.string(), cv::IMREAD_COLOR);
+  if (!view.session_dir.empty() && !view.claim_code.empty()) {
+    thumbnail = cv::imread((view.session_dir / "thumbnail.png").string(), cv::IMREAD_COLOR);
+  }
+  std::lock_guard lock(mutex_);
+  const bool drawing_changed = view.drawing != view_.drawing;
+  view_ = view;
+  if (drawing_changed || !drawing.empty()) {
+    drawing_ = drawing;
+    drawing_pending_ = true;
+  }
+  resume_ = std::move(resume);
+  if (model) {
+    preview_mesh_ = std::move(model);
+    preview_pending_ = true;
+  }
+  qr_ = qr;
+  thumbnail_ = thumbnail;
+  ticket_pending_ = true;
+}
+
+void TouchUi::set_preview_mesh(TexturedMesh mesh) {
+  std::lock_guard lock(mutex_);
+  preview_mesh_ = std::move(mesh);
+  preview_pending_ = true;
+}
+
+void TouchUi::show_viewfinder(const cv::Mat& frame_bgr) {
+  if (frame_bgr.empty() || frame_bgr.type() != CV_8UC3) return;
+  std::lock_guard lock(mutex_);
+  frame_bgr.copyTo(viewfinder_);
+  viewfinder_pending_ = true;
+}
+
+std::optional<Annotations> TouchUi::take_annotations() {
+  std::lock_guard lock(mutex_);
+  return annotations_taken_;
+}
+
+std::string TouchUi::take_pin() {
+  std::lock_guard lock(mutex_);
+  return std::exchange(pin_taken_, {});
+}
+
+kiosk::StaffCommand TouchUi::take_staff_command() {
+  std::lock_guard lock(mutex_);
+  return staff_taken_;
+}
+
+void TouchUi::rewind_input() {
+  std::lock_guard lock(mutex_);
+  if (input_) input_->rewind();
+  input_ended_ = false;
+  input_error_.clear();
+}
+
+std::string TouchUi::input_error() const {
+  std::lock_guard lock(mutex_);
+  return input_error_;
+}
+
+bool TouchUi::wait_frames(int n, std::chrono::milliseconds timeout) {
+  std::unique_lock lock(mutex_);
+  const int64_t target = frames_.load() + n;
+  return frames_cv_.wait_for(lock, timeout, [&] { return frames_.load() >= target; });
+}
+
+cv::Mat TouchUi::last_frame() {
+  std::unique_lock lock(mutex_);
+  want_frame_ = true;
+  const int64_t target = frames_.load() + 1;
+  frames_cv_.wait_for(lock, std::chrono::seconds(10), [&] { return frames_.load() >= target; });
+  want_frame_ = false;
+  return frame_.clone();
+}
+
+std::vector<double> TouchUi::input_latencies_ms() {
+  std::lock_guard lock(mutex_);
+  return latencies_;
+}
+
+void TouchUi::push_action(UiAction a) {
+  std::lock_guard lock(mutex_);
+  actions_.push_back(a);
+  actions_cv_.notify_all();
+}
+
+void TouchUi::handle(const InputEvent& e, const ScreenLayout& l, double now_s) {
+  if (e.kind == InputEvent::kPress) {  // a scripted `press BUTTON`
+    if (e.action == UiAction::kMakeIt && annotate_) {
+      std::lock_guard lock(mutex_);
+      annotations_taken_ = annotate_->annotations();
+    }
+    push_action(e.action);
+    last_activity_s_ = now_s;
+    return;
+  }
+  if (e.finger < 0 || e.finger > 9) return;
+  Finger& f = fingers_[e.finger];
+  last_activity_s_ = now_s;
+  if (e.kind == InputEvent::kDown) {
+    f = {true, e.x, e.y, e.x, e.y, now_s};
+  } else if (e.kind == InputEvent::kMove) {
+    if (!f.down) return;
+    if (shown_ == SessionState::kPreview && !pin_pad_) {
+      yaw_ += (e.x - f.x) * 0.006f;
+      yaw_velocity_ = 0;
+    }
+    f.x = e.x;
+    f.y = e.y;
+  } else {
+    f.down = false;
+  }
+
+  if (pin_pad_) {
+    if (e.kind != InputEvent::kDown) return;
+    for (int i = 0; i < 12; ++i) {
+      if (!l.pin_keys[i].contains(e.x, e.y)) continue;
+      if (i == 9) {
+        if (!pin_digits_.empty()) pin_digits_.pop_back();
+      } else if (i == 11) {
+        {
+          std::lock_guard lock(mutex_);
+          pin_taken_ = pin_digits_;
+        }
+        pin_pad_ = false;
+        pin_digits_.clear();
+        push_action(UiAction::kStaffPin);
+      } else if (pin_digits_.size() < 8) {
+        pin_digits_ += static_cast<char>('0' + (i == 10 ? 0 : i + 1));
+      }
+      return;
+    }
+    if (l.pin_close.contains(e.x, e.y)) {
+      pin_pad_ = false;
+      pin_digits_.clear();
+    }
+    return;
+  }
+
+  if (shown_ == SessionState::kStaff) {
+    if (e.kind != InputEvent::kDown) return;
+    std::vector<std::string> jobs;
+    {
+      std::lock_guard lock(mutex_);
+      jobs = view_.staff_jobs;
+    }
+    if (l.staff_exit.contains(e.x, e.y)) {
+      {
+        std::lock_guard lock(mutex_);
+        staff_taken_ = {kiosk::StaffCommand::Verb::kExit, 0};
+      }
+      push_action(UiAction::kStaffCommand);
+      return;
+    }
+    const int rows = std::min<int>(l.staff_rows(), static_cast<int>(jobs.size()));
+    static const kiosk::StaffCommand::Verb kVerbs[3] = {kiosk::StaffCommand::Verb::kCancel,
+                                                        kiosk::StaffCommand::Verb::kReprint,
+                                                        kiosk::StaffCommand::Verb::kApprove};
+    for (int r = 0; r < rows; ++r) {
+      for (int b = 0; b < 3; ++b) {
+        if (!l.staff_button(r, b).contains(e.x, e.y)) continue;
+        {
+          std::lock_guard lock(mutex_);
+          staff_taken_ = {kVerbs[b], job_id_of(jobs[static_cast<size_t>(r)])};
+        }
+        push_action(UiAction::kStaffCommand);
+        return;
+      }
+    }
+    return;
+  }
+
+  // The daemon's buttons act on touch down (no double taps, no waiting for the lift).
+  if (e.kind == InputEvent::kDown) {
+    const UiAction a = kiosk::screen_button_at(shown_, static_cast<int>(e.x), static_cast<int>(e.y),
+                                               l.width, l.height);
+    if (a != UiAction::kNone) {
+      if (a == UiAction::kMakeIt && annotate_) {
+        std::lock_guard lock(mutex_);
+        annotations_taken_ = annotate_->annotations();
+      }
+      f.down = a == UiAction::kTouch;  // a held touch on attract may still be the staff gesture
+      push_action(a);
+      return;
+    }
+  }
+  if (shown_ == SessionState::kAnnotate && annotate_) annotate_->touch(e, l);
+}
+
+FrameModel TouchUi::frame_model(double now_s) {
+  FrameModel m;
+  {
+    std::lock_guard lock(mutex_);
+    m.state = shown_;
+    m.message = message_;
+    m.claim_code = view_.claim_code;
+    m.ready_time = view_.ready_time;
+    m.staff_jobs = view_.staff_jobs;
+    if (!annotate_ && resume_) m.annotate.annotations = *resume_;
+  }
+  m.time_s = now_s;
+  m.turntable_yaw = yaw_;
+  m.pin_pad = pin_pad_;
+  m.pin_digits = pin_digits_;
+  if (annotate_ && shown_ == SessionState::kAnnotate) annotate_->view(m.annotate);
+  int limit = 0;
+  switch (shown_) {
+    case SessionState::kCapture:
+    case SessionState::kAnnotate:
+    case SessionState::kPreview:
+      limit = options_.idle_timeout_s;
+      break;
+    case SessionState::kTicket:
+      limit = options_.ticket_timeout_s;
+      break;
+    default:
+      break;
+  }
+  if (limit > 0 && !pin_pad_) {
+    const double left = limit - (now_s - last_activity_s_);
+    if (left <= options_.countdown_s) m.idle_seconds_left = std::max(0, static_cast<int>(std::ceil(left)));
+  }
+  return m;
+}
+
+void TouchUi::render_loop(std::promise<std::string>* started) {
+  auto display = create_display(options_.display, options_.display_options);
+  if (!display) {
+    started->set_value(display.error());
+    return;
+  }
+  display_ = std::move(*display);
+  TouchInputOptions input_options = options_.input_options;
+  input_options.screen_width = display_->width();
+  input_options.screen_height = display_->height();
+  auto input = create_touch_input(options_.input, input_options);
+  if (!input) {
+    started->set_value(input.error());
+    return;
+  }
+  auto screens = Screens::create(options_.metrics, options_.font_path);
+  if (!screens) {
+    started->set_value("touch UI: " + screens.error());
+    return;
+  }
+  {
+    std::lock_guard lock(mutex_);
+    input_ = std::move(*input);
+  }
+  screens_ = std::move(*screens);
+  if (options_.annotate_logic) annotate_ = options_.annotate_logic();
+  started->set_value("");  // `started` is gone after this
+
+  const auto t0 = Clock::now();
+  const double fps = options_.max_fps > 0 ? options_.max_fps : display_->refresh_hz();
+  const auto interval = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / fps));
+  auto next_frame = Clock::now();
+  std::vector<Clock::time_point> unshown;  // when each input batch not yet on screen was read
+  bool ended = false;
+  while (!stop_) {
+    std::vector<InputEvent> events;
+    const auto wait = std::max(Clock::duration::zero(), next_frame - Clock::now());
+    if (!ended) {
+      const bool alive =
+          input_->poll(events, std::chrono::duration_cast<std::chrono::milliseconds>(wait));
+      if (!alive) {
+        ended = true;
+        std::lock_guard lock(mutex_);
+        input_ended_ = true;
+        input_error_ = input_->error();
+        actions_cv_.notify_all();
+      }
+    } else {
+      std::this_thread::sleep_for(wait);
+      std::lock_guard lock(mutex_);
+      ended = input_ended_;  // rewind_input() restarts it
+    }
+    const double now_s = seconds_since(t0);
+    if (!events.empty()) unshown.push_back(Clock::now());
+
+    // Apply what the daemon's thread handed over.
+    {
+      std::unique_lock lock(mutex_);
+      if (state_changed_) {
+        state_changed_ = false;
+        const SessionState previous = shown_;
+        shown_ = state_;
+        last_activity_s_ = now_s;
+        pin_pad_ = false;
+        pin_digits_.clear();
+        input_->state_shown(shown_);
+        if (shown_ == SessionState::kAnnotate && previous != SessionState::kAnnotate) {
+          annotations_taken_.reset();
+          if (annotate_) {
+            const std::optional<Annotations> resume = resume_;
+            const int w = drawing_.cols > 0 ? drawing_.cols : (resume ? resume->width : 0);
+            const int h = drawing_.rows > 0 ? drawing_.rows : (resume ? resume->height : 0);
+            lock.unlock();
+            annotate_->start(w, h, resume);
+            lock.lock();
+          }
+        }
+      }
+      if (drawing_pending_) {
+        screens_->set_drawing(drawing_);
+        drawing_pending_ = false;
+      }
+      if (viewfinder_pending_) {
+        screens_->set_viewfinder(viewfinder_);
+        viewfinder_pending_ = false;
+      }
+      if (preview_pending_ && preview_mesh_) {
+        (void)screens_->set_preview_mesh(*preview_mesh_);
+        preview_pending_ = false;
+      }
+      if (ticket_pending_) {
+        screens_->set_ticket_images(qr_, thumbnail_);
+        ticket_pending_ = false;
+      }
+    }
+
+    const ScreenLayout layout(display_->width(), display_->height(), options_.metrics);
+    for (const InputEvent& e : events) handle(e, layout, now_s);
+    // The staff gesture: a finger held still in the top-right corner.
+    if (!pin_pad_ && shown_ != SessionState::kBuild && shown_ != SessionState::kStaff) {
+      for (Finger& f : fingers_) {
+        if (f.down && layout.staff_corner.contains(f.x0, f.y0) &&
+            layout.staff_corner.contains(f.x, f.y) &&
+            now_s - f.since_s >= options_.staff_hold_s) {
+          pin_pad_ = true;
+          pin_digits_.clear();
+          f.down = false;
+        }
+      }
+    }
+    if (annotate_ && shown_ == SessionState::kAnnotate) {
+      if (auto mesh = annotate_->take_live_mesh()) screens_->set_live_mesh(*mesh);
+    }
+
+    if (Clock::now() < next_frame && events.empty()) continue;
+    // Idle spin of the turntable, with the swipe's momentum gone.
+    bool finger_down = false;
+    for (const Finger& f : fingers_) finger_down = finger_down || f.down;
+    if (!finger_down) yaw_ += static_cast<float>(0.35 / fps);
+
+    const FrameModel model = frame_model(now_s);
+    if (render::Status s = display_->begin_frame(); !s) {
+      std::lock_guard lock(mutex_);
+      input_ended_ = true;
+      input_error_ = "display: " + s.error();
+      actions_cv_.notify_all();
+      break;
+    }
+    screens_->draw(model, display_->width(), display_->height(), display_->flip_y());
+    (void)display_->end_frame();
+    const auto shown_at = Clock::now();
+    next_frame = std::max(next_frame + interval, shown_at);
+    {
+      std::lock_guard lock(mutex_);
+      for (const auto& t : unshown) {
+        latencies_.push_back(std::chrono::duration<double, std::milli>(shown_at - t).count());
+      }
+      unshown.clear();
+      if (want_frame_) {
+        auto frame = display_->read_frame();
+        frame_ = frame ? *frame : cv::Mat();
+      }
+      ++frames_;
+    }
+    frames_cv_.notify_all();
+  }
+  // GL objects go with the context, on this thread.
+  annotate_.reset();
+  screens_.reset();
+  display_.reset();
+}
+
+}  // namespace cs::touch_ui

@@ -1,0 +1,154 @@
+// TouchUi: the kiosk's touch screen, implementing cs::kiosk::SessionUi (docs/session.md).
+//
+// A render thread owns the display (and so the GL context) and draws the screen of the state
+// last shown at the display's rate; it also polls the touch input and turns touches into the
+// screen's logic: button presses (acting on touch down), the preview's swipe, the staff gesture
+// (3 s hold in the top-right corner opens the PIN pad on any screen but build), the PIN pad and
+// the staff buttons, and on annotate the annotate controller (AnnotateLogic). next_action()
+// hands the actions to the daemon's thread. File loading (set_view) happens on the caller's
+// thread; the render thread only uploads. Nothing here throws across the interface.
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <deque>
+#include <filesystem>
+#include <functional>
+#include <future>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <opencv2/core/mat.hpp>
+
+#include "firmware_host/session_ui.h"
+#include "pipeline/core/textured_mesh.h"
+#include "touch_ui/gl/display.h"
+#include "touch_ui/gl/screens.h"
+#include "touch_ui/gl/touch_input.h"
+
+namespace cs::touch_ui {
+
+// The annotate screen's touch logic as TouchUi drives it (uilogic's annotate controller behind
+// it, see annotate_logic.h). Called on the render thread only.
+class AnnotateLogic {
+ public:
+  virtual ~AnnotateLogic() = default;
+  // A new annotate session on a drawing of `width` x `height` (resume: the annotations to start
+  // from, or nullopt).
+  virtual void start(int width, int height, const std::optional<Annotations>& resume) = 0;
+  // A touch on the annotate screen (screen pixels of `layout`). True when it was consumed.
+  virtual bool touch(const InputEvent& event, const ScreenLayout& layout) = 0;
+  // Fills what the screen shows (annotations, tool, stroke, ...).
+  virtual void view(AnnotateView& out) = 0;
+  virtual Annotations annotations() = 0;
+  // The mesh of the part being modelled, when it changed since the last call.
+  virtual std::optional<TriMesh> take_live_mesh() = 0;
+};
+
+struct TouchUiOptions {
+  std::string display = "offscreen";
+  DisplayOptions display_options;
+  std::string input = "script";
+  TouchInputOptions input_options;
+  ScreenMetrics metrics;  // the configured screen (docs/session.md screen.*)
+  std::string font_path = kDefaultFontPath;
+  int idle_timeout_s = 90;    // timeouts.idle_s
+  int ticket_timeout_s = 60;  // timeouts.ticket_s
+  int countdown_s = 10;       // the countdown overlay shows for the last this many seconds
+  double staff_hold_s = 3.0;
+  double max_fps = 0;  // 0: the display's refresh rate
+  // Makes the annotate logic (on the render thread). Null: annotate reacts to its buttons only.
+  std::function<std::unique_ptr<AnnotateLogic>()> annotate_logic;
+};
+
+class TouchUi final : public kiosk::SessionUi {
+ public:
+  // Starts the render thread and waits until the display and input are up; an error otherwise.
+  static render::Expected<std::unique_ptr<TouchUi>> create(TouchUiOptions options);
+  ~TouchUi() override;
+
+  void show(kiosk::SessionState state, const std::string& message) override;
+  kiosk::UiAction next_action(std::chrono::milliseconds timeout) override;
+  void set_view(const kiosk::SessionView& view) override;
+  void show_viewfinder(const cv::Mat& frame_bgr) override;
+  std::optional<Annotations> take_annotations() override;
+  std::string take_pin() override;
+  kiosk::StaffCommand take_staff_command() override;
+
+  // Restarts a scripted input (each session replays the script).
+  void rewind_input();
+  // Why the input ended, "" if it did not.
+  std::string input_error() const;
+  // For tests and benchmarks: waits until `n` more frames are drawn (false on timeout), the
+  // last frame (offscreen display only; empty otherwise), frames drawn so far, and the latency
+  // of each input batch: milliseconds from the moment its events were read to the end of the
+  // frame that first showed them.
+  bool wait_frames(int n, std::chrono::milliseconds timeout);
+  cv::Mat last_frame();
+  int64_t frames() const { return frames_.load(); }
+  std::vector<double> input_latencies_ms();
+  // Replaces the preview's mesh directly (tests; set_view loads build/creature.obj).
+  void set_preview_mesh(TexturedMesh mesh);
+
+ private:
+  explicit TouchUi(TouchUiOptions options);
+  void render_loop(std::promise<std::string>* started);
+  void handle(const InputEvent& e, const ScreenLayout& layout, double now_s);
+  void push_action(kiosk::UiAction a);
+  FrameModel frame_model(double now_s);
+
+  TouchUiOptions options_;
+  std::thread thread_;
+  std::atomic<bool> stop_{false};
+  std::atomic<int64_t> frames_{0};
+
+  mutable std::mutex mutex_;
+  std::condition_variable actions_cv_, frames_cv_;
+  std::deque<kiosk::UiAction> actions_;
+  bool input_ended_ = false;
+  std::string input_error_;
+  kiosk::SessionState state_ = kiosk::SessionState::kAttract;
+  std::string message_;
+  bool state_changed_ = true;
+  kiosk::SessionView view_;
+  // Loaded by set_view on the caller's thread, uploaded by the render thread.
+  bool drawing_pending_ = false, preview_pending_ = false, ticket_pending_ = false;
+  cv::Mat drawing_, qr_, thumbnail_;
+  std::optional<Annotations> resume_;
+  std::optional<TexturedMesh> preview_mesh_;
+  cv::Mat viewfinder_;
+  bool viewfinder_pending_ = false;
+  std::string pin_taken_;
+  kiosk::StaffCommand staff_taken_;
+  std::optional<Annotations> annotations_taken_;
+  bool want_frame_ = false;
+  cv::Mat frame_;
+  std::vector<double> latencies_;
+
+  // Render-thread state.
+  std::unique_ptr<Display> display_;
+  std::unique_ptr<TouchInput> input_;
+  std::unique_ptr<Screens> screens_;
+  std::unique_ptr<AnnotateLogic> annotate_;
+  kiosk::SessionState shown_ = kiosk::SessionState::kAttract;
+  double last_activity_s_ = 0;
+  float yaw_ = 0, yaw_velocity_ = 0;
+  bool pin_pad_ = false;
+  std::string pin_digits_;
+  struct Finger {
+    bool down = false;
+    float x0 = 0, y0 = 0, x = 0, y = 0;
+    double since_s = 0;
+  };
+  Finger fingers_[10];
+};
+
+// The factory the daemon selects the UI with: display and input backends by name.
+render::Expected<std::unique_ptr<kiosk::SessionUi>> make_touch_ui(TouchUiOptions options);
+
+}  // namespace cs::touch_ui
