@@ -43,8 +43,6 @@ add_subdirectory(render)
 add_subdirectory(printer_link)
 add_subdirectory(firmware_host)
 add_subdirectory(touch_ui)
-# The touch UI's GLES side (library cs_touch_ui) sits beside uilogic's headless core.
-add_subdirectory(touch_ui/gl)
 add_subdirectory(cli)
 
 if(CS_BUILD_TESTS)

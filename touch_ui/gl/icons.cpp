@@ -135,6 +135,13 @@ void draw_icon(Painter& p, Icon icon, Vec2 c, float size, Color color) {
                        color);
       break;
     }
+    case Icon::kNone:
+      break;
+    case Icon::kPlus: {
+      p.line({c.x - s * 0.7f, c.y}, {c.x + s * 0.7f, c.y}, w * 2.0f, color);
+      p.line({c.x, c.y - s * 0.7f}, {c.x, c.y + s * 0.7f}, w * 2.0f, color);
+      break;
+    }
     case Icon::kStar: {
       std::vector<Vec2> pts;
       for (int i = 0; i < 10; ++i) {

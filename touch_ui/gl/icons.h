@@ -23,6 +23,8 @@ enum class Icon {
   kPencil,
   kBack,  // backspace
   kStar,
+  kPlus,
+  kNone,  // draws nothing
 };
 
 void draw_icon(Painter& painter, Icon icon, Vec2 centre, float size, Color color);

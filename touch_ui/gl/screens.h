@@ -1,8 +1,8 @@
 // Every screen of the kiosk drawn as a view of its state (docs/session.md): attract, capture,
 // annotate, build, preview, print, ticket, staff, the PIN pad and the idle countdown overlay.
-// ScreenLayout places every touch target (at least 15 mm on the configured screen); the
-// buttons the daemon knows sit where cs::kiosk::screen_button_at expects them. Screens draws a
-// FrameModel (a snapshot of what the UI shows) with the painter, the glyph atlas and the mesh
+// Places come from uilogic's layouts (touch_ui/layout.h: touch targets of at least 15 mm on
+// the configured screen, the daemon's buttons where screen_button_at expects them). Screens
+// draws a FrameModel (a snapshot of what the UI shows) with the painter, the glyph atlas and the mesh
 // views; it holds the GL resources (drawing, viewfinder, QR, meshes) and must be used on the
 // render thread with the display's context current.
 #pragma once
@@ -16,6 +16,8 @@
 
 #include "firmware_host/session_state.h"
 #include "pipeline/io/annotations.h"
+#include "touch_ui/annotate_controller.h"
+#include "touch_ui/layout.h"
 #include "touch_ui/gl/icons.h"
 #include "touch_ui/gl/mesh_view.h"
 #include "touch_ui/gl/painter.h"
@@ -23,68 +25,34 @@
 
 namespace cs::touch_ui {
 
-// The annotate screen's four tools (paper section 4.1), in tool-bar order.
-enum class AnnotateTool { kOutline, kPlane, kLandmarks, kMidline };
-inline constexpr int kToolCount = 4;
-
-// Where everything is on a width x height screen.
-struct ScreenLayout {
-  ScreenLayout(int width, int height, const ScreenMetrics& metrics);
-  int width, height;
-  float px_per_mm;
-  Rect top_bar, bottom_bar;
-  Rect close, staff_corner;                          // docs/session.md regions
-  Rect bar_left, bar_centre, bar_right;              // bottom bar buttons (retake / make it ...)
-  // capture
-  Rect viewfinder;
-  // annotate
-  Rect tools[kToolCount];
-  Rect drawing_area, live_view, part_list, twin, depth_up, depth_down, undo, slider, add_part;
-  // preview
-  Rect turntable;
-  // PIN pad: 1..9, back, 0, OK; and its close
-  Rect pin_keys[12], pin_close, pin_display;
-  // staff
-  Rect staff_exit;
-  Rect staff_row(int i) const;                 // job line i
-  Rect staff_button(int row, int which) const;  // 0 cancel, 1 reprint, 2 approve
-  int staff_rows() const { return 6; }
-  // The drawing of w x h pixels fitted into drawing_area: image (u, v) -> screen.
-  Rect drawing_rect(int image_w, int image_h) const;
-};
-
-// What the annotate screen shows besides the annotations.
-struct AnnotateView {
-  Annotations annotations;  // parts so far, image pixels
-  int selected_part = 0;
-  AnnotateTool tool = AnnotateTool::kOutline;
-  std::vector<Point2> stroke;             // the finger's trace in progress (image pixels)
-  std::optional<Point2> pending_landmark; // first tap of a pair
-  std::optional<Point2> plane_drag_from, plane_drag_to;  // a symmetry drag in progress
-  int dragged_midline_point = -1;
-  bool can_undo = false;
-  std::string hint;  // one short line ("Trace around the head with your finger")
-};
-
+// Everything one frame shows: the screen's layout (uilogic's cs::ui::ScreenLayout: every
+// element's place, label, icon and action) and the state behind it. The layout is the same one
+// the touch handling hit-tests, so what is drawn is what is touched.
 struct FrameModel {
   kiosk::SessionState state = kiosk::SessionState::kAttract;
-  std::string message;  // the daemon's line for the child
-  double time_s = 0;    // animation clock
+  ui::ScreenLayout layout;  // screen_layout(state) or the annotate controller's
+  std::string message;      // the daemon's line for the child
+  double time_s = 0;        // animation clock
   std::optional<int> idle_seconds_left;  // the countdown overlay when set
-  // capture: guidance line (e.g. "Hold your drawing inside the frame")
-  std::string guidance = "Hold your drawing inside the frame";
-  AnnotateView annotate;
+  // annotate
+  Annotations annotations;  // the editor's (live) annotations, image pixels
+  ui::AnnotateView annotate;
+  bool can_undo = false;
   float turntable_yaw = 0;  // preview, radians
   std::string claim_code, ready_time;  // ticket
   std::vector<std::string> staff_jobs;
-  bool pin_pad = false;
+  std::optional<ui::ScreenLayout> pin_pad;  // the PIN pad over the screen
   std::string pin_digits;
 };
+
+// The layout of the screen a state shows (not annotate, whose layout the controller owns).
+ui::ScreenLayout layout_for(kiosk::SessionState state, const ui::ScreenConfig& config);
+Rect to_rect(const ui::Rect& r);
 
 class Screens {
  public:
   static render::Expected<std::unique_ptr<Screens>> create(
-      const ScreenMetrics& metrics, const std::string& font_path = kDefaultFontPath);
+      const ui::ScreenConfig& config, const std::string& font_path = kDefaultFontPath);
 
   // Images (BGR or BGRA) shown by the screens; an empty image clears one.
   void set_drawing(const cv::Mat& image);
@@ -110,22 +78,25 @@ class Screens {
     cv::Size size;
   };
   void upload(Image& slot, const cv::Mat& image);
-  void button(const Rect& r, Icon icon, const std::string& word, Color fill, Color ink,
-              bool big = false);
-  void title(const ScreenLayout& l, const std::string& text);
-  void draw_attract(const ScreenLayout& l, const FrameModel& m);
-  void draw_capture(const ScreenLayout& l, const FrameModel& m);
-  void draw_annotate(const ScreenLayout& l, const FrameModel& m, bool flip_y);
-  void draw_build(const ScreenLayout& l, const FrameModel& m);
-  void draw_preview(const ScreenLayout& l, const FrameModel& m, bool flip_y);
-  void draw_print(const ScreenLayout& l, const FrameModel& m);
-  void draw_ticket(const ScreenLayout& l, const FrameModel& m);
-  void draw_staff(const ScreenLayout& l, const FrameModel& m);
-  void draw_pin_pad(const ScreenLayout& l, const FrameModel& m);
-  void draw_countdown(const ScreenLayout& l, int seconds);
-  void draw_message(const ScreenLayout& l, const std::string& message);
+  void element(const ui::Element& e, const FrameModel& m);
+  void button(const Rect& r, const std::string& icon, const std::string& word, Color fill,
+              Color ink);
+  void text_in(const Rect& r, const std::string& text, float size_mm, Color ink);
+  void draw_attract(const FrameModel& m);
+  void draw_capture(const FrameModel& m);
+  void draw_annotate(const FrameModel& m, bool flip_y);
+  void draw_build(const FrameModel& m);
+  void draw_preview(const FrameModel& m, bool flip_y);
+  void draw_print(const FrameModel& m);
+  void draw_ticket(const FrameModel& m);
+  void draw_staff(const FrameModel& m);
+  void draw_pin_pad(const FrameModel& m);
+  void draw_countdown(int seconds);
+  void draw_message(const std::string& message, float y);
   void draw_creature(Vec2 centre, float size, float t);
+  float mm(double millimetres) const { return metrics_.mm(millimetres); }
 
+  ui::ScreenConfig config_;
   ScreenMetrics metrics_;
   std::unique_ptr<Painter> painter_;
   std::unique_ptr<GlyphAtlas> text_;

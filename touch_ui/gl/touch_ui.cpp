@@ -197,27 +197,23 @@ void TouchUi::push_action(UiAction a) {
   actions_cv_.notify_all();
 }
 
-void TouchUi::handle(const InputEvent& e, const ScreenLayout& l, double now_s) {
+void TouchUi::handle(const InputEvent& e, double now_s) {
+  last_activity_s_ = now_s;
   if (e.kind == InputEvent::kPress) {  // a scripted `press BUTTON`
-    if (e.action == UiAction::kMakeIt && annotate_) {
+    if (e.action == UiAction::kMakeIt && controller_) {
       std::lock_guard lock(mutex_);
-      annotations_taken_ = annotate_->annotations();
+      annotations_taken_ = controller_->editor().annotations();
     }
     push_action(e.action);
-    last_activity_s_ = now_s;
     return;
   }
   if (e.finger < 0 || e.finger > 9) return;
   Finger& f = fingers_[e.finger];
-  last_activity_s_ = now_s;
+  const float previous_x = f.x;
   if (e.kind == InputEvent::kDown) {
     f = {true, e.x, e.y, e.x, e.y, now_s};
   } else if (e.kind == InputEvent::kMove) {
     if (!f.down) return;
-    if (shown_ == SessionState::kPreview && !pin_pad_) {
-      yaw_ += (e.x - f.x) * 0.006f;
-      yaw_velocity_ = 0;
-    }
     f.x = e.x;
     f.y = e.y;
   } else {
@@ -226,96 +222,128 @@ void TouchUi::handle(const InputEvent& e, const ScreenLayout& l, double now_s) {
 
   if (pin_pad_) {
     if (e.kind != InputEvent::kDown) return;
-    for (int i = 0; i < 12; ++i) {
-      if (!l.pin_keys[i].contains(e.x, e.y)) continue;
-      if (i == 9) {
-        if (!pin_digits_.empty()) pin_digits_.pop_back();
-      } else if (i == 11) {
-        {
-          std::lock_guard lock(mutex_);
-          pin_taken_ = pin_digits_;
-        }
-        pin_pad_ = false;
-        pin_digits_.clear();
-        push_action(UiAction::kStaffPin);
-      } else if (pin_digits_.size() < 8) {
-        pin_digits_ += static_cast<char>('0' + (i == 10 ? 0 : i + 1));
+    const ui::ScreenLayout pad = ui::pin_pad_layout(config_);
+    const ui::Element* hit = pad.hit(e.x, e.y);
+    if (!hit) return;
+    if (hit->id == "pin_ok") {
+      {
+        std::lock_guard lock(mutex_);
+        pin_taken_ = pin_digits_;
       }
-      return;
-    }
-    if (l.pin_close.contains(e.x, e.y)) {
       pin_pad_ = false;
       pin_digits_.clear();
+      push_action(UiAction::kStaffPin);
+    } else if (hit->id == "pin_clear") {
+      pin_digits_.clear();
+    } else if (hit->id == "pin_close") {
+      pin_pad_ = false;
+      pin_digits_.clear();
+    } else if (hit->id.size() == 5 && hit->id.rfind("pin_", 0) == 0 && pin_digits_.size() < 12) {
+      pin_digits_ += hit->id[4];
     }
     return;
   }
 
+  if (shown_ == SessionState::kAnnotate && controller_) {
+    ui::TouchPoint t;
+    t.phase = e.kind == InputEvent::kDown   ? ui::TouchPoint::Phase::kDown
+              : e.kind == InputEvent::kMove ? ui::TouchPoint::Phase::kMove
+                                            : ui::TouchPoint::Phase::kUp;
+    t.finger = e.finger;
+    t.x = e.kind == InputEvent::kUp ? f.x : e.x;
+    t.y = e.kind == InputEvent::kUp ? f.y : e.y;
+    t.t_ms = static_cast<int64_t>(now_s * 1000);
+    const ui::ControllerResult r = controller_->handle(t);
+    if (r.action != UiAction::kNone) {
+      if (r.action == UiAction::kMakeIt) {
+        std::lock_guard lock(mutex_);
+        annotations_taken_ = controller_->editor().annotations();
+      }
+      push_action(r.action);
+    }
+    return;
+  }
+
+  const ui::ScreenLayout layout = ui::screen_layout(shown_, config_);
+  if (e.kind == InputEvent::kMove && shown_ == SessionState::kPreview) {
+    if (const ui::Element* tt = layout.find("turntable"); tt && tt->rect.contains(f.x0, f.y0)) {
+      yaw_ += (e.x - previous_x) * 0.006f;  // a swipe turns the model with the finger
+    }
+    return;
+  }
+  if (e.kind != InputEvent::kDown) return;
+  // Buttons act on touch down (no double taps, no waiting for the lift).
+  const ui::Element* hit = layout.hit(e.x, e.y);
+  if (!hit || hit->action == UiAction::kNone) return;
   if (shown_ == SessionState::kStaff) {
-    if (e.kind != InputEvent::kDown) return;
     std::vector<std::string> jobs;
     {
       std::lock_guard lock(mutex_);
       jobs = view_.staff_jobs;
     }
-    if (l.staff_exit.contains(e.x, e.y)) {
-      {
-        std::lock_guard lock(mutex_);
-        staff_taken_ = {kiosk::StaffCommand::Verb::kExit, 0};
-      }
-      push_action(UiAction::kStaffCommand);
-      return;
+    kiosk::StaffCommand command;
+    if (hit->id != "staff_exit") {
+      const int row = std::atoi(hit->id.c_str() + 4);  // "job_N_verb"
+      if (row < 0 || row >= static_cast<int>(jobs.size())) return;  // an empty row
+      command.job_id = job_id_of(jobs[static_cast<size_t>(row)]);
+      command.verb = hit->id.ends_with("_cancel")    ? kiosk::StaffCommand::Verb::kCancel
+                     : hit->id.ends_with("_reprint") ? kiosk::StaffCommand::Verb::kReprint
+                                                     : kiosk::StaffCommand::Verb::kApprove;
     }
-    const int rows = std::min<int>(l.staff_rows(), static_cast<int>(jobs.size()));
-    static const kiosk::StaffCommand::Verb kVerbs[3] = {kiosk::StaffCommand::Verb::kCancel,
-                                                        kiosk::StaffCommand::Verb::kReprint,
-                                                        kiosk::StaffCommand::Verb::kApprove};
-    for (int r = 0; r < rows; ++r) {
-      for (int b = 0; b < 3; ++b) {
-        if (!l.staff_button(r, b).contains(e.x, e.y)) continue;
-        {
-          std::lock_guard lock(mutex_);
-          staff_taken_ = {kVerbs[b], job_id_of(jobs[static_cast<size_t>(r)])};
-        }
-        push_action(UiAction::kStaffCommand);
-        return;
-      }
+    {
+      std::lock_guard lock(mutex_);
+      staff_taken_ = command;
     }
+    push_action(UiAction::kStaffCommand);
     return;
   }
+  if (hit->action != UiAction::kTouch) f.down = false;  // a held touch on attract may be staff's
+  push_action(hit->action);
+}
 
-  // The daemon's buttons act on touch down (no double taps, no waiting for the lift).
-  if (e.kind == InputEvent::kDown) {
-    const UiAction a = kiosk::screen_button_at(shown_, static_cast<int>(e.x), static_cast<int>(e.y),
-                                               l.width, l.height);
-    if (a != UiAction::kNone) {
-      if (a == UiAction::kMakeIt && annotate_) {
-        std::lock_guard lock(mutex_);
-        annotations_taken_ = annotate_->annotations();
-      }
-      f.down = a == UiAction::kTouch;  // a held touch on attract may still be the staff gesture
-      push_action(a);
-      return;
-    }
+void TouchUi::start_annotate() {
+  controller_.reset();
+  screens_->set_live_mesh(TriMesh{});
+  cv::Mat drawing;
+  std::optional<Annotations> resume;
+  std::filesystem::path dir;
+  {
+    std::lock_guard lock(mutex_);
+    drawing = drawing_;
+    resume = resume_;
+    dir = view_.session_dir;
+    annotations_taken_.reset();
   }
-  if (shown_ == SessionState::kAnnotate && annotate_) annotate_->touch(e, l);
+  const int w = drawing.cols > 0 ? drawing.cols : (resume ? resume->width : 0);
+  const int h = drawing.rows > 0 ? drawing.rows : (resume ? resume->height : 0);
+  if (w <= 0 || h <= 0) return;  // no drawing: annotate shows its buttons only
+  controller_ = std::make_unique<ui::AnnotateController>(config_, drawing, w, h, resume);
+  if (!dir.empty()) controller_->editor().set_autosave_dir(dir);
+  live_requested_ = ~uint64_t{0};  // request the first model at once
 }
 
 FrameModel TouchUi::frame_model(double now_s) {
   FrameModel m;
   {
     std::lock_guard lock(mutex_);
-    m.state = shown_;
     m.message = message_;
     m.claim_code = view_.claim_code;
     m.ready_time = view_.ready_time;
     m.staff_jobs = view_.staff_jobs;
-    if (!annotate_ && resume_) m.annotate.annotations = *resume_;
   }
+  m.state = shown_;
   m.time_s = now_s;
   m.turntable_yaw = yaw_;
-  m.pin_pad = pin_pad_;
+  if (shown_ == SessionState::kAnnotate && controller_) {
+    m.layout = controller_->layout();
+    m.annotations = controller_->live_annotations();
+    m.annotate = controller_->view();
+    m.can_undo = controller_->editor().can_undo();
+  } else {
+    m.layout = ui::screen_layout(shown_, config_);
+  }
+  if (pin_pad_) m.pin_pad = ui::pin_pad_layout(config_);
   m.pin_digits = pin_digits_;
-  if (annotate_ && shown_ == SessionState::kAnnotate) annotate_->view(m.annotate);
   int limit = 0;
   switch (shown_) {
     case SessionState::kCapture:
@@ -331,7 +359,9 @@ FrameModel TouchUi::frame_model(double now_s) {
   }
   if (limit > 0 && !pin_pad_) {
     const double left = limit - (now_s - last_activity_s_);
-    if (left <= options_.countdown_s) m.idle_seconds_left = std::max(0, static_cast<int>(std::ceil(left)));
+    if (left <= options_.countdown_s) {
+      m.idle_seconds_left = std::max(0, static_cast<int>(std::ceil(left)));
+    }
   }
   return m;
 }
@@ -351,7 +381,10 @@ void TouchUi::render_loop(std::promise<std::string>* started) {
     started->set_value(input.error());
     return;
   }
-  auto screens = Screens::create(options_.metrics, options_.font_path);
+  config_ = options_.screen;
+  config_.width_px = display_->width();
+  config_.height_px = display_->height();
+  auto screens = Screens::create(config_, options_.font_path);
   if (!screens) {
     started->set_value("touch UI: " + screens.error());
     return;
@@ -361,7 +394,7 @@ void TouchUi::render_loop(std::promise<std::string>* started) {
     input_ = std::move(*input);
   }
   screens_ = std::move(*screens);
-  if (options_.annotate_logic) annotate_ = options_.annotate_logic();
+  if (options_.live_model) live_model_ = std::make_unique<ui::LiveModel>();
   started->set_value("");  // `started` is gone after this
 
   const auto t0 = Clock::now();
@@ -403,15 +436,9 @@ void TouchUi::render_loop(std::promise<std::string>* started) {
         pin_digits_.clear();
         input_->state_shown(shown_);
         if (shown_ == SessionState::kAnnotate && previous != SessionState::kAnnotate) {
-          annotations_taken_.reset();
-          if (annotate_) {
-            const std::optional<Annotations> resume = resume_;
-            const int w = drawing_.cols > 0 ? drawing_.cols : (resume ? resume->width : 0);
-            const int h = drawing_.rows > 0 ? drawing_.rows : (resume ? resume->height : 0);
-            lock.unlock();
-            annotate_->start(w, h, resume);
-            lock.lock();
-          }
+          lock.unlock();
+          start_annotate();
+          lock.lock();
         }
       }
       if (drawing_pending_) {
@@ -432,13 +459,14 @@ void TouchUi::render_loop(std::promise<std::string>* started) {
       }
     }
 
-    const ScreenLayout layout(display_->width(), display_->height(), options_.metrics);
-    for (const InputEvent& e : events) handle(e, layout, now_s);
+    for (const InputEvent& e : events) handle(e, now_s);
+    const ui::ScreenLayout layout = ui::screen_layout(shown_, config_);
+    const ui::Element* staff_corner = layout.find("staff");
     // The staff gesture: a finger held still in the top-right corner.
-    if (!pin_pad_ && shown_ != SessionState::kBuild && shown_ != SessionState::kStaff) {
+    if (!pin_pad_ && staff_corner && shown_ != SessionState::kStaff) {
       for (Finger& f : fingers_) {
-        if (f.down && layout.staff_corner.contains(f.x0, f.y0) &&
-            layout.staff_corner.contains(f.x, f.y) &&
+        if (f.down && staff_corner->rect.contains(f.x0, f.y0) &&
+            staff_corner->rect.contains(f.x, f.y) &&
             now_s - f.since_s >= options_.staff_hold_s) {
           pin_pad_ = true;
           pin_digits_.clear();
@@ -446,8 +474,16 @@ void TouchUi::render_loop(std::promise<std::string>* started) {
         }
       }
     }
-    if (annotate_ && shown_ == SessionState::kAnnotate) {
-      if (auto mesh = annotate_->take_live_mesh()) screens_->set_live_mesh(*mesh);
+    // The live 3D view: model the selected part whenever the live annotations change.
+    if (controller_ && live_model_ && shown_ == SessionState::kAnnotate) {
+      if (controller_->live_revision() != live_requested_) {
+        live_requested_ = controller_->live_revision();
+        const int part = controller_->editor().selected();
+        if (part >= 0) live_model_->request(controller_->live_annotations(), part);
+      }
+      if (auto result = live_model_->take_result(); result && result->ok) {
+        screens_->set_live_mesh(result->mesh);
+      }
     }
 
     if (Clock::now() < next_frame && events.empty()) continue;
@@ -483,7 +519,8 @@ void TouchUi::render_loop(std::promise<std::string>* started) {
     frames_cv_.notify_all();
   }
   // GL objects go with the context, on this thread.
-  annotate_.reset();
+  controller_.reset();
+  live_model_.reset();
   screens_.reset();
   display_.reset();
 }

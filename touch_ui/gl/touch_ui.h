@@ -4,8 +4,9 @@
 // last shown at the display's rate; it also polls the touch input and turns touches into the
 // screen's logic: button presses (acting on touch down), the preview's swipe, the staff gesture
 // (3 s hold in the top-right corner opens the PIN pad on any screen but build), the PIN pad and
-// the staff buttons, and on annotate the annotate controller (AnnotateLogic). next_action()
-// hands the actions to the daemon's thread. File loading (set_view) happens on the caller's
+// the staff buttons, and on annotate uilogic's cs::ui::AnnotateController (with its editor's
+// autosave into the session folder) and cs::ui::LiveModel, which models the selected part on its
+// own worker thread for the live 3D view. next_action() hands the actions to the daemon's thread. File loading (set_view) happens on the caller's
 // thread; the render thread only uploads. Nothing here throws across the interface.
 #pragma once
 
@@ -30,40 +31,26 @@
 #include "touch_ui/gl/display.h"
 #include "touch_ui/gl/screens.h"
 #include "touch_ui/gl/touch_input.h"
+#include "touch_ui/annotate_controller.h"
+#include "touch_ui/live_model.h"
 
 namespace cs::touch_ui {
-
-// The annotate screen's touch logic as TouchUi drives it (uilogic's annotate controller behind
-// it, see annotate_logic.h). Called on the render thread only.
-class AnnotateLogic {
- public:
-  virtual ~AnnotateLogic() = default;
-  // A new annotate session on a drawing of `width` x `height` (resume: the annotations to start
-  // from, or nullopt).
-  virtual void start(int width, int height, const std::optional<Annotations>& resume) = 0;
-  // A touch on the annotate screen (screen pixels of `layout`). True when it was consumed.
-  virtual bool touch(const InputEvent& event, const ScreenLayout& layout) = 0;
-  // Fills what the screen shows (annotations, tool, stroke, ...).
-  virtual void view(AnnotateView& out) = 0;
-  virtual Annotations annotations() = 0;
-  // The mesh of the part being modelled, when it changed since the last call.
-  virtual std::optional<TriMesh> take_live_mesh() = 0;
-};
 
 struct TouchUiOptions {
   std::string display = "offscreen";
   DisplayOptions display_options;
   std::string input = "script";
   TouchInputOptions input_options;
-  ScreenMetrics metrics;  // the configured screen (docs/session.md screen.*)
+  // The configured screen (docs/session.md screen.*); its pixel size is replaced by the
+  // display's.
+  ui::ScreenConfig screen;
   std::string font_path = kDefaultFontPath;
   int idle_timeout_s = 90;    // timeouts.idle_s
   int ticket_timeout_s = 60;  // timeouts.ticket_s
   int countdown_s = 10;       // the countdown overlay shows for the last this many seconds
   double staff_hold_s = 3.0;
   double max_fps = 0;  // 0: the display's refresh rate
-  // Makes the annotate logic (on the render thread). Null: annotate reacts to its buttons only.
-  std::function<std::unique_ptr<AnnotateLogic>()> annotate_logic;
+  bool live_model = true;  // model the selected part for the live 3D view
 };
 
 class TouchUi final : public kiosk::SessionUi {
@@ -98,7 +85,8 @@ class TouchUi final : public kiosk::SessionUi {
  private:
   explicit TouchUi(TouchUiOptions options);
   void render_loop(std::promise<std::string>* started);
-  void handle(const InputEvent& e, const ScreenLayout& layout, double now_s);
+  void handle(const InputEvent& e, double now_s);
+  void start_annotate();
   void push_action(kiosk::UiAction a);
   FrameModel frame_model(double now_s);
 
@@ -134,7 +122,11 @@ class TouchUi final : public kiosk::SessionUi {
   std::unique_ptr<Display> display_;
   std::unique_ptr<TouchInput> input_;
   std::unique_ptr<Screens> screens_;
-  std::unique_ptr<AnnotateLogic> annotate_;
+  ui::ScreenConfig config_;
+  std::unique_ptr<ui::AnnotateController> controller_;
+  std::unique_ptr<ui::LiveModel> live_model_;
+  uint64_t live_requested_ = 0;
+  int64_t live_shown_generation_ = 0;
   kiosk::SessionState shown_ = kiosk::SessionState::kAttract;
   double last_activity_s_ = 0;
   float yaw_ = 0, yaw_velocity_ = 0;

@@ -112,7 +112,7 @@ TEST_F(PainterTest, TextHasTheRequestedSizeAndCentres) {
 }
 
 TEST_F(PainterTest, EveryIconDrawsInsideItsSquare) {
-  for (int i = 0; i <= static_cast<int>(Icon::kStar); ++i) {
+  for (int i = 0; i < static_cast<int>(Icon::kNone); ++i) {
     painter_->begin_frame(320, 200);
     painter_->clear({0, 0, 0, 255});
     draw_icon(*painter_, static_cast<Icon>(i), {160, 100}, 80, {255, 255, 255, 255});

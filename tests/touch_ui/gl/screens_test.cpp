@@ -26,7 +26,7 @@ class ScreensTest : public ::testing::Test {
     auto d = create_display("offscreen", {1920, 1080, 4});
     ASSERT_TRUE(d) << d.error();
     display_ = std::move(*d);
-    auto s = Screens::create(ScreenMetrics{});
+    auto s = Screens::create(config());
     ASSERT_TRUE(s) << s.error();
     screens_ = std::move(*s);
     screens_->set_drawing(testing::pig_drawing());
@@ -88,15 +88,31 @@ class ScreensTest : public ::testing::Test {
     }
   }
 
-  static FrameModel annotate_model() {
+  static ui::ScreenConfig config() { return {}; }  // 1920 x 1080, 344 x 194 mm
+
+  static FrameModel model(SessionState state, double t = 1.0) {
+    FrameModel m;
+    m.state = state;
+    m.time_s = t;
+    m.layout = layout_for(state, config());
+    return m;
+  }
+
+  // The pig's annotations in uilogic's annotate controller, with `tool` and one edit (so that
+  // undo is live).
+  static FrameModel annotate_model(ui::Tool tool) {
+    const cv::Mat drawing = testing::pig_drawing();
+    ui::AnnotateController controller(config(), drawing, drawing.cols, drawing.rows,
+                                      testing::pig_annotations());
+    controller.editor().set_thickness(1.3);
+    controller.set_tool(tool);
     FrameModel m;
     m.state = SessionState::kAnnotate;
     m.time_s = 0.5;
-    m.annotate.annotations = testing::pig_annotations();
-    m.annotate.selected_part = 0;
-    m.annotate.tool = AnnotateTool::kOutline;
-    m.annotate.can_undo = true;
-    m.annotate.hint = "Trace around each part";
+    m.layout = controller.layout();
+    m.annotations = controller.live_annotations();
+    m.annotate = controller.view();
+    m.can_undo = controller.editor().can_undo();
     return m;
   }
 
@@ -106,68 +122,56 @@ class ScreensTest : public ::testing::Test {
 std::unique_ptr<Display> ScreensTest::display_;
 std::unique_ptr<Screens> ScreensTest::screens_;
 
-TEST_F(ScreensTest, Attract) {
-  FrameModel m;
-  m.time_s = 1.0;
-  check("attract", m);
-}
+TEST_F(ScreensTest, Attract) { check("attract", model(SessionState::kAttract)); }
 
-TEST_F(ScreensTest, Capture) {
-  FrameModel m;
-  m.state = SessionState::kCapture;
-  m.time_s = 1.0;
-  check("capture", m);
-}
+TEST_F(ScreensTest, Capture) { check("capture", model(SessionState::kCapture)); }
 
-TEST_F(ScreensTest, Annotate) { check("annotate", annotate_model()); }
+TEST_F(ScreensTest, Annotate) { check("annotate", annotate_model(ui::Tool::kOutline)); }
+
+// The plane tool shows the selected part's rotated circle; the midline tool its dots.
+TEST_F(ScreensTest, AnnotatePlane) { check("annotate_plane", annotate_model(ui::Tool::kPlane)); }
+TEST_F(ScreensTest, AnnotateMidline) {
+  check("annotate_midline", annotate_model(ui::Tool::kMidline));
+}
 
 TEST_F(ScreensTest, AnnotateIdleCountdown) {
-  FrameModel m = annotate_model();
+  FrameModel m = annotate_model(ui::Tool::kOutline);
   m.idle_seconds_left = 7;
   check("annotate_countdown", m);
 }
 
 TEST_F(ScreensTest, Build) {
-  FrameModel m;
-  m.state = SessionState::kBuild;
-  m.time_s = 2.0;
+  FrameModel m = model(SessionState::kBuild, 2.0);
   check("build", m);
 }
 
 TEST_F(ScreensTest, Preview) {
-  FrameModel m;
-  m.state = SessionState::kPreview;
+  FrameModel m = model(SessionState::kPreview);
   m.turntable_yaw = 0.6f;
   check("preview", m);
 }
 
 TEST_F(ScreensTest, Print) {
-  FrameModel m;
-  m.state = SessionState::kPrint;
-  m.time_s = 0.8;
+  FrameModel m = model(SessionState::kPrint, 0.8);
   check("print", m);
 }
 
 TEST_F(ScreensTest, Ticket) {
-  FrameModel m;
-  m.state = SessionState::kTicket;
+  FrameModel m = model(SessionState::kTicket);
   m.claim_code = "K7Q-4M2";
   m.ready_time = "15:40";
   check("ticket", m);
 }
 
 TEST_F(ScreensTest, StaffPinPad) {
-  FrameModel m;
-  m.state = SessionState::kAttract;
-  m.time_s = 1.0;
-  m.pin_pad = true;
+  FrameModel m = model(SessionState::kAttract);
+  m.pin_pad = ui::pin_pad_layout(config());
   m.pin_digits = "12";
   check("staff_pin", m);
 }
 
 TEST_F(ScreensTest, Staff) {
-  FrameModel m;
-  m.state = SessionState::kStaff;
+  FrameModel m = model(SessionState::kStaff);
   m.staff_jobs = {"#14  K7Q-4M2  waiting for approval", "#13  P2X-9RT  printing",
                   "#12  HH4-7QA  done"};
   check("staff", m);
@@ -175,8 +179,7 @@ TEST_F(ScreensTest, Staff) {
 
 // A message from the daemon is shown on the screen it is for.
 TEST_F(ScreensTest, PreviewWithMessage) {
-  FrameModel m;
-  m.state = SessionState::kPreview;
+  FrameModel m = model(SessionState::kPreview);
   m.turntable_yaw = 0.6f;
   m.message = "Today's prints are all used up";
   check("preview_message", m);
