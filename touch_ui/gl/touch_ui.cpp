@@ -156,7 +156,10 @@ std::string TouchUi::take_pin() {
 
 kiosk::StaffCommand TouchUi::take_staff_command() {
   std::lock_guard lock(mutex_);
-  return staff_taken_;
+  if (staff_taken_.empty()) return {};
+  const kiosk::StaffCommand c = staff_taken_.front();
+  staff_taken_.pop_front();
+  return c;
 }
 
 void TouchUi::rewind_input() {
@@ -292,7 +295,7 @@ void TouchUi::handle(const InputEvent& e, double now_s) {
     }
     {
       std::lock_guard lock(mutex_);
-      staff_taken_ = command;
+      staff_taken_.push_back(command);
     }
     push_action(UiAction::kStaffCommand);
     return;

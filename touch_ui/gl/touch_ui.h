@@ -112,7 +112,7 @@ class TouchUi final : public kiosk::SessionUi {
   cv::Mat viewfinder_;
   bool viewfinder_pending_ = false;
   std::string pin_taken_;
-  kiosk::StaffCommand staff_taken_;
+  std::deque<kiosk::StaffCommand> staff_taken_;  // one per kStaffCommand not yet taken
   std::optional<Annotations> annotations_taken_;
   bool want_frame_ = false;
   cv::Mat frame_;

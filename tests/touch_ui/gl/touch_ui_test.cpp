@@ -1,1 +1,346 @@
+// TouchUi as the daemon drives it, on the offscreen display with scripted touches (real time):
+// annotate gestures reach uilogic's controller exactly (the file equals the one the controller
+// makes from the same touches, and has the parts, plane, landmark pairs, midline and twin the
+// gestures made), undo restores the previous file, the editor autosaves into the session folder,
+// buttons act on press and only where the screen has them, the staff gesture opens the PIN pad,
+// the staff buttons name their job, the idle countdown shows before the timeout, and a failed
+// `expect` ends the input with FILE:LINE.
 #include <gtest/gtest.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <opencv2/imgproc.hpp>
+
+#include "pipeline/io/annotations.h"
+#include "touch_ui/gl/touch_ui.h"
+#include "ui_fixtures.h"
+
+namespace cs::touch_ui {
+namespace {
+
+using kiosk::SessionState;
+using kiosk::UiAction;
+using namespace std::chrono_literals;
+
+constexpr int kW = 960, kH = 540;
+
+ui::ScreenConfig config() {
+  ui::ScreenConfig c;
+  c.width_px = kW;
+  c.height_px = kH;
+  return c;
+}
+
+// Builds a touch script and hands the same touches, as they are written, to a reference
+// controller (so that later coordinates can follow the layout the earlier touches changed).
+struct Script {
+  explicit Script(ui::AnnotateController* r) : reference(r) {}
+  ui::AnnotateController* reference = nullptr;
+  std::string text;
+  int64_t t = 0;
+  void line(const std::string& s) { text += std::to_string(t) + " " + s + "\n"; }
+  void touch(ui::TouchPoint::Phase phase, double x, double y, const char* word) {
+    t += phase == ui::TouchPoint::Phase::kDown ? 30 : 16;
+    const long ix = std::lround(x), iy = std::lround(y);
+    text += std::to_string(t) + " " + word + " 0";
+    if (phase != ui::TouchPoint::Phase::kUp) {
+      text += " " + std::to_string(ix) + " " + std::to_string(iy);
+      last = {double(ix), double(iy)};
+    }
+    text += "\n";
+    if (reference) {
+      reference->handle({phase, 0, last.x(), last.y(), t});
+    }
+  }
+  void down(double x, double y) { touch(ui::TouchPoint::Phase::kDown, x, y, "down"); }
+  void move(double x, double y) { touch(ui::TouchPoint::Phase::kMove, x, y, "move"); }
+  void up() { touch(ui::TouchPoint::Phase::kUp, 0, 0, "up"); }
+  void tap(const Eigen::Vector2d& p) {
+    down(p.x(), p.y());
+    up();
+  }
+  void drag(const std::vector<Eigen::Vector2d>& points) {
+    down(points.front().x(), points.front().y());
+    for (size_t i = 1; i < points.size(); ++i) move(points[i].x(), points[i].y());
+    up();
+  }
+  Eigen::Vector2d centre_of(const std::string& id) const {
+    const ui::Element* e = reference->layout().find(id);
+    EXPECT_NE(e, nullptr) << id;
+    return e ? e->rect.centre() : Eigen::Vector2d(0, 0);
+  }
+  Eigen::Vector2d last = Eigen::Vector2d::Zero();
+};
+
+std::vector<kiosk::TouchEvent> parse(const std::string& text) {
+  std::string error;
+  auto events = kiosk::parse_touch_script(text, "session.touch", &error);
+  EXPECT_TRUE(events) << error << "\n" << text;
+  return events ? *events : std::vector<kiosk::TouchEvent>{};
+}
+
+TouchUiOptions options(const std::string& script) {
+  TouchUiOptions o;
+  o.display_options = {kW, kH, 0};
+  o.input_options.script = parse(script);
+  o.input_options.script_name = "session.touch";
+  o.input_options.wait_timeout = 10s;
+  o.screen = config();
+  o.live_model = false;
+  o.staff_hold_s = 0.3;
+  return o;
+}
+
+// Waits for the next action other than kNone (at most `timeout`).
+UiAction next(TouchUi& ui, std::chrono::milliseconds timeout = 5000ms) {
+  const auto until = std::chrono::steady_clock::now() + timeout;
+  while (std::chrono::steady_clock::now() < until) {
+    const UiAction a = ui.next_action(100ms);
+    if (a != UiAction::kNone) return a;
+  }
+  return UiAction::kNone;
+}
+
+std::filesystem::path fresh_dir(const std::string& name) {
+  const auto dir = std::filesystem::temp_directory_path() / ("cs_touch_ui_" + name);
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+std::string read_text(const std::filesystem::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// The four tools by finger on the pig's drawing: a traced outline, a dragged plane, two landmark
+// pairs and a midline stroke; with `undo`, a tap on undo after the midline.
+void annotate_session(Script& s, bool undo) {
+  const ui::DrawingViewport vp = s.reference->viewport();
+  auto at = [&](double u, double v) { return vp.to_screen({u, v}); };
+  s.line("wait annotate");
+  std::vector<Eigen::Vector2d> loop;
+  // A finger stops short of where it began (the controller takes a stroke that ends on its
+  // start as a tap).
+  for (int i = 0; i <= 45; ++i) {
+    const double a = 2 * 3.14159265 * i / 48;
+    loop.push_back(at(250 + 185 * std::cos(a), 190 + 105 * std::sin(a)));
+  }
+  s.drag(loop);
+  s.tap(s.centre_of("tool_plane"));
+  s.drag({at(250, 190), at(270, 190), at(290, 190), at(310, 190)});
+  s.tap(s.centre_of("tool_landmarks"));
+  s.tap(at(200, 160));
+  s.tap(at(300, 160));
+  s.tap(at(190, 220));
+  s.tap(at(310, 220));
+  s.tap(s.centre_of("tool_midline"));
+  std::vector<Eigen::Vector2d> across;
+  for (int i = 0; i <= 12; ++i) across.push_back(at(70 + 360.0 * i / 12, 190));
+  s.drag(across);
+  if (undo) s.tap(s.centre_of("undo"));
+  s.t += 200;
+  s.line("press make_it");
+}
+
+// Runs the script on a TouchUi showing annotate with the pig's drawing; the annotations taken
+// after make_it.
+std::optional<Annotations> run_annotate(const std::string& script,
+                                        const std::filesystem::path& session_dir,
+                                        const std::filesystem::path& resume = {}) {
+  auto ui = TouchUi::create(options(script));
+  EXPECT_TRUE(ui) << ui.error();
+  if (!ui) return std::nullopt;
+  kiosk::SessionView view;
+  view.session_dir = session_dir;
+  view.drawing = testing::pig_drawing_path();
+  view.annotations = resume;
+  (*ui)->set_view(view);
+  (*ui)->show(SessionState::kAnnotate, "");
+  const UiAction a = next(**ui, 30000ms);
+  EXPECT_EQ(a, UiAction::kMakeIt) << kiosk::to_string(a) << " " << (*ui)->input_error();
+  return (*ui)->take_annotations();
+}
+
+TEST(TouchUiTest, TheFourToolsByFingerMakeExactlyTheControllersFileAndItIsAutosaved) {
+  const cv::Mat drawing = testing::pig_drawing();
+  ui::AnnotateController reference(config(), drawing, drawing.cols, drawing.rows);
+  Script s(&reference);
+  annotate_session(s, false);
+  const auto dir = fresh_dir("annotate");
+  const std::optional<Annotations> taken = run_annotate(s.text, dir);
+  ASSERT_TRUE(taken);
+  const std::string expected = reference.editor().file_text();
+  EXPECT_EQ(write_annotations(*taken), expected);
+  // What the gestures made: one part with a traced outline, the dragged plane (its projected
+  // normal to the right, tilted), two landmark pairs and a midline.
+  ASSERT_EQ(taken->parts.size(), 1u) << expected;
+  const PartAnnotation& body = taken->parts[0];
+  EXPECT_GE(body.outline.size(), 8u);
+  EXPECT_EQ(body.symmetry.kind, SymmetryAnnotation::Kind::kExplicit);
+  EXPECT_GT(body.symmetry.direction.x(), 0.9 * body.symmetry.direction.norm());
+  EXPECT_GT(body.symmetry.angle_deg, 0.0);
+  EXPECT_EQ(body.landmarks.size(), 2u);
+  EXPECT_GE(body.midline.size(), 2u);
+  // The editor autosaved every change into the session folder.
+  EXPECT_EQ(read_text(dir / "annotations.draft.json"), expected);
+}
+
+TEST(TouchUiTest, UndoOnTheScreenRestoresThePreviousFile) {
+  const cv::Mat drawing = testing::pig_drawing();
+  ui::AnnotateController reference(config(), drawing, drawing.cols, drawing.rows);
+  Script s(&reference);
+  annotate_session(s, true);
+  ui::AnnotateController without(config(), drawing, drawing.cols, drawing.rows);
+  Script s2(&without);
+  annotate_session(s2, false);
+  ASSERT_TRUE(without.editor().undo());  // the file before the midline
+  const auto dir = fresh_dir("annotate_undo");
+  const std::optional<Annotations> taken = run_annotate(s.text, dir);
+  ASSERT_TRUE(taken);
+  EXPECT_EQ(write_annotations(*taken), without.editor().file_text());
+  EXPECT_EQ(write_annotations(*taken), reference.editor().file_text());
+  ASSERT_EQ(taken->parts.size(), 1u);
+  EXPECT_TRUE(taken->parts[0].midline.empty());
+  EXPECT_EQ(taken->parts[0].landmarks.size(), 2u);
+  EXPECT_EQ(read_text(dir / "annotations.draft.json"), without.editor().file_text());
+}
+
+TEST(TouchUiTest, ATwinIsMadeFromTheSelectedLegAndTheFileSaysSo) {
+  const cv::Mat drawing = testing::pig_drawing();
+  // Resume from the pig's head and body only; trace a front leg as a new part and twin it.
+  Annotations start = testing::pig_annotations();
+  start.parts.resize(2);
+  const auto dir = fresh_dir("twin");
+  std::ofstream(dir / "resume.json") << write_annotations(start);
+  const AnnotationLoadResult resumed = load_annotations(dir / "resume.json");
+  ASSERT_TRUE(resumed.ok());
+  ui::AnnotateController reference(config(), drawing, drawing.cols, drawing.rows,
+                                   resumed.annotations);
+  Script s(&reference);
+  s.line("wait annotate");
+  s.tap(s.centre_of("add_part"));
+  const ui::DrawingViewport vp = reference.viewport();
+  std::vector<Eigen::Vector2d> leg;
+  for (int i = 0; i <= 29; ++i) {
+    const double a = 2 * 3.14159265 * i / 32;
+    leg.push_back(vp.to_screen({385 + 28 * std::cos(a), 270 + 45 * std::sin(a)}));
+  }
+  s.drag(leg);
+  s.tap(s.centre_of("make_twin"));
+  s.t += 200;
+  s.line("press make_it");
+  const std::optional<Annotations> taken = run_annotate(s.text, fresh_dir("twin_session"),
+                                                        dir / "resume.json");
+  ASSERT_TRUE(taken);
+  EXPECT_EQ(write_annotations(*taken), reference.editor().file_text());
+  ASSERT_EQ(taken->parts.size(), 4u) << write_annotations(*taken);
+  EXPECT_FALSE(taken->parts[2].mirror_of);
+  ASSERT_TRUE(taken->parts[3].mirror_of);
+  EXPECT_EQ(*taken->parts[3].mirror_of, taken->parts[2].name);
+}
+
+TEST(TouchUiTest, ButtonsActOnPressOnlyWhereTheScreenHasThem) {
+  // Capture: a touch where annotate's "make it" would be does nothing; the shutter acts on the
+  // touch down (the finger is still on the glass when the action arrives).
+  const int sx = kW / 2, sy = kH * 9 / 10;
+  std::ostringstream script;
+  script << "0 wait capture\n"
+         << "50 tap " << kW - 20 << " " << kH - 20 << "\n"
+         << "100 down 0 " << sx << " " << sy << "\n"
+         << "3000 up 0\n";
+  auto ui = TouchUi::create(options(script.str()));
+  ASSERT_TRUE(ui) << ui.error();
+  (*ui)->show(SessionState::kCapture, "");
+  const auto t0 = std::chrono::steady_clock::now();
+  EXPECT_EQ(next(**ui, 2500ms), UiAction::kShutter);
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, 2500ms);
+  EXPECT_EQ((*ui)->next_action(200ms), UiAction::kNone);  // nothing else was pressed
+}
+
+TEST(TouchUiTest, StaffGestureOpensThePinPadAndStaffButtonsNameTheirJob) {
+  const ui::ScreenLayout pad = ui::pin_pad_layout(config());
+  auto key = [&](const std::string& id) { return pad.find(id)->rect.centre(); };
+  std::ostringstream script;
+  int64_t t = 0;
+  // Hold the top-right corner on attract: not a "touch" (that would start a session).
+  script << 10 << " down 0 " << kW - 30 << " 30\n" << 610 << " up 0\n";
+  t = 610;
+  for (const char* id : {"pin_2", "pin_4", "pin_6", "pin_8", "pin_ok"}) {
+    const Eigen::Vector2d c = key(id);
+    script << (t += 60) << " tap " << std::lround(c.x()) << " " << std::lround(c.y()) << "\n";
+  }
+  const ui::ScreenLayout staff = ui::screen_layout(SessionState::kStaff, config());
+  const Eigen::Vector2d approve = staff.find("job_1_approve")->rect.centre();
+  const Eigen::Vector2d empty_row = staff.find("job_2_cancel")->rect.centre();
+  const Eigen::Vector2d exit = staff.find("staff_exit")->rect.centre();
+  script << (t += 60) << " wait staff\n";
+  for (const Eigen::Vector2d& c : {empty_row, approve, exit}) {
+    script << (t += 60) << " tap " << std::lround(c.x()) << " " << std::lround(c.y()) << "\n";
+  }
+  auto ui = TouchUi::create(options(script.str()));
+  ASSERT_TRUE(ui) << ui.error();
+  (*ui)->show(SessionState::kAttract, "");
+  EXPECT_EQ(next(**ui), UiAction::kStaffPin);
+  EXPECT_EQ((*ui)->take_pin(), "2468");
+  kiosk::SessionView view;
+  view.staff_jobs = {"#14  K7Q-4M2  printing", "#9  P2X-9RT  waiting for approval"};
+  (*ui)->set_view(view);
+  (*ui)->show(SessionState::kStaff, "");
+  EXPECT_EQ(next(**ui), UiAction::kStaffCommand);
+  kiosk::StaffCommand c = (*ui)->take_staff_command();
+  EXPECT_EQ(c.verb, kiosk::StaffCommand::Verb::kApprove);
+  EXPECT_EQ(c.job_id, 9);
+  EXPECT_EQ(next(**ui), UiAction::kStaffCommand);
+  c = (*ui)->take_staff_command();
+  EXPECT_EQ(c.verb, kiosk::StaffCommand::Verb::kExit);
+}
+
+TEST(TouchUiTest, IdleCountdownShowsBeforeTheTimeoutAndGoesWithAttract) {
+  auto o = options("0 wait ticket\n");
+  o.idle_timeout_s = 3;
+  o.countdown_s = 1;
+  auto ui = TouchUi::create(o);
+  ASSERT_TRUE(ui) << ui.error();
+  (*ui)->show(SessionState::kPreview, "");
+  ASSERT_TRUE((*ui)->wait_frames(2, 5000ms));
+  auto darkness = [](const cv::Mat& f) { return cv::mean(f)[1]; };
+  const cv::Mat early = (*ui)->last_frame();
+  ASSERT_FALSE(early.empty());
+  std::this_thread::sleep_for(2300ms);
+  const cv::Mat late = (*ui)->last_frame();
+  // The overlay darkens the whole screen and puts a card in the middle.
+  EXPECT_LT(darkness(late), darkness(early) - 40);
+  EXPECT_EQ((*ui)->next_action(10ms), UiAction::kNone);  // the daemon counts the idle time
+  (*ui)->show(SessionState::kAttract, "");
+  ASSERT_TRUE((*ui)->wait_frames(2, 5000ms));
+  EXPECT_GT(darkness((*ui)->last_frame()), darkness(late) + 40);
+}
+
+TEST(TouchUiTest, AFailedExpectEndsTheInputWithFileAndLine) {
+  auto ui = TouchUi::create(options("0 expect preview\n"));
+  ASSERT_TRUE(ui) << ui.error();
+  EXPECT_EQ(next(**ui), UiAction::kEnd);
+  EXPECT_EQ((*ui)->input_error(), "session.touch:1: expected `preview`, the kiosk shows `attract`");
+}
+
+TEST(TouchUiTest, UnknownBackendsFailCleanly) {
+  TouchUiOptions o = options("");
+  o.display = "hologram";
+  auto ui = TouchUi::create(o);
+  ASSERT_FALSE(ui);
+  EXPECT_NE(ui.error().find("unknown display backend 'hologram'"), std::string::npos);
+  o.display = "offscreen";
+  o.input = "telepathy";
+  auto ui2 = TouchUi::create(o);
+  ASSERT_FALSE(ui2);
+  EXPECT_NE(ui2.error().find("unknown touch input 'telepathy'"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace cs::touch_ui
