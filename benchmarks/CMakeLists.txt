@@ -68,3 +68,10 @@ endif()
 if(TARGET cs_pipeline AND TARGET cs_inpaint_test_util)
   cs_add_benchmark(inpaint_bench SOURCES inpaint_bench.cpp LIBS cs_inpaint_test_util)
 endif()
+
+# Touch UI on llvmpipe (issue #5, uigl): touch-to-frame latency and the annotate frame rate.
+if(TARGET cs_touch_ui AND TARGET cs_touch_ui_fixtures)
+  cs_add_benchmark(touch_ui_bench SOURCES touch_ui_bench.cpp
+                   LIBS cs_touch_ui cs_touch_ui_fixtures)
+  target_include_directories(touch_ui_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests/touch_ui/gl)
+endif()

@@ -46,7 +46,8 @@ class OffscreenDisplay final : public Display {
     return {};
   }
   render::Status end_frame() override {
-    glFlush();
+    // Wait for the frame like a swap would: frame times and latencies are then real.
+    glFinish();
     return render::check_gl_errors("offscreen frame");
   }
   render::Expected<cv::Mat> read_frame() override { return framebuffer_->read_color(); }

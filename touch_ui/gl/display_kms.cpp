@@ -133,7 +133,8 @@ class KmsDisplay final : public Display {
     auto target_storage = reinterpret_cast<ImageTargetStorage>(
         eglGetProcAddress("glEGLImageTargetRenderbufferStorageOES"));
     if (!create_image || !d->destroy_image_ || !target_storage) {
-      return render::Unexpected{"kms display: EGL_EXT_image_dma_buf_import / OES_EGL_image missing"};
+      return render::Unexpected{
+          "kms display: EGL_EXT_image_dma_buf_import / OES_EGL_image missing"};
     }
     for (Buffer& b : d->buffers_) {
       const EGLint attributes[] = {EGL_WIDTH,
@@ -149,8 +150,8 @@ class KmsDisplay final : public Display {
                                    EGL_DMA_BUF_PLANE0_PITCH_EXT,
                                    static_cast<EGLint>(gbm_bo_get_stride(b.bo)),
                                    EGL_NONE};
-      b.image = create_image(d->egl_display_, EGL_NO_CONTEXT, EGL_LINUX_DMA_BUF_EXT, nullptr,
-                             attributes);
+      b.image =
+          create_image(d->egl_display_, EGL_NO_CONTEXT, EGL_LINUX_DMA_BUF_EXT, nullptr, attributes);
       if (b.image == EGL_NO_IMAGE_KHR) {
         return render::Unexpected{"kms display: eglCreateImageKHR(dma-buf) failed"};
       }

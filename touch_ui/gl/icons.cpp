@@ -25,7 +25,7 @@ void arrow_head(Painter& p, Vec2 tip, Vec2 dir, float len, Color color) {
 }  // namespace
 
 void draw_icon(Painter& p, Icon icon, Vec2 c, float size, Color color) {
-  const float s = size / 2;  // half side
+  const float s = size / 2;                      // half side
   const float w = std::max(2.0f, size * 0.09f);  // stroke width
   switch (icon) {
     case Icon::kCamera: {
@@ -40,7 +40,8 @@ void draw_icon(Painter& p, Icon icon, Vec2 c, float size, Color color) {
       for (int i = 0; i <= 40; ++i) {
         const float t = 2 * kPi * static_cast<float>(i) / 40.0f;
         const float r = s * (0.62f + 0.12f * std::sin(3 * t));
-        blob.push_back({c.x - s * 0.1f + r * std::cos(t), c.y + s * 0.05f + r * 0.8f * std::sin(t)});
+        blob.push_back(
+            {c.x - s * 0.1f + r * std::cos(t), c.y + s * 0.05f + r * 0.8f * std::sin(t)});
       }
       p.polyline(blob, w, color, true);
       // Pencil tip at the loop.
@@ -103,7 +104,8 @@ void draw_icon(Painter& p, Icon icon, Vec2 c, float size, Color color) {
       break;
     }
     case Icon::kCheck: {
-      p.polyline({{c.x - s * 0.75f, c.y}, {c.x - s * 0.2f, c.y + s * 0.55f},
+      p.polyline({{c.x - s * 0.75f, c.y},
+                  {c.x - s * 0.2f, c.y + s * 0.55f},
                   {c.x + s * 0.8f, c.y - s * 0.6f}},
                  w * 2.0f, color);
       break;
@@ -149,7 +151,8 @@ void draw_icon(Painter& p, Icon icon, Vec2 c, float size, Color color) {
         const float r = i % 2 == 0 ? s : s * 0.45f;
         pts.push_back({c.x + r * std::cos(t), c.y + r * std::sin(t)});
       }
-      for (int i = 0; i < 10; ++i) p.triangle(c, pts[static_cast<size_t>(i)], pts[static_cast<size_t>((i + 1) % 10)], color);
+      for (int i = 0; i < 10; ++i)
+        p.triangle(c, pts[static_cast<size_t>(i)], pts[static_cast<size_t>((i + 1) % 10)], color);
       break;
     }
   }

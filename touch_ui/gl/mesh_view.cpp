@@ -99,6 +99,12 @@ void MeshView::upload(const TriMesh& mesh, const Eigen::MatrixX2d* uv,
   const Eigen::Vector3d c = 0.5 * (lo + hi);
   for (int d = 0; d < 3; ++d) centre_[d] = static_cast<float>(c[d]);
   radius_ = static_cast<float>(std::max(1e-6, 0.5 * (hi - lo).norm()));
+  double rxz = 1e-6;
+  for (Eigen::Index i = 0; i < nv; ++i) {
+    rxz = std::max(rxz, std::hypot(mesh.V(i, 0) - c.x(), mesh.V(i, 2) - c.z()));
+  }
+  radius_xz_ = static_cast<float>(rxz);
+  half_height_ = static_cast<float>(std::max(1e-6, 0.5 * (hi.y() - lo.y())));
   vertices.reserve(static_cast<size_t>(nf * 3));
   for (Eigen::Index f = 0; f < nf; ++f) {
     if (!valid(f)) continue;
@@ -145,8 +151,8 @@ render::Status MeshView::set_textured_mesh(const TexturedMesh& mesh) {
   return {};
 }
 
-void MeshView::draw(const Rect& r, int frame_w, int frame_h, bool flip_y, float yaw,
-                    float pitch, Color flat) {
+void MeshView::draw(const Rect& r, int frame_w, int frame_h, bool flip_y, float yaw, float pitch,
+                    Color flat) {
   if (vertex_count_ == 0 || r.w < 1 || r.h < 1) return;
   const int x = static_cast<int>(r.x), w = static_cast<int>(r.w), h = static_cast<int>(r.h);
   const int y = flip_y ? static_cast<int>(r.y) : frame_h - static_cast<int>(r.y) - h;
@@ -158,19 +164,19 @@ void MeshView::draw(const Rect& r, int frame_w, int frame_h, bool flip_y, float 
   glEnable(GL_DEPTH_TEST);
   glDepthFunc(GL_LESS);
   glDisable(GL_BLEND);
-  const Eigen::Matrix3f rotation =
-      (Eigen::AngleAxisf(pitch, Eigen::Vector3f::UnitX()) *
-       Eigen::AngleAxisf(yaw, Eigen::Vector3f::UnitY()))
-          .toRotationMatrix();
+  const Eigen::Matrix3f rotation = (Eigen::AngleAxisf(pitch, Eigen::Vector3f::UnitX()) *
+                                    Eigen::AngleAxisf(yaw, Eigen::Vector3f::UnitY()))
+                                       .toRotationMatrix();
   const GLuint p = program_.get();
   glUseProgram(p);
   glUniformMatrix3fv(glGetUniformLocation(p, "rotation"), 1, GL_FALSE, rotation.data());
   glUniform3fv(glGetUniformLocation(p, "centre"), 1, centre_);
-  // Fit the bounding sphere into the smaller side, 8 % margin.
-  const float fit = 0.92f / radius_;
-  const float side = static_cast<float>(std::min(w, h));
-  glUniform2f(glGetUniformLocation(p, "scale"), fit * side / static_cast<float>(w),
-              fit * side / static_cast<float>(h));
+  // Fit: the width the model can have at any yaw, and its height (with room for the pitch),
+  // 8 % margin; pixels per mesh unit, then to clip units per axis.
+  const float px_per_unit = 0.92f * std::min(0.5f * static_cast<float>(w) / radius_xz_,
+                                             0.5f * static_cast<float>(h) / (1.2f * half_height_));
+  glUniform2f(glGetUniformLocation(p, "scale"), px_per_unit / (0.5f * static_cast<float>(w)),
+              px_per_unit / (0.5f * static_cast<float>(h)));
   glUniform1f(glGetUniformLocation(p, "radius"), radius_);
   glUniform1f(glGetUniformLocation(p, "flip"), flip_y ? -1.0f : 1.0f);
   glUniform1i(glGetUniformLocation(p, "textured"), texture_ ? 1 : 0);

@@ -41,7 +41,9 @@ class MeshView {
   std::optional<render::GlTexture> texture_;
   int vertex_count_ = 0;
   float centre_[3] = {0, 0, 0};
-  float radius_ = 1;
+  float radius_ = 1;     // bounding sphere, for depth
+  float radius_xz_ = 1;  // farthest from the vertical axis: the width at any yaw
+  float half_height_ = 1;
 };
 
 }  // namespace cs::touch_ui

@@ -169,7 +169,8 @@ void Painter::rect(const Rect& r, Color color) {
 }
 
 void Painter::convex_polygon(const std::vector<Vec2>& points, Color color) {
-  for (size_t i = 1; i + 1 < points.size(); ++i) triangle(points[0], points[i], points[i + 1], color);
+  for (size_t i = 1; i + 1 < points.size(); ++i)
+    triangle(points[0], points[i], points[i + 1], color);
 }
 
 namespace {

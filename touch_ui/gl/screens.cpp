@@ -30,16 +30,13 @@ Color part_colour(int i) { return kPartColours[static_cast<size_t>(i) % std::siz
 
 Icon icon_named(const std::string& name) {
   static const std::pair<const char*, Icon> kIcons[] = {
-      {"close", Icon::kClose},         {"cross", Icon::kClose},
-      {"camera", Icon::kCamera},       {"pencil", Icon::kPencil},
-      {"printer", Icon::kPrint},       {"check", Icon::kCheck},
-      {"repeat", Icon::kUndo},         {"exit", Icon::kArrowLeft},
-      {"outline", Icon::kOutline},     {"plane", Icon::kPlane},
-      {"landmarks", Icon::kLandmarks}, {"midline", Icon::kMidline},
-      {"undo", Icon::kUndo},           {"plus", Icon::kPlus},
-      {"twin", Icon::kTwin},           {"depth_minus", Icon::kDepth},
-      {"depth_plus", Icon::kDepth},    {"magic", Icon::kStar},
-      {"hand", Icon::kStar},           {"backspace", Icon::kBack},
+      {"close", Icon::kClose},       {"cross", Icon::kClose},         {"camera", Icon::kCamera},
+      {"pencil", Icon::kPencil},     {"printer", Icon::kPrint},       {"check", Icon::kCheck},
+      {"repeat", Icon::kUndo},       {"exit", Icon::kArrowLeft},      {"outline", Icon::kOutline},
+      {"plane", Icon::kPlane},       {"landmarks", Icon::kLandmarks}, {"midline", Icon::kMidline},
+      {"undo", Icon::kUndo},         {"plus", Icon::kPlus},           {"twin", Icon::kTwin},
+      {"depth_minus", Icon::kDepth}, {"depth_plus", Icon::kDepth},    {"magic", Icon::kStar},
+      {"hand", Icon::kStar},         {"backspace", Icon::kBack},
   };
   for (const auto& [n, icon] : kIcons) {
     if (name == n) return icon;
@@ -215,7 +212,7 @@ void Screens::element(const ui::Element& e, const FrameModel& m) {
                 VAlign::kMiddle);
     return;
   } else if (starts_with(e.id, "job_")) {
-    fill = e.id.find("cancel") != std::string::npos   ? kRed
+    fill = e.id.find("cancel") != std::string::npos    ? kRed
            : e.id.find("approve") != std::string::npos ? kGreen
                                                        : kBlue;
     ink = kWhite;
@@ -227,8 +224,8 @@ void Screens::draw_message(const std::string& message, float y) {
   if (message.empty()) return;
   Painter& p = *painter_;
   const float px = mm(6.5);
-  const float w = std::min(0.9f * static_cast<float>(config_.width_px),
-                           text_->measure(message, px) + mm(14));
+  const float w =
+      std::min(0.9f * static_cast<float>(config_.width_px), text_->measure(message, px) + mm(14));
   const Rect r{(static_cast<float>(config_.width_px) - w) / 2, y, w, mm(13)};
   p.rounded_rect({r.x, r.y + mm(1), r.w, r.h}, r.h / 2, rgb(0x000000, 40));
   p.rounded_rect(r, r.h / 2, kYellow);
@@ -261,7 +258,8 @@ void Screens::draw_creature(Vec2 c, float size, float t) {
       p.circle({eye.x + size * 0.02f * std::sin(t), eye.y + size * 0.01f}, size * 0.045f, kInk);
     }
   }
-  p.polyline({{c.x - size * 0.1f, c.y + size * 0.06f}, {c.x, c.y + size * 0.12f},
+  p.polyline({{c.x - size * 0.1f, c.y + size * 0.06f},
+              {c.x, c.y + size * 0.12f},
               {c.x + size * 0.1f, c.y + size * 0.06f}},
              size * 0.025f, kInk);
 }
@@ -480,14 +478,13 @@ void Screens::draw_build(const FrameModel& m) {
 void Screens::draw_preview(const FrameModel& m, bool flip_y) {
   Painter& p = *painter_;
   const float W = static_cast<float>(config_.width_px), H = static_cast<float>(config_.height_px);
-  text_->draw(p, "Here it is! Swipe to spin it", {W / 2, 0.075f * H}, mm(11), kInk,
-              HAlign::kCentre, VAlign::kMiddle);
+  text_->draw(p, "Here it is! Swipe to spin it", {W / 2, 0.075f * H}, mm(11), kInk, HAlign::kCentre,
+              VAlign::kMiddle);
   for (const ui::Element& e : m.layout.elements) element(e, m);
   const ui::Element* tt_element = m.layout.find("turntable");
   if (!tt_element) return;
   const Rect tt = to_rect(tt_element->rect);
-  p.ellipse({tt.centre().x, tt.y + tt.h * 0.92f}, tt.h * 0.5f, tt.h * 0.06f, 0,
-            rgb(0x000000, 30));
+  p.ellipse({tt.centre().x, tt.y + tt.h * 0.92f}, tt.h * 0.5f, tt.h * 0.06f, 0, rgb(0x000000, 30));
   const float arrow = mm(18);
   draw_icon(p, Icon::kArrowLeft, {tt.x + arrow, tt.centre().y}, arrow, kOrange.with_alpha(200));
   draw_icon(p, Icon::kArrowRight, {tt.x + tt.w - arrow, tt.centre().y}, arrow,
@@ -504,8 +501,8 @@ void Screens::draw_print(const FrameModel& m) {
   Painter& p = *painter_;
   const float W = static_cast<float>(config_.width_px), H = static_cast<float>(config_.height_px);
   const ui::Element* progress = m.layout.find("progress");
-  text_->draw(p, progress ? progress->label : "", {W / 2, 0.1f * H}, mm(11), kInk,
-              HAlign::kCentre, VAlign::kMiddle);
+  text_->draw(p, progress ? progress->label : "", {W / 2, 0.1f * H}, mm(11), kInk, HAlign::kCentre,
+              VAlign::kMiddle);
   draw_icon(p, Icon::kPrint, {W / 2, 0.45f * H}, 0.32f * H, kBlue);
   const Rect bar{0.25f * W, 0.72f * H, 0.5f * W, mm(9)};
   p.rounded_rect(bar, bar.h / 2, rgb(0xE5DED3));
@@ -530,8 +527,8 @@ void Screens::draw_ticket(const FrameModel& m) {
   if (code) {
     const Rect r = to_rect(code->rect);
     p.rounded_rect(r, mm(5), kPanel);
-    text_->draw(p, code->label, {r.centre().x, r.y + r.h * 0.14f}, mm(7), kSoftInk,
-                HAlign::kCentre, VAlign::kMiddle);
+    text_->draw(p, code->label, {r.centre().x, r.y + r.h * 0.14f}, mm(7), kSoftInk, HAlign::kCentre,
+                VAlign::kMiddle);
     text_in({r.x, r.y + r.h * 0.22f, r.w, r.h * 0.3f}, m.claim_code.empty() ? "---" : m.claim_code,
             24, kInk);
     if (!m.ready_time.empty()) {
@@ -545,8 +542,7 @@ void Screens::draw_ticket(const FrameModel& m) {
                                side / static_cast<float>(thumbnail_.size.height));
       const float w = s * static_cast<float>(thumbnail_.size.width);
       const float h = s * static_cast<float>(thumbnail_.size.height);
-      p.image(thumbnail_.texture->get(),
-              {r.x + r.w - w - mm(5), r.y + r.h - h - mm(5), w, h});
+      p.image(thumbnail_.texture->get(), {r.x + r.w - w - mm(5), r.y + r.h - h - mm(5), w, h});
     }
   }
   for (const ui::Element& e : m.layout.elements) element(e, m);
@@ -559,8 +555,7 @@ void Screens::draw_staff(const FrameModel& m) {
   text_->draw(p, "Staff: print jobs", {W / 2, 0.075f * H}, mm(8), kInk, HAlign::kCentre,
               VAlign::kMiddle);
   if (m.staff_jobs.empty()) {
-    text_->draw(p, "No jobs", {W / 2, 0.4f * H}, mm(8), kSoftInk, HAlign::kCentre,
-                VAlign::kMiddle);
+    text_->draw(p, "No jobs", {W / 2, 0.4f * H}, mm(8), kSoftInk, HAlign::kCentre, VAlign::kMiddle);
   }
   for (const ui::Element& e : m.layout.elements) {
     if (!starts_with(e.id, "job_")) {
@@ -585,15 +580,15 @@ void Screens::draw_pin_pad(const FrameModel& m) {
   Painter& p = *painter_;
   const float W = static_cast<float>(config_.width_px), H = static_cast<float>(config_.height_px);
   p.rect({0, 0, W, H}, rgb(0x1E1A2E, 215));
-  text_->draw(p, "Staff PIN", {W / 2, 0.075f * H}, mm(8), kWhite, HAlign::kCentre,
-              VAlign::kMiddle);
+  text_->draw(p, "Staff PIN", {W / 2, 0.075f * H}, mm(8), kWhite, HAlign::kCentre, VAlign::kMiddle);
   for (const ui::Element& e : m.pin_pad->elements) {
     if (e.id == "pin_display") {
       const Rect r = to_rect(e.rect);
       p.rounded_rect(r, r.h * 0.25f, kPanel);
       for (size_t i = 0; i < m.pin_digits.size(); ++i) {
-        const float x = r.centre().x + (static_cast<float>(i) -
-                                        0.5f * static_cast<float>(m.pin_digits.size() - 1)) * mm(8);
+        const float x =
+            r.centre().x +
+            (static_cast<float>(i) - 0.5f * static_cast<float>(m.pin_digits.size() - 1)) * mm(8);
         p.circle({x, r.centre().y}, mm(2.2), kInk);
       }
     } else {
@@ -612,8 +607,8 @@ void Screens::draw_countdown(int seconds) {
               HAlign::kCentre, VAlign::kMiddle);
   const Vec2 c{card.centre().x, card.y + card.h * 0.52f};
   p.circle(c, card.h * 0.22f, kOrange);
-  text_->draw(p, std::to_string(std::max(0, seconds)), c, mm(16), kWhite,
-              HAlign::kCentre, VAlign::kMiddle);
+  text_->draw(p, std::to_string(std::max(0, seconds)), c, mm(16), kWhite, HAlign::kCentre,
+              VAlign::kMiddle);
   text_->draw(p, "Touch the screen to keep going", {card.centre().x, card.y + card.h * 0.86f},
               mm(5.5), kSoftInk, HAlign::kCentre, VAlign::kMiddle);
 }

@@ -2,8 +2,8 @@
 // annotate, build, preview, print, ticket, staff, the PIN pad and the idle countdown overlay.
 // Places come from uilogic's layouts (touch_ui/layout.h: touch targets of at least 15 mm on
 // the configured screen, the daemon's buttons where screen_button_at expects them). Screens
-// draws a FrameModel (a snapshot of what the UI shows) with the painter, the glyph atlas and the mesh
-// views; it holds the GL resources (drawing, viewfinder, QR, meshes) and must be used on the
+// draws a FrameModel (a snapshot of what the UI shows) with the painter, the glyph atlas and the
+// mesh views; it holds the GL resources (drawing, viewfinder, QR, meshes) and must be used on the
 // render thread with the display's context current.
 #pragma once
 
@@ -17,11 +17,11 @@
 #include "firmware_host/session_state.h"
 #include "pipeline/io/annotations.h"
 #include "touch_ui/annotate_controller.h"
-#include "touch_ui/layout.h"
 #include "touch_ui/gl/icons.h"
 #include "touch_ui/gl/mesh_view.h"
 #include "touch_ui/gl/painter.h"
 #include "touch_ui/gl/text.h"
+#include "touch_ui/layout.h"
 
 namespace cs::touch_ui {
 
@@ -30,15 +30,15 @@ namespace cs::touch_ui {
 // the touch handling hit-tests, so what is drawn is what is touched.
 struct FrameModel {
   kiosk::SessionState state = kiosk::SessionState::kAttract;
-  ui::ScreenLayout layout;  // screen_layout(state) or the annotate controller's
-  std::string message;      // the daemon's line for the child
-  double time_s = 0;        // animation clock
+  ui::ScreenLayout layout;               // screen_layout(state) or the annotate controller's
+  std::string message;                   // the daemon's line for the child
+  double time_s = 0;                     // animation clock
   std::optional<int> idle_seconds_left;  // the countdown overlay when set
   // annotate
   Annotations annotations;  // the editor's (live) annotations, image pixels
   ui::AnnotateView annotate;
   bool can_undo = false;
-  float turntable_yaw = 0;  // preview, radians
+  float turntable_yaw = 0;             // preview, radians
   std::string claim_code, ready_time;  // ticket
   std::vector<std::string> staff_jobs;
   std::optional<ui::ScreenLayout> pin_pad;  // the PIN pad over the screen

@@ -217,8 +217,8 @@ float GlyphAtlas::draw(Painter& painter, std::string_view utf8, Vec2 anchor, flo
   return width;
 }
 
-float GlyphAtlas::draw_wrapped(Painter& painter, std::string_view utf8, Vec2 anchor,
-                               float size_px, float max_width, Color color) {
+float GlyphAtlas::draw_wrapped(Painter& painter, std::string_view utf8, Vec2 anchor, float size_px,
+                               float max_width, Color color) {
   std::vector<std::string> lines;
   std::string current;
   size_t i = 0;

@@ -17,7 +17,8 @@
 
 namespace cs::touch_ui {
 
-inline constexpr const char* kDefaultFontPath = "/usr/share/fonts/truetype/dejavu/DejaVuSans-Bold.ttf";
+inline constexpr const char* kDefaultFontPath =
+    "/usr/share/fonts/truetype/dejavu/DejaVuSans-Bold.ttf";
 
 // Pixels per millimetre of the configured screen.
 struct ScreenMetrics {

@@ -48,6 +48,7 @@ class ScriptInput final : public TouchInput {
         }
         std::this_thread::sleep_until(due);
       }
+      const size_t first_new = out.size();
       switch (e.kind) {
         case TouchEvent::kWait:
           if (state_.load() == e.state) {
@@ -61,7 +62,8 @@ class ScriptInput final : public TouchInput {
                                "` (the kiosk shows `" + kiosk::to_string(state_.load()) + "`)");
           }
           if (!out.empty() || Clock::now() >= give_up) return true;
-          std::this_thread::sleep_until(std::min(give_up, Clock::now() + std::chrono::milliseconds(5)));
+          std::this_thread::sleep_until(
+              std::min(give_up, Clock::now() + std::chrono::milliseconds(5)));
           continue;
         case TouchEvent::kExpect:
           if (state_.load() != e.state) {
@@ -87,11 +89,12 @@ class ScriptInput final : public TouchInput {
           out.push_back({InputEvent::kUp, 9, float(e.x), float(e.y)});
           break;
       }
+      for (size_t k = first_new; k < out.size(); ++k) out[k].at = due;
       ++next_;
       // A press or a wait depends on the screen that the events so far lead to: hand them over.
-      if (next_ < events_.size() && (events_[next_].kind == TouchEvent::kWait ||
-                                     events_[next_].kind == TouchEvent::kExpect ||
-                                     events_[next_].kind == TouchEvent::kPress)) {
+      if (next_ < events_.size() &&
+          (events_[next_].kind == TouchEvent::kWait || events_[next_].kind == TouchEvent::kExpect ||
+           events_[next_].kind == TouchEvent::kPress)) {
         return true;
       }
     }
@@ -123,12 +126,11 @@ class LibinputInput final : public TouchInput {
     in->height_ = options.screen_height;
     in->udev_ = udev_new();
     if (!in->udev_) return render::Unexpected{"libinput input: udev_new failed"};
-    static const libinput_interface kInterface = {
-        [](const char* path, int flags, void*) -> int {
-          const int fd = ::open(path, flags | O_CLOEXEC);
-          return fd < 0 ? -errno : fd;
-        },
-        [](int fd, void*) { ::close(fd); }};
+    static const libinput_interface kInterface = {[](const char* path, int flags, void*) -> int {
+                                                    const int fd = ::open(path, flags | O_CLOEXEC);
+                                                    return fd < 0 ? -errno : fd;
+                                                  },
+                                                  [](int fd, void*) { ::close(fd); }};
     in->li_ = libinput_udev_create_context(&kInterface, nullptr, in->udev_);
     if (!in->li_) return render::Unexpected{"libinput input: libinput_udev_create_context failed"};
     if (libinput_udev_assign_seat(in->li_, options.seat.c_str()) != 0) {
@@ -182,9 +184,12 @@ class LibinputInput final : public TouchInput {
           e.kind = InputEvent::kUp;
         } else {
           e.kind = type == LIBINPUT_EVENT_TOUCH_DOWN ? InputEvent::kDown : InputEvent::kMove;
-          e.x = static_cast<float>(libinput_event_touch_get_x_transformed(t, static_cast<uint32_t>(width_)));
-          e.y = static_cast<float>(libinput_event_touch_get_y_transformed(t, static_cast<uint32_t>(height_)));
+          e.x = static_cast<float>(
+              libinput_event_touch_get_x_transformed(t, static_cast<uint32_t>(width_)));
+          e.y = static_cast<float>(
+              libinput_event_touch_get_y_transformed(t, static_cast<uint32_t>(height_)));
         }
+        e.at = Clock::now();
         out.push_back(e);
       }
       libinput_event_destroy(ev);

@@ -27,6 +27,8 @@ struct InputEvent {
   int finger = 0;
   float x = 0, y = 0;
   kiosk::UiAction action = kiosk::UiAction::kNone;  // kPress
+  // When it happened: a script event's due time, a device event's arrival (for latency).
+  std::chrono::steady_clock::time_point at{};
 };
 
 class TouchInput {

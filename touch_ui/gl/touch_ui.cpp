@@ -286,7 +286,7 @@ void TouchUi::handle(const InputEvent& e, double now_s) {
     }
     kiosk::StaffCommand command;
     if (hit->id != "staff_exit") {
-      const int row = std::atoi(hit->id.c_str() + 4);  // "job_N_verb"
+      const int row = std::atoi(hit->id.c_str() + 4);               // "job_N_verb"
       if (row < 0 || row >= static_cast<int>(jobs.size())) return;  // an empty row
       command.job_id = job_id_of(jobs[static_cast<size_t>(row)]);
       command.verb = hit->id.ends_with("_cancel")    ? kiosk::StaffCommand::Verb::kCancel
@@ -402,7 +402,8 @@ void TouchUi::render_loop(std::promise<std::string>* started) {
 
   const auto t0 = Clock::now();
   const double fps = options_.max_fps > 0 ? options_.max_fps : display_->refresh_hz();
-  const auto interval = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / fps));
+  const auto interval =
+      std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / fps));
   auto next_frame = Clock::now();
   std::vector<Clock::time_point> unshown;  // when each input batch not yet on screen was read
   bool ended = false;
@@ -425,7 +426,9 @@ void TouchUi::render_loop(std::promise<std::string>* started) {
       ended = input_ended_;  // rewind_input() restarts it
     }
     const double now_s = seconds_since(t0);
-    if (!events.empty()) unshown.push_back(Clock::now());
+    for (const InputEvent& e : events) {
+      unshown.push_back(e.at == Clock::time_point{} ? Clock::now() : e.at);
+    }
 
     // Apply what the daemon's thread handed over.
     {
@@ -469,8 +472,7 @@ void TouchUi::render_loop(std::promise<std::string>* started) {
     if (!pin_pad_ && staff_corner && shown_ != SessionState::kStaff) {
       for (Finger& f : fingers_) {
         if (f.down && staff_corner->rect.contains(f.x0, f.y0) &&
-            staff_corner->rect.contains(f.x, f.y) &&
-            now_s - f.since_s >= options_.staff_hold_s) {
+            staff_corner->rect.contains(f.x, f.y) && now_s - f.since_s >= options_.staff_hold_s) {
           pin_pad_ = true;
           pin_digits_.clear();
           f.down = false;
@@ -509,8 +511,9 @@ void TouchUi::render_loop(std::promise<std::string>* started) {
     next_frame = std::max(next_frame + interval, shown_at);
     {
       std::lock_guard lock(mutex_);
-      for (const auto& t : unshown) {
-        latencies_.push_back(std::chrono::duration<double, std::milli>(shown_at - t).count());
+      if (!unshown.empty()) {  // one figure per frame: its oldest event
+        const auto oldest = *std::min_element(unshown.begin(), unshown.end());
+        latencies_.push_back(std::chrono::duration<double, std::milli>(shown_at - oldest).count());
       }
       unshown.clear();
       if (want_frame_) {

@@ -6,8 +6,9 @@
 // (3 s hold in the top-right corner opens the PIN pad on any screen but build), the PIN pad and
 // the staff buttons, and on annotate uilogic's cs::ui::AnnotateController (with its editor's
 // autosave into the session folder) and cs::ui::LiveModel, which models the selected part on its
-// own worker thread for the live 3D view. next_action() hands the actions to the daemon's thread. File loading (set_view) happens on the caller's
-// thread; the render thread only uploads. Nothing here throws across the interface.
+// own worker thread for the live 3D view. next_action() hands the actions to the daemon's thread.
+// File loading (set_view) happens on the caller's thread; the render thread only uploads. Nothing
+// here throws across the interface.
 #pragma once
 
 #include <atomic>
@@ -28,10 +29,10 @@
 
 #include "firmware_host/session_ui.h"
 #include "pipeline/core/textured_mesh.h"
+#include "touch_ui/annotate_controller.h"
 #include "touch_ui/gl/display.h"
 #include "touch_ui/gl/screens.h"
 #include "touch_ui/gl/touch_input.h"
-#include "touch_ui/annotate_controller.h"
 #include "touch_ui/live_model.h"
 
 namespace cs::touch_ui {
@@ -49,7 +50,7 @@ struct TouchUiOptions {
   int ticket_timeout_s = 60;  // timeouts.ticket_s
   int countdown_s = 10;       // the countdown overlay shows for the last this many seconds
   double staff_hold_s = 3.0;
-  double max_fps = 0;  // 0: the display's refresh rate
+  double max_fps = 0;      // 0: the display's refresh rate
   bool live_model = true;  // model the selected part for the live 3D view
 };
 
@@ -72,9 +73,9 @@ class TouchUi final : public kiosk::SessionUi {
   // Why the input ended, "" if it did not.
   std::string input_error() const;
   // For tests and benchmarks: waits until `n` more frames are drawn (false on timeout), the
-  // last frame (offscreen display only; empty otherwise), frames drawn so far, and the latency
-  // of each input batch: milliseconds from the moment its events were read to the end of the
-  // frame that first showed them.
+  // last frame (offscreen display only; empty otherwise), frames drawn so far, and for each
+  // frame that showed new touches the latency: milliseconds from the oldest of those touches
+  // (InputEvent::at) to the end of that frame.
   bool wait_frames(int n, std::chrono::milliseconds timeout);
   cv::Mat last_frame();
   int64_t frames() const { return frames_.load(); }

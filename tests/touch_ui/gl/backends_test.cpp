@@ -66,8 +66,9 @@ std::vector<kiosk::TouchEvent> parse(const std::string& text) {
 
 TEST(TouchInputs, ScriptReplaysTouchesInTimeAndChecksWaitAndExpect) {
   TouchInputOptions o;
-  o.script = parse("0 down 0 100 200\n40 move 0 110 210\n60 up 0\n80 tap 5 6\n"
-                   "90 wait annotate\n100 press make_it\n110 expect preview\n");
+  o.script = parse(
+      "0 down 0 100 200\n40 move 0 110 210\n60 up 0\n80 tap 5 6\n"
+      "90 wait annotate\n100 press make_it\n110 expect preview\n");
   o.script_name = "t.touch";
   o.wait_timeout = std::chrono::milliseconds(3000);
   auto in = create_touch_input("script", o);
@@ -75,7 +76,8 @@ TEST(TouchInputs, ScriptReplaysTouchesInTimeAndChecksWaitAndExpect) {
   std::vector<InputEvent> got;
   const auto t0 = std::chrono::steady_clock::now();
   while (got.size() < 5) ASSERT_TRUE((*in)->poll(got, std::chrono::milliseconds(200)));
-  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  const double ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   EXPECT_GE(ms, 75);  // the tap is due at 80 ms
   ASSERT_EQ(got.size(), 5u);
   EXPECT_EQ(got[0].kind, InputEvent::kDown);
@@ -111,7 +113,8 @@ TEST(TouchInputs, ScriptWaitGivesUpAfterItsTimeout) {
   bool alive = true;
   for (int i = 0; i < 20 && alive; ++i) alive = (*in)->poll(got, std::chrono::milliseconds(50));
   EXPECT_FALSE(alive);
-  EXPECT_EQ((*in)->error(), "t.touch:1: timed out waiting for `ticket` (the kiosk shows `attract`)");
+  EXPECT_EQ((*in)->error(),
+            "t.touch:1: timed out waiting for `ticket` (the kiosk shows `attract`)");
 }
 
 }  // namespace

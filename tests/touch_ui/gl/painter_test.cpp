@@ -74,9 +74,9 @@ TEST_F(PainterTest, CircleAreaAndRoundedRectCornersAndOneDrawPerLayer) {
 
 TEST_F(PainterTest, ImageKeepsItsOrientationAndEachImageIsALayer) {
   cv::Mat img(2, 2, CV_8UC3);
-  img.at<cv::Vec3b>(0, 0) = {0, 0, 255};    // top-left red
-  img.at<cv::Vec3b>(0, 1) = {0, 255, 0};    // top-right green
-  img.at<cv::Vec3b>(1, 0) = {255, 0, 0};    // bottom-left blue
+  img.at<cv::Vec3b>(0, 0) = {0, 0, 255};  // top-left red
+  img.at<cv::Vec3b>(0, 1) = {0, 255, 0};  // top-right green
+  img.at<cv::Vec3b>(1, 0) = {255, 0, 0};  // bottom-left blue
   img.at<cv::Vec3b>(1, 1) = {255, 255, 255};
   auto tex = render::upload_texture(img, {false, false, GL_CLAMP_TO_EDGE});
   ASSERT_TRUE(tex) << tex.error();
@@ -134,7 +134,9 @@ TEST_F(PainterTest, EveryIconDrawsInsideItsSquare) {
 TEST(Utf8Test, DecodesAndReplacesMalformedBytes) {
   EXPECT_EQ(decode_utf8("A\xC3\xA9\xE2\x82\xAC"), (std::vector<char32_t>{'A', 0xE9, 0x20AC}));
   EXPECT_EQ(decode_utf8("\xF0\x9F\x90\xB7"), (std::vector<char32_t>{0x1F437}));
-  EXPECT_EQ(decode_utf8("a\xFF" "b"), (std::vector<char32_t>{'a', 0xFFFD, 'b'}));
+  EXPECT_EQ(decode_utf8("a\xFF"
+                        "b"),
+            (std::vector<char32_t>{'a', 0xFFFD, 'b'}));
   EXPECT_EQ(decode_utf8("\xE2\x82"), (std::vector<char32_t>{0xFFFD}));
   EXPECT_EQ(decode_utf8("\xC3(x"), (std::vector<char32_t>{0xFFFD, '(', 'x'}));
 }

@@ -66,7 +66,8 @@ class ScreensTest : public ::testing::Test {
     const cv::Mat frame = render(m);
     ASSERT_EQ(frame.cols, 1920);
     ASSERT_EQ(frame.rows, 1080);
-    const auto golden_path = std::filesystem::path(CS_SOURCE_DIR) / "docs/screens" / (name + ".png");
+    const auto golden_path =
+        std::filesystem::path(CS_SOURCE_DIR) / "docs/screens" / (name + ".png");
     if (const char* update = std::getenv("CS_UPDATE_SCREENS"); update && *update) {
       std::filesystem::create_directories(golden_path.parent_path());
       ASSERT_TRUE(cv::imwrite(golden_path.string(), frame));

@@ -235,8 +235,8 @@ TEST(TouchUiTest, ATwinIsMadeFromTheSelectedLegAndTheFileSaysSo) {
   s.tap(s.centre_of("make_twin"));
   s.t += 200;
   s.line("press make_it");
-  const std::optional<Annotations> taken = run_annotate(s.text, fresh_dir("twin_session"),
-                                                        dir / "resume.json");
+  const std::optional<Annotations> taken =
+      run_annotate(s.text, fresh_dir("twin_session"), dir / "resume.json");
   ASSERT_TRUE(taken);
   EXPECT_EQ(write_annotations(*taken), reference.editor().file_text());
   ASSERT_EQ(taken->parts.size(), 4u) << write_annotations(*taken);

@@ -36,8 +36,7 @@ cv::Mat viewfinder_frame() {
   return frame;
 }
 
-TriMesh ellipsoid(double cx, double cy, double rx, double ry, double rz, int rings,
-                  int segments) {
+TriMesh ellipsoid(double cx, double cy, double rx, double ry, double rz, int rings, int segments) {
   TriMesh m;
   const int nv = 2 + (rings - 1) * segments;
   m.V.resize(nv, 3);

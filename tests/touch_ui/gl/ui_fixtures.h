@@ -14,8 +14,8 @@ namespace cs::touch_ui::testing {
 
 std::filesystem::path pig_drawing_path();
 std::filesystem::path pig_annotations_path();
-cv::Mat pig_drawing();           // BGR
-Annotations pig_annotations();   // the example file, parsed
+cv::Mat pig_drawing();          // BGR
+Annotations pig_annotations();  // the example file, parsed
 // The drawing on a table, seen at an angle, 640 x 480 BGR.
 cv::Mat viewfinder_frame();
 // A closed ellipsoid in the drawing frame: centre (cx, cy, 0), radii (rx, ry, rz).
