@@ -75,3 +75,8 @@ if(TARGET cs_touch_ui AND TARGET cs_touch_ui_fixtures)
                    LIBS cs_touch_ui cs_touch_ui_fixtures)
   target_include_directories(touch_ui_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests/touch_ui/gl)
 endif()
+
+# Touch UI core (issue #5, uilogic): annotate screen events, outline snapping, live model.
+if(TARGET cs_touch_ui_core AND TARGET cs_touch_ui_test_util)
+  cs_add_benchmark(touch_ui_core_bench SOURCES touch_ui_core_bench.cpp LIBS cs_touch_ui_test_util)
+endif()

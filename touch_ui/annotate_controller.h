@@ -26,7 +26,9 @@
 
 namespace cs::ui {
 
-// One touch event (libinput or a touch script), screen px, origin top left.
+// One touch event (libinput or a touch script), screen px, origin top left. An up's position
+// is not used (libinput's touch up and a script's `up ID` have none): the finger lifts where
+// its last down or move put it.
 struct TouchPoint {
   enum class Phase { kDown, kMove, kUp };
   Phase phase = Phase::kDown;
@@ -115,6 +117,7 @@ class AnnotateController {
   Gesture gesture_ = Gesture::kNone;
   int finger_ = -1;
   Eigen::Vector2d down_screen_ = Eigen::Vector2d::Zero(), last_screen_ = Eigen::Vector2d::Zero();
+  double travel_px_ = 0;  // farthest the finger got from where it touched
   std::vector<Point2> stroke_image_;
   std::optional<Point2> pending_landmark_;
   int handle_ = -1;
