@@ -31,8 +31,9 @@ void draw_icon(Painter& p, Icon icon, Vec2 c, float size, Color color) {
     case Icon::kCamera: {
       p.rounded_rect({c.x - s * 0.9f, c.y - s * 0.5f, s * 1.8f, s * 1.3f}, s * 0.2f, color);
       p.rect({c.x - s * 0.35f, c.y - s * 0.75f, s * 0.7f, s * 0.3f}, color);
-      p.circle({c.x, c.y + s * 0.15f}, s * 0.42f, {255, 255, 255, 255});
-      p.circle({c.x, c.y + s * 0.15f}, s * 0.28f, color);
+      // The lens: a dark ring that reads on any button colour.
+      p.ring({c.x, c.y + s * 0.15f}, s * 0.45f, s * 0.16f, rgb(0x000000, 110));
+      p.circle({c.x, c.y + s * 0.15f}, s * 0.12f, rgb(0x000000, 110));
       break;
     }
     case Icon::kOutline: {

@@ -318,7 +318,7 @@ void Screens::draw_capture(const FrameModel& m) {
     p.line(corners[i], {corners[i].x + sx * arm, corners[i].y}, th, kYellow);
     p.line(corners[i], {corners[i].x, corners[i].y + sy * arm}, th, kYellow);
   }
-  text_->draw(p, "Hold up your drawing", {config_.width_px / 2.0f, 0.075f * config_.height_px},
+  text_->draw(p, "Show us your drawing!", {config_.width_px / 2.0f, 0.075f * config_.height_px},
               mm(11), kInk, HAlign::kCentre, VAlign::kMiddle);
   if (const ui::Element* g = m.layout.find("guidance")) {
     const std::string& words = m.message.empty() ? g->label : m.message;
