@@ -15,6 +15,9 @@
 #include <opencv2/imgproc.hpp>
 
 #include "pipeline/io/annotations.h"
+#include "pipeline/io/obj_io.h"
+
+#include <opencv2/imgcodecs.hpp>
 #include "touch_ui/gl/touch_ui.h"
 #include "ui_fixtures.h"
 
@@ -340,6 +343,53 @@ TEST(TouchUiTest, UnknownBackendsFailCleanly) {
   auto ui2 = TouchUi::create(o);
   ASSERT_FALSE(ui2);
   EXPECT_NE(ui2.error().find("unknown touch input 'telepathy'"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace cs::touch_ui
+
+namespace cs::touch_ui {
+namespace {
+
+// The capture screen shows the frames handed to show_viewfinder; the preview turntable shows the
+// textured build/creature.obj (+ creature_texture.png) next to the model set_view names.
+TEST(TouchUiTest, ViewfinderFramesAndTheBuiltModelAreOnScreen) {
+  auto ui = TouchUi::create(options("0 wait ticket\n"));
+  ASSERT_TRUE(ui) << ui.error();
+  (*ui)->show(SessionState::kCapture, "");
+  (*ui)->show_viewfinder(cv::Mat(240, 320, CV_8UC3, cv::Scalar(0, 255, 0)));  // pure green
+  ASSERT_TRUE((*ui)->wait_frames(2, 5000ms));
+  const ui::Element* vf = ui::screen_layout(SessionState::kCapture, config()).find("viewfinder");
+  ASSERT_NE(vf, nullptr);
+  const Eigen::Vector2d c = vf->rect.centre();
+  cv::Mat frame = (*ui)->last_frame();
+  ASSERT_FALSE(frame.empty());
+  EXPECT_EQ(frame.at<cv::Vec4b>(static_cast<int>(c.y()), static_cast<int>(c.x())),
+            cv::Vec4b(0, 255, 0, 255));
+
+  // A red-textured ellipsoid as the build's OBJ.
+  const auto dir = fresh_dir("preview");
+  std::filesystem::create_directories(dir / "build");
+  TexturedMesh blob = testing::textured_pig_blob();
+  blob.texture = cv::Mat(64, 64, CV_8UC3, cv::Scalar(0, 0, 255));
+  std::ofstream(dir / "build/creature.obj") << textured_obj_text(
+      "creature", blob.mesh, blob.uv, blob.face_uv, "creature.mtl", "creature");
+  ASSERT_TRUE(cv::imwrite((dir / "build/creature_texture.png").string(), blob.texture));
+  kiosk::SessionView view;
+  view.session_dir = dir;
+  view.model = dir / "build/creature.glb";
+  (*ui)->set_view(view);
+  (*ui)->show(SessionState::kPreview, "");
+  ASSERT_TRUE((*ui)->wait_frames(2, 5000ms));
+  frame = (*ui)->last_frame();
+  const ui::Element* tt = ui::screen_layout(SessionState::kPreview, config()).find("turntable");
+  ASSERT_NE(tt, nullptr);
+  const Eigen::Vector2d t = tt->rect.centre();
+  const cv::Vec4b px = frame.at<cv::Vec4b>(static_cast<int>(t.y()), static_cast<int>(t.x()));
+  // Shaded red: the red channel dominates, green and blue stay dark.
+  EXPECT_GT(px[2], 120);
+  EXPECT_LT(px[1], 40);
+  EXPECT_LT(px[0], 40);
 }
 
 }  // namespace
