@@ -27,6 +27,7 @@
 
 #include <opencv2/core/mat.hpp>
 
+#include "firmware_host/kiosk_config.h"
 #include "firmware_host/session_ui.h"
 #include "pipeline/core/textured_mesh.h"
 #include "touch_ui/annotate_controller.h"
@@ -143,5 +144,11 @@ class TouchUi final : public kiosk::SessionUi {
 
 // The factory the daemon selects the UI with: display and input backends by name.
 render::Expected<std::unique_ptr<kiosk::SessionUi>> make_touch_ui(TouchUiOptions options);
+
+// Options from the kiosk's configuration (screen size and mm, idle and ticket timeouts) with the
+// named display ("kms" on the kiosk) and input ("libinput") backends.
+TouchUiOptions touch_ui_options(const kiosk::KioskConfig& config,
+                                const std::string& display = "kms",
+                                const std::string& input = "libinput");
 
 }  // namespace cs::touch_ui
