@@ -182,8 +182,9 @@ kiosk::StaffCommand TouchUi::take_staff_command() {
 }
 
 void TouchUi::rewind_input() {
+  // The input belongs to the render thread: it rewinds it before its next poll.
   std::lock_guard lock(mutex_);
-  if (input_) input_->rewind();
+  rewind_requested_ = true;
   input_ended_ = false;
   input_error_.clear();
 }
@@ -428,6 +429,14 @@ void TouchUi::render_loop(std::promise<std::string>* started) {
   bool ended = false;
   while (!stop_) {
     std::vector<InputEvent> events;
+    {
+      std::lock_guard lock(mutex_);
+      if (rewind_requested_) {
+        rewind_requested_ = false;
+        input_->rewind();
+        ended = false;
+      }
+    }
     const auto wait = std::max(Clock::duration::zero(), next_frame - Clock::now());
     if (!ended) {
       const bool alive =
@@ -441,8 +450,6 @@ void TouchUi::render_loop(std::promise<std::string>* started) {
       }
     } else {
       std::this_thread::sleep_for(wait);
-      std::lock_guard lock(mutex_);
-      ended = input_ended_;  // rewind_input() restarts it
     }
     const double now_s = seconds_since(t0);
     for (const InputEvent& e : events) {

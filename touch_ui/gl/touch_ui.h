@@ -101,6 +101,7 @@ class TouchUi final : public kiosk::SessionUi {
   std::condition_variable actions_cv_, frames_cv_;
   std::deque<kiosk::UiAction> actions_;
   bool input_ended_ = false;
+  bool rewind_requested_ = false;
   std::string input_error_;
   kiosk::SessionState state_ = kiosk::SessionState::kAttract;
   std::string message_;

@@ -357,6 +357,17 @@ TEST(TouchUiTest, OptionsComeFromTheKioskConfig) {
   }
 }
 
+// Each session replays the script from its first line.
+TEST(TouchUiTest, RewindReplaysTheScriptForTheNextSession) {
+  auto ui = TouchUi::create(options("0 press touch\n"));
+  ASSERT_TRUE(ui) << ui.error();
+  EXPECT_EQ(next(**ui), UiAction::kTouch);
+  EXPECT_EQ(next(**ui), UiAction::kEnd);
+  (*ui)->rewind_input();
+  EXPECT_EQ(next(**ui), UiAction::kTouch);
+  EXPECT_EQ(next(**ui), UiAction::kEnd);
+}
+
 TEST(TouchUiTest, UnknownBackendsFailCleanly) {
   TouchUiOptions o = options("");
   o.display = "hologram";
