@@ -7,6 +7,7 @@ find_package(PkgConfig REQUIRED)
 find_package(PNG REQUIRED)
 pkg_check_modules(LIBSYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
 pkg_check_modules(QRENCODE REQUIRED IMPORTED_TARGET libqrencode)
+pkg_check_modules(LIB3MF_KIOSK REQUIRED IMPORTED_TARGET lib3MF>=1.8)  # the build-volume check
 
 add_library(cs_kiosk STATIC
   session_state.cpp
@@ -16,10 +17,12 @@ add_library(cs_kiosk STATIC
   session_store.cpp
   pipeline_worker.cpp
   claim_ticket.cpp
+  print_fit.cpp
   kiosk.cpp)
 target_include_directories(cs_kiosk PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(cs_kiosk PUBLIC cs_printer_link cs_annotations cs_camera nlohmann_json::nlohmann_json
-                      PRIVATE PNG::PNG PkgConfig::QRENCODE cs_warnings)
+target_link_libraries(cs_kiosk PUBLIC cs_printer_link cs_annotations cs_camera cs_capture
+                      nlohmann_json::nlohmann_json
+                      PRIVATE PNG::PNG PkgConfig::QRENCODE PkgConfig::LIB3MF_KIOSK cs_warnings)
 
 add_executable(creatureshop-kiosk kiosk_main.cpp)
 target_link_libraries(creatureshop-kiosk PRIVATE cs_kiosk PkgConfig::LIBSYSTEMD cs_warnings)

@@ -111,7 +111,20 @@ std::vector<std::string> parse_kiosk_config(const std::string& text, const std::
          return true;
        }},
       {"printer.fake_options", string(&c->printer_fake_options)},
+      {"printer.build_volume_mm",
+       [c](const std::string& v) {
+         double x = 0, y = 0, z = 0;
+         char rest[2];
+         if (std::sscanf(v.c_str(), "%lf , %lf , %lf %1s", &x, &y, &z, rest) != 3) return false;
+         for (double d : {x, y, z})
+           if (!std::isfinite(d) || d < 1 || d > 5000) return false;
+         c->printer_build_volume_mm[0] = x;
+         c->printer_build_volume_mm[1] = y;
+         c->printer_build_volume_mm[2] = z;
+         return true;
+       }},
       {"print.height_mm", real(&c->print_height_mm, 10, 300)},
+      {"print.min_height_mm", real(&c->print_min_height_mm, 1, 300)},
       {"print.daily_cap", integer(&c->print_daily_cap, 0, 100000)},
       {"print.staff_approval",
        [c](const std::string& v) { return parse_bool(v, &c->print_staff_approval); }},
@@ -127,6 +140,8 @@ std::vector<std::string> parse_kiosk_config(const std::string& text, const std::
       {"pipeline.threads", integer(&c->pipeline_threads, 1, 256)},
       {"camera.backend", one_of(&c->camera_backend, {"libcamera", "v4l2", "file"})},
       {"camera.device", string(&c->camera_device)},
+      {"camera.calibration", string(&c->camera_calibration)},
+      {"ui.backend", one_of(&c->ui_backend, {"touch", "script"})},
       {"state_dir", string(&c->state_dir)},
   };
   std::vector<std::string> problems;

@@ -18,7 +18,10 @@ struct KioskConfig {
   std::string printer_driver = "ipp";
   std::string printer_usb_id;        // "VVVV:PPPP[:SERIAL]", empty = first IPP-USB printer
   std::string printer_fake_options;  // "HOST:PORT[,delay_ms=N]" for the fake backend
+  // X, Y, Z in mm; used when the printer does not report printer-volume-supported. 0 = none.
+  double printer_build_volume_mm[3] = {0, 0, 0};
   double print_height_mm = 80;
+  double print_min_height_mm = 30;  // scaled down to fit below this: refused
   int print_daily_cap = 40;
   bool print_staff_approval = false;
   int print_minutes_per_job = 120;
@@ -28,6 +31,8 @@ struct KioskConfig {
   int pipeline_threads = 2;
   std::string camera_backend = "libcamera";
   std::string camera_device;
+  std::string camera_calibration = "/etc/creatureshop/camera.yaml";  // missing: no undistort
+  std::string ui_backend = "touch";  // "touch" (touch_ui/gl) or "script" (a touch script)
   std::string state_dir = "/var/lib/creatureshop";
 };
 

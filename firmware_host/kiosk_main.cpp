@@ -2,7 +2,7 @@
 // STATUS= and WATCHDOG=1 (at half of WatchdogSec, only while its main loop is alive).
 //
 //   creatureshop-kiosk [--config FILE] [--state-dir DIR]
-//   creatureshop-kiosk --simulate --drawing D.png --annotations A.json
+//   creatureshop-kiosk --simulate [--photos DIR | --drawing D.png] [--annotations A.json]
 //                      [--touch-script FILE] [--sessions N] [--printer-peer HOST:PORT]
 //                      [--wait-print SECONDS] [--report FILE]
 //   creatureshop-kiosk --staff-list | --staff-cancel ID | --staff-reprint ID | --staff-approve ID
@@ -90,7 +90,8 @@ class Watchdog {
 void usage() {
   std::fprintf(stderr,
                "usage: creatureshop-kiosk [--config FILE] [--state-dir DIR]\n"
-               "       creatureshop-kiosk --simulate --drawing D.png --annotations A.json\n"
+               "       creatureshop-kiosk --simulate [--photos DIR | --drawing D.png]"
+               " [--annotations A.json]\n"
                "           [--touch-script FILE] [--sessions N] [--printer-peer HOST:PORT]\n"
                "           [--wait-print SECONDS] [--report FILE]\n"
                "       creatureshop-kiosk --staff-list | --staff-cancel ID [--wait SECONDS] |"
@@ -199,6 +200,10 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "creatureshop-kiosk: %s\n", problem.c_str());
   if (const char* sd_state = std::getenv("STATE_DIRECTORY")) config.state_dir = sd_state;
   if (opt.count("--state-dir")) config.state_dir = opt["--state-dir"];
+  if (opt.count("--photos")) {  // the file camera on a folder of photos
+    config.camera_backend = "file";
+    config.camera_device = opt["--photos"];
+  }
   if (opt.count("--printer-peer")) {
     config.printer_backend = "fake";
     config.printer_fake_options = opt["--printer-peer"];
@@ -230,8 +235,10 @@ int main(int argc, char** argv) {
   sd_notify(0, "READY=1\nSTATUS=ready");
 
   if (!simulate) {
-    // No camera/touch UI component exists yet: the daemon serves the print queue (restored
-    // sessions, jobs queued before a restart) and purges expired sessions.
+    // TODO(uigl): ui.backend = touch selects the touch UI (touch_ui/gl) once its factory is
+    // merged; until then the daemon serves the print queue (restored sessions, jobs queued
+    // before a restart), keeps the camera open and purges expired sessions.
+    kiosk.open_camera();
     auto last_purge = std::chrono::steady_clock::time_point{};
     while (!g_stop) {
       kiosk.heartbeat();
@@ -250,10 +257,9 @@ int main(int argc, char** argv) {
     return 0;
   }
 
-  if (!opt.count("--drawing") || !opt.count("--annotations")) {
-    usage();
-    return 2;
-  }
+  // Without --drawing the still comes from the camera (camera.backend, or --photos) through
+  // the capture pipeline; a missing camera keeps the kiosk on attract.
+  if (!opt.count("--drawing")) kiosk.open_camera();
   std::string script_text = kDefaultTouchScript, script_name = "(built-in touch script)";
   if (opt.count("--touch-script")) {
     script_name = opt["--touch-script"];
@@ -310,6 +316,8 @@ int main(int argc, char** argv) {
                                   {"message", out.message},
                                   {"screens", shown},
                                   {"script_error", ui.error()},
+                                  {"messages", ui.messages()},
+                                  {"viewfinder_frames", ui.viewfinder_frames()},
                                   {"rss_kib", rss_kib()},
                                   {"open_fds", open_fds()}});
     if (!ui.error().empty()) break;  // the rest of the script cannot mean anything now
@@ -325,6 +333,7 @@ int main(int argc, char** argv) {
                               {"state", cs::printer::to_string(j.state)},
                               {"reprint_of", j.reprint_of}});
   report["restore"] = kiosk.restore_note();
+  report["status"] = kiosk.status_line();
   if (opt.count("--report")) std::ofstream(opt["--report"]) << report.dump(2) << "\n";
   sd_notify(0, "STOPPING=1");
   return failures == 0 ? 0 : 1;

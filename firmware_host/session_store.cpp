@@ -76,6 +76,7 @@ bool save_session(const std::string& state_dir, const SessionRecord& r, std::str
                       {"updated", r.updated},
                       {"claim_code", r.claim_code},
                       {"job_id", r.job_id ? nlohmann::json(r.job_id) : nlohmann::json(nullptr)}};
+  if (r.print_height_mm > 0) j["print_height_mm"] = r.print_height_mm;
   return write_file_atomic(dir + "/autosave.json", j.dump(2) + "\n", error);
 }
 
@@ -94,6 +95,8 @@ std::optional<SessionRecord> load_session(const std::string& state_dir, const st
   r.claim_code = j.value("claim_code", "");
   if (j.contains("job_id") && j["job_id"].is_number_integer())
     r.job_id = j["job_id"].get<int64_t>();
+  if (j.contains("print_height_mm") && j["print_height_mm"].is_number())
+    r.print_height_mm = j["print_height_mm"].get<double>();
   return r;
 }
 

@@ -17,7 +17,8 @@ struct SessionRecord {
   SessionState state = SessionState::kAttract;
   int64_t created = 0, updated = 0;
   std::string claim_code;
-  int64_t job_id = 0;  // 0 = no print job yet
+  int64_t job_id = 0;          // 0 = no print job yet
+  double print_height_mm = 0;  // the height the model was built at (build volume), 0 = none
 };
 
 std::string new_session_id();  // 32 lowercase hex digits, 128 random bits

@@ -4,6 +4,7 @@
 #include <cstdlib>
 #include <sstream>
 #include <thread>
+#include <utility>
 
 namespace cs::kiosk {
 
@@ -83,6 +84,27 @@ std::optional<std::vector<TouchEvent>> parse_touch_script(const std::string& tex
       if (!state) return bad("unknown state `" + w[2] + "`");
       e.kind = kind == "wait" ? TouchEvent::kWait : TouchEvent::kExpect;
       e.state = *state;
+    } else if (kind == "pin") {
+      // The staff gesture, the digits typed on the PIN pad and its OK, as one event.
+      if (args != 1 || w[2].size() > 16 ||
+          w[2].find_first_not_of("0123456789") != std::string::npos)
+        return bad("pin needs the digits typed (0-9, at most 16)");
+      e.kind = TouchEvent::kPin;
+      e.pin = w[2];
+    } else if (kind == "staff") {
+      using Verb = StaffCommand::Verb;
+      e.kind = TouchEvent::kStaff;
+      const std::string verb = args >= 1 ? w[2] : "";
+      if (verb == "exit" && args == 1) {
+        e.staff.verb = Verb::kExit;
+      } else if ((verb == "cancel" || verb == "reprint" || verb == "approve") && args == 2 &&
+                 parse_int(w[3], 1, int64_t{1} << 53, &e.staff.job_id)) {
+        e.staff.verb = verb == "cancel"    ? Verb::kCancel
+                       : verb == "reprint" ? Verb::kReprint
+                                           : Verb::kApprove;
+      } else {
+        return bad("staff needs `exit`, or `cancel`, `reprint` or `approve` and a job id");
+      }
     } else {
       return bad("unknown event `" + kind + "`");
     }
@@ -101,6 +123,8 @@ void ScriptedUi::rewind() {
   start_ = std::chrono::steady_clock::now();
   wait_since_.reset();
   shown_.clear();
+  messages_.clear();
+  viewfinder_frames_ = 0;
   error_.clear();
   for (auto& f : fingers_) f = {};
 }
@@ -108,7 +132,20 @@ void ScriptedUi::rewind() {
 void ScriptedUi::show(SessionState state, const std::string& message) {
   state_ = state;
   shown_.push_back(state);
-  if (!message.empty()) last_message_ = message;
+  if (!message.empty()) {
+    last_message_ = message;
+    messages_.push_back(message);
+  }
+}
+
+void ScriptedUi::show_viewfinder(const cv::Mat& frame_bgr) {
+  if (!frame_bgr.empty()) ++viewfinder_frames_;
+}
+
+std::string ScriptedUi::take_pin() { return std::exchange(pin_, std::string()); }
+
+StaffCommand ScriptedUi::take_staff_command() {
+  return std::exchange(staff_command_, StaffCommand{});
 }
 
 UiAction ScriptedUi::fail(const TouchEvent& event, const std::string& what) {
@@ -152,6 +189,14 @@ UiAction ScriptedUi::next_action(std::chrono::milliseconds timeout) {
       case TouchEvent::kPress:
         ++next_;
         return e.action;
+      case TouchEvent::kPin:
+        ++next_;
+        pin_ = e.pin;
+        return UiAction::kStaffPin;
+      case TouchEvent::kStaff:
+        ++next_;
+        staff_command_ = e.staff;
+        return UiAction::kStaffCommand;
       case TouchEvent::kDown:
         fingers_[e.finger] = {true, e.x, e.y, e.x, e.y};
         ++next_;

@@ -2,6 +2,7 @@
 // actions, replayed through a SessionUi so that a whole session runs without a screen.
 #pragma once
 
+#include <atomic>
 #include <chrono>
 #include <optional>
 #include <string>
@@ -12,12 +13,14 @@
 namespace cs::kiosk {
 
 struct TouchEvent {
-  enum Kind { kDown, kMove, kUp, kTap, kPress, kWait, kExpect };
+  enum Kind { kDown, kMove, kUp, kTap, kPress, kWait, kExpect, kPin, kStaff };
   int64_t t_ms = 0;  // from the start of the script
   Kind kind = kTap;
   int finger = 0, x = 0, y = 0;                 // down/move/up/tap
   UiAction action = UiAction::kNone;            // press
   SessionState state = SessionState::kAttract;  // wait/expect
+  std::string pin;                              // pin: the digits typed on the PIN pad
+  StaffCommand staff;                           // staff
   int line = 0;
 };
 
@@ -42,12 +45,19 @@ class ScriptedUi final : public SessionUi {
   void rewind();
   void show(SessionState state, const std::string& message) override;
   UiAction next_action(std::chrono::milliseconds timeout) override;
+  void show_viewfinder(const cv::Mat& frame_bgr) override;
+  std::string take_pin() override;
+  StaffCommand take_staff_command() override;
 
   bool finished() const { return next_ >= events_.size(); }
   const std::string& error() const { return error_; }
   // Every state shown since the last rewind, in order ("attract capture annotate ...").
   const std::vector<SessionState>& shown() const { return shown_; }
   const std::string& last_message() const { return last_message_; }
+  // Every non-empty message shown since the last rewind, in order.
+  const std::vector<std::string>& messages() const { return messages_; }
+  // Viewfinder frames received since the last rewind (from the camera's thread).
+  int viewfinder_frames() const { return viewfinder_frames_.load(); }
 
  private:
   UiAction fail(const TouchEvent& event, const std::string& what);
@@ -61,6 +71,10 @@ class ScriptedUi final : public SessionUi {
   SessionState state_ = SessionState::kAttract;
   std::vector<SessionState> shown_;
   std::string last_message_, error_;
+  std::vector<std::string> messages_;
+  std::atomic<int> viewfinder_frames_{0};
+  std::string pin_;
+  StaffCommand staff_command_;
   struct Finger {
     bool down = false;
     int x0 = 0, y0 = 0;  // where it touched

@@ -14,5 +14,16 @@ cs_add_test(kiosk_config_test SOURCES kiosk_config_test.cpp LIBS cs_kiosk)
 cs_add_test(kiosk_worker_test SOURCES pipeline_worker_test.cpp LIBS cs_kiosk cs_ipp_test_printer)
 cs_add_test(kiosk_store_test SOURCES session_store_test.cpp
             LIBS cs_kiosk cs_kiosk_test_util PNG::PNG PkgConfig::QRENCODE_T)
-cs_add_test(kiosk_daemon_test SOURCES kiosk_daemon_test.cpp LIBS cs_kiosk cs_kiosk_test_util)
+# Photos of a drawing on the template sheet, by the capture tests' synthetic camera.
+add_library(cs_kiosk_photo_util STATIC kiosk_photo_util.cpp)
+target_include_directories(cs_kiosk_photo_util PUBLIC ${PROJECT_SOURCE_DIR})
+pkg_check_modules(LIB3MF_T REQUIRED IMPORTED_TARGET lib3MF>=1.8)
+target_link_libraries(cs_kiosk_photo_util PUBLIC cs_capture cs_capture_testing cs_annotations
+                      PRIVATE PkgConfig::LIB3MF_T cs_warnings)
+
+cs_add_test(kiosk_print_fit_test SOURCES print_fit_test.cpp
+            LIBS cs_kiosk cs_kiosk_photo_util cs_kiosk_test_util)
+
+cs_add_test(kiosk_daemon_test SOURCES kiosk_daemon_test.cpp
+            LIBS cs_kiosk cs_kiosk_test_util cs_kiosk_photo_util)
 add_dependencies(kiosk_daemon_test creatureshop-kiosk)

@@ -14,10 +14,13 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
 #include <thread>
 
+#include "firmware_host/kiosk_config.h"
 #include "printer_link/job_queue.h"
 #include "printer_link/printer_driver.h"
+#include "tests/firmware_host/kiosk_photo_util.h"
 #include "tests/firmware_host/kiosk_test_util.h"
 #include "tests/printer_link/ipp_test_printer.h"
 
@@ -133,27 +136,45 @@ TEST_F(KioskDaemon, SimulatedSessionPrintsTheBuiltModelByteForByte) {
   EXPECT_EQ(run.output.find("drawing.png"), std::string::npos) << run.output;
 }
 
-// The product end to end: a replayed touch session, the real `creatureshop build` as the
-// pipeline worker, the fake USB printer bridged to ippeveprinter. The printer must receive
-// exactly the creature.3mf that the build wrote.
-TEST_F(KioskDaemon, TouchScriptedSessionPrintsTheRealBuildByteForByte) {
+// The product end to end: a camera photo (the pig drawing on the template sheet, tilted and
+// rotated, on a table) played by the file camera, the capture pipeline, a replayed touch
+// session, the real `creatureshop build` as the pipeline worker, the fake USB printer bridged
+// to ippeveprinter. The printer must receive exactly the creature.3mf that the build wrote.
+TEST_F(KioskDaemon, TouchScriptedSessionFromAPhotoPrintsTheRealBuildByteForByte) {
   start_printer();
+  fs::create_directories(work_ + "/photos");
+  const std::string pig = cs::testing::source_path("examples/pig/drawing.png");
+  const cv::Point offset = cs::testing::centred_on_sheet({564, 352});
+  std::string error;
+  ASSERT_TRUE(
+      cs::testing::write_template_photo(pig, work_ + "/photos/still.png", offset, 12, 14, &error))
+      << error;
+  // The rectified drawing is the whole sheet: the pig's annotations move onto it.
+  ASSERT_TRUE(cs::testing::write_annotations_on_sheet(
+      cs::testing::source_path("examples/pig/annotations.json"), work_ + "/pig_on_sheet.json",
+      offset, &error))
+      << error;
   write_conf("print.daily_cap = 0\ntimeouts.idle_s = 5\npipeline.threads = 1\npipeline.command = " +
              cs::testing::cli_binary() + "\n");
   auto run = cs::testing::run_process(
       {cs::testing::kiosk_binary(), "--config", work_ + "/kiosk.conf", "--state-dir", state_,
-       "--simulate", "--drawing", cs::testing::source_path("examples/pig/drawing.png"),
-       "--annotations", cs::testing::source_path("examples/pig/annotations.json"), "--touch-script",
-       cs::testing::kiosk_data("full_session.touch"), "--printer-peer",
+       "--simulate", "--photos", work_ + "/photos", "--annotations", work_ + "/pig_on_sheet.json",
+       "--touch-script", cs::testing::kiosk_data("full_session.touch"), "--printer-peer",
        "127.0.0.1:" + std::to_string(peer_->port()), "--wait-print", "60", "--report",
        work_ + "/report.json"},
-      180);
+      240);
   const auto r = report();
   ASSERT_TRUE(r.is_object()) << run.output;
   ASSERT_EQ(r["sessions"].size(), 1u) << run.output;
   const auto& s = r["sessions"][0];
   EXPECT_EQ(s["script_error"], "") << run.output;
-  const std::string build = state_ + "/sessions/" + s["session"].get<std::string>() + "/build";
+  const std::string dir = state_ + "/sessions/" + s["session"].get<std::string>();
+  // Capture ran: the rectified A4 sheet at 150 dpi, the photo deleted after it.
+  const cv::Mat drawing = cv::imread(dir + "/drawing.png");
+  EXPECT_EQ(drawing.size(), cv::Size(1754, 1240)) << run.output;
+  EXPECT_FALSE(fs::exists(dir + "/photo.png"));
+  EXPECT_GT(s["viewfinder_frames"].get<int>(), 0);
+  const std::string build = dir + "/build";
   ASSERT_TRUE(fs::exists(build + "/report.json")) << "the real CLI did not run\n" << run.output;
   if (!fs::exists(build + "/creature.3mf")) {
     // cli.md: an output the CLI cannot write yet is named in report.json's warnings.
@@ -207,6 +228,228 @@ TEST_F(KioskDaemon, TouchScriptsCancelAndFailWithFileAndLine) {
   ASSERT_EQ(r["sessions"].size(), 1u) << run.output;
   EXPECT_EQ(r["sessions"][0]["script_error"],
             work_ + "/s.touch:4: expected `preview`, the kiosk shows `annotate`");
+  EXPECT_TRUE(peer_->documents().empty());
+}
+
+// `args` with the touch script `text` (written to s.touch) and, when `photos` is set, the
+// file camera on that folder instead of --drawing.
+std::vector<std::string> with_script(std::vector<std::string> args, const std::string& work,
+                                     const std::string& text, const std::string& photos = "") {
+  std::ofstream(work + "/s.touch") << text;
+  args.insert(args.end(), {"--touch-script", work + "/s.touch"});
+  if (!photos.empty()) {
+    const auto d = std::find(args.begin(), args.end(), "--drawing");
+    *(d + 1) = photos;
+    *d = "--photos";
+  }
+  return args;
+}
+
+std::vector<std::string> strings(const nlohmann::json& j) {
+  return j.get<std::vector<std::string>>();
+}
+
+// No camera: a touch on attract does not start a session; the child is told, staff see why.
+TEST_F(KioskDaemon, AMissingCameraKeepsTheKioskOnAttract) {
+  start_printer();
+  auto run = cs::testing::run_process(
+      with_script(simulate_args(1), work_, "0 press touch\n50 expect attract\n100 press touch\n",
+                  work_ + "/no-such-folder"),
+      30);
+  EXPECT_EQ(run.signal, 0) << run.output;
+  EXPECT_EQ(run.exit_code, 1) << run.output;  // nothing printed
+  const auto r = report();
+  ASSERT_EQ(r["sessions"].size(), 1u) << run.output;
+  const auto& s = r["sessions"][0];
+  EXPECT_EQ(s["script_error"], "");
+  EXPECT_EQ(strings(s["screens"]), (std::vector<std::string>{"attract", "attract", "attract"}));
+  EXPECT_EQ(strings(s["messages"]),
+            (std::vector<std::string>(2, "The camera is resting: please ask staff")));
+  EXPECT_EQ(s["session"], "");  // no session folder was made
+  EXPECT_NE(r["status"].get<std::string>().find("camera: resting (no_device"), std::string::npos)
+      << r["status"];
+}
+
+// A photo without a sheet: the child stays on capture with the capture stage's instruction,
+// nothing is written as the drawing; the viewfinder ran while capture was shown.
+TEST_F(KioskDaemon, ARefusedPhotoStaysOnCaptureWithTheChildsInstruction) {
+  start_printer();
+  fs::create_directories(work_ + "/photos");
+  ASSERT_TRUE(cs::testing::write_empty_table_photo(work_ + "/photos/table.png"));
+  auto run = cs::testing::run_process(
+      with_script(simulate_args(1), work_,
+                  "0 press touch\n0 wait capture\n500 press shutter\n500 expect capture\n"
+                  "550 press cancel\n",
+                  work_ + "/photos"),
+      30);
+  EXPECT_EQ(run.exit_code, 1) << run.output;
+  const auto r = report();
+  ASSERT_EQ(r["sessions"].size(), 1u) << run.output;
+  const auto& s = r["sessions"][0];
+  EXPECT_EQ(s["script_error"], "") << run.output;
+  EXPECT_EQ(strings(s["screens"]),
+            (std::vector<std::string>{"attract", "capture", "capture", "attract"}));
+  EXPECT_EQ(strings(s["messages"]),
+            (std::vector<std::string>{"Hold your drawing under the camera"}));
+  EXPECT_GE(s["viewfinder_frames"].get<int>(), 3);  // 15 fps for half a second
+  const std::string dir = state_ + "/sessions/" + s["session"].get<std::string>();
+  EXPECT_FALSE(fs::exists(dir + "/drawing.png"));
+  EXPECT_NE(run.output.find("capture refused: no_sheet"), std::string::npos) << run.output;
+}
+
+// Staff mode through the UI: a wrong PIN is refused (the kiosk stays on attract), the right
+// one opens the staff screen, whose reprint and cancel change the queue as the --staff-*
+// commands do; a staff command on a child's screen is ignored; exit returns to attract.
+TEST_F(KioskDaemon, StaffModeThroughTheUiChecksThePinAndActsOnJobs) {
+  start_printer();
+  const std::string pin = "pin_hash = " + cs::kiosk::hash_staff_pin("4711") + "\n";
+  write_conf("print.daily_cap = 0\nstaff." + pin);
+  ASSERT_EQ(cs::testing::run_process(simulate_args(1), 60).exit_code, 0);  // job 1, done
+  write_conf("print.daily_cap = 0\nprint.staff_approval = true\nstaff." + pin);
+  auto run = cs::testing::run_process(
+      with_script(simulate_args(1), work_,
+                  "0 staff cancel 1      # not the staff screen: ignored\n"
+                  "0 pin 1234\n0 expect attract\n"
+                  "10 pin 4711\n10 wait staff\n"
+                  "20 staff reprint 1\n30 staff cancel 2\n40 staff cancel 1\n"
+                  "50 staff exit\n50 wait attract\n"),
+      30);
+  auto r = report();
+  ASSERT_EQ(r["sessions"].size(), 1u) << run.output;
+  const auto& s = r["sessions"][0];
+  EXPECT_EQ(s["script_error"], "") << run.output;
+  EXPECT_EQ(strings(s["screens"]), (std::vector<std::string>{"attract", "attract", "staff", "staff",
+                                                             "staff", "staff", "attract"}));
+  const auto messages = strings(s["messages"]);
+  ASSERT_EQ(messages.size(), 4u) << s["messages"];
+  EXPECT_EQ(messages[0], "Wrong PIN");
+  EXPECT_EQ(messages[1], "job 1 reprinted as job 2");
+  EXPECT_EQ(messages[2], "job 2 cancelled");
+  EXPECT_EQ(messages[3].rfind("job 1: ", 0), 0u) << messages[3];  // done is final
+  ASSERT_EQ(r["jobs"].size(), 2u);
+  EXPECT_EQ(r["jobs"][0]["state"], "done");
+  EXPECT_EQ(r["jobs"][1]["state"], "cancelled");
+  EXPECT_EQ(r["jobs"][1]["reprint_of"], 1);
+  EXPECT_EQ(peer_->documents().size(), 1u);  // the cancelled reprint never went out
+  // The staff gesture on a child's screen (capture) ends that session on staff exit.
+  run = cs::testing::run_process(
+      with_script(simulate_args(1), work_,
+                  "0 press touch\n0 wait capture\n10 pin 4711\n10 wait staff\n20 staff exit\n"
+                  "20 wait attract\n"),
+      30);
+  r = report();
+  ASSERT_EQ(r["sessions"].size(), 1u) << run.output;
+  EXPECT_EQ(strings(r["sessions"][0]["screens"]),
+            (std::vector<std::string>{"attract", "capture", "staff", "attract"}));
+  const std::string dir = state_ + "/sessions/" + r["sessions"][0]["session"].get<std::string>();
+  EXPECT_NE(read_file(dir + "/autosave.json").find("\"state\": \"attract\""), std::string::npos);
+}
+
+// Five wrong PINs lock staff mode for 60 s: the right PIN is refused meanwhile.
+TEST_F(KioskDaemon, WrongPinsLockStaffModeOut) {
+  start_printer();
+  write_conf("staff.pin_hash = " + cs::kiosk::hash_staff_pin("4711") + "\n");
+  std::string script;
+  for (int i = 0; i < 5; ++i)
+    script += std::to_string(i * 10) + " pin 000" + std::to_string(i) + "\n";
+  script += "60 pin 4711\n60 expect attract\n";
+  auto run = cs::testing::run_process(with_script(simulate_args(1), work_, script), 30);
+  const auto r = report();
+  ASSERT_EQ(r["sessions"].size(), 1u) << run.output;
+  const auto& s = r["sessions"][0];
+  EXPECT_EQ(s["script_error"], "") << run.output;
+  const auto messages = strings(s["messages"]);
+  ASSERT_EQ(messages.size(), 6u) << s["messages"];
+  for (int i = 0; i < 4; ++i) EXPECT_EQ(messages[i], "Wrong PIN");
+  EXPECT_EQ(messages[4], "Too many wrong PINs: staff mode is locked for 60 s");
+  EXPECT_EQ(messages[5].rfind("Too many wrong PINs: try again in ", 0), 0u) << messages[5];
+  for (const auto& screen : strings(s["screens"])) EXPECT_EQ(screen, "attract");
+}
+
+// Build volume: a model too big for the printer is rebuilt at the height that fits (the
+// configured fallback volume, as plain ippeveprinter reports none), and printed at it; one
+// that fits only below print.min_height_mm (the printer's own printer-volume-supported) is
+// refused with a message for the child and the numbers for staff.
+class KioskBuildVolume : public KioskDaemon {
+ protected:
+  void SetUp() override {
+    KioskDaemon::SetUp();
+    // A stand-in build that honours --print-height-mm: a 1.5 : 0.5 : 1 box.
+    ASSERT_TRUE(cs::testing::write_box_3mf(work_ + "/box80.3mf", 120, 40, 80));
+    ASSERT_TRUE(cs::testing::write_box_3mf(work_ + "/box66.6.3mf", 99.9, 33.3, 66.6));
+    stand_in_ = work_ + "/box-build";
+    std::ofstream(stand_in_) << "#!/bin/sh\nwhile [ $# -gt 0 ]; do\n"
+                                "  [ \"$1\" = --out ] && out=\"$2\"\n"
+                                "  [ \"$1\" = --print-height-mm ] && h=\"$2\"\n  shift\ndone\n"
+                                "echo \"$h\" >> '"
+                             << work_ << "/heights.log'\n[ -f '" << work_
+                             << "/box$h.3mf' ] || exit 3\nmkdir -p \"$out\" && cp '" << work_
+                             << "/box'\"$h\"'.3mf' \"$out/.c.tmp\" && mv \"$out/.c.tmp\" "
+                                "\"$out/creature.3mf\"\n";
+    fs::permissions(stand_in_, fs::perms::owner_all);
+  }
+};
+
+TEST_F(KioskBuildVolume, ATooBigModelIsScaledDownToFit) {
+  start_printer();
+  write_conf("print.daily_cap = 0\nprinter.build_volume_mm = 100, 100, 100\n");
+  auto run = cs::testing::run_process(
+      with_script(simulate_args(1), work_,
+                  "0 press touch\n0 wait capture\n10 press shutter\n10 wait annotate\n"
+                  "1000 press make_it\n1000 wait preview\n1010 press print\n1010 wait ticket\n"
+                  "1020 press done\n"),
+      60);
+  EXPECT_EQ(run.exit_code, 0) << run.output;
+  const auto r = report();
+  ASSERT_EQ(r["sessions"].size(), 1u) << run.output;
+  EXPECT_EQ(r["sessions"][0]["job_state"], "done") << run.output;
+  EXPECT_EQ(read_file(work_ + "/heights.log"), "80\n66.6\n");
+  const std::string dir = state_ + "/sessions/" + r["sessions"][0]["session"].get<std::string>();
+  const auto ticket = nlohmann::json::parse(read_file(dir + "/ticket.json"), nullptr, false);
+  EXPECT_DOUBLE_EQ(ticket.value("print_height_mm", 0.0), 66.6) << read_file(dir + "/ticket.json");
+  EXPECT_NE(read_file(dir + "/autosave.json").find("\"print_height_mm\": 66.6"), std::string::npos);
+  EXPECT_NE(run.output.find("scaled from 80"), std::string::npos) << run.output;
+  auto docs = peer_->documents();
+  ASSERT_EQ(docs.size(), 1u);
+  EXPECT_EQ(read_file(docs[0]), read_file(work_ + "/box66.6.3mf"));
+}
+
+TEST_F(KioskBuildVolume, AModelThatFitsOnlyBelowTheMinimumHeightIsRefused) {
+  // The 3D printer of the PWG 5100.21 tests with a 30 mm cube of a build volume.
+  std::string conf = read_file(cs::testing::source_path("tests/data/printer_link/printer_3d.conf"));
+  const auto at = conf.find("ATTR collection printer-volume-supported");
+  ASSERT_NE(at, std::string::npos);
+  conf = conf.substr(0, at) +
+         "ATTR collection printer-volume-supported {MEMBER integer x-dimension 30 MEMBER integer "
+         "y-dimension 30 MEMBER integer z-dimension 30}\n" +
+         conf.substr(conf.find('\n', at) + 1);
+  std::ofstream(work_ + "/small_3d.conf") << conf;
+  peer_ = std::make_unique<cs::testing::IppTestPrinter>("/bin/true", work_ + "/small_3d.conf");
+  ASSERT_TRUE(peer_->running()) << peer_->error();
+  // The fallback is larger: the printer's own figure wins.
+  write_conf(
+      "print.daily_cap = 0\nprint.min_height_mm = 30\nprinter.build_volume_mm = 500,500,500\n");
+  auto run = cs::testing::run_process(
+      with_script(simulate_args(1), work_,
+                  "0 press touch\n0 wait capture\n10 press shutter\n10 wait annotate\n"
+                  "1500 press make_it\n1500 expect annotate\n1510 press cancel\n"),
+      60);
+  EXPECT_EQ(run.exit_code, 1) << run.output;
+  const auto r = report();
+  ASSERT_EQ(r["sessions"].size(), 1u) << run.output;
+  const auto& s = r["sessions"][0];
+  EXPECT_EQ(s["script_error"], "") << run.output;
+  EXPECT_EQ(strings(s["screens"]), (std::vector<std::string>{"attract", "capture", "annotate",
+                                                             "build", "annotate", "attract"}));
+  EXPECT_EQ(s["message"],
+            "we could not build your creature: it is too big for our printer, please ask staff");
+  EXPECT_EQ(s["job_id"], 0);
+  EXPECT_EQ(read_file(work_ + "/heights.log"), "80\n");  // no second build below the minimum
+  const std::string status = r["status"];
+  EXPECT_NE(status.find("model 120.0 x 40.0 x 80.0 mm at 80.0 mm fits the build volume 30.0 x "
+                        "30.0 x 30.0 mm only at 20.0 mm, below print.min_height_mm 30.0"),
+            std::string::npos)
+      << status;
   EXPECT_TRUE(peer_->documents().empty());
 }
 

@@ -44,6 +44,33 @@ TEST(TouchScript, ParsesEveryEventKind) {
   EXPECT_EQ((*events)[6].kind, TouchEvent::kExpect);
 }
 
+// The staff events stand for the UI's PIN pad and staff screen: each reports its action and
+// the matching take_*() has its payload, once.
+TEST(ScriptedUi, PinAndStaffEventsReportTheirActionAndPayload) {
+  ScriptedUi ui = make_ui("0 pin 004711\n0 staff reprint 7\n0 staff approve 9\n0 staff exit\n");
+  ui.show(SessionState::kAttract, "");
+  EXPECT_EQ(ui.next_action(100ms), UiAction::kStaffPin);
+  EXPECT_EQ(ui.take_pin(), "004711");
+  EXPECT_EQ(ui.take_pin(), "");  // taken
+  EXPECT_EQ(ui.next_action(100ms), UiAction::kStaffCommand);
+  auto command = ui.take_staff_command();
+  EXPECT_EQ(command.verb, cs::kiosk::StaffCommand::Verb::kReprint);
+  EXPECT_EQ(command.job_id, 7);
+  EXPECT_EQ(ui.next_action(100ms), UiAction::kStaffCommand);
+  command = ui.take_staff_command();
+  EXPECT_EQ(command.verb, cs::kiosk::StaffCommand::Verb::kApprove);
+  EXPECT_EQ(command.job_id, 9);
+  EXPECT_EQ(ui.next_action(100ms), UiAction::kStaffCommand);
+  EXPECT_EQ(ui.take_staff_command().verb, cs::kiosk::StaffCommand::Verb::kExit);
+  EXPECT_EQ(ui.next_action(100ms), UiAction::kEnd);
+  // Messages and viewfinder frames are counted for the report.
+  ui.show(SessionState::kCapture, "Hold the page still");
+  ui.show_viewfinder(cv::Mat(4, 4, CV_8UC3, cv::Scalar::all(0)));
+  ui.show_viewfinder(cv::Mat());
+  EXPECT_EQ(ui.messages(), std::vector<std::string>{"Hold the page still"});
+  EXPECT_EQ(ui.viewfinder_frames(), 1);
+}
+
 TEST(TouchScript, MalformedLinesAreRefusedWithFileAndLine) {
   const std::pair<const char*, const char*> cases[] = {
       {"0 tap 1 2\nx tap 1 2\n", "s.touch:2: time"},
@@ -56,6 +83,12 @@ TEST(TouchScript, MalformedLinesAreRefusedWithFileAndLine) {
       {"10 tap 1 2\n5 tap 1 2\n", "s.touch:2: time goes backwards"},
       {"5\n", "s.touch:1: expected"},
       {"0 tap 1 99999999999999999999\n", "s.touch:1: tap needs"},
+      {"0 pin 12a4\n", "s.touch:1: pin needs"},
+      {"0 pin\n", "s.touch:1: pin needs"},
+      {"0 staff reprint\n", "s.touch:1: staff needs"},
+      {"0 staff exit 3\n", "s.touch:1: staff needs"},
+      {"0 staff launch 3\n", "s.touch:1: staff needs"},
+      {"0 staff cancel 0\n", "s.touch:1: staff needs"},
   };
   for (const auto& [text, want] : cases) {
     std::string error;
