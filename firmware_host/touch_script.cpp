@@ -130,6 +130,8 @@ void ScriptedUi::rewind() {
 }
 
 void ScriptedUi::show(SessionState state, const std::string& message) {
+  if (annotate_ && state == SessionState::kAnnotate && state_ != SessionState::kAnnotate)
+    annotate_->begin(view_);
   state_ = state;
   shown_.push_back(state);
   if (!message.empty()) {
@@ -140,6 +142,31 @@ void ScriptedUi::show(SessionState state, const std::string& message) {
 
 void ScriptedUi::show_viewfinder(const cv::Mat& frame_bgr) {
   if (!frame_bgr.empty()) ++viewfinder_frames_;
+}
+
+std::optional<Annotations> ScriptedUi::take_annotations() {
+  if (!annotate_) return std::nullopt;
+  return annotate_->annotations();
+}
+
+UiAction ScriptedUi::annotate_touch(const TouchEvent& e) {
+  using Phase = AnnotateInput::Phase;
+  switch (e.kind) {
+    case TouchEvent::kDown:
+      return annotate_->touch(Phase::kDown, e.finger, e.x, e.y, e.t_ms);
+    case TouchEvent::kMove:
+      return annotate_->touch(Phase::kMove, e.finger, e.x, e.y, e.t_ms);
+    case TouchEvent::kUp:
+      return annotate_->touch(Phase::kUp, e.finger, fingers_[e.finger].x, fingers_[e.finger].y,
+                              e.t_ms);
+    case TouchEvent::kTap: {  // finger 9, down and up at the point (buttons act on the down)
+      const UiAction a = annotate_->touch(Phase::kDown, 9, e.x, e.y, e.t_ms);
+      const UiAction b = annotate_->touch(Phase::kUp, 9, e.x, e.y, e.t_ms);
+      return a != UiAction::kNone ? a : b;
+    }
+    default:
+      return UiAction::kNone;
+  }
 }
 
 std::string ScriptedUi::take_pin() { return std::exchange(pin_, std::string()); }
@@ -165,6 +192,18 @@ UiAction ScriptedUi::next_action(std::chrono::milliseconds timeout) {
       return UiAction::kNone;  // the child did nothing for `timeout`
     }
     std::this_thread::sleep_until(due);
+    const bool finger_event = e.kind == TouchEvent::kDown || e.kind == TouchEvent::kMove ||
+                              e.kind == TouchEvent::kUp || e.kind == TouchEvent::kTap;
+    if (annotate_ && state_ == SessionState::kAnnotate && finger_event) {
+      const UiAction a = annotate_touch(e);
+      if (e.kind == TouchEvent::kDown) fingers_[e.finger] = {true, e.x, e.y, e.x, e.y};
+      if (e.kind == TouchEvent::kMove && fingers_[e.finger].down)
+        fingers_[e.finger].x = e.x, fingers_[e.finger].y = e.y;
+      if (e.kind == TouchEvent::kUp) fingers_[e.finger].down = false;
+      ++next_;
+      if (a != UiAction::kNone) return a;
+      continue;
+    }
     switch (e.kind) {
       case TouchEvent::kWait:
         if (state_ == e.state) {

@@ -4,6 +4,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -29,6 +30,22 @@ std::optional<std::vector<TouchEvent>> parse_touch_script(const std::string& tex
                                                           const std::string& file,
                                                           std::string* error);
 
+// What ScriptedUi does with the fingers on the annotate screen, when it has one: in
+// --simulate the touch UI's annotate controller (annotate_input.h), so that a script's strokes
+// become annotations exactly as on the kiosk's screen.
+class AnnotateInput {
+ public:
+  enum class Phase { kDown, kMove, kUp };
+  virtual ~AnnotateInput() = default;
+  // The annotate screen is shown with `view` (its drawing, the annotations to resume from).
+  virtual void begin(const SessionView& view) = 0;
+  // One finger event on it (screen px); the button it pressed (retake, make_it, cancel), or
+  // kNone.
+  virtual UiAction touch(Phase phase, int finger, int x, int y, int64_t t_ms) = 0;
+  // The annotations made since begin(); nullopt when the fingers changed nothing.
+  virtual std::optional<Annotations> annotations() = 0;
+};
+
 // Replays a script as the UI. Each session replays the script from its start (rewind());
 // times are honoured in real time. `wait STATE` waits up to `wait_timeout` for the daemon to
 // show STATE; `expect STATE` fails unless it shows STATE now. A failure ends the replay with
@@ -41,11 +58,15 @@ class ScriptedUi final : public SessionUi {
     int tap_slop_px = 24;  // a down/up pair further apart than this is a swipe, not a tap
   };
   ScriptedUi(std::vector<TouchEvent> events, std::string file, Options options);
+  // From now on the fingers on the annotate screen go to `input` (buttons included).
+  void set_annotate_input(std::unique_ptr<AnnotateInput> input) { annotate_ = std::move(input); }
 
   void rewind();
   void show(SessionState state, const std::string& message) override;
   UiAction next_action(std::chrono::milliseconds timeout) override;
+  void set_view(const SessionView& view) override { view_ = view; }
   void show_viewfinder(const cv::Mat& frame_bgr) override;
+  std::optional<Annotations> take_annotations() override;
   std::string take_pin() override;
   StaffCommand take_staff_command() override;
 
@@ -61,6 +82,8 @@ class ScriptedUi final : public SessionUi {
 
  private:
   UiAction fail(const TouchEvent& event, const std::string& what);
+  // A finger event on the annotate screen through annotate_; kNone if it pressed nothing.
+  UiAction annotate_touch(const TouchEvent& event);
 
   std::vector<TouchEvent> events_;
   std::string file_;
@@ -75,6 +98,8 @@ class ScriptedUi final : public SessionUi {
   std::atomic<int> viewfinder_frames_{0};
   std::string pin_;
   StaffCommand staff_command_;
+  SessionView view_;
+  std::unique_ptr<AnnotateInput> annotate_;
   struct Finger {
     bool down = false;
     int x0 = 0, y0 = 0;  // where it touched

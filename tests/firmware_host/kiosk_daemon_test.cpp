@@ -383,7 +383,7 @@ class KioskBuildVolume : public KioskDaemon {
                                 "  [ \"$1\" = --print-height-mm ] && h=\"$2\"\n  shift\ndone\n"
                                 "echo \"$h\" >> '"
                              << work_ << "/heights.log'\n[ -f '" << work_
-                             << "/box$h.3mf' ] || exit 3\nmkdir -p \"$out\" && cp '" << work_
+                             << "/box'\"$h\".3mf ] || exit 3\nmkdir -p \"$out\" && cp '" << work_
                              << "/box'\"$h\"'.3mf' \"$out/.c.tmp\" && mv \"$out/.c.tmp\" "
                                 "\"$out/creature.3mf\"\n";
     fs::permissions(stand_in_, fs::perms::owner_all);
@@ -392,7 +392,7 @@ class KioskBuildVolume : public KioskDaemon {
 
 TEST_F(KioskBuildVolume, ATooBigModelIsScaledDownToFit) {
   start_printer();
-  write_conf("print.daily_cap = 0\nprinter.build_volume_mm = 100, 100, 100\n");
+  write_conf("print.daily_cap = 0\ntimeouts.idle_s = 5\nprinter.build_volume_mm = 100, 100, 100\n");
   auto run = cs::testing::run_process(
       with_script(simulate_args(1), work_,
                   "0 press touch\n0 wait capture\n10 press shutter\n10 wait annotate\n"
