@@ -24,6 +24,12 @@ target_link_libraries(cs_kiosk PUBLIC cs_printer_link cs_annotations cs_camera c
                       nlohmann_json::nlohmann_json
                       PRIVATE PNG::PNG PkgConfig::QRENCODE PkgConfig::LIB3MF_KIOSK cs_warnings)
 
+# --simulate replays a script's fingers on the annotate screen through the touch UI's annotate
+# controller (touch_ui/, cs_touch_ui_core).
+add_library(cs_kiosk_touch STATIC annotate_input.cpp)
+target_link_libraries(cs_kiosk_touch PUBLIC cs_kiosk cs_touch_ui_core PRIVATE cs_warnings)
+
 add_executable(creatureshop-kiosk kiosk_main.cpp)
-target_link_libraries(creatureshop-kiosk PRIVATE cs_kiosk PkgConfig::LIBSYSTEMD cs_warnings)
+target_link_libraries(creatureshop-kiosk PRIVATE cs_kiosk cs_kiosk_touch PkgConfig::LIBSYSTEMD
+                      cs_warnings)
 install(TARGETS creatureshop-kiosk RUNTIME DESTINATION bin)

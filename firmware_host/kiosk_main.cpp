@@ -25,6 +25,7 @@
 #include <thread>
 #include <vector>
 
+#include "firmware_host/annotate_input.h"
 #include "firmware_host/kiosk.h"
 #include "firmware_host/kiosk_config.h"
 #include "firmware_host/touch_script.h"
@@ -239,6 +240,10 @@ int main(int argc, char** argv) {
     // merged; until then the daemon serves the print queue (restored sessions, jobs queued
     // before a restart), keeps the camera open and purges expired sessions.
     kiosk.open_camera();
+    std::fprintf(stderr,
+                 "creatureshop-kiosk: ui.backend = %s: no touch UI is built into this daemon "
+                 "yet; serving the print queue (sessions run with --simulate)\n",
+                 config.ui_backend.c_str());
     auto last_purge = std::chrono::steady_clock::time_point{};
     while (!g_stop) {
       kiosk.heartbeat();
@@ -283,6 +288,8 @@ int main(int argc, char** argv) {
   // on the kiosk's terms (back to attract) before the script gives up on it.
   ui_options.wait_timeout = std::chrono::seconds(2 * config.idle_timeout_s);
   ScriptedUi ui(std::move(*events), script_name, ui_options);
+  // The script's fingers on the annotate screen go through the touch UI's controller.
+  ui.set_annotate_input(make_controller_annotate_input(config));
   SessionInputs input{opt["--drawing"], opt["--annotations"]};
   const int sessions = opt.count("--sessions") ? std::atoi(opt["--sessions"].c_str()) : 1;
   const int wait_s = opt.count("--wait-print") ? std::atoi(opt["--wait-print"].c_str()) : 60;

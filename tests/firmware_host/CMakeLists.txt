@@ -25,5 +25,5 @@ cs_add_test(kiosk_print_fit_test SOURCES print_fit_test.cpp
             LIBS cs_kiosk cs_kiosk_photo_util cs_kiosk_test_util)
 
 cs_add_test(kiosk_daemon_test SOURCES kiosk_daemon_test.cpp
-            LIBS cs_kiosk cs_kiosk_test_util cs_kiosk_photo_util)
+            LIBS cs_kiosk cs_kiosk_test_util cs_kiosk_photo_util cs_touch_ui_core)
 add_dependencies(kiosk_daemon_test creatureshop-kiosk)

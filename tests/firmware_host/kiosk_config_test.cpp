@@ -31,6 +31,34 @@ TEST(KioskConfig, DocumentedKeysAreRead) {
   EXPECT_EQ(c.ticket_timeout_s, 60);  // untouched keys keep their defaults
 }
 
+// The daemon's camera, UI and build-volume keys; bad values keep the defaults.
+TEST(KioskConfig, CameraUiAndBuildVolumeKeys) {
+  KioskConfig c;
+  auto problems = parse_kiosk_config(
+      "camera.backend = file\ncamera.device = /srv/photos\n"
+      "camera.calibration = /etc/cs/cam.yaml\nui.backend = script\n"
+      "printer.build_volume_mm = 220, 220.5,250\nprint.min_height_mm = 25\n",
+      "kiosk.conf", &c);
+  EXPECT_TRUE(problems.empty()) << problems.front();
+  EXPECT_EQ(c.camera_backend, "file");
+  EXPECT_EQ(c.camera_device, "/srv/photos");
+  EXPECT_EQ(c.camera_calibration, "/etc/cs/cam.yaml");
+  EXPECT_EQ(c.ui_backend, "script");
+  EXPECT_DOUBLE_EQ(c.printer_build_volume_mm[0], 220);
+  EXPECT_DOUBLE_EQ(c.printer_build_volume_mm[1], 220.5);
+  EXPECT_DOUBLE_EQ(c.printer_build_volume_mm[2], 250);
+  EXPECT_DOUBLE_EQ(c.print_min_height_mm, 25);
+  KioskConfig d;
+  problems = parse_kiosk_config(
+      "printer.build_volume_mm = 220,220\nprinter.build_volume_mm = 1,2,3,4\n"
+      "printer.build_volume_mm = 0,100,100\nui.backend = vr\nprint.min_height_mm = 0\n",
+      "k.conf", &d);
+  EXPECT_EQ(problems.size(), 5u);
+  EXPECT_EQ(d.printer_build_volume_mm[0], 0);  // unknown: nothing is checked
+  EXPECT_EQ(d.ui_backend, "touch");
+  EXPECT_DOUBLE_EQ(d.print_min_height_mm, 30);
+}
+
 TEST(KioskConfig, BadLinesAreReportedAndDefaultsKept) {
   KioskConfig c;
   auto problems = parse_kiosk_config(

@@ -18,11 +18,13 @@
 #include <thread>
 
 #include "firmware_host/kiosk_config.h"
+#include "pipeline/io/annotations.h"
 #include "printer_link/job_queue.h"
 #include "printer_link/printer_driver.h"
 #include "tests/firmware_host/kiosk_photo_util.h"
 #include "tests/firmware_host/kiosk_test_util.h"
 #include "tests/printer_link/ipp_test_printer.h"
+#include "touch_ui/annotate_controller.h"
 
 using namespace std::chrono_literals;
 using cs::printer::JobState;
@@ -451,6 +453,87 @@ TEST_F(KioskBuildVolume, AModelThatFitsOnlyBelowTheMinimumHeightIsRefused) {
             std::string::npos)
       << status;
   EXPECT_TRUE(peer_->documents().empty());
+}
+
+// Touch strokes become annotations: a finger traces around the drawing's blob on the annotate
+// screen and taps "make it"; the daemon writes exactly the file that uilogic's annotate
+// controller makes from the same events, and builds from it.
+TEST_F(KioskDaemon, StrokesOnTheAnnotateScreenBecomeTheAnnotationFile) {
+  start_printer();
+  const cv::Mat drawing = cv::imread(work_ + "/drawing.png");  // 600 x 424, blob in the middle
+  ASSERT_FALSE(drawing.empty());
+  cs::ui::ScreenConfig screen;  // the kiosk's defaults, 1920 x 1080 on 344 x 194 mm
+  cs::ui::AnnotateController expected(screen, drawing, drawing.cols, drawing.rows);
+  // A loop 12 px outside the blob [200, 400) x [141, 282), in image pixels, then on screen.
+  std::vector<Eigen::Vector2d> loop;
+  const double x0 = 188, x1 = 412, y0 = 129, y1 = 294;
+  for (int i = 0; i < 40; ++i) {
+    const double t = i / 10.0;  // four sides of ten steps each, clockwise
+    const int side = i / 10;
+    const double f = t - side;
+    const Eigen::Vector2d a[4] = {{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}};
+    loop.push_back(a[side] + f * (a[(side + 1) % 4] - a[side]));
+  }
+  std::string script = "0 press touch\n0 wait capture\n10 press shutter\n10 wait annotate\n";
+  int64_t t = 100;
+  auto event = [&](cs::ui::TouchPoint::Phase phase, const Eigen::Vector2d& image) {
+    const Eigen::Vector2d p = expected.viewport().to_screen(image);
+    const int x = static_cast<int>(std::lround(p.x())), y = static_cast<int>(std::lround(p.y()));
+    cs::ui::TouchPoint touch{phase, 0, static_cast<double>(x), static_cast<double>(y), t};
+    expected.handle(touch);
+    const char* name = phase == cs::ui::TouchPoint::Phase::kDown   ? "down"
+                       : phase == cs::ui::TouchPoint::Phase::kMove ? "move"
+                                                                   : "up";
+    script += std::to_string(t) + " " + name + " 0";
+    if (phase != cs::ui::TouchPoint::Phase::kUp)
+      script += " " + std::to_string(x) + " " + std::to_string(y);
+    script += "\n";
+    t += 16;
+  };
+  event(cs::ui::TouchPoint::Phase::kDown, loop[0]);
+  for (std::size_t i = 1; i < loop.size(); ++i) event(cs::ui::TouchPoint::Phase::kMove, loop[i]);
+  event(cs::ui::TouchPoint::Phase::kMove, loop[0]);
+  event(cs::ui::TouchPoint::Phase::kUp, loop[0]);
+  ASSERT_TRUE(expected.editor().valid()) << expected.view().message;
+  const std::string want = cs::write_annotations(expected.editor().annotations());
+  script += std::to_string(t + 50) + " tap 1800 1000   # make it\n" + std::to_string(t + 50) +
+            " wait preview\n" + std::to_string(t + 60) + " press print\n" + std::to_string(t + 60) +
+            " wait ticket\n" + std::to_string(t + 70) + " press done\n";
+  // No --annotations: the file can only come from the strokes.
+  auto args = with_script(simulate_args(1), work_, script);
+  const auto a = std::find(args.begin(), args.end(), "--annotations");
+  args.erase(a, a + 2);
+  auto run = cs::testing::run_process(args, 60);
+  EXPECT_EQ(run.exit_code, 0) << run.output;
+  const auto r = report();
+  ASSERT_EQ(r["sessions"].size(), 1u) << run.output;
+  const auto& s = r["sessions"][0];
+  EXPECT_EQ(s["script_error"], "") << run.output;
+  EXPECT_EQ(s["job_state"], "done") << run.output;
+  const std::string dir = state_ + "/sessions/" + s["session"].get<std::string>();
+  const std::string got = read_file(dir + "/annotations.json");
+  EXPECT_EQ(got, want);
+  // And it is the blob's outline: one part, its outline within the traced loop, snapped
+  // onto the blob's edges.
+  cs::AnnotationLoadOptions options;
+  options.drawing_size = Eigen::Vector2i(drawing.cols, drawing.rows);
+  const auto parsed = cs::parse_annotations(got, options);
+  ASSERT_TRUE(parsed.ok()) << got;
+  ASSERT_EQ(parsed.annotations->parts.size(), 1u);
+  double lo_x = 1e9, hi_x = -1e9, lo_y = 1e9, hi_y = -1e9;
+  for (const auto& p : parsed.annotations->parts[0].outline) {
+    lo_x = std::min(lo_x, p.x()), hi_x = std::max(hi_x, p.x());
+    lo_y = std::min(lo_y, p.y()), hi_y = std::max(hi_y, p.y());
+  }
+  // Traced 12 px outside; snapped to within 4 px of the blob's edges.
+  EXPECT_NEAR(lo_x, 200, 4);
+  EXPECT_NEAR(hi_x, 399, 4);
+  EXPECT_NEAR(lo_y, 141, 4);
+  EXPECT_NEAR(hi_y, 281, 4);
+  std::printf(
+      "strokes -> outline of %zu points, bbox [%.1f, %.1f] x [%.1f, %.1f] (blob [200, "
+      "400) x [141, 282))\n",
+      parsed.annotations->parts[0].outline.size(), lo_x, hi_x, lo_y, hi_y);
 }
 
 TEST_F(KioskDaemon, StaffListAndReprintFromTheCommandLine) {
