@@ -18,24 +18,16 @@ class ControllerAnnotateInput final : public AnnotateInput {
     screen_.height_mm = config.screen_height_mm;
   }
 
+  // The controller (and its outline snapper, which analyses the drawing) is made at the
+  // first finger on the screen: a script that only presses buttons costs nothing here.
   void begin(const SessionView& view) override {
     controller_.reset();
+    view_ = view;
     changed_ = false;
-    if (view.drawing.empty()) return;
-    const cv::Mat drawing = cv::imread(view.drawing.string(), cv::IMREAD_COLOR);
-    if (drawing.empty()) return;
-    std::optional<Annotations> initial;
-    if (!view.annotations.empty()) {
-      AnnotationLoadOptions options;
-      options.drawing_size = Eigen::Vector2i(drawing.cols, drawing.rows);
-      AnnotationLoadResult loaded = load_annotations(view.annotations, options);
-      if (loaded.ok()) initial = std::move(loaded.annotations);
-    }
-    controller_ = std::make_unique<ui::AnnotateController>(screen_, drawing, drawing.cols,
-                                                           drawing.rows, initial);
   }
 
   UiAction touch(Phase phase, int finger, int x, int y, int64_t t_ms) override {
+    if (!controller_) make_controller();
     if (!controller_) return UiAction::kNone;
     ui::TouchPoint p;
     p.phase = phase == Phase::kDown   ? ui::TouchPoint::Phase::kDown
@@ -63,7 +55,23 @@ class ControllerAnnotateInput final : public AnnotateInput {
   }
 
  private:
+  void make_controller() {
+    if (view_.drawing.empty()) return;
+    const cv::Mat drawing = cv::imread(view_.drawing.string(), cv::IMREAD_COLOR);
+    if (drawing.empty()) return;
+    std::optional<Annotations> initial;
+    if (!view_.annotations.empty()) {
+      AnnotationLoadOptions options;
+      options.drawing_size = Eigen::Vector2i(drawing.cols, drawing.rows);
+      AnnotationLoadResult loaded = load_annotations(view_.annotations, options);
+      if (loaded.ok()) initial = std::move(loaded.annotations);
+    }
+    controller_ = std::make_unique<ui::AnnotateController>(screen_, drawing, drawing.cols,
+                                                           drawing.rows, initial);
+  }
+
   ui::ScreenConfig screen_;
+  SessionView view_;
   std::unique_ptr<ui::AnnotateController> controller_;
   bool changed_ = false;
 };

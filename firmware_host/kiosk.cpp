@@ -603,7 +603,7 @@ SessionView Kiosk::view_of(const SessionRecord* record, SessionState state) cons
   auto existing = [&](const std::string& path) {
     return fs::exists(path, ec) ? fs::absolute(path, ec) : fs::path();
   };
-  if (record && !record->id.empty()) {
+  if (record && !record->id.empty() && state != SessionState::kAttract) {
     const std::string dir = session_dir(config_.state_dir, record->id);
     v.session_id = record->id;
     v.session_dir = fs::absolute(dir, ec);

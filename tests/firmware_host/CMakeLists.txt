@@ -21,6 +21,8 @@ pkg_check_modules(LIB3MF_T REQUIRED IMPORTED_TARGET lib3MF>=1.8)
 target_link_libraries(cs_kiosk_photo_util PUBLIC cs_capture cs_capture_testing cs_annotations
                       PRIVATE PkgConfig::LIB3MF_T cs_warnings)
 
+cs_add_test(kiosk_session_test SOURCES kiosk_session_test.cpp
+            LIBS cs_kiosk cs_kiosk_test_util)
 cs_add_test(kiosk_print_fit_test SOURCES print_fit_test.cpp
             LIBS cs_kiosk cs_kiosk_photo_util cs_kiosk_test_util)
 

@@ -1,0 +1,137 @@
+// The Kiosk class in process, driven by a fake SessionUi: what it hands the UI (SessionView
+// on every screen change) and what it takes from it (annotations made on screen, checked
+// against the drawing before anything is built).
+#include <gtest/gtest.h>
+
+#include <deque>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+
+#include "firmware_host/kiosk.h"
+#include "pipeline/io/annotations.h"
+#include "tests/firmware_host/kiosk_test_util.h"
+#include "tests/printer_link/ipp_test_printer.h"
+
+namespace cs::kiosk {
+namespace {
+
+namespace fs = std::filesystem;
+
+class FakeUi final : public SessionUi {
+ public:
+  std::deque<UiAction> actions;
+  std::vector<std::pair<SessionState, std::string>> shown;
+  std::vector<SessionView> views;  // the view in force at each show()
+  std::optional<Annotations> annotations;
+  int views_set = 0;
+
+  void show(SessionState state, const std::string& message) override {
+    shown.emplace_back(state, message);
+    views.push_back(view_);
+  }
+  UiAction next_action(std::chrono::milliseconds) override {
+    if (actions.empty()) return UiAction::kEnd;
+    const UiAction a = actions.front();
+    actions.pop_front();
+    return a;
+  }
+  void set_view(const SessionView& view) override {
+    view_ = view;
+    ++views_set;
+  }
+  std::optional<Annotations> take_annotations() override { return annotations; }
+
+ private:
+  SessionView view_;
+};
+
+class KioskSession : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    work_ = cs::testing::make_temp_dir("kiosk-session");
+    ASSERT_TRUE(cs::testing::write_test_drawing(work_ + "/drawing.png", 600, 424));
+    const std::string stand_in = work_ + "/stand-in";
+    std::ofstream(stand_in) << "#!/bin/sh\nwhile [ $# -gt 0 ]; do [ \"$1\" = --out ] && "
+                               "out=\"$2\"; shift; done\nmkdir -p \"$out\" && cp '"
+                            << cs::testing::kiosk_data("cube.3mf") << "' \"$out/creature.3mf\"\n";
+    fs::permissions(stand_in, fs::perms::owner_all);
+    config_.state_dir = work_ + "/state";
+    config_.pipeline_command = stand_in;
+    config_.printer_backend = "fake";  // no printer behind it: jobs wait, queued
+    config_.print_daily_cap = 0;
+  }
+  void TearDown() override { cs::testing::remove_tree(work_); }
+
+  // A rectangle part on the 600 x 424 drawing.
+  static Annotations rectangle(int width, int height) {
+    Annotations a;
+    a.width = width;
+    a.height = height;
+    PartAnnotation body;
+    body.name = "body";
+    body.outline = {Point2(200, 140), Point2(400, 140), Point2(400, 280), Point2(200, 280)};
+    a.parts.push_back(body);
+    return a;
+  }
+
+  std::string work_;
+  KioskConfig config_;
+};
+
+TEST_F(KioskSession, AnnotationsThatDoNotFitTheDrawingKeepTheChildOnAnnotate) {
+  Kiosk kiosk(config_);
+  std::string error;
+  ASSERT_TRUE(kiosk.start(&error)) << error;
+  FakeUi ui;
+  ui.annotations = rectangle(1754, 1240);  // made for another drawing's size
+  ui.actions = {UiAction::kTouch, UiAction::kShutter, UiAction::kMakeIt};
+  const SessionOutcome out = kiosk.run_session(ui, {work_ + "/drawing.png", ""});
+  kiosk.stop();
+  ASSERT_EQ(ui.shown.size(), 5u);
+  EXPECT_EQ(ui.shown[2].first, SessionState::kAnnotate);
+  EXPECT_EQ(ui.shown[3].first, SessionState::kAnnotate);
+  EXPECT_EQ(ui.shown[3].second.rfind("Those marks do not make a creature yet: ", 0), 0u)
+      << ui.shown[3].second;
+  EXPECT_EQ(ui.shown[4].first, SessionState::kAttract);  // the UI ended
+  const std::string dir = config_.state_dir + "/sessions/" + out.session_id;
+  EXPECT_FALSE(fs::exists(dir + "/annotations.json"));
+  EXPECT_FALSE(fs::exists(dir + "/build"));
+}
+
+TEST_F(KioskSession, EveryScreenGetsItsViewAndTheUisAnnotationsAreBuilt) {
+  Kiosk kiosk(config_);
+  std::string error;
+  ASSERT_TRUE(kiosk.start(&error)) << error;
+  FakeUi ui;
+  ui.annotations = rectangle(600, 424);
+  ui.actions = {UiAction::kTouch, UiAction::kShutter, UiAction::kMakeIt, UiAction::kPrint,
+                UiAction::kDone};
+  const SessionOutcome out = kiosk.run_session(ui, {work_ + "/drawing.png", ""});
+  kiosk.stop();
+  EXPECT_TRUE(out.queued);
+  std::vector<SessionState> states;
+  for (const auto& s : ui.shown) states.push_back(s.first);
+  using S = SessionState;
+  EXPECT_EQ(states, (std::vector<S>{S::kAttract, S::kCapture, S::kAnnotate, S::kBuild, S::kPreview,
+                                    S::kPrint, S::kTicket, S::kAttract}));
+  EXPECT_EQ(ui.views_set, static_cast<int>(ui.shown.size()));  // set_view before every show
+  const fs::path dir = fs::absolute(config_.state_dir + "/sessions/" + out.session_id);
+  EXPECT_TRUE(ui.views[0].session_dir.empty());  // attract: no session yet
+  EXPECT_EQ(ui.views[1].session_dir, dir);
+  EXPECT_TRUE(ui.views[1].drawing.empty());  // capture: no drawing yet
+  EXPECT_EQ(ui.views[2].drawing, dir / "drawing.png");
+  EXPECT_TRUE(ui.views[2].annotations.empty());
+  EXPECT_EQ(ui.views[4].annotations, dir / "annotations.json");  // preview: resume from it
+  EXPECT_EQ(cs::testing::read_file(dir / "annotations.json"),
+            write_annotations(rectangle(600, 424)));
+  const SessionView& ticket = ui.views[6];
+  EXPECT_EQ(ticket.claim_code, out.claim_code);
+  EXPECT_EQ(ticket.ticket_qr, dir / "ticket_qr.png");
+  EXPECT_TRUE(std::regex_match(ticket.ready_time, std::regex("[0-2][0-9]:[0-5][0-9]")))
+      << ticket.ready_time;
+  EXPECT_TRUE(ui.views[7].session_dir.empty());  // attract after done: the session ended
+}
+
+}  // namespace
+}  // namespace cs::kiosk
