@@ -9,6 +9,7 @@
 #include <regex>
 
 #include "firmware_host/kiosk.h"
+#include "firmware_host/kiosk_config.h"
 #include "pipeline/io/annotations.h"
 #include "tests/firmware_host/kiosk_test_util.h"
 #include "tests/printer_link/ipp_test_printer.h"
@@ -41,6 +42,14 @@ class FakeUi final : public SessionUi {
     ++views_set;
   }
   std::optional<Annotations> take_annotations() override { return annotations; }
+  std::string take_pin() override { return pin; }
+  StaffCommand take_staff_command() override {
+    StaffCommand c = commands.front();
+    commands.pop_front();
+    return c;
+  }
+  std::string pin;
+  std::deque<StaffCommand> commands;
 
  private:
   SessionView view_;
@@ -131,6 +140,35 @@ TEST_F(KioskSession, EveryScreenGetsItsViewAndTheUisAnnotationsAreBuilt) {
   EXPECT_TRUE(std::regex_match(ticket.ready_time, std::regex("[0-2][0-9]:[0-5][0-9]")))
       << ticket.ready_time;
   EXPECT_TRUE(ui.views[7].session_dir.empty());  // attract after done: the session ended
+}
+
+// The staff screen's view lists the jobs, newest first, and follows a command's effect.
+TEST_F(KioskSession, TheStaffScreenListsTheJobsNewestFirst) {
+  config_.staff_pin_hash = hash_staff_pin("4711");
+  Kiosk kiosk(config_);
+  std::string error;
+  ASSERT_TRUE(kiosk.start(&error)) << error;
+  FakeUi child;
+  child.annotations = rectangle(600, 424);
+  child.actions = {UiAction::kTouch, UiAction::kShutter, UiAction::kMakeIt, UiAction::kPrint,
+                   UiAction::kDone};
+  const SessionOutcome out = kiosk.run_session(child, {work_ + "/drawing.png", ""});
+  ASSERT_TRUE(out.queued);  // no printer behind the fake backend: the job waits
+  FakeUi staff;
+  staff.pin = "4711";
+  staff.actions = {UiAction::kStaffPin, UiAction::kStaffCommand, UiAction::kStaffCommand};
+  staff.commands = {{StaffCommand::Verb::kReprint, out.job_id}, {StaffCommand::Verb::kExit, 0}};
+  kiosk.run_session(staff, {work_ + "/drawing.png", ""});
+  kiosk.stop();
+  ASSERT_GE(staff.shown.size(), 3u);
+  EXPECT_EQ(staff.shown[1].first, SessionState::kStaff);
+  const std::string code = out.claim_code;
+  EXPECT_EQ(staff.views[1].staff_jobs, (std::vector<std::string>{"1 " + code + " queued"}));
+  EXPECT_EQ(staff.shown[2].first, SessionState::kStaff);
+  // Reprinting a job that is still queued is refused by the queue's rules; the line says so.
+  EXPECT_EQ(staff.shown[2].second, "job 1: job is still active; cancel it first");
+  EXPECT_EQ(staff.views[2].staff_jobs, staff.views[1].staff_jobs);  // nothing changed
+  EXPECT_EQ(staff.shown.back().first, SessionState::kAttract);
 }
 
 }  // namespace
