@@ -18,6 +18,7 @@
 #include <thread>
 
 #include "firmware_host/kiosk_config.h"
+#include "pipeline/capture/camera_calibration.h"
 #include "pipeline/io/annotations.h"
 #include "printer_link/job_queue.h"
 #include "printer_link/printer_driver.h"
@@ -278,6 +279,14 @@ TEST_F(KioskDaemon, ARefusedPhotoStaysOnCaptureWithTheChildsInstruction) {
   start_printer();
   fs::create_directories(work_ + "/photos");
   ASSERT_TRUE(cs::testing::write_empty_table_photo(work_ + "/photos/table.png"));
+  // The kiosk's calibration (camera.calibration) is loaded with the camera.
+  cs::capture::CameraCalibration calibration;
+  calibration.image_size = cv::Size(1600, 1200);
+  calibration.camera_matrix = (cv::Mat_<double>(3, 3) << 1400, 0, 800, 0, 1400, 600, 0, 0, 1);
+  calibration.dist_coeffs = cv::Mat::zeros(1, 5, CV_64F);
+  calibration.views = 6;
+  ASSERT_TRUE(cs::capture::save_calibration(work_ + "/camera.yaml", calibration));
+  write_conf("camera.calibration = " + work_ + "/camera.yaml\n");
   auto run = cs::testing::run_process(
       with_script(simulate_args(1), work_,
                   "0 press touch\n0 wait capture\n500 press shutter\n500 expect capture\n"
@@ -297,6 +306,8 @@ TEST_F(KioskDaemon, ARefusedPhotoStaysOnCaptureWithTheChildsInstruction) {
   const std::string dir = state_ + "/sessions/" + s["session"].get<std::string>();
   EXPECT_FALSE(fs::exists(dir + "/drawing.png"));
   EXPECT_NE(run.output.find("capture refused: no_sheet"), std::string::npos) << run.output;
+  EXPECT_NE(r["status"].get<std::string>().find("camera: file open, calibrated"), std::string::npos)
+      << r["status"];
 }
 
 // Staff mode through the UI: a wrong PIN is refused (the kiosk stays on attract), the right
