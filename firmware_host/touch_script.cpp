@@ -89,11 +89,13 @@ std::optional<std::vector<TouchEvent>> parse_touch_script(const std::string& tex
       if (args != 1 || w[2].size() > 16 ||
           w[2].find_first_not_of("0123456789") != std::string::npos)
         return bad("pin needs the digits typed (0-9, at most 16)");
-      e.kind = TouchEvent::kPin;
+      e.kind = TouchEvent::kPress;
+      e.action = UiAction::kStaffPin;
       e.pin = w[2];
     } else if (kind == "staff") {
       using Verb = StaffCommand::Verb;
-      e.kind = TouchEvent::kStaff;
+      e.kind = TouchEvent::kPress;
+      e.action = UiAction::kStaffCommand;
       const std::string verb = args >= 1 ? w[2] : "";
       if (verb == "exit" && args == 1) {
         e.staff.verb = Verb::kExit;
@@ -227,15 +229,9 @@ UiAction ScriptedUi::next_action(std::chrono::milliseconds timeout) {
         continue;
       case TouchEvent::kPress:
         ++next_;
+        if (e.action == UiAction::kStaffPin) pin_ = e.pin;
+        if (e.action == UiAction::kStaffCommand) staff_command_ = e.staff;
         return e.action;
-      case TouchEvent::kPin:
-        ++next_;
-        pin_ = e.pin;
-        return UiAction::kStaffPin;
-      case TouchEvent::kStaff:
-        ++next_;
-        staff_command_ = e.staff;
-        return UiAction::kStaffCommand;
       case TouchEvent::kDown:
         fingers_[e.finger] = {true, e.x, e.y, e.x, e.y};
         ++next_;

@@ -14,14 +14,15 @@
 namespace cs::kiosk {
 
 struct TouchEvent {
-  enum Kind { kDown, kMove, kUp, kTap, kPress, kWait, kExpect, kPin, kStaff };
+  // `pin` and `staff` lines are presses of kStaffPin / kStaffCommand with a payload.
+  enum Kind { kDown, kMove, kUp, kTap, kPress, kWait, kExpect };
   int64_t t_ms = 0;  // from the start of the script
   Kind kind = kTap;
   int finger = 0, x = 0, y = 0;                 // down/move/up/tap
   UiAction action = UiAction::kNone;            // press
   SessionState state = SessionState::kAttract;  // wait/expect
-  std::string pin;                              // pin: the digits typed on the PIN pad
-  StaffCommand staff;                           // staff
+  std::string pin;                              // press kStaffPin: the digits typed
+  StaffCommand staff;                           // press kStaffCommand: the command
   int line = 0;
 };
 
