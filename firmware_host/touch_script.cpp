@@ -4,6 +4,7 @@
 #include <cstdlib>
 #include <sstream>
 #include <thread>
+#include <utility>
 
 namespace cs::kiosk {
 
@@ -83,6 +84,29 @@ std::optional<std::vector<TouchEvent>> parse_touch_script(const std::string& tex
       if (!state) return bad("unknown state `" + w[2] + "`");
       e.kind = kind == "wait" ? TouchEvent::kWait : TouchEvent::kExpect;
       e.state = *state;
+    } else if (kind == "pin") {
+      // The staff gesture, the digits typed on the PIN pad and its OK, as one event.
+      if (args != 1 || w[2].size() > 16 ||
+          w[2].find_first_not_of("0123456789") != std::string::npos)
+        return bad("pin needs the digits typed (0-9, at most 16)");
+      e.kind = TouchEvent::kPress;
+      e.action = UiAction::kStaffPin;
+      e.pin = w[2];
+    } else if (kind == "staff") {
+      using Verb = StaffCommand::Verb;
+      e.kind = TouchEvent::kPress;
+      e.action = UiAction::kStaffCommand;
+      const std::string verb = args >= 1 ? w[2] : "";
+      if (verb == "exit" && args == 1) {
+        e.staff.verb = Verb::kExit;
+      } else if ((verb == "cancel" || verb == "reprint" || verb == "approve") && args == 2 &&
+                 parse_int(w[3], 1, int64_t{1} << 53, &e.staff.job_id)) {
+        e.staff.verb = verb == "cancel"    ? Verb::kCancel
+                       : verb == "reprint" ? Verb::kReprint
+                                           : Verb::kApprove;
+      } else {
+        return bad("staff needs `exit`, or `cancel`, `reprint` or `approve` and a job id");
+      }
     } else {
       return bad("unknown event `" + kind + "`");
     }
@@ -101,14 +125,56 @@ void ScriptedUi::rewind() {
   start_ = std::chrono::steady_clock::now();
   wait_since_.reset();
   shown_.clear();
+  messages_.clear();
+  viewfinder_frames_ = 0;
   error_.clear();
   for (auto& f : fingers_) f = {};
 }
 
 void ScriptedUi::show(SessionState state, const std::string& message) {
+  if (annotate_ && state == SessionState::kAnnotate && state_ != SessionState::kAnnotate)
+    annotate_->begin(view_);
   state_ = state;
   shown_.push_back(state);
-  if (!message.empty()) last_message_ = message;
+  if (!message.empty()) {
+    last_message_ = message;
+    messages_.push_back(message);
+  }
+}
+
+void ScriptedUi::show_viewfinder(const cv::Mat& frame_bgr) {
+  if (!frame_bgr.empty()) ++viewfinder_frames_;
+}
+
+std::optional<Annotations> ScriptedUi::take_annotations() {
+  if (!annotate_) return std::nullopt;
+  return annotate_->annotations();
+}
+
+UiAction ScriptedUi::annotate_touch(const TouchEvent& e) {
+  using Phase = AnnotateInput::Phase;
+  switch (e.kind) {
+    case TouchEvent::kDown:
+      return annotate_->touch(Phase::kDown, e.finger, e.x, e.y, e.t_ms);
+    case TouchEvent::kMove:
+      return annotate_->touch(Phase::kMove, e.finger, e.x, e.y, e.t_ms);
+    case TouchEvent::kUp:
+      return annotate_->touch(Phase::kUp, e.finger, fingers_[e.finger].x, fingers_[e.finger].y,
+                              e.t_ms);
+    case TouchEvent::kTap: {  // finger 9, down and up at the point (buttons act on the down)
+      const UiAction a = annotate_->touch(Phase::kDown, 9, e.x, e.y, e.t_ms);
+      const UiAction b = annotate_->touch(Phase::kUp, 9, e.x, e.y, e.t_ms);
+      return a != UiAction::kNone ? a : b;
+    }
+    default:
+      return UiAction::kNone;
+  }
+}
+
+std::string ScriptedUi::take_pin() { return std::exchange(pin_, std::string()); }
+
+StaffCommand ScriptedUi::take_staff_command() {
+  return std::exchange(staff_command_, StaffCommand{});
 }
 
 UiAction ScriptedUi::fail(const TouchEvent& event, const std::string& what) {
@@ -128,6 +194,18 @@ UiAction ScriptedUi::next_action(std::chrono::milliseconds timeout) {
       return UiAction::kNone;  // the child did nothing for `timeout`
     }
     std::this_thread::sleep_until(due);
+    const bool finger_event = e.kind == TouchEvent::kDown || e.kind == TouchEvent::kMove ||
+                              e.kind == TouchEvent::kUp || e.kind == TouchEvent::kTap;
+    if (annotate_ && state_ == SessionState::kAnnotate && finger_event) {
+      const UiAction a = annotate_touch(e);
+      if (e.kind == TouchEvent::kDown) fingers_[e.finger] = {true, e.x, e.y, e.x, e.y};
+      if (e.kind == TouchEvent::kMove && fingers_[e.finger].down)
+        fingers_[e.finger].x = e.x, fingers_[e.finger].y = e.y;
+      if (e.kind == TouchEvent::kUp) fingers_[e.finger].down = false;
+      ++next_;
+      if (a != UiAction::kNone) return a;
+      continue;
+    }
     switch (e.kind) {
       case TouchEvent::kWait:
         if (state_ == e.state) {
@@ -151,6 +229,8 @@ UiAction ScriptedUi::next_action(std::chrono::milliseconds timeout) {
         continue;
       case TouchEvent::kPress:
         ++next_;
+        if (e.action == UiAction::kStaffPin) pin_ = e.pin;
+        if (e.action == UiAction::kStaffCommand) staff_command_ = e.staff;
         return e.action;
       case TouchEvent::kDown:
         fingers_[e.finger] = {true, e.x, e.y, e.x, e.y};
