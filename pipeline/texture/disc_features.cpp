@@ -127,7 +127,8 @@ void disc_features(const SurfaceTexture& texture, const std::vector<SurfacePoint
                    const DiscSampling& sampling, double radius, double texels_per_unit,
                    float* out) {
   const int n = sampling.angles, m = sampling.radii;
-  std::vector<Eigen::Vector3f> lab(samples.size(), Eigen::Vector3f::Zero());
+  thread_local std::vector<Eigen::Vector3f> lab;
+  lab.assign(samples.size(), Eigen::Vector3f::Zero());
   for (size_t i = 0; i < samples.size(); ++i)
     if (samples[i].face >= 0) lab[i] = texture.colour(samples[i]);
   const float dr = static_cast<float>(radius / m);
@@ -135,47 +136,85 @@ void disc_features(const SurfaceTexture& texture, const std::vector<SurfacePoint
   const float per_texel = static_cast<float>(1.0 / texels_per_unit) * sampling.gradient_weight;
   auto L = [&](int j, int k) { return lab[static_cast<size_t>(((j + n) % n) * m + k)][0]; };
   for (int j = 0; j < n; ++j) {
+    float* block = out + static_cast<size_t>(j) * m * kDiscChannels;
     for (int k = 0; k < m; ++k) {
       const size_t i = static_cast<size_t>(j * m + k);
-      float* f = out + i * 5;
       if (samples[i].face < 0) {
-        std::fill(f, f + 5, 0.0f);
+        for (int c = 0; c < kDiscChannels; ++c) block[c * m + k] = 0.0f;
         continue;
       }
-      f[0] = lab[i][0];
-      f[1] = lab[i][1];
-      f[2] = lab[i][2];
+      block[0 * m + k] = lab[i][0];
+      block[1 * m + k] = lab[i][1];
+      block[2 * m + k] = lab[i][2];
       const int k0 = std::max(k - 1, 0), k1 = std::min(k + 1, m - 1);
       const float radial = (L(j, k1) - L(j, k0)) / (dr * static_cast<float>(k1 - k0));
       const float r = dr * static_cast<float>(k + 1);
       const float tangential = (L(j + 1, k) - L(j - 1, k)) / (2.0f * r * dtheta);
-      f[3] = radial * per_texel;
-      f[4] = tangential * per_texel;
+      block[3 * m + k] = radial * per_texel;
+      block[4 * m + k] = tangential * per_texel;
     }
   }
 }
 
-float disc_distance(const float* source, const float* target, const std::uint8_t* target_valid,
-                    const DiscSampling& sampling, float bound, int* best_rotation) {
+void disc_ring_sums(const float* features, const DiscSampling& sampling, float* out) {
   const int n = sampling.angles, m = sampling.radii;
+  std::fill(out, out + m * kDiscChannels, 0.0f);
+  for (int j = 0; j < n; ++j) {
+    const float* block = features + static_cast<size_t>(j) * m * kDiscChannels;
+    for (int i = 0; i < m * kDiscChannels; ++i) out[i] += block[i];
+  }
+}
+
+float disc_distance_lower_bound(const float* source_ring_sums, const float* target_ring_sums,
+                                int radii) {
+  float sum = 0;
+  for (int k = 0; k < radii; ++k) {
+    float d2 = 0;
+    for (int c = 0; c < kDiscChannels; ++c) {
+      const float d = source_ring_sums[c * radii + k] - target_ring_sums[c * radii + k];
+      d2 += d * d;
+    }
+    sum += std::sqrt(d2);
+  }
+  return sum;
+}
+
+namespace {
+
+// Sum over one angle block (M radii, five channels each, channel-major) of the per-sample
+// feature distance, each sample's term times its weight (0 or 1). M fixed lets the compiler keep
+// the block in vector registers.
+template <int M>
+inline float block_distance(const float* s, const float* t, const float* w, int m) {
+  const int mm = M > 0 ? M : m;
+  float sum = 0;
+  float d2[M > 0 ? M : 64];
+  for (int k = 0; k < mm; ++k) {
+    const float d = s[k] - t[k];
+    d2[k] = d * d;
+  }
+  for (int c = 1; c < kDiscChannels; ++c)
+    for (int k = 0; k < mm; ++k) {
+      const float d = s[c * mm + k] - t[c * mm + k];
+      d2[k] += d * d;
+    }
+  for (int k = 0; k < mm; ++k) sum += std::sqrt(d2[k]) * w[k];
+  return sum;
+}
+
+template <int M>
+float distance_over_rotations(const float* source, const float* target, const float* weight, int n,
+                              int m, float bound, int* best_rotation) {
+  const int mm = M > 0 ? M : m;
+  const size_t block = static_cast<size_t>(mm) * kDiscChannels;
   float best = std::numeric_limits<float>::infinity();
   int best_l = 0;
   for (int l = 0; l < n; ++l) {
     float sum = 0;
     const float limit = std::min(best, bound);
     for (int j = 0; j < n && sum <= limit; ++j) {
-      const float* t = target + static_cast<size_t>(j * m) * 5;
-      const float* s = source + static_cast<size_t>(((j + l) % n) * m) * 5;
-      const std::uint8_t* valid = target_valid ? target_valid + j * m : nullptr;
-      for (int k = 0; k < m; ++k) {
-        if (valid && !valid[k]) continue;
-        float d2 = 0;
-        for (int c = 0; c < 5; ++c) {
-          const float d = s[k * 5 + c] - t[k * 5 + c];
-          d2 += d * d;
-        }
-        sum += std::sqrt(d2);
-      }
+      const int js = j + l < n ? j + l : j + l - n;
+      sum += block_distance<M>(source + js * block, target + j * block, weight + j * mm, mm);
     }
     if (sum < best) {
       best = sum;
@@ -184,6 +223,47 @@ float disc_distance(const float* source, const float* target, const std::uint8_t
   }
   if (best_rotation) *best_rotation = best_l;
   return best;
+}
+
+}  // namespace
+
+float disc_distance_weighted(const float* source, const float* target, const float* target_weight,
+                             const DiscSampling& sampling, float bound, int* best_rotation) {
+  const int n = sampling.angles, m = sampling.radii;
+  if (m == 8)
+    return distance_over_rotations<8>(source, target, target_weight, n, m, bound, best_rotation);
+  if (m <= 64)
+    return distance_over_rotations<0>(source, target, target_weight, n, m, bound, best_rotation);
+  // Beyond the scratch size: one sample at a time.
+  float best = std::numeric_limits<float>::infinity();
+  int best_l = 0;
+  const size_t block = static_cast<size_t>(m) * kDiscChannels;
+  for (int l = 0; l < n; ++l) {
+    float sum = 0;
+    for (int j = 0; j < n && sum <= std::min(best, bound); ++j) {
+      const float* s = source + static_cast<size_t>((j + l) % n) * block;
+      const float* t = target + static_cast<size_t>(j) * block;
+      for (int k = 0; k < m; ++k) {
+        float d2 = 0;
+        for (int c = 0; c < kDiscChannels; ++c) {
+          const float d = s[c * m + k] - t[c * m + k];
+          d2 += d * d;
+        }
+        sum += std::sqrt(d2) * target_weight[j * m + k];
+      }
+    }
+    if (sum < best) best = sum, best_l = l;
+  }
+  if (best_rotation) *best_rotation = best_l;
+  return best;
+}
+
+float disc_distance(const float* source, const float* target, const std::uint8_t* target_valid,
+                    const DiscSampling& sampling, float bound, int* best_rotation) {
+  std::vector<float> weight(static_cast<size_t>(sampling.angles * sampling.radii), 1.0f);
+  if (target_valid)
+    for (size_t i = 0; i < weight.size(); ++i) weight[i] = target_valid[i] ? 1.0f : 0.0f;
+  return disc_distance_weighted(source, target, weight.data(), sampling, bound, best_rotation);
 }
 
 }  // namespace cs

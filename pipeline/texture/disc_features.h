@@ -55,17 +55,33 @@ struct DiscSampling {
 std::vector<SurfacePoint> disc_sample_points(const GeodesicDisc& disc,
                                              const DiscSampling& sampling);
 
+constexpr int kDiscChannels = 5;  // L*, a*, b*, lambda * (radial, tangential) derivative of L*
+
 // Five features per sample (n * m * 5 floats into `out`): L, a, b, and lambda times the radial
-// and tangential derivatives of L, per texel of length 1 / texels_per_unit. The polar frame turns
-// with the disc, so a rotation by l * 2 pi / n is a shift of the angle index. Samples with
+// and tangential derivatives of L, per texel of length 1 / texels_per_unit. Layout: one block of
+// m * 5 floats per angle j, channel-major inside it (out[(j * 5 + c) * m + (k - 1)]), so that a
+// rotation by l * 2 pi / n is a shift by l blocks and a block's distance vectorises. Samples with
 // face = -1 get zeros (callers mask them).
 void disc_features(const SurfaceTexture& texture, const std::vector<SurfacePoint>& samples,
                    const DiscSampling& sampling, double radius, double texels_per_unit, float* out);
 
 // d(D_s, D_t) = min over l of sum_jk || I_s(theta_j + l dtheta, r_k) - I_t(theta_j, r_k) || over
-// the target's valid samples (target_valid: n * m flags, nullptr = all). Stops early once above
-// `bound` (returns a value > bound then). best_rotation receives l.
+// the target's valid samples (target_valid: n * m flags, index j * m + k - 1, nullptr = all).
+// Stops a rotation once its partial sum is above the best so far or `bound` (returns a value >
+// bound when every rotation is). best_rotation receives l.
 float disc_distance(const float* source, const float* target, const std::uint8_t* target_valid,
                     const DiscSampling& sampling, float bound, int* best_rotation);
+
+// The same with the target's mask as n * m weights of 0 or 1 (the search's hot path).
+float disc_distance_weighted(const float* source, const float* target, const float* target_weight,
+                             const DiscSampling& sampling, float bound, int* best_rotation);
+
+// Per radius k and channel, the sum over the n angles of a disc's features (m * 5 floats,
+// channel-major). With every target sample valid, sum_k || S_s(k) - S_t(k) || is a lower bound of
+// the distance at every rotation (triangle inequality over j), so a candidate whose bound already
+// exceeds the current match's distance needs no rotation at all.
+void disc_ring_sums(const float* features, const DiscSampling& sampling, float* out);
+float disc_distance_lower_bound(const float* source_ring_sums, const float* target_ring_sums,
+                                int radii);
 
 }  // namespace cs

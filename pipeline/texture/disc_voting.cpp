@@ -1,6 +1,7 @@
 #include "pipeline/texture/disc_voting.h"
 
 #include "pipeline/texture/disc_features.h"
+#include "pipeline/texture/parallel_ranges.h"
 
 #include <algorithm>
 #include <cmath>
@@ -58,120 +59,175 @@ bool CpuDiscVoter::vote(const VotingProblem& problem, VoteResult& result, std::s
   cv::Mat sum_w(roi.size(), CV_32F, cv::Scalar(0));
   const float h = 1.0f / problem.texels_per_unit;  // intermediate pixel size, local units
   const float inv_two_sigma2 = 1.0f / (2.0f * problem.sigma * problem.sigma);
+  const Eigen::Vector2f roi_origin(static_cast<float>(roi.x), static_cast<float>(roi.y));
+  const int num_discs = static_cast<int>(problem.discs.size());
 
-  // Intermediate image: premultiplied colour and weight, in the turned GPC of the source disc.
-  cv::Mat inter_c, inter_w;
-  for (const VoteDisc& vd : problem.discs) {
-    const GeodesicDisc& src = *vd.source;
-    const GeodesicDisc& dst = *vd.target;
-    const float radius = static_cast<float>(dst.radius);
-    const int size = static_cast<int>(std::ceil(2 * radius / h)) + 2;
-    const float origin = -0.5f * static_cast<float>(size) * h;  // local coordinate of pixel edge 0
-    // Target texels read within the radius, their +x/+y taps and bilinear footprint a few pixels
-    // out.
-    const float reach2 = (radius + 4 * h) * (radius + 4 * h);
-    inter_c.create(size, size, CV_32FC3);
-    inter_c.setTo(cv::Scalar::all(0));
-    inter_w.create(size, size, CV_32F);
-    inter_w.setTo(cv::Scalar(0));
-    // Turn D(q)'s coordinates by -alpha so that target coordinates address it directly.
-    const float ca = std::cos(vd.rotation), sa = std::sin(vd.rotation);
-    std::vector<Eigen::Vector2f> turned(src.coords.size());
-    for (size_t i = 0; i < src.coords.size(); ++i) {
-      const Eigen::Vector2f x = src.coords[i];
-      turned[i] = (Eigen::Vector2f(ca * x.x() + sa * x.y(), -sa * x.x() + ca * x.y()) -
-                   Eigen::Vector2f(origin, origin)) /
-                  h;
-    }
-    for (size_t fi = 0; fi < src.faces.size(); ++fi) {
-      const Eigen::Vector3i& f = src.faces[fi];
-      const int face = src.face_ids[fi];
-      const Eigen::Vector2f t0 = texel_of(mesh, mesh.face_uv(face, 0), W, H);
-      const Eigen::Vector2f t1 = texel_of(mesh, mesh.face_uv(face, 1), W, H);
-      const Eigen::Vector2f t2 = texel_of(mesh, mesh.face_uv(face, 2), W, H);
-      rasterise(turned[f[0]], turned[f[1]], turned[f[2]], 0, 0, size, size,
-                [&](int x, int y, float b0, float b1, float b2) {
-                  const float lx = origin + (static_cast<float>(x) + 0.5f) * h;
-                  const float ly = origin + (static_cast<float>(y) + 0.5f) * h;
-                  if (lx * lx + ly * ly > reach2) return;  // never read: outside the disc
-                  const Eigen::Vector2f t = b0 * t0 + b1 * t1 + b2 * t2;
-                  const Eigen::Vector3f c = bilinear_lab(problem.lab, t.x(), t.y());
-                  const float w = std::exp(-(lx * lx + ly * ly) * inv_two_sigma2);
-                  inter_c.at<cv::Vec3f>(y, x) = cv::Vec3f(c[0] * w, c[1] * w, c[2] * w);
-                  inter_w.at<float>(y, x) = w;
-                });
-    }
-    // Sample the intermediate image at local coordinates: (premultiplied colour, weight).
-    auto sample = [&](const Eigen::Vector2f& local, Eigen::Vector3f& colour, float& weight) {
-      const float x = (local.x() - origin) / h - 0.5f, y = (local.y() - origin) / h - 0.5f;
-      const int x0 = static_cast<int>(std::floor(x)), y0 = static_cast<int>(std::floor(y));
-      colour.setZero();
-      weight = 0;
-      if (x0 < 0 || y0 < 0 || x0 + 1 >= size || y0 + 1 >= size) return;
-      const float tx = x - static_cast<float>(x0), ty = y - static_cast<float>(y0);
-      const float wts[4] = {(1 - tx) * (1 - ty), tx * (1 - ty), (1 - tx) * ty, tx * ty};
-      const int xs[4] = {x0, x0 + 1, x0, x0 + 1}, ys[4] = {y0, y0, y0 + 1, y0 + 1};
-      for (int i = 0; i < 4; ++i) {
-        const cv::Vec3f& c = inter_c.at<cv::Vec3f>(ys[i], xs[i]);
-        colour += wts[i] * Eigen::Vector3f(c[0], c[1], c[2]);
-        weight += wts[i] * inter_w.at<float>(ys[i], xs[i]);
-      }
-    };
-    // Map it onto the target texels through D(p)'s coordinates.
-    for (size_t fi = 0; fi < dst.faces.size(); ++fi) {
-      const int face = dst.face_ids[fi];
+  // Rows of the roi each disc's target faces cover: the bands of rows a thread owns.
+  std::vector<int> row_lo(static_cast<size_t>(num_discs), roi.height),
+      row_hi(static_cast<size_t>(num_discs), -1);
+  std::vector<double> row_work(static_cast<size_t>(roi.height) + 1, 0.0);
+  for (int d = 0; d < num_discs; ++d) {
+    const GeodesicDisc& dst = *problem.discs[static_cast<size_t>(d)].target;
+    for (int face : dst.face_ids) {
       if (!(*problem.target_faces)[static_cast<size_t>(face)]) continue;
-      const Eigen::Vector3i& f = dst.faces[fi];
-      const Eigen::Vector2f t0 =
-          texel_of(mesh, mesh.face_uv(face, 0), W, H) - Eigen::Vector2f(roi.x, roi.y);
-      const Eigen::Vector2f t1 =
-          texel_of(mesh, mesh.face_uv(face, 1), W, H) - Eigen::Vector2f(roi.x, roi.y);
-      const Eigen::Vector2f t2 =
-          texel_of(mesh, mesh.face_uv(face, 2), W, H) - Eigen::Vector2f(roi.x, roi.y);
-      const Eigen::Vector2f x0 = dst.coords[f[0]], x1 = dst.coords[f[1]], x2 = dst.coords[f[2]];
-      // Affine map texel -> local coordinates on this face: its derivatives give the gradient taps.
-      const float det =
-          (t1.x() - t0.x()) * (t2.y() - t0.y()) - (t2.x() - t0.x()) * (t1.y() - t0.y());
-      if (std::abs(det) < 1e-12f) continue;
-      const Eigen::Vector2f dx =
-          ((x1 - x0) * (t2.y() - t0.y()) - (x2 - x0) * (t1.y() - t0.y())) / det;
-      const Eigen::Vector2f dy =
-          ((x2 - x0) * (t1.x() - t0.x()) - (x1 - x0) * (t2.x() - t0.x())) / det;
-      rasterise(t0, t1, t2, 0, 0, roi.width, roi.height,
-                [&](int x, int y, float b0, float b1, float b2) {
-                  const Eigen::Vector2f local = b0 * x0 + b1 * x1 + b2 * x2;
-                  if (local.norm() > radius) return;
-                  Eigen::Vector3f c, cx, cy;
-                  float w, wx, wy;
-                  sample(local, c, w);
-                  if (w < 1e-6f) return;
-                  sample(local + dx, cx, wx);
-                  sample(local + dy, cy, wy);
-                  const Eigen::Vector3f colour = c / w;
-                  const Eigen::Vector3f gx =
-                      wx > 1e-6f ? Eigen::Vector3f(cx / wx - colour) : Eigen::Vector3f::Zero();
-                  const Eigen::Vector3f gy =
-                      wy > 1e-6f ? Eigen::Vector3f(cy / wy - colour) : Eigen::Vector3f::Zero();
-                  cv::Vec3f& sc = sum_c.at<cv::Vec3f>(y, x);
-                  cv::Vec3f& sx = sum_gx.at<cv::Vec3f>(y, x);
-                  cv::Vec3f& sy = sum_gy.at<cv::Vec3f>(y, x);
-                  for (int k = 0; k < 3; ++k) {
-                    sc[k] += c[k];
-                    sx[k] += w * gx[k];
-                    sy[k] += w * gy[k];
-                  }
-                  sum_w.at<float>(y, x) += w;
-                });
+      for (int k = 0; k < 3; ++k) {
+        const float y = texel_of(mesh, mesh.face_uv(face, k), W, H).y() - roi_origin.y();
+        row_lo[d] = std::min(row_lo[d], static_cast<int>(std::floor(y - 0.5f)));
+        row_hi[d] = std::max(row_hi[d], static_cast<int>(std::ceil(y - 0.5f)));
+      }
+    }
+    row_lo[d] = std::max(row_lo[d], 0);
+    row_hi[d] = std::min(row_hi[d], roi.height - 1);
+    if (row_hi[d] < row_lo[d]) continue;
+    // Work: the intermediate image (~r^2) spread over the rows it serves.
+    const double work = dst.radius * dst.radius * problem.texels_per_unit * problem.texels_per_unit;
+    const double per_row = work / (row_hi[d] - row_lo[d] + 1);
+    row_work[static_cast<size_t>(row_lo[d])] += per_row;
+    row_work[static_cast<size_t>(row_hi[d]) + 1] -= per_row;
+  }
+  const int threads = std::clamp(resolve_threads(threads_), 1, std::max(1, roi.height));
+  std::vector<int> band_start(static_cast<size_t>(threads) + 1, roi.height);
+  band_start[0] = 0;
+  {
+    double total = 0, running = 0;
+    std::vector<double> per_row(static_cast<size_t>(roi.height));
+    for (int y = 0; y < roi.height; ++y) {
+      running += row_work[static_cast<size_t>(y)];
+      per_row[static_cast<size_t>(y)] = running;
+      total += running;
+    }
+    double cumulative = 0;
+    int band = 1;
+    for (int y = 0; y < roi.height && band < threads; ++y) {
+      cumulative += per_row[static_cast<size_t>(y)];
+      while (band < threads && cumulative >= total * band / threads)
+        band_start[static_cast<size_t>(band++)] = y + 1;
     }
   }
-  for (int y = 0; y < roi.height; ++y)
-    for (int x = 0; x < roi.width; ++x) {
-      const float w = sum_w.at<float>(y, x);
-      if (w <= 0) continue;
-      sum_c.at<cv::Vec3f>(y, x) /= w;
-      sum_gx.at<cv::Vec3f>(y, x) /= w;
-      sum_gy.at<cv::Vec3f>(y, x) /= w;
+
+  auto vote_band = [&](int y_lo, int y_hi) {
+    // Intermediate image: premultiplied colour and weight, in the turned GPC of the source disc.
+    cv::Mat inter_c, inter_w;
+    std::vector<Eigen::Vector2f> turned;
+    for (int d = 0; d < num_discs; ++d) {
+      if (row_hi[d] < y_lo || row_lo[d] >= y_hi) continue;
+      const VoteDisc& vd = problem.discs[static_cast<size_t>(d)];
+      const GeodesicDisc& src = *vd.source;
+      const GeodesicDisc& dst = *vd.target;
+      const float radius = static_cast<float>(dst.radius);
+      const int size = static_cast<int>(std::ceil(2 * radius / h)) + 2;
+      const float origin = -0.5f * static_cast<float>(size) * h;  // local coord of pixel edge 0
+      // Target texels read within the radius, their +x/+y taps and bilinear footprint a few
+      // pixels out.
+      const float reach = radius + 4 * h;
+      const float reach2 = reach * reach;
+      inter_c.create(size, size, CV_32FC3);
+      inter_c.setTo(cv::Scalar::all(0));
+      inter_w.create(size, size, CV_32F);
+      inter_w.setTo(cv::Scalar(0));
+      // Turn D(q)'s coordinates by -alpha so that target coordinates address it directly.
+      const float ca = std::cos(vd.rotation), sa = std::sin(vd.rotation);
+      turned.resize(src.coords.size());
+      for (size_t i = 0; i < src.coords.size(); ++i) {
+        const Eigen::Vector2f x = src.coords[i];
+        turned[i] = (Eigen::Vector2f(ca * x.x() + sa * x.y(), -sa * x.x() + ca * x.y()) -
+                     Eigen::Vector2f(origin, origin)) /
+                    h;
+      }
+      for (size_t fi = 0; fi < src.faces.size(); ++fi) {
+        const Eigen::Vector3i& f = src.faces[fi];
+        const int face = src.face_ids[fi];
+        const Eigen::Vector2f t0 = texel_of(mesh, mesh.face_uv(face, 0), W, H);
+        const Eigen::Vector2f t1 = texel_of(mesh, mesh.face_uv(face, 1), W, H);
+        const Eigen::Vector2f t2 = texel_of(mesh, mesh.face_uv(face, 2), W, H);
+        rasterise(turned[f[0]], turned[f[1]], turned[f[2]], 0, 0, size, size,
+                  [&](int x, int y, float b0, float b1, float b2) {
+                    const float lx = origin + (static_cast<float>(x) + 0.5f) * h;
+                    const float ly = origin + (static_cast<float>(y) + 0.5f) * h;
+                    const float r2 = lx * lx + ly * ly;
+                    if (r2 > reach2) return;  // never read: outside the disc
+                    const Eigen::Vector2f t = b0 * t0 + b1 * t1 + b2 * t2;
+                    const Eigen::Vector3f c = bilinear_lab(problem.lab, t.x(), t.y());
+                    const float w = std::exp(-r2 * inv_two_sigma2);
+                    inter_c.at<cv::Vec3f>(y, x) = cv::Vec3f(c[0] * w, c[1] * w, c[2] * w);
+                    inter_w.at<float>(y, x) = w;
+                  });
+      }
+      // Sample the intermediate image at local coordinates: (premultiplied colour, weight).
+      auto sample = [&](const Eigen::Vector2f& local, Eigen::Vector3f& colour, float& weight) {
+        const float x = (local.x() - origin) / h - 0.5f, y = (local.y() - origin) / h - 0.5f;
+        const int x0 = static_cast<int>(std::floor(x)), y0 = static_cast<int>(std::floor(y));
+        colour.setZero();
+        weight = 0;
+        if (x0 < 0 || y0 < 0 || x0 + 1 >= size || y0 + 1 >= size) return;
+        const float tx = x - static_cast<float>(x0), ty = y - static_cast<float>(y0);
+        const float wts[4] = {(1 - tx) * (1 - ty), tx * (1 - ty), (1 - tx) * ty, tx * ty};
+        const cv::Vec3f* c0 = inter_c.ptr<cv::Vec3f>(y0) + x0;
+        const cv::Vec3f* c1 = inter_c.ptr<cv::Vec3f>(y0 + 1) + x0;
+        const float* w0 = inter_w.ptr<float>(y0) + x0;
+        const float* w1 = inter_w.ptr<float>(y0 + 1) + x0;
+        for (int k = 0; k < 3; ++k)
+          colour[k] = wts[0] * c0[0][k] + wts[1] * c0[1][k] + wts[2] * c1[0][k] + wts[3] * c1[1][k];
+        weight = wts[0] * w0[0] + wts[1] * w0[1] + wts[2] * w1[0] + wts[3] * w1[1];
+      };
+      // Map it onto the target texels of this band through D(p)'s coordinates.
+      for (size_t fi = 0; fi < dst.faces.size(); ++fi) {
+        const int face = dst.face_ids[fi];
+        if (!(*problem.target_faces)[static_cast<size_t>(face)]) continue;
+        const Eigen::Vector3i& f = dst.faces[fi];
+        const Eigen::Vector2f t0 = texel_of(mesh, mesh.face_uv(face, 0), W, H) - roi_origin;
+        const Eigen::Vector2f t1 = texel_of(mesh, mesh.face_uv(face, 1), W, H) - roi_origin;
+        const Eigen::Vector2f t2 = texel_of(mesh, mesh.face_uv(face, 2), W, H) - roi_origin;
+        const Eigen::Vector2f x0 = dst.coords[f[0]], x1 = dst.coords[f[1]], x2 = dst.coords[f[2]];
+        // Affine map texel -> local coordinates on this face: its derivatives give the gradient
+        // taps.
+        const float det =
+            (t1.x() - t0.x()) * (t2.y() - t0.y()) - (t2.x() - t0.x()) * (t1.y() - t0.y());
+        if (std::abs(det) < 1e-12f) continue;
+        const Eigen::Vector2f dx =
+            ((x1 - x0) * (t2.y() - t0.y()) - (x2 - x0) * (t1.y() - t0.y())) / det;
+        const Eigen::Vector2f dy =
+            ((x2 - x0) * (t1.x() - t0.x()) - (x1 - x0) * (t2.x() - t0.x())) / det;
+        rasterise(t0, t1, t2, 0, y_lo, roi.width, y_hi,
+                  [&](int x, int y, float b0, float b1, float b2) {
+                    const Eigen::Vector2f local = b0 * x0 + b1 * x1 + b2 * x2;
+                    if (local.squaredNorm() > radius * radius) return;
+                    Eigen::Vector3f c, cx, cy;
+                    float w, wx, wy;
+                    sample(local, c, w);
+                    if (w < 1e-6f) return;
+                    sample(local + dx, cx, wx);
+                    sample(local + dy, cy, wy);
+                    const Eigen::Vector3f colour = c / w;
+                    const Eigen::Vector3f gx =
+                        wx > 1e-6f ? Eigen::Vector3f(cx / wx - colour) : Eigen::Vector3f::Zero();
+                    const Eigen::Vector3f gy =
+                        wy > 1e-6f ? Eigen::Vector3f(cy / wy - colour) : Eigen::Vector3f::Zero();
+                    cv::Vec3f& sc = sum_c.at<cv::Vec3f>(y, x);
+                    cv::Vec3f& sx = sum_gx.at<cv::Vec3f>(y, x);
+                    cv::Vec3f& sy = sum_gy.at<cv::Vec3f>(y, x);
+                    for (int k = 0; k < 3; ++k) {
+                      sc[k] += c[k];
+                      sx[k] += w * gx[k];
+                      sy[k] += w * gy[k];
+                    }
+                    sum_w.at<float>(y, x) += w;
+                  });
+      }
     }
+    for (int y = y_lo; y < y_hi; ++y)
+      for (int x = 0; x < roi.width; ++x) {
+        const float w = sum_w.at<float>(y, x);
+        if (w <= 0) continue;
+        sum_c.at<cv::Vec3f>(y, x) /= w;
+        sum_gx.at<cv::Vec3f>(y, x) /= w;
+        sum_gy.at<cv::Vec3f>(y, x) /= w;
+      }
+  };
+  parallel_ranges(threads, threads, 1, [&](int begin, int end, int) {
+    for (int b = begin; b < end; ++b)
+      vote_band(band_start[static_cast<size_t>(b)], band_start[static_cast<size_t>(b) + 1]);
+  });
   result.colour = sum_c;
   result.grad_x = sum_gx;
   result.grad_y = sum_gy;

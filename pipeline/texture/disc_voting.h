@@ -51,10 +51,16 @@ class DiscVoter {
 };
 
 // Plain CPU implementation of the same rasterisation; the reference for the GPU backend.
+// threads (0: the hardware's count) split the roi into bands of rows, each accumulating its
+// texels in disc order: the result is the same for every thread count.
 class CpuDiscVoter final : public DiscVoter {
  public:
+  explicit CpuDiscVoter(int threads = 0) : threads_(threads) {}
   std::string name() const override { return "cpu"; }
   bool vote(const VotingProblem& problem, VoteResult& result, std::string* error) override;
+
+ private:
+  int threads_;
 };
 
 }  // namespace cs

@@ -23,11 +23,14 @@ struct SurfaceTopology {
 SurfaceTopology surface_topology(const TriMesh& mesh);
 
 // A geodesic disc D(v): the vertices within `radius` of the centre and the faces among them.
+// Vertices are in order of their geodesic distance estimate, so the disc of a smaller radius about
+// the same centre is a prefix of this one (truncate_disc).
 struct GeodesicDisc {
   int center = -1;
   double radius = 0;
   std::vector<int> vertices;            // mesh vertex ids; vertices[0] == center
   std::vector<Eigen::Vector2f> coords;  // GPC in Cartesian form (x, y), drawing-frame units
+  std::vector<float> distances;         // the map's distance estimate per vertex, nondecreasing
   std::vector<Eigen::Vector3i> faces;   // local vertex indices, mesh orientation kept
   std::vector<int> face_ids;            // mesh face id per entry of `faces`
 };
@@ -36,7 +39,15 @@ struct GeodesicDisc {
 // radius + 1.5 edges are kept so that faces crossing the rim
 // are whole). The tangent frame's first axis is the projection of the first neighbour's edge: an
 // arbitrary but fixed choice, which the rotation-invariant distance makes irrelevant.
+// with_faces = false leaves `faces` and `face_ids` empty (a disc kept only to be truncated).
 GeodesicDisc geodesic_polar_map(const TriMesh& mesh, const SurfaceTopology& topology, int center,
-                                double radius);
+                                double radius, bool with_faces = true);
+
+// The disc of `radius` (<= disc.radius) about the same centre, faces included: the vertices up to
+// radius + 1.5 edges are a prefix of `disc`'s, with the same coordinates, since the map of a
+// vertex depends only on vertices nearer the centre. Equal to geodesic_polar_map(..., radius) up to
+// the order of its faces. One exponential map at r_max thus serves every scale.
+GeodesicDisc truncate_disc(const GeodesicDisc& disc, const TriMesh& mesh,
+                           const SurfaceTopology& topology, double radius);
 
 }  // namespace cs

@@ -1,6 +1,7 @@
 #include "pipeline/texture/inpaint_surface.h"
 
 #include "pipeline/texture/geodesic_polar_map.h"
+#include "pipeline/texture/parallel_ranges.h"
 #include "pipeline/texture/poisson_fill.h"
 #include "pipeline/texture/screened_poisson.h"
 
@@ -9,7 +10,6 @@
 
 #include <chrono>
 #include <cmath>
-#include <unordered_map>
 
 namespace cs {
 
@@ -179,7 +179,8 @@ InpaintResult inpaint_surface(const TexturedMesh& input, const InpaintOptions& o
   }
   if (search) {
     const SurfaceTopology topology = surface_topology(mesh);
-    CpuDiscVoter cpu_voter;
+    const int threads = resolve_threads(options.threads);
+    CpuDiscVoter cpu_voter(threads);
     DiscVoter* active = voter;
     if (!active) {
       result.warnings.push_back("inpainting: no GPU voter; voting on the CPU");
@@ -187,59 +188,110 @@ InpaintResult inpaint_surface(const TexturedMesh& input, const InpaintOptions& o
     }
     std::mt19937 rng(options.seed);
     const DiscSampling& sampling = options.sampling;
-    std::vector<int> previous_match(static_cast<size_t>(mesh.V.rows()),
-                                    -1);  // source vertex per target vertex
+    const int nv = static_cast<int>(mesh.V.rows());
+    std::vector<int> previous_match(static_cast<size_t>(nv), -1);  // source vertex per target
     bool any_source = false;
+    // One exponential map per vertex at r_max (vertices only); every scale truncates it.
+    t0 = Clock::now();
+    const double radius_max = options.radius_max_edges * topology.mean_edge;
+    std::vector<GeodesicDisc> maps(static_cast<size_t>(nv));
+    parallel_ranges(nv, threads, 256, [&](int begin, int end, int) {
+      for (int v = begin; v < end; ++v)
+        maps[v] = geodesic_polar_map(mesh, topology, v, radius_max, false);
+    });
+    stats.discs_s += seconds_since(t0);
     for (double r_edges = options.radius_max_edges; r_edges >= options.radius_min_edges - 1e-9;
          r_edges -= std::max(options.radius_step_edges, 1e-3)) {
       const double radius = r_edges * topology.mean_edge;
       t0 = Clock::now();
       DiscFeatureSet discs;
       discs.sampling = sampling;
-      discs.source_of_vertex.assign(static_cast<size_t>(mesh.V.rows()), -1);
-      discs.target_of_vertex.assign(static_cast<size_t>(mesh.V.rows()), -1);
+      discs.source_of_vertex.assign(static_cast<size_t>(nv), -1);
+      discs.target_of_vertex.assign(static_cast<size_t>(nv), -1);
+      const size_t stride = static_cast<size_t>(discs.stride());
+      const size_t ring = static_cast<size_t>(discs.ring_stride());
+      // Classify every vertex's disc, per chunk of vertices; chunks are joined in vertex order.
+      constexpr int kChunk = 128;
+      struct ChunkDiscs {
+        std::vector<int> source, target;
+        std::vector<float> source_features;
+        std::vector<GeodesicDisc> target_discs;
+        std::vector<std::vector<SurfacePoint>> target_samples;
+      };
+      std::vector<ChunkDiscs> chunks(static_cast<size_t>((nv + kChunk - 1) / kChunk));
+      parallel_ranges(nv, threads, kChunk, [&](int begin, int end, int) {
+        ChunkDiscs& out = chunks[static_cast<size_t>(begin / kChunk)];
+        for (int v = begin; v < end; ++v) {
+          GeodesicDisc disc = truncate_disc(maps[v], mesh, topology, radius);
+          std::vector<SurfacePoint> samples = disc_sample_points(disc, sampling);
+          bool touches = false, all_source = true;
+          for (const auto& s : samples) {
+            if (s.face < 0)
+              all_source = false;
+            else if (flags[s.face])
+              touches = true;
+          }
+          for (size_t i = 0; i < disc.faces.size() && !touches; ++i) {
+            if (!flags[disc.face_ids[i]]) continue;
+            const auto& f = disc.faces[i];
+            if (std::min({disc.coords[f[0]].norm(), disc.coords[f[1]].norm(),
+                          disc.coords[f[2]].norm()}) <= radius)
+              touches = true;
+          }
+          if (touches) {
+            out.target.push_back(v);
+            out.target_discs.push_back(std::move(disc));
+            out.target_samples.push_back(std::move(samples));
+          } else if (all_source) {
+            out.source.push_back(v);
+            out.source_features.resize(out.source.size() * stride);
+            disc_features(surface, samples, sampling, radius, param.texels_per_unit,
+                          out.source_features.data() + (out.source.size() - 1) * stride);
+          }
+        }
+      });
       std::vector<GeodesicDisc> target_discs;
       std::vector<std::vector<SurfacePoint>> target_samples;
-      const size_t stride = static_cast<size_t>(discs.stride());
-      for (int v = 0; v < mesh.V.rows(); ++v) {
-        GeodesicDisc disc = geodesic_polar_map(mesh, topology, v, radius);
-        std::vector<SurfacePoint> samples = disc_sample_points(disc, sampling);
-        bool touches = false, all_source = true;
-        for (const auto& s : samples) {
-          if (s.face < 0)
-            all_source = false;
-          else if (flags[s.face])
-            touches = true;
-        }
-        for (size_t i = 0; i < disc.faces.size() && !touches; ++i) {
-          if (!flags[disc.face_ids[i]]) continue;
-          const auto& f = disc.faces[i];
-          if (std::min({disc.coords[f[0]].norm(), disc.coords[f[1]].norm(),
-                        disc.coords[f[2]].norm()}) <= radius)
-            touches = true;
-        }
-        if (touches) {
-          discs.target_of_vertex[v] = static_cast<int>(discs.target.size());
-          discs.target.push_back(v);
-          target_discs.push_back(std::move(disc));
-          target_samples.push_back(std::move(samples));
-        } else if (all_source) {
+      for (ChunkDiscs& c : chunks) {
+        for (int v : c.source) {
           discs.source_of_vertex[v] = static_cast<int>(discs.source.size());
           discs.source.push_back(v);
-          discs.source_features.resize(discs.source.size() * stride);
-          disc_features(surface, samples, sampling, radius, param.texels_per_unit,
-                        discs.source_features.data() + (discs.source.size() - 1) * stride);
+        }
+        discs.source_features.insert(discs.source_features.end(), c.source_features.begin(),
+                                     c.source_features.end());
+        for (size_t i = 0; i < c.target.size(); ++i) {
+          discs.target_of_vertex[c.target[i]] = static_cast<int>(discs.target.size());
+          discs.target.push_back(c.target[i]);
+          target_discs.push_back(std::move(c.target_discs[i]));
+          target_samples.push_back(std::move(c.target_samples[i]));
         }
       }
+      chunks.clear();
+      discs.source_ring_sums.resize(discs.source.size() * ring);
+      for (size_t s = 0; s < discs.source.size(); ++s)
+        disc_ring_sums(discs.source_features.data() + s * stride, sampling,
+                       discs.source_ring_sums.data() + s * ring);
+      const size_t samples_per_disc = static_cast<size_t>(discs.samples());
+      discs.target_weight.resize(discs.target.size() * samples_per_disc);
+      discs.target_all_valid.assign(discs.target.size(), 1);
+      for (size_t t = 0; t < discs.target.size(); ++t)
+        for (size_t i = 0; i < samples_per_disc; ++i) {
+          const bool valid = target_samples[t][i].face >= 0;
+          discs.target_weight[t * samples_per_disc + i] = valid ? 1.0f : 0.0f;
+          if (!valid) discs.target_all_valid[t] = 0;
+        }
       auto compute_target_features = [&] {
         discs.target_features.resize(discs.target.size() * stride);
-        discs.target_valid.resize(discs.target.size() * static_cast<size_t>(discs.samples()));
-        for (size_t t = 0; t < discs.target.size(); ++t) {
-          disc_features(surface, target_samples[t], sampling, radius, param.texels_per_unit,
-                        discs.target_features.data() + t * stride);
-          for (int i = 0; i < discs.samples(); ++i)
-            discs.target_valid[t * discs.samples() + i] = target_samples[t][i].face >= 0;
-        }
+        discs.target_ring_sums.resize(discs.target.size() * ring);
+        parallel_ranges(
+            static_cast<int>(discs.target.size()), threads, 32, [&](int begin, int end, int) {
+              for (size_t t = static_cast<size_t>(begin); t < static_cast<size_t>(end); ++t) {
+                disc_features(surface, target_samples[t], sampling, radius, param.texels_per_unit,
+                              discs.target_features.data() + t * stride);
+                disc_ring_sums(discs.target_features.data() + t * stride, sampling,
+                               discs.target_ring_sums.data() + t * ring);
+              }
+            });
       };
       compute_target_features();
       stats.discs_s += seconds_since(t0);
@@ -248,6 +300,9 @@ InpaintResult inpaint_surface(const TexturedMesh& input, const InpaintOptions& o
       ++stats.scales;
       stats.target_discs.push_back(static_cast<int>(discs.target.size()));
       stats.source_discs.push_back(static_cast<int>(discs.source.size()));
+      // Source discs the votes read, truncated from the maps on first use at this scale.
+      std::vector<GeodesicDisc> source_discs(discs.source.size());
+      std::vector<std::uint8_t> source_disc_ready(discs.source.size(), 0);
 
       t0 = Clock::now();
       NearestNeighbourField nnf;
@@ -265,7 +320,21 @@ InpaintResult inpaint_surface(const TexturedMesh& input, const InpaintOptions& o
         stats.search_s += seconds_since(t0);
 
         t0 = Clock::now();
-        std::unordered_map<int, GeodesicDisc> source_discs;
+        std::vector<int> new_sources;
+        for (size_t t = 0; t < discs.target.size(); ++t) {
+          const int s = nnf.source[t];
+          if (!source_disc_ready[s]) {
+            source_disc_ready[s] = 1;
+            new_sources.push_back(s);
+          }
+        }
+        parallel_ranges(
+            static_cast<int>(new_sources.size()), threads, 32, [&](int begin, int end, int) {
+              for (int i = begin; i < end; ++i) {
+                const int s = new_sources[static_cast<size_t>(i)];
+                source_discs[s] = truncate_disc(maps[discs.source[s]], mesh, topology, radius);
+              }
+            });
         VotingProblem problem;
         problem.mesh = &param.mesh;
         problem.lab = lab;
@@ -273,15 +342,10 @@ InpaintResult inpaint_surface(const TexturedMesh& input, const InpaintOptions& o
         problem.roi = texels.roi;
         problem.sigma = static_cast<float>(options.falloff_sigma_fraction * radius);
         problem.texels_per_unit = static_cast<float>(param.texels_per_unit);
-        for (size_t t = 0; t < discs.target.size(); ++t) {
-          const int q = discs.source[nnf.source[t]];
-          auto it = source_discs.find(q);
-          if (it == source_discs.end())
-            it = source_discs.emplace(q, geodesic_polar_map(mesh, topology, q, radius)).first;
+        for (size_t t = 0; t < discs.target.size(); ++t)
           problem.discs.push_back(
-              {&target_discs[t], &it->second,
+              {&target_discs[t], &source_discs[nnf.source[t]],
                static_cast<float>(2.0 * M_PI * nnf.rotation[t] / sampling.angles)});
-        }
         VoteResult votes;
         std::string error;
         if (!active->vote(problem, votes, &error)) {
@@ -316,7 +380,7 @@ InpaintResult inpaint_surface(const TexturedMesh& input, const InpaintOptions& o
         compute_target_features();
         stats.discs_s += seconds_since(t0);
         t0 = Clock::now();
-        update_nnf_distances(discs, nnf);
+        update_nnf_distances(discs, nnf, threads);
         stats.search_s += seconds_since(t0);
         const double energy = nnf.energy();
         stats.energies.push_back(energy);

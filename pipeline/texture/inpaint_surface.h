@@ -35,6 +35,9 @@ struct InpaintOptions {
   TargetParameterizationOptions parameterization;
   cv::Rect free_rect;  // atlas texels reserved for the new charts; empty: grow the atlas
   std::uint32_t seed = 1;
+  // Worker threads for discs, feature updates and the CPU fallback voter (0: the hardware's
+  // count). The result does not depend on it: work is split per disc (or per atlas band).
+  int threads = 0;
 };
 
 struct InpaintStats {

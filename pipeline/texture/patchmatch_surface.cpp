@@ -1,5 +1,7 @@
 #include "pipeline/texture/patchmatch_surface.h"
 
+#include "pipeline/texture/parallel_ranges.h"
+
 #include <deque>
 #include <limits>
 
@@ -16,11 +18,18 @@ namespace {
 // Tries source disc s for target disc t; keeps it when better.
 void try_match(const DiscFeatureSet& discs, NearestNeighbourField& nnf, int t, int s) {
   if (s < 0 || s == nnf.source[t]) return;
+  // Rotation-invariant lower bound first: most random and propagated candidates end here.
+  const size_t ring = static_cast<size_t>(discs.ring_stride());
+  if (discs.target_all_valid[t] &&
+      disc_distance_lower_bound(discs.source_ring_sums.data() + s * ring,
+                                discs.target_ring_sums.data() + t * ring,
+                                discs.sampling.radii) >= nnf.distance[t])
+    return;
   const size_t stride = static_cast<size_t>(discs.stride());
   int rotation = 0;
-  const float d = disc_distance(
+  const float d = disc_distance_weighted(
       discs.source_features.data() + s * stride, discs.target_features.data() + t * stride,
-      discs.target_valid.data() + static_cast<size_t>(t) * discs.samples(), discs.sampling,
+      discs.target_weight.data() + static_cast<size_t>(t) * discs.samples(), discs.sampling,
       nnf.distance[t], &rotation);
   if (d < nnf.distance[t]) {
     nnf.distance[t] = d;
@@ -43,16 +52,18 @@ void initialise_nnf(const DiscFeatureSet& discs, NearestNeighbourField& nnf, std
   update_nnf_distances(discs, nnf);
 }
 
-void update_nnf_distances(const DiscFeatureSet& discs, NearestNeighbourField& nnf) {
+void update_nnf_distances(const DiscFeatureSet& discs, NearestNeighbourField& nnf, int threads) {
   const size_t stride = static_cast<size_t>(discs.stride());
-  for (size_t t = 0; t < discs.target.size(); ++t) {
-    const int s = nnf.source[t];
-    if (s < 0) continue;
-    nnf.distance[t] = disc_distance(discs.source_features.data() + s * stride,
-                                    discs.target_features.data() + t * stride,
-                                    discs.target_valid.data() + t * discs.samples(), discs.sampling,
-                                    std::numeric_limits<float>::infinity(), &nnf.rotation[t]);
-  }
+  parallel_ranges(static_cast<int>(discs.target.size()), threads, 64, [&](int begin, int end, int) {
+    for (size_t t = static_cast<size_t>(begin); t < static_cast<size_t>(end); ++t) {
+      const int s = nnf.source[t];
+      if (s < 0) continue;
+      nnf.distance[t] = disc_distance_weighted(
+          discs.source_features.data() + s * stride, discs.target_features.data() + t * stride,
+          discs.target_weight.data() + t * discs.samples(), discs.sampling,
+          std::numeric_limits<float>::infinity(), &nnf.rotation[t]);
+    }
+  });
 }
 
 void patchmatch_surface(const DiscFeatureSet& discs,

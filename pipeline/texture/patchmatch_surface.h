@@ -11,18 +11,23 @@
 
 namespace cs {
 
-// Features of the source and target sets at one radius.
+// Features of the source and target sets at one radius, flat and contiguous (disc after disc).
 struct DiscFeatureSet {
   DiscSampling sampling;
-  std::vector<int> source;                 // centre vertex per source disc
-  std::vector<float> source_features;      // source.size() x stride()
-  std::vector<int> target;                 // centre vertex per target disc
-  std::vector<float> target_features;      // target.size() x stride()
-  std::vector<std::uint8_t> target_valid;  // target.size() x n*m: sample lies on the surface
-  std::vector<int> source_of_vertex;       // #V: index into `source` or -1
-  std::vector<int> target_of_vertex;       // #V: index into `target` or -1
+  std::vector<int> source;                     // centre vertex per source disc
+  std::vector<float> source_features;          // source.size() x stride()
+  std::vector<float> source_ring_sums;         // source.size() x ring_stride() (disc_ring_sums)
+  std::vector<int> target;                     // centre vertex per target disc
+  std::vector<float> target_features;          // target.size() x stride()
+  std::vector<float> target_ring_sums;         // target.size() x ring_stride()
+  std::vector<float> target_weight;            // target.size() x n*m: 1 if the sample is on the
+                                               // surface, else 0
+  std::vector<std::uint8_t> target_all_valid;  // target.size(): every sample on the surface
+  std::vector<int> source_of_vertex;           // #V: index into `source` or -1
+  std::vector<int> target_of_vertex;           // #V: index into `target` or -1
   int samples() const { return sampling.angles * sampling.radii; }
-  int stride() const { return samples() * 5; }
+  int stride() const { return samples() * kDiscChannels; }
+  int ring_stride() const { return sampling.radii * kDiscChannels; }
 };
 
 // NNF: per target disc, its source disc (index into `source`), best rotation l and distance.
@@ -48,7 +53,7 @@ void patchmatch_surface(const DiscFeatureSet& discs,
                         const PatchMatchOptions& options = {});
 
 // Recomputes every distance (and best rotation) for the current matches, after the target
-// features changed.
-void update_nnf_distances(const DiscFeatureSet& discs, NearestNeighbourField& nnf);
+// features changed. Per target disc, so the result does not depend on `threads`.
+void update_nnf_distances(const DiscFeatureSet& discs, NearestNeighbourField& nnf, int threads = 1);
 
 }  // namespace cs
