@@ -1,6 +1,7 @@
 // Surface inpainting on a 20k-vertex character with ~10% of its area ill-textured and a 1024^2
-// atlas (issue #4): whole-run time, and each phase's time as counters (discs, search, vote,
-// Poisson; seconds per run). CPU voting unless an EGL voter is built in.
+// atlas (issue #4): whole-run wall time (the CPU column is the whole process's CPU time, all
+// threads), and each phase's wall time as counters (discs, search, vote, Poisson; seconds per
+// run). CPU voting. The argument is the thread count (InpaintOptions::threads, CpuDiscVoter).
 #include "pipeline/texture/inpaint_surface.h"
 #include "tests/pipeline/texture/inpaint_test_util.h"
 
@@ -27,7 +28,8 @@ void BM_InpaintCharacter(benchmark::State& state) {
   const TexturedMesh& holed = character();
   InpaintOptions options;
   options.free_rect = cv::Rect(0, 768, 1024, 256);
-  CpuDiscVoter cpu;
+  options.threads = static_cast<int>(state.range(0));
+  CpuDiscVoter cpu(options.threads);
   InpaintStats last;
   for (auto _ : state) {
     const InpaintResult r = inpaint_surface(holed, options, &cpu);
@@ -43,6 +45,11 @@ void BM_InpaintCharacter(benchmark::State& state) {
   state.counters["iterations"] = last.iterations;
 }
 BENCHMARK(BM_InpaintCharacter)
+    ->ArgName("threads")
+    ->Arg(2)
+    ->Arg(1)
+    ->UseRealTime()
+    ->MeasureProcessCPUTime()
     ->Unit(benchmark::kSecond)
     ->Iterations(1)
     ->Repetitions(3)

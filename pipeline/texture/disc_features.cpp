@@ -17,37 +17,26 @@ Eigen::Vector2f SurfaceTexture::texel(const SurfacePoint& p) const {
   return {u * static_cast<float>(lab.cols), (1.0f - v) * static_cast<float>(lab.rows)};
 }
 
-Eigen::Vector3f bilinear_lab(const cv::Mat& lab, float x, float y) {
-  x -= 0.5f;
-  y -= 0.5f;
-  const float fx = std::floor(x), fy = std::floor(y);
-  const float tx = x - fx, ty = y - fy;
-  const int x0 = std::clamp(static_cast<int>(fx), 0, lab.cols - 1),
-            x1 = std::min(x0 + 1, lab.cols - 1);
-  const int y0 = std::clamp(static_cast<int>(fy), 0, lab.rows - 1),
-            y1 = std::min(y0 + 1, lab.rows - 1);
-  const auto* r0 = lab.ptr<cv::Vec3f>(y0);
-  const auto* r1 = lab.ptr<cv::Vec3f>(y1);
-  Eigen::Vector3f out;
-  for (int c = 0; c < 3; ++c)
-    out[c] = (1 - ty) * ((1 - tx) * r0[x0][c] + tx * r0[x1][c]) +
-             ty * ((1 - tx) * r1[x0][c] + tx * r1[x1][c]);
-  return out;
-}
-
 Eigen::Vector3f SurfaceTexture::colour(const SurfacePoint& p) const {
   const Eigen::Vector2f t = texel(p);
   return bilinear_lab(lab, t.x(), t.y());
 }
 
-DiscLocator::DiscLocator(const GeodesicDisc& disc, float cell) : disc_(disc), cell_(cell) {
+DiscLocator::DiscLocator(const GeodesicDisc& disc, float cell, float reach)
+    : disc_(disc), cell_(cell) {
   float extent = 0;
   for (const auto& c : disc.coords) extent = std::max(extent, c.cwiseAbs().maxCoeff());
+  extent = std::min(extent, reach);
   origin_ = -extent - cell;
   size_ = std::max(1, static_cast<int>(std::ceil(2 * (extent + cell) / cell)));
   std::vector<int> counts(static_cast<size_t>(size_ * size_) + 1, 0);
+  const float grid_end = origin_ + static_cast<float>(size_) * cell_;
+  // False for faces wholly outside the grid (they contain no point that is ever located).
   auto cell_range = [&](const Eigen::Vector3i& f, int& x0, int& x1, int& y0, int& y1) {
     const Eigen::Vector2f a = disc.coords[f[0]], b = disc.coords[f[1]], c = disc.coords[f[2]];
+    if (std::max({a.x(), b.x(), c.x()}) < origin_ || std::min({a.x(), b.x(), c.x()}) > grid_end ||
+        std::max({a.y(), b.y(), c.y()}) < origin_ || std::min({a.y(), b.y(), c.y()}) > grid_end)
+      return false;
     x0 = std::clamp(static_cast<int>((std::min({a.x(), b.x(), c.x()}) - origin_) / cell_), 0,
                     size_ - 1);
     x1 = std::clamp(static_cast<int>((std::max({a.x(), b.x(), c.x()}) - origin_) / cell_), 0,
@@ -56,10 +45,11 @@ DiscLocator::DiscLocator(const GeodesicDisc& disc, float cell) : disc_(disc), ce
                     size_ - 1);
     y1 = std::clamp(static_cast<int>((std::max({a.y(), b.y(), c.y()}) - origin_) / cell_), 0,
                     size_ - 1);
+    return true;
   };
   for (const auto& f : disc.faces) {
     int x0, x1, y0, y1;
-    cell_range(f, x0, x1, y0, y1);
+    if (!cell_range(f, x0, x1, y0, y1)) continue;
     for (int y = y0; y <= y1; ++y)
       for (int x = x0; x <= x1; ++x) ++counts[static_cast<size_t>(y * size_ + x) + 1];
   }
@@ -68,7 +58,7 @@ DiscLocator::DiscLocator(const GeodesicDisc& disc, float cell) : disc_(disc), ce
   cell_faces_.assign(static_cast<size_t>(counts.back()), 0);
   for (int i = 0; i < static_cast<int>(disc.faces.size()); ++i) {
     int x0, x1, y0, y1;
-    cell_range(disc.faces[i], x0, x1, y0, y1);
+    if (!cell_range(disc.faces[i], x0, x1, y0, y1)) continue;
     for (int y = y0; y <= y1; ++y)
       for (int x = x0; x <= x1; ++x)
         cell_faces_[static_cast<size_t>(counts[static_cast<size_t>(y * size_ + x)]++)] = i;
@@ -110,7 +100,8 @@ SurfacePoint DiscLocator::locate(const Eigen::Vector2f& p) const {
 std::vector<SurfacePoint> disc_sample_points(const GeodesicDisc& disc,
                                              const DiscSampling& sampling) {
   const int n = sampling.angles, m = sampling.radii;
-  const DiscLocator locator(disc, static_cast<float>(disc.radius / m));
+  const float cell = static_cast<float>(disc.radius / m);
+  const DiscLocator locator(disc, cell, static_cast<float>(disc.radius) + cell);
   std::vector<SurfacePoint> samples(static_cast<size_t>(n * m));
   for (int j = 0; j < n; ++j) {
     const float theta = static_cast<float>(2.0 * M_PI * j / n);

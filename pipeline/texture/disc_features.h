@@ -8,7 +8,10 @@
 
 #include <opencv2/core.hpp>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 namespace cs {
@@ -29,12 +32,32 @@ struct SurfaceTexture {
 };
 
 // Bilinear sample of a CV_32FC3 image at continuous texel coordinates (clamped at the border).
-Eigen::Vector3f bilinear_lab(const cv::Mat& lab, float x, float y);
+// Inline: features and voting call it per sample.
+inline Eigen::Vector3f bilinear_lab(const cv::Mat& lab, float x, float y) {
+  x -= 0.5f;
+  y -= 0.5f;
+  const float fx = std::floor(x), fy = std::floor(y);
+  const float tx = x - fx, ty = y - fy;
+  const int x0 = std::clamp(static_cast<int>(fx), 0, lab.cols - 1),
+            x1 = std::min(x0 + 1, lab.cols - 1);
+  const int y0 = std::clamp(static_cast<int>(fy), 0, lab.rows - 1),
+            y1 = std::min(y0 + 1, lab.rows - 1);
+  const float* r0 = lab.ptr<float>(y0);
+  const float* r1 = lab.ptr<float>(y1);
+  Eigen::Vector3f out;
+  for (int c = 0; c < 3; ++c)
+    out[c] = (1 - ty) * ((1 - tx) * r0[3 * x0 + c] + tx * r0[3 * x1 + c]) +
+             ty * ((1 - tx) * r1[3 * x0 + c] + tx * r1[3 * x1 + c]);
+  return out;
+}
 
 // Locates disc-local points (GPC, Cartesian) on the disc's faces through a uniform grid.
 class DiscLocator {
  public:
-  DiscLocator(const GeodesicDisc& disc, float cell);
+  // reach: only points within this box half-width are ever located (faces wholly outside it are
+  // left out of the grid); the default takes the whole disc.
+  DiscLocator(const GeodesicDisc& disc, float cell,
+              float reach = std::numeric_limits<float>::infinity());
   SurfacePoint locate(const Eigen::Vector2f& x) const;
 
  private:

@@ -11,7 +11,8 @@ namespace cs {
 namespace {
 
 // Calls fn(x, y, b0, b1, b2) for texel centres (x + 0.5, y + 0.5) inside the triangle a, b, c
-// (continuous texel coordinates), clipped to [x_lo, x_hi) x [y_lo, y_hi).
+// (continuous texel coordinates), clipped to [x_lo, x_hi) x [y_lo, y_hi). A bounding-box scan:
+// the triangles are a few texels across, where per-row span set-up costs more than it saves.
 template <typename Fn>
 void rasterise(const Eigen::Vector2f& a, const Eigen::Vector2f& b, const Eigen::Vector2f& c,
                int x_lo, int y_lo, int x_hi, int y_hi, Fn&& fn) {
@@ -25,6 +26,7 @@ void rasterise(const Eigen::Vector2f& a, const Eigen::Vector2f& b, const Eigen::
       std::max(y_lo, static_cast<int>(std::floor(std::min({a.y(), b.y(), c.y()}) - 0.5f)));
   const int y1 =
       std::min(y_hi - 1, static_cast<int>(std::ceil(std::max({a.y(), b.y(), c.y()}) - 0.5f)));
+  if (x0 > x1 || y0 > y1) return;
   for (int y = y0; y <= y1; ++y) {
     for (int x = x0; x <= x1; ++x) {
       const float px = static_cast<float>(x) + 0.5f - a.x(),
@@ -105,129 +107,166 @@ bool CpuDiscVoter::vote(const VotingProblem& problem, VoteResult& result, std::s
     }
   }
 
-  auto vote_band = [&](int y_lo, int y_hi) {
-    // Intermediate image: premultiplied colour and weight, in the turned GPC of the source disc.
-    cv::Mat inter_c, inter_w;
+  // Intermediate image of one disc: premultiplied colour and weight (4 floats per pixel), in the
+  // turned GPC of the source disc.
+  struct Intermediate {
+    cv::Mat pixels;  // CV_32FC4
+    int size = 0;
+    float origin = 0;  // local coordinate of pixel edge 0
+  };
+  auto render_intermediate = [&](const VoteDisc& vd, Intermediate& out,
+                                 std::vector<Eigen::Vector2f>& turned) {
+    const GeodesicDisc& src = *vd.source;
+    const float radius = static_cast<float>(vd.target->radius);
+    const int size = static_cast<int>(std::ceil(2 * radius / h)) + 2;
+    const float origin = -0.5f * static_cast<float>(size) * h;
+    out.size = size;
+    out.origin = origin;
+    // Target texels read within the radius, their +x/+y taps and bilinear footprint a few
+    // pixels out.
+    const float reach = radius + 4 * h;
+    const float reach2 = reach * reach;
+    out.pixels.create(size, size, CV_32FC4);
+    out.pixels.setTo(cv::Scalar::all(0));
+    // Turn D(q)'s coordinates by -alpha so that target coordinates address it directly.
+    const float ca = std::cos(vd.rotation), sa = std::sin(vd.rotation);
+    turned.resize(src.coords.size());
+    for (size_t i = 0; i < src.coords.size(); ++i) {
+      const Eigen::Vector2f x = src.coords[i];
+      turned[i] = (Eigen::Vector2f(ca * x.x() + sa * x.y(), -sa * x.x() + ca * x.y()) -
+                   Eigen::Vector2f(origin, origin)) /
+                  h;
+    }
+    const float centre = -origin / h;  // the disc centre in pixel units
+    for (size_t fi = 0; fi < src.faces.size(); ++fi) {
+      const Eigen::Vector3i& f = src.faces[fi];
+      const Eigen::Vector2f &p0 = turned[f[0]], &p1 = turned[f[1]], &p2 = turned[f[2]];
+      {
+        // No pixel centre of this face lies within the reach: nothing of it is ever read.
+        const float gx = std::max({std::min({p0.x(), p1.x(), p2.x()}) - centre, 0.0f,
+                                   centre - std::max({p0.x(), p1.x(), p2.x()})});
+        const float gy = std::max({std::min({p0.y(), p1.y(), p2.y()}) - centre, 0.0f,
+                                   centre - std::max({p0.y(), p1.y(), p2.y()})});
+        if ((gx * gx + gy * gy) * h * h > (reach + h) * (reach + h)) continue;
+      }
+      const int face = src.face_ids[fi];
+      const Eigen::Vector2f t0 = texel_of(mesh, mesh.face_uv(face, 0), W, H);
+      const Eigen::Vector2f t1 = texel_of(mesh, mesh.face_uv(face, 1), W, H);
+      const Eigen::Vector2f t2 = texel_of(mesh, mesh.face_uv(face, 2), W, H);
+      rasterise(p0, p1, p2, 0, 0, size, size, [&](int x, int y, float b0, float b1, float b2) {
+        const float lx = origin + (static_cast<float>(x) + 0.5f) * h;
+        const float ly = origin + (static_cast<float>(y) + 0.5f) * h;
+        const float r2 = lx * lx + ly * ly;
+        if (r2 > reach2) return;  // never read: outside the disc
+        const Eigen::Vector2f t = b0 * t0 + b1 * t1 + b2 * t2;
+        const Eigen::Vector3f c = bilinear_lab(problem.lab, t.x(), t.y());
+        const float w = std::exp(-r2 * inv_two_sigma2);
+        out.pixels.at<cv::Vec4f>(y, x) = cv::Vec4f(c[0] * w, c[1] * w, c[2] * w, w);
+      });
+    }
+  };
+  // Maps a disc's intermediate image onto the target texels of rows [y_lo, y_hi) through D(p)'s
+  // coordinates and accumulates.
+  auto splat = [&](const VoteDisc& vd, const Intermediate& in, int y_lo, int y_hi) {
+    const GeodesicDisc& dst = *vd.target;
+    const float radius = static_cast<float>(dst.radius);
+    const int size = in.size;
+    const float origin = in.origin;
+    // Sample the intermediate image at local coordinates: (premultiplied colour, weight).
+    auto sample = [&](const Eigen::Vector2f& local, Eigen::Vector3f& colour, float& weight) {
+      const float x = (local.x() - origin) / h - 0.5f, y = (local.y() - origin) / h - 0.5f;
+      const int x0 = static_cast<int>(std::floor(x)), y0 = static_cast<int>(std::floor(y));
+      colour.setZero();
+      weight = 0;
+      if (x0 < 0 || y0 < 0 || x0 + 1 >= size || y0 + 1 >= size) return;
+      const float tx = x - static_cast<float>(x0), ty = y - static_cast<float>(y0);
+      const float wts[4] = {(1 - tx) * (1 - ty), tx * (1 - ty), (1 - tx) * ty, tx * ty};
+      const cv::Vec4f* r0 = in.pixels.ptr<cv::Vec4f>(y0) + x0;
+      const cv::Vec4f* r1 = in.pixels.ptr<cv::Vec4f>(y0 + 1) + x0;
+      float acc[4];
+      for (int k = 0; k < 4; ++k)
+        acc[k] = wts[0] * r0[0][k] + wts[1] * r0[1][k] + wts[2] * r1[0][k] + wts[3] * r1[1][k];
+      colour = {acc[0], acc[1], acc[2]};
+      weight = acc[3];
+    };
+    for (size_t fi = 0; fi < dst.faces.size(); ++fi) {
+      const int face = dst.face_ids[fi];
+      if (!(*problem.target_faces)[static_cast<size_t>(face)]) continue;
+      const Eigen::Vector3i& f = dst.faces[fi];
+      {
+        // Wholly beyond the radius: none of its texels votes.
+        const Eigen::Vector2f &p0 = dst.coords[f[0]], &p1 = dst.coords[f[1]],
+                              &p2 = dst.coords[f[2]];
+        const float gx = std::max(
+            {std::min({p0.x(), p1.x(), p2.x()}), 0.0f, -std::max({p0.x(), p1.x(), p2.x()})});
+        const float gy = std::max(
+            {std::min({p0.y(), p1.y(), p2.y()}), 0.0f, -std::max({p0.y(), p1.y(), p2.y()})});
+        if (gx * gx + gy * gy > radius * radius * 1.001f) continue;
+      }
+      const Eigen::Vector2f t0 = texel_of(mesh, mesh.face_uv(face, 0), W, H) - roi_origin;
+      const Eigen::Vector2f t1 = texel_of(mesh, mesh.face_uv(face, 1), W, H) - roi_origin;
+      const Eigen::Vector2f t2 = texel_of(mesh, mesh.face_uv(face, 2), W, H) - roi_origin;
+      const Eigen::Vector2f x0 = dst.coords[f[0]], x1 = dst.coords[f[1]], x2 = dst.coords[f[2]];
+      // Affine map texel -> local coordinates on this face: its derivatives give the gradient
+      // taps.
+      const float det =
+          (t1.x() - t0.x()) * (t2.y() - t0.y()) - (t2.x() - t0.x()) * (t1.y() - t0.y());
+      if (std::abs(det) < 1e-12f) continue;
+      const Eigen::Vector2f dx =
+          ((x1 - x0) * (t2.y() - t0.y()) - (x2 - x0) * (t1.y() - t0.y())) / det;
+      const Eigen::Vector2f dy =
+          ((x2 - x0) * (t1.x() - t0.x()) - (x1 - x0) * (t2.x() - t0.x())) / det;
+      rasterise(t0, t1, t2, 0, y_lo, roi.width, y_hi,
+                [&](int x, int y, float b0, float b1, float b2) {
+                  const Eigen::Vector2f local = b0 * x0 + b1 * x1 + b2 * x2;
+                  if (local.squaredNorm() > radius * radius) return;
+                  Eigen::Vector3f c, cx, cy;
+                  float w, wx, wy;
+                  sample(local, c, w);
+                  if (w < 1e-6f) return;
+                  sample(local + dx, cx, wx);
+                  sample(local + dy, cy, wy);
+                  const Eigen::Vector3f colour = c / w;
+                  const Eigen::Vector3f gx =
+                      wx > 1e-6f ? Eigen::Vector3f(cx / wx - colour) : Eigen::Vector3f::Zero();
+                  const Eigen::Vector3f gy =
+                      wy > 1e-6f ? Eigen::Vector3f(cy / wy - colour) : Eigen::Vector3f::Zero();
+                  cv::Vec3f& sc = sum_c.at<cv::Vec3f>(y, x);
+                  cv::Vec3f& sx = sum_gx.at<cv::Vec3f>(y, x);
+                  cv::Vec3f& sy = sum_gy.at<cv::Vec3f>(y, x);
+                  for (int k = 0; k < 3; ++k) {
+                    sc[k] += c[k];
+                    sx[k] += w * gx[k];
+                    sy[k] += w * gy[k];
+                  }
+                  sum_w.at<float>(y, x) += w;
+                });
+    }
+  };
+  // Each band of rows renders the intermediate image of every disc that votes in it and adds
+  // the disc's votes in disc order; a disc straddling two bands is rendered by both. Rendering
+  // and splatting one disc at a time keeps its image in cache.
+  parallel_ranges(threads, threads, 1, [&](int begin, int end, int) {
+    Intermediate image;
     std::vector<Eigen::Vector2f> turned;
-    for (int d = 0; d < num_discs; ++d) {
-      if (row_hi[d] < y_lo || row_lo[d] >= y_hi) continue;
-      const VoteDisc& vd = problem.discs[static_cast<size_t>(d)];
-      const GeodesicDisc& src = *vd.source;
-      const GeodesicDisc& dst = *vd.target;
-      const float radius = static_cast<float>(dst.radius);
-      const int size = static_cast<int>(std::ceil(2 * radius / h)) + 2;
-      const float origin = -0.5f * static_cast<float>(size) * h;  // local coord of pixel edge 0
-      // Target texels read within the radius, their +x/+y taps and bilinear footprint a few
-      // pixels out.
-      const float reach = radius + 4 * h;
-      const float reach2 = reach * reach;
-      inter_c.create(size, size, CV_32FC3);
-      inter_c.setTo(cv::Scalar::all(0));
-      inter_w.create(size, size, CV_32F);
-      inter_w.setTo(cv::Scalar(0));
-      // Turn D(q)'s coordinates by -alpha so that target coordinates address it directly.
-      const float ca = std::cos(vd.rotation), sa = std::sin(vd.rotation);
-      turned.resize(src.coords.size());
-      for (size_t i = 0; i < src.coords.size(); ++i) {
-        const Eigen::Vector2f x = src.coords[i];
-        turned[i] = (Eigen::Vector2f(ca * x.x() + sa * x.y(), -sa * x.x() + ca * x.y()) -
-                     Eigen::Vector2f(origin, origin)) /
-                    h;
-      }
-      for (size_t fi = 0; fi < src.faces.size(); ++fi) {
-        const Eigen::Vector3i& f = src.faces[fi];
-        const int face = src.face_ids[fi];
-        const Eigen::Vector2f t0 = texel_of(mesh, mesh.face_uv(face, 0), W, H);
-        const Eigen::Vector2f t1 = texel_of(mesh, mesh.face_uv(face, 1), W, H);
-        const Eigen::Vector2f t2 = texel_of(mesh, mesh.face_uv(face, 2), W, H);
-        rasterise(turned[f[0]], turned[f[1]], turned[f[2]], 0, 0, size, size,
-                  [&](int x, int y, float b0, float b1, float b2) {
-                    const float lx = origin + (static_cast<float>(x) + 0.5f) * h;
-                    const float ly = origin + (static_cast<float>(y) + 0.5f) * h;
-                    const float r2 = lx * lx + ly * ly;
-                    if (r2 > reach2) return;  // never read: outside the disc
-                    const Eigen::Vector2f t = b0 * t0 + b1 * t1 + b2 * t2;
-                    const Eigen::Vector3f c = bilinear_lab(problem.lab, t.x(), t.y());
-                    const float w = std::exp(-r2 * inv_two_sigma2);
-                    inter_c.at<cv::Vec3f>(y, x) = cv::Vec3f(c[0] * w, c[1] * w, c[2] * w);
-                    inter_w.at<float>(y, x) = w;
-                  });
-      }
-      // Sample the intermediate image at local coordinates: (premultiplied colour, weight).
-      auto sample = [&](const Eigen::Vector2f& local, Eigen::Vector3f& colour, float& weight) {
-        const float x = (local.x() - origin) / h - 0.5f, y = (local.y() - origin) / h - 0.5f;
-        const int x0 = static_cast<int>(std::floor(x)), y0 = static_cast<int>(std::floor(y));
-        colour.setZero();
-        weight = 0;
-        if (x0 < 0 || y0 < 0 || x0 + 1 >= size || y0 + 1 >= size) return;
-        const float tx = x - static_cast<float>(x0), ty = y - static_cast<float>(y0);
-        const float wts[4] = {(1 - tx) * (1 - ty), tx * (1 - ty), (1 - tx) * ty, tx * ty};
-        const cv::Vec3f* c0 = inter_c.ptr<cv::Vec3f>(y0) + x0;
-        const cv::Vec3f* c1 = inter_c.ptr<cv::Vec3f>(y0 + 1) + x0;
-        const float* w0 = inter_w.ptr<float>(y0) + x0;
-        const float* w1 = inter_w.ptr<float>(y0 + 1) + x0;
-        for (int k = 0; k < 3; ++k)
-          colour[k] = wts[0] * c0[0][k] + wts[1] * c0[1][k] + wts[2] * c1[0][k] + wts[3] * c1[1][k];
-        weight = wts[0] * w0[0] + wts[1] * w0[1] + wts[2] * w1[0] + wts[3] * w1[1];
-      };
-      // Map it onto the target texels of this band through D(p)'s coordinates.
-      for (size_t fi = 0; fi < dst.faces.size(); ++fi) {
-        const int face = dst.face_ids[fi];
-        if (!(*problem.target_faces)[static_cast<size_t>(face)]) continue;
-        const Eigen::Vector3i& f = dst.faces[fi];
-        const Eigen::Vector2f t0 = texel_of(mesh, mesh.face_uv(face, 0), W, H) - roi_origin;
-        const Eigen::Vector2f t1 = texel_of(mesh, mesh.face_uv(face, 1), W, H) - roi_origin;
-        const Eigen::Vector2f t2 = texel_of(mesh, mesh.face_uv(face, 2), W, H) - roi_origin;
-        const Eigen::Vector2f x0 = dst.coords[f[0]], x1 = dst.coords[f[1]], x2 = dst.coords[f[2]];
-        // Affine map texel -> local coordinates on this face: its derivatives give the gradient
-        // taps.
-        const float det =
-            (t1.x() - t0.x()) * (t2.y() - t0.y()) - (t2.x() - t0.x()) * (t1.y() - t0.y());
-        if (std::abs(det) < 1e-12f) continue;
-        const Eigen::Vector2f dx =
-            ((x1 - x0) * (t2.y() - t0.y()) - (x2 - x0) * (t1.y() - t0.y())) / det;
-        const Eigen::Vector2f dy =
-            ((x2 - x0) * (t1.x() - t0.x()) - (x1 - x0) * (t2.x() - t0.x())) / det;
-        rasterise(t0, t1, t2, 0, y_lo, roi.width, y_hi,
-                  [&](int x, int y, float b0, float b1, float b2) {
-                    const Eigen::Vector2f local = b0 * x0 + b1 * x1 + b2 * x2;
-                    if (local.squaredNorm() > radius * radius) return;
-                    Eigen::Vector3f c, cx, cy;
-                    float w, wx, wy;
-                    sample(local, c, w);
-                    if (w < 1e-6f) return;
-                    sample(local + dx, cx, wx);
-                    sample(local + dy, cy, wy);
-                    const Eigen::Vector3f colour = c / w;
-                    const Eigen::Vector3f gx =
-                        wx > 1e-6f ? Eigen::Vector3f(cx / wx - colour) : Eigen::Vector3f::Zero();
-                    const Eigen::Vector3f gy =
-                        wy > 1e-6f ? Eigen::Vector3f(cy / wy - colour) : Eigen::Vector3f::Zero();
-                    cv::Vec3f& sc = sum_c.at<cv::Vec3f>(y, x);
-                    cv::Vec3f& sx = sum_gx.at<cv::Vec3f>(y, x);
-                    cv::Vec3f& sy = sum_gy.at<cv::Vec3f>(y, x);
-                    for (int k = 0; k < 3; ++k) {
-                      sc[k] += c[k];
-                      sx[k] += w * gx[k];
-                      sy[k] += w * gy[k];
-                    }
-                    sum_w.at<float>(y, x) += w;
-                  });
+    for (int band = begin; band < end; ++band) {
+      const int y_lo = band_start[static_cast<size_t>(band)],
+                y_hi = band_start[static_cast<size_t>(band) + 1];
+      for (int d = 0; d < num_discs; ++d) {
+        if (row_hi[d] < y_lo || row_lo[d] >= y_hi) continue;
+        render_intermediate(problem.discs[static_cast<size_t>(d)], image, turned);
+        splat(problem.discs[static_cast<size_t>(d)], image, y_lo, y_hi);
       }
     }
-    for (int y = y_lo; y < y_hi; ++y)
-      for (int x = 0; x < roi.width; ++x) {
-        const float w = sum_w.at<float>(y, x);
-        if (w <= 0) continue;
-        sum_c.at<cv::Vec3f>(y, x) /= w;
-        sum_gx.at<cv::Vec3f>(y, x) /= w;
-        sum_gy.at<cv::Vec3f>(y, x) /= w;
-      }
-  };
-  parallel_ranges(threads, threads, 1, [&](int begin, int end, int) {
-    for (int b = begin; b < end; ++b)
-      vote_band(band_start[static_cast<size_t>(b)], band_start[static_cast<size_t>(b) + 1]);
   });
+  for (int y = 0; y < roi.height; ++y)
+    for (int x = 0; x < roi.width; ++x) {
+      const float w = sum_w.at<float>(y, x);
+      if (w <= 0) continue;
+      sum_c.at<cv::Vec3f>(y, x) /= w;
+      sum_gx.at<cv::Vec3f>(y, x) /= w;
+      sum_gy.at<cv::Vec3f>(y, x) /= w;
+    }
   result.colour = sum_c;
   result.grad_x = sum_gx;
   result.grad_y = sum_gy;

@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <random>
 
 namespace cs {
 namespace {
@@ -197,7 +198,56 @@ TEST(DiscFeatures, DistanceIsRotationInvariant) {
   EXPECT_NEAR(disc_distance(a.data(), b.data(), nullptr, sampling, 1e30f, &rotation), 0.0f, 1e-4f);
   EXPECT_EQ(rotation, shift);
   // Early exit: a bound below the true distance returns a value above the bound.
-  EXPECT_GT(disc_distance(a.data(), a.data() + 5, nullptr, sampling, 1.0f, nullptr), 1.0f);
+  std::vector<float> c(a.size());
+  for (size_t i = 0; i < c.size(); ++i) c[i] = static_cast<float>(std::cos(0.11 * i) * 20);
+  EXPECT_GT(disc_distance(a.data(), c.data(), nullptr, sampling, 1.0f, nullptr), 1.0f);
+}
+
+TEST(DiscFeatures, RingSumsBoundTheDistanceAtEveryRotation) {
+  // Random discs: the rotation-invariant bound the search prunes with never exceeds the distance.
+  const DiscSampling sampling;
+  const int n = sampling.angles, m = sampling.radii;
+  std::mt19937 rng(7);
+  std::normal_distribution<float> value(0.0f, 10.0f);
+  std::vector<float> s(static_cast<size_t>(n * m * kDiscChannels)), t(s.size());
+  std::vector<float> rs(static_cast<size_t>(m * kDiscChannels)), rt(rs.size());
+  int tight = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    const float offset = static_cast<float>(trial % 10);  // discs that differ by a mean shift too
+    for (size_t i = 0; i < s.size(); ++i) {
+      s[i] = value(rng);
+      t[i] = 0.3f * s[i] + value(rng) * 0.5f + offset;
+    }
+    disc_ring_sums(s.data(), sampling, rs.data());
+    disc_ring_sums(t.data(), sampling, rt.data());
+    const float bound = disc_distance_lower_bound(rs.data(), rt.data(), m);
+    const float d = disc_distance(s.data(), t.data(), nullptr, sampling, 1e30f, nullptr);
+    EXPECT_LE(bound, d * (1 + 1e-5f) + 1e-3f);
+    if (bound > 0.5f * d) ++tight;
+  }
+  EXPECT_GT(tight, 20);  // and it is not vacuous: for mean-shifted discs it prunes
+}
+
+TEST(GeodesicPolarMap, TruncatedMapEqualsTheMapAtTheSmallerRadius) {
+  const TriMesh sphere = icosphere(4, 100);
+  const SurfaceTopology topology = surface_topology(sphere);
+  for (int center : {0, 17, 1234}) {
+    const GeodesicDisc big = geodesic_polar_map(sphere, topology, center, 6 * topology.mean_edge,
+                                                /*with_faces=*/false);
+    EXPECT_TRUE(big.faces.empty());
+    for (double r_edges : {4.0, 2.0}) {
+      const double radius = r_edges * topology.mean_edge;
+      const GeodesicDisc direct = geodesic_polar_map(sphere, topology, center, radius);
+      const GeodesicDisc cut = truncate_disc(big, sphere, topology, radius);
+      ASSERT_EQ(cut.vertices, direct.vertices);
+      for (size_t i = 0; i < cut.coords.size(); ++i)
+        EXPECT_EQ(cut.coords[i], direct.coords[i]) << "vertex " << cut.vertices[i];
+      EXPECT_EQ(cut.face_ids, direct.face_ids);
+      EXPECT_TRUE(std::is_sorted(cut.distances.begin(), cut.distances.end()));
+      EXPECT_EQ(cut.vertices.front(), center);
+      EXPECT_GT(cut.faces.size(), 0u);
+    }
+  }
 }
 
 }  // namespace

@@ -138,6 +138,29 @@ TEST(InpaintSurface, ChartsSitInTheFreeRectAtTheDrawingsDensity) {
               0.01);  // near-uniform faces
 }
 
+TEST(InpaintSurface, SameResultForEveryThreadCount) {
+  // Discs, feature updates and voting run on several threads; the fill must not depend on how
+  // many (work is split per disc, and voting per band of atlas rows in disc order).
+  cv::Rect free_rect;
+  TexturedMesh holed = bake(icosphere(3, 100), stripes({0, 0.3, 1}, 24), 256, 64, &free_rect);
+  cut_hole(holed, {100, 0, 0}, 35);
+  InpaintOptions options;
+  options.free_rect = free_rect;
+  options.max_iterations_per_scale = 2;
+  std::vector<InpaintResult> results;
+  for (int threads : {1, 2, 3}) {
+    options.threads = threads;
+    CpuDiscVoter cpu(threads);
+    results.push_back(inpaint_surface(holed, options, &cpu));
+  }
+  ASSERT_GT(results[0].stats.iterations, 0);
+  for (size_t i = 1; i < results.size(); ++i) {
+    EXPECT_EQ(results[i].stats.energies, results[0].stats.energies);
+    EXPECT_EQ(cv::norm(results[i].mesh.texture, results[0].mesh.texture, cv::NORM_INF), 0.0)
+        << "threads " << i + 1;
+  }
+}
+
 TEST(InpaintSurface, OddInputsEndInAKnownState) {
   cv::Rect free_rect;
   const TexturedMesh baked = bake(icosphere(3, 100), spots(30, 8), 256, 64, &free_rect);
