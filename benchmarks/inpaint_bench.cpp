@@ -51,8 +51,6 @@ BENCHMARK(BM_InpaintCharacter)
     ->UseRealTime()
     ->MeasureProcessCPUTime()
     ->Unit(benchmark::kSecond)
-    ->Iterations(1)
-    ->Repetitions(3)
-    ->ReportAggregatesOnly(false);
+    ->Iterations(1);  // repetitions from --benchmark_repetitions (issue #4's figures: 5)
 
 }  // namespace
