@@ -1,7 +1,9 @@
 // Surface inpainting on a 20k-vertex character with ~10% of its area ill-textured and a 1024^2
-// atlas (issue #4): whole-run time, and each phase's time as counters (discs, search, vote,
-// Poisson; seconds per run), with CPU voting and with EGL voting; and the vote phase alone, EGL
-// against CPU on the same voting problems.
+// atlas (issue #4): whole-run wall time (the CPU column is the whole process's CPU time, all
+// threads), and each phase's wall time as counters (discs, search, vote, Poisson; seconds per
+// run), with CPU voting (the argument is the thread count: InpaintOptions::threads,
+// CpuDiscVoter) and with EGL voting; and the vote phase alone, EGL against CPU on the same
+// voting problems.
 #include "pipeline/texture/inpaint_surface.h"
 #include "render/disc_voting_egl.h"
 #include "tests/pipeline/texture/inpaint_test_util.h"
@@ -34,7 +36,8 @@ void BM_InpaintCharacter(benchmark::State& state) {
   const TexturedMesh& holed = character();
   InpaintOptions options;
   options.free_rect = cv::Rect(0, 768, 1024, 256);
-  CpuDiscVoter cpu;
+  options.threads = static_cast<int>(state.range(0));
+  CpuDiscVoter cpu(options.threads);
   InpaintStats last;
   for (auto _ : state) {
     const InpaintResult r = inpaint_surface(holed, options, &cpu);
@@ -50,10 +53,13 @@ void BM_InpaintCharacter(benchmark::State& state) {
   state.counters["iterations"] = last.iterations;
 }
 BENCHMARK(BM_InpaintCharacter)
+    ->ArgName("threads")
+    ->Arg(2)
+    ->Arg(1)
+    ->UseRealTime()
+    ->MeasureProcessCPUTime()
     ->Unit(benchmark::kSecond)
-    ->Iterations(1)
-    ->Repetitions(3)
-    ->ReportAggregatesOnly(false);
+    ->Iterations(1);  // repetitions from --benchmark_repetitions (issue #4's figures: 5)
 
 // The EGL voter for the binary, or null (the benchmarks that need it then skip with the reason).
 cs::render::EglDiscVoter* egl_voter(std::string& error) {
@@ -88,6 +94,8 @@ void BM_InpaintCharacterEgl(benchmark::State& state) {
   state.counters["iterations"] = last.iterations;
 }
 BENCHMARK(BM_InpaintCharacterEgl)
+    ->UseRealTime()
+    ->MeasureProcessCPUTime()
     ->Unit(benchmark::kSecond)
     ->Iterations(1)
     ->Repetitions(3)

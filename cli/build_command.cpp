@@ -216,6 +216,7 @@ int run_build(int argc, char** argv) {
   if (args.inpaint) {
     InpaintOptions inpaint_options;
     inpaint_options.free_rect = assembled.atlas.reserved;
+    inpaint_options.threads = args.threads;
     // Voting on GLES 3 through EGL by default; without a context (or float render targets) it
     // runs on the CPU and the report says why. The voter's context goes before the preview's.
     std::unique_ptr<DiscVoter> voter;
@@ -225,7 +226,7 @@ int run_build(int argc, char** argv) {
       if (!voter) {
         report.warnings.push_back("inpainting: no EGL voting (" + egl_error +
                                   "); voting on the CPU");
-        voter = std::make_unique<CpuDiscVoter>();
+        voter = std::make_unique<CpuDiscVoter>(args.threads);
       }
     }
     InpaintResult inpainted = inpaint_surface(assembled.textured, inpaint_options, voter.get());
