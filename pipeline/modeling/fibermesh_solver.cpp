@@ -15,7 +15,55 @@ int value_slot(const SpMat& m, int row, int col) {
   const int* pos = std::lower_bound(inner + outer[col], inner + outer[col + 1], row);
   return static_cast<int>(pos - inner);
 }
+
+// Rank-one terms absorbed before the factors are recomputed from the matrix.
+constexpr int kMaxRankOneTerms = 256;
 }  // namespace
+
+bool UpdatableLDLT::rank_one_update(const std::vector<std::pair<int, double>>& u, double sigma) {
+  const int n = static_cast<int>(m_matrix.rows());
+  if (work_.size() != n) {
+    work_ = Eigen::VectorXd::Zero(n);
+    on_path_.assign(static_cast<size_t>(n), 0);
+  }
+  // w = P u; the entries of L^-1 w lie on the elimination-tree paths from w's entries to the root.
+  path_.clear();
+  for (const auto& [row, value] : u) {
+    const int k = m_P.size() > 0 ? m_P.indices()[row] : row;
+    work_[k] += value;
+    for (int j = k; j >= 0 && !on_path_[static_cast<size_t>(j)]; j = m_parent[j]) {
+      on_path_[static_cast<size_t>(j)] = 1;
+      path_.push_back(j);
+    }
+  }
+  std::sort(path_.begin(), path_.end());  // a column's entries are its ancestors: go upward
+  const int* Lp = m_matrix.outerIndexPtr();
+  const int* Li = m_matrix.innerIndexPtr();
+  double* Lx = m_matrix.valuePtr();
+  bool ok = true;
+  double alpha = sigma;
+  for (int j : path_) {
+    on_path_[static_cast<size_t>(j)] = 0;
+    const double p = work_[j];
+    work_[j] = 0;
+    if (!ok || p == 0) continue;
+    const double d = m_diag[j], d_new = d + alpha * p * p;
+    if (!(d_new > 0)) {
+      ok = false;
+      continue;
+    }
+    const double beta = p * alpha / d_new;
+    alpha *= d / d_new;
+    m_diag[j] = d_new;
+    for (int q = Lp[j]; q < Lp[j + 1]; ++q) {
+      double& w = work_[Li[q]];
+      w -= p * Lx[q];
+      Lx[q] += beta * w;
+    }
+  }
+  if (!ok) m_info = Eigen::NumericalIssue;
+  return ok;
+}
 
 SymmetricFiberMeshSolver::SymmetricFiberMeshSolver(const SymmetricPartMesh& topology,
                                                    const FiberMeshOptions& options)
@@ -81,6 +129,7 @@ void SymmetricFiberMeshSolver::set_plane(const Plane& plane) {
   gamma_ = n.head<2>().dot(f_xy_);
   reserved_.clear();
   system_dirty_ = true;
+  factors_reusable_ = false;
 }
 
 void SymmetricFiberMeshSolver::reserve_coupling(const std::vector<int>& vertices) {
@@ -90,11 +139,14 @@ void SymmetricFiberMeshSolver::reserve_coupling(const std::vector<int>& vertices
       reserved_[static_cast<size_t>(fold(v) - topo_.num_seam)] = 1;
 }
 
-void SymmetricFiberMeshSolver::set_constraints(const std::vector<ProjectionConstraint>& c) {
+void SymmetricFiberMeshSolver::set_constraints(const std::vector<ProjectionConstraint>& c,
+                                               int weight_count) {
   bool same_set = c.size() == constraints_.size();
   for (size_t i = 0; same_set && i < c.size(); ++i)
     same_set = c[i].vertex == constraints_[i].vertex;
   constraints_ = c;
+  if (weight_count != weight_count_) system_dirty_ = true;
+  weight_count_ = weight_count;
   if (!same_set) {
     system_dirty_ = true;
     constraint_bias_.assign(c.size(), Eigen::Vector2d::Zero());
@@ -105,6 +157,7 @@ void SymmetricFiberMeshSolver::set_thickness(double k) {
   if (k == options_.thickness) return;
   options_.thickness = k;
   system_dirty_ = true;
+  factors_reusable_ = false;
 }
 
 void SymmetricFiberMeshSolver::set_reference_shape(const Eigen::MatrixX3d& V) {
@@ -155,6 +208,7 @@ void SymmetricFiberMeshSolver::rebuild_scalar_matrices() {
     }
   }
   scalar_pattern_ = std::move(LtL);
+  factors_reusable_ = false;
   if (!same) {
     build_a_pattern();
     build_bc_pattern();
@@ -252,6 +306,7 @@ void SymmetricFiberMeshSolver::build_bc_pattern() {
   }
   bc_solver_.analyzePattern(bc_system_);
   ++analyses_;
+  factors_reusable_ = false;
 }
 
 void SymmetricFiberMeshSolver::rebuild_system() {
@@ -284,8 +339,12 @@ void SymmetricFiberMeshSolver::rebuild_system() {
     coupled_ = std::move(needed);
     build_bc_pattern();
   }
-  const double num_b = static_cast<double>(std::max<size_t>(1, constraints_.size()));
-  alpha_c_ = options_.thickness * static_cast<double>(edges_.rows()) / num_b;
+  const size_t weighted =
+      weight_count_ > 0 ? static_cast<size_t>(weight_count_) : constraints_.size();
+  const double num_b = static_cast<double>(std::max<size_t>(1, weighted));
+  const double alpha_c = options_.thickness * static_cast<double>(edges_.rows()) / num_b;
+  if (alpha_c != alpha_c_) factors_reusable_ = false;
+  alpha_c_ = alpha_c;
   const int ns = topo_.num_seam;
   double* av = a_system_.valuePtr();
   double* bv = bc_system_.valuePtr();
@@ -319,11 +378,69 @@ void SymmetricFiberMeshSolver::rebuild_system() {
       }
     }
   }
+  system_dirty_ = false;
+  // Only the constrained set changed since the factorisation (e.g. landmarks and the midline
+  // join the outline's constraints): each added or removed constraint is one rank-one term.
+  if (factors_reusable_ && update_factors()) {
+    ++updates_;
+    return;
+  }
   a_solver_.factorize(a_system_);
   bc_solver_.factorize(bc_system_);
   failed_ = failed_ || a_solver_.info() != Eigen::Success || bc_solver_.info() != Eigen::Success;
   ++factorizations_;
-  system_dirty_ = false;
+  count_constraints(factored_front_, factored_back_);
+  rank_one_terms_ = 0;
+  factors_reusable_ = !failed_;
+}
+
+void SymmetricFiberMeshSolver::count_constraints(std::vector<int>& front,
+                                                 std::vector<int>& back) const {
+  front.assign(static_cast<size_t>(num_ab_), 0);
+  back.assign(static_cast<size_t>(num_ab_), 0);
+  for (const auto& pc : constraints_)
+    ++(topo_.is_back(pc.vertex) ? back : front)[static_cast<size_t>(fold(pc.vertex))];
+}
+
+bool SymmetricFiberMeshSolver::update_factors() {
+  // A constraint at vertex v adds alpha_p e e^T to the a system and alpha_p u u^T to the (b, c)
+  // system, u = beta e_b + gamma s e_c (s = +1 on the first side, -1 on the mirror side).
+  std::vector<int> front, back;
+  count_constraints(front, back);
+  struct Term {
+    int p;
+    double side;
+    double sigma;
+  };
+  std::vector<Term> terms;
+  for (int p = 0; p < num_ab_; ++p) {
+    const int df = front[static_cast<size_t>(p)] - factored_front_[static_cast<size_t>(p)];
+    const int db = back[static_cast<size_t>(p)] - factored_back_[static_cast<size_t>(p)];
+    for (int k = 0; k < std::abs(df); ++k) terms.push_back({p, 1.0, df > 0 ? 1.0 : -1.0});
+    for (int k = 0; k < std::abs(db); ++k) terms.push_back({p, -1.0, db > 0 ? 1.0 : -1.0});
+  }
+  if (rank_one_terms_ + static_cast<int>(terms.size()) > kMaxRankOneTerms) return false;
+  // Additions first: the intermediate matrices then stay positive definite.
+  std::stable_partition(terms.begin(), terms.end(), [](const Term& t) { return t.sigma > 0; });
+  const int ns = topo_.num_seam;
+  const bool coupled = std::abs(gamma_) > 1e-12;
+  std::vector<std::pair<int, double>> ua(1), ubc;
+  for (const Term& t : terms) {
+    const size_t p = static_cast<size_t>(t.p);
+    ua[0] = {a_index_[p], 1.0};
+    ubc.assign(1, {b_index_[p], beta_});
+    if (t.p >= ns && coupled) {
+      if (!coupled_[p - static_cast<size_t>(ns)]) return false;  // would need new fill
+      ubc.emplace_back(c_index_[p - static_cast<size_t>(ns)], gamma_ * t.side);
+    }
+    const double sigma = options_.alpha_p * t.sigma;
+    if (!a_solver_.rank_one_update(ua, sigma) || !bc_solver_.rank_one_update(ubc, sigma))
+      return false;
+  }
+  rank_one_terms_ += static_cast<int>(terms.size());
+  factored_front_ = std::move(front);
+  factored_back_ = std::move(back);
+  return true;
 }
 
 void SymmetricFiberMeshSolver::add_projection_terms(const std::vector<Eigen::Vector2d>& targets,

@@ -27,6 +27,7 @@
 #include <Eigen/SparseCholesky>
 #include <Eigen/SparseCore>
 
+#include <utility>
 #include <vector>
 
 namespace cs {
@@ -42,6 +43,23 @@ struct FiberMeshOptions {
   double multiplier_tolerance = 1e-3;
 };
 
+// Eigen's simplicial LDL^T factor that can also be modified by rank-one terms in place: the
+// factor of A becomes that of A + sigma u u^T (Gill, Golub, Murray and Saunders' method C1, run
+// only along the elimination-tree paths of u's entries, as in Davis and Hager 1999). Valid while
+// the pattern of u u^T lies inside the analysed pattern, so no new fill appears. A few columns
+// are touched instead of refactorising the whole matrix.
+class UpdatableLDLT : public Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> {
+ public:
+  // u: (row, value) pairs in the matrix's own numbering. Returns false when a pivot would not be
+  // positive; the factor is then unusable until the next factorize().
+  bool rank_one_update(const std::vector<std::pair<int, double>>& u, double sigma);
+
+ private:
+  Eigen::VectorXd work_;
+  std::vector<int> path_;
+  std::vector<char> on_path_;
+};
+
 struct ProjectionConstraint {
   int vertex = -1;
   Eigen::Vector2d target;  // drawing frame (X, Y)
@@ -53,9 +71,12 @@ class SymmetricFiberMeshSolver {
 
   // Changing the plane refactorises on the next solve.
   void set_plane(const Plane& plane);
-  // Changing the constrained vertex set (or its order) refactorises; changing only the targets
-  // reuses the factorisation.
-  void set_constraints(const std::vector<ProjectionConstraint>& constraints);
+  // Changing only the targets reuses the factorisation; changing the constrained vertex set
+  // modifies it by one rank-one term per added or removed constraint (refactorising only when
+  // the set changes wholesale or the pattern no longer covers it).
+  // alpha_c = k #E / #B counts `weight_count` constraints (0: all of them): the modeller counts
+  // the outline's, so that adding landmarks or a midline leaves the thickness term alone.
+  void set_constraints(const std::vector<ProjectionConstraint>& constraints, int weight_count = 0);
   void set_thickness(double k);
   // Cotangent weights of E_c from `reference` (#V x 3). Until called, E_c uses D - A.
   void set_reference_shape(const Eigen::MatrixX3d& reference);
@@ -73,6 +94,8 @@ class SymmetricFiberMeshSolver {
   const Plane& plane() const { return plane_; }
   const std::vector<ProjectionConstraint>& constraints() const { return constraints_; }
   int factorization_count() const { return factorizations_; }
+  // Constraint-set changes absorbed by rank-one modifications instead of a factorisation.
+  int update_count() const { return updates_; }
   // Symbolic analyses (orderings) of the coupled system; a subset of the factorisations.
   int analysis_count() const { return analyses_; }
   bool failed() const { return failed_; }
@@ -90,6 +113,9 @@ class SymmetricFiberMeshSolver {
   Eigen::VectorXd smooth_symmetric(const Eigen::VectorXd& values) const;  // Eq. 1 solve
   void rebuild_scalar_matrices();
   void rebuild_system();
+  bool update_factors();
+  void count_constraints(std::vector<int>& front, std::vector<int>& back)
+      const;  // rank-one modifications from the factored constraint counts to now
   void build_a_pattern();
   void build_bc_pattern();
 
@@ -105,7 +131,6 @@ class SymmetricFiberMeshSolver {
   std::vector<Eigen::Vector2d> constraint_bias_;  // accumulated residuals (method of multipliers)
 
   Eigen::MatrixX2i edges_;
-  using Factorization = Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>>;
   // Eq. 1 on one side and the symmetry curve: c and e are mirror-symmetric, so the system is
   // folded onto seam + one side (I - D^-1 A, graph Laplacian).
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> eq1_solver_;
@@ -124,7 +149,13 @@ class SymmetricFiberMeshSolver {
   std::vector<int> a_diag_, bb_diag_, cc_diag_, bc_slot_, cb_slot_;  // per reduced index
   // Positions of each folded vertex's a, b and c in the two systems.
   std::vector<int> a_index_, b_index_, c_index_;
-  Factorization a_solver_, bc_solver_;
+  UpdatableLDLT a_solver_, bc_solver_;
+  // What the factors hold: constraints per folded vertex on the first side (the symmetry curve
+  // counts here) and on the mirror side; valid while the rest of the matrix is unchanged.
+  std::vector<int> factored_front_, factored_back_;
+  bool factors_reusable_ = false;
+  int rank_one_terms_ = 0;  // since the last factorisation (rounding builds up)
+  int weight_count_ = 0;
   int num_ab_ = 0;  // seam + one side
   int num_c_ = 0;   // one side
   bool patterns_built_ = false;
@@ -132,6 +163,7 @@ class SymmetricFiberMeshSolver {
   bool failed_ = false;
   int factorizations_ = 0;
   int analyses_ = 0;
+  int updates_ = 0;
   double alpha_c_ = 0;
 };
 

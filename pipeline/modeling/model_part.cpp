@@ -138,6 +138,8 @@ int PartModeler::factorization_count() const {
   return solver_ ? solver_->factorization_count() : 0;
 }
 
+int PartModeler::update_count() const { return solver_ ? solver_->update_count() : 0; }
+
 int PartModeler::analysis_count() const { return solver_ ? solver_->analysis_count() : 0; }
 
 bool PartModeler::build(const PartInput& input) {
@@ -367,7 +369,9 @@ bool PartModeler::midline_applies() const {
 bool PartModeler::solve_refined(const Eigen::MatrixX3d& start, int iterations,
                                 int multiplier_steps) {
   model_.active_constraints = merged_constraints(true);
-  solver_->set_constraints(model_.active_constraints);
+  // alpha_c counts the outline's constraints only: the refinements reuse the fit's factors.
+  solver_->set_constraints(model_.active_constraints,
+                           static_cast<int>(model_.silhouette_constraints.size()));
   model_.mesh.V = solver_->solve(start, iterations, multiplier_steps);
   model_.mesh.F = topology_->F;
   if (solver_->failed() || !model_.mesh.V.allFinite()) {

@@ -101,6 +101,7 @@ class PartModeler {
   const std::string& error() const { return error_; }
   const Eigen::Vector3d& pivot() const { return pivot_; }
   int factorization_count() const;
+  int update_count() const;    // constraint-set changes absorbed by rank-one terms
   int analysis_count() const;  // symbolic analyses of the coupled system (a subset of the above)
 
  private:

@@ -178,6 +178,32 @@ SilhouetteMatch match_in_window(const TriMesh& mesh, const std::vector<Eigen::Ve
     return ub > ua || (ub == ua && states[b].vertex > states[a].vertex);
   };
 
+  // Transition costs do not depend on the start state: computed once for all tries (infinite
+  // where the order along the outline would not move strictly forward).
+  const double inf = std::numeric_limits<double>::infinity();
+  std::vector<Eigen::MatrixXd> transition(static_cast<size_t>(K));
+  for (int k = 1; k < K; ++k) {
+    const auto& L = lists[static_cast<size_t>(k)];
+    const auto& Lp = lists[static_cast<size_t>(k - 1)];
+    Eigen::MatrixXd& T = transition[static_cast<size_t>(k)];
+    T.resize(static_cast<Eigen::Index>(Lp.size()), static_cast<Eigen::Index>(L.size()));
+    for (size_t j = 0; j < L.size(); ++j) {
+      const size_t sj = static_cast<size_t>(L[j]);
+      const double uj = unwrapped[static_cast<size_t>(k)][j];
+      for (size_t i = 0; i < Lp.size(); ++i) {
+        const size_t si = static_cast<size_t>(Lp[i]);
+        const double ui = unwrapped[static_cast<size_t>(k - 1)][i];
+        // Both parameters are unwrapped near consecutive samples, so they compare directly
+        // except across the seam of the parameterisation.
+        double uj_cmp = uj;
+        if (uj_cmp - ui > outline.perimeter / 2) uj_cmp -= outline.perimeter;
+        if (ui - uj_cmp > outline.perimeter / 2) uj_cmp += outline.perimeter;
+        T(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) =
+            (!precedes(si, ui, sj, uj_cmp) || si == sj) ? inf : spacing_cost(k - 1, si, sj);
+      }
+    }
+  }
+
   std::vector<int> order(lists[0].size());
   for (size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
   std::sort(order.begin(), order.end(), [&](int a, int b) {
@@ -187,7 +213,6 @@ SilhouetteMatch match_in_window(const TriMesh& mesh, const std::vector<Eigen::Ve
 
   double best_total = std::numeric_limits<double>::infinity();
   std::vector<int> best_path;
-  const double inf = std::numeric_limits<double>::infinity();
   for (int t = 0; t < tries; ++t) {
     const size_t start_idx = static_cast<size_t>(order[static_cast<size_t>(t)]);
     const size_t start_state = static_cast<size_t>(lists[0][start_idx]);
@@ -209,18 +234,12 @@ SilhouetteMatch match_in_window(const TriMesh& mesh, const std::vector<Eigen::Ve
         if (k == K - 1 && (sj == start_state || uj >= start_u + outline.perimeter)) continue;
         double best = inf;
         int arg = -1;
+        const Eigen::MatrixXd& T = transition[static_cast<size_t>(k)];
         for (size_t i = 0; i < Lp.size(); ++i) {
           const double ci = cost[static_cast<size_t>(k - 1)][i];
-          if (ci == inf) continue;
-          const size_t si = static_cast<size_t>(Lp[i]);
-          const double ui = unwrapped[static_cast<size_t>(k - 1)][i];
-          // Both parameters are unwrapped near consecutive samples, so they compare directly
-          // except across the seam of the parameterisation.
-          double uj_cmp = uj;
-          if (uj_cmp - ui > outline.perimeter / 2) uj_cmp -= outline.perimeter;
-          if (ui - uj_cmp > outline.perimeter / 2) uj_cmp += outline.perimeter;
-          if (!precedes(si, ui, sj, uj_cmp) || si == sj) continue;
-          const double c = ci + spacing_cost(k - 1, si, sj);
+          const double step = T(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j));
+          if (ci == inf || step == inf) continue;
+          const double c = ci + step;
           if (c < best) {
             best = c;
             arg = static_cast<int>(i);

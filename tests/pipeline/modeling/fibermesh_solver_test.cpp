@@ -48,16 +48,18 @@ TEST_F(SpheroidSolver, ConjugateGradientMultiplierStepsMeetTheTolerance) {
 
 TEST_F(SpheroidSolver, BuildAndRotationAnalyseTheCoupledPatternOnceForFitAndRefinement) {
   // One analysis for the base shape (uncoupled), one for the fit that also covers the landmark
-  // vertices chosen afterwards: the refinement reuses it. Three factorisations.
+  // vertices chosen afterwards: the refinement reuses it, and its factors too (rank-one terms
+  // for the landmark and midline constraints). Two factorisations and one update.
   EXPECT_EQ(modeler.analysis_count(), 2);
-  EXPECT_EQ(modeler.factorization_count(), 3);
+  EXPECT_EQ(modeler.factorization_count(), 2);
+  EXPECT_EQ(modeler.update_count(), 1);
   SymmetryOrientation o = input.orientation;
   double step = 2 * M_PI / 180;
   for (int i = 0; i < 4; ++i, step = -step) {
     o.angle_rad += step;
     const int analyses = modeler.analysis_count(), factorizations = modeler.factorization_count();
     ASSERT_TRUE(modeler.set_orientation(o)) << modeler.error();
-    EXPECT_EQ(modeler.factorization_count(), factorizations + 2);
+    EXPECT_EQ(modeler.factorization_count(), factorizations + 1);
     EXPECT_EQ(modeler.analysis_count(), analyses + 1);
   }
   const PartModel& m = modeler.model();
@@ -81,6 +83,44 @@ TEST_F(SpheroidSolver, ReservedCouplingGivesTheSameShapeAsAFreshPattern) {
   };
   const Eigen::MatrixX3d fresh = solve_with(false), reserved = solve_with(true);
   EXPECT_LT((fresh - reserved).cwiseAbs().maxCoeff(), 1e-6);
+}
+
+TEST_F(SpheroidSolver, RankOneUpdatedFactorsSolveLikeAFreshFactorisation) {
+  // Fit to the outline, then add the landmark and midline constraints: the updated factors must
+  // give the shape that a solver factorising the refined system from scratch gives.
+  const PartModel& m = modeler.model();
+  const int weight = static_cast<int>(m.silhouette_constraints.size());
+  SymmetricFiberMeshSolver updated(modeler.topology(), FiberMeshOptions{});
+  updated.set_reference_shape(m.mesh.V);
+  updated.set_plane(m.plane);
+  std::vector<int> reserve;
+  for (const auto& c : m.active_constraints) reserve.push_back(c.vertex);
+  updated.reserve_coupling(reserve);
+  updated.set_constraints(m.silhouette_constraints, weight);
+  updated.solve(m.mesh.V, 1, 0);
+  ASSERT_EQ(updated.factorization_count(), 1);
+  updated.set_constraints(m.active_constraints, weight);
+  const Eigen::MatrixX3d a = updated.solve(m.mesh.V, 2, 20);
+  EXPECT_EQ(updated.factorization_count(), 1);
+  EXPECT_EQ(updated.update_count(), 1);
+  // ... and back to the outline alone (rank-one downdates).
+  updated.set_constraints(m.silhouette_constraints, weight);
+  const Eigen::MatrixX3d a_back = updated.solve(m.mesh.V, 2, 20);
+  EXPECT_EQ(updated.factorization_count(), 1);
+  EXPECT_EQ(updated.update_count(), 2);
+
+  auto fresh = [&](const std::vector<ProjectionConstraint>& c) {
+    SymmetricFiberMeshSolver solver(modeler.topology(), FiberMeshOptions{});
+    solver.set_reference_shape(m.mesh.V);
+    solver.set_plane(m.plane);
+    solver.reserve_coupling(reserve);
+    solver.set_constraints(c, weight);
+    return solver.solve(m.mesh.V, 2, 20);
+  };
+  EXPECT_LT((a - fresh(m.active_constraints)).cwiseAbs().maxCoeff(), 1e-6);
+  EXPECT_LT((a_back - fresh(m.silhouette_constraints)).cwiseAbs().maxCoeff(), 1e-6);
+  // The refinement changes the shape by far more than that: the test can tell them apart.
+  EXPECT_GT((a - a_back).cwiseAbs().maxCoeff(), 0.5);
 }
 
 }  // namespace

@@ -105,7 +105,7 @@ TEST_F(ObliqueSpheroid, IsAClosedManifoldSolidWithoutSelfIntersections) {
   EXPECT_GT(c.volume, 0);
 }
 
-TEST_F(ObliqueSpheroid, MovingTargetsReusesTheFactorisationAndRotatingRefactorisesTwice) {
+TEST_F(ObliqueSpheroid, MovingTargetsReusesTheFactorisationAndRotatingRefactorisesOnce) {
   const int before = modeler.factorization_count();
   auto moved = input.landmarks;
   moved[0].first += Eigen::Vector2d(2, -1);
@@ -124,8 +124,9 @@ TEST_F(ObliqueSpheroid, MovingTargetsReusesTheFactorisationAndRotatingRefactoris
   SymmetryOrientation o = input.orientation;
   o.angle_rad += 5 * M_PI / 180;
   ASSERT_TRUE(modeler.set_orientation(o));
-  // One factorisation to fit the rotated shape to the outline, one with landmarks and midline.
-  EXPECT_EQ(modeler.factorization_count(), before + 2);
+  // One factorisation to fit the rotated shape to the outline; landmarks and midline then join
+  // the factors as rank-one terms.
+  EXPECT_EQ(modeler.factorization_count(), before + 1);
   EXPECT_LT(max_mirror_error(modeler.model(), modeler.topology()), 1e-3);
 }
 
