@@ -211,7 +211,7 @@ void SymmetricFiberMeshSolver::rebuild_scalar_matrices() {
   factors_reusable_ = false;
   if (!same) {
     build_a_pattern();
-    build_bc_pattern();
+    bc_pattern_built_ = c_pattern_built_ = false;  // built when first needed
     patterns_built_ = true;
   }
   system_dirty_ = true;
@@ -248,6 +248,34 @@ void SymmetricFiberMeshSolver::build_a_pattern() {
   a_diag_.resize(static_cast<size_t>(num_ab_));
   for (int p = 0; p < num_ab_; ++p) a_diag_[static_cast<size_t>(p)] = value_slot(a_system_, p, p);
   a_solver_.analyzePattern(a_system_);
+}
+
+// In the drawing plane (beta = 1, gamma = 0) b and c decouple: b's matrix is the a system's, and
+// c (one side's normal coordinates, zero on the symmetry curve) has a system of its own with a
+// fixed pattern. The base shape is then solved with two factorisations of half the size.
+void SymmetricFiberMeshSolver::build_c_pattern() {
+  const int ns = topo_.num_seam;
+  std::vector<Triplet> tc;
+  tc.reserve(static_cast<size_t>(scalar_pattern_.nonZeros()));
+  for (int col = 0; col < scalar_pattern_.outerSize(); ++col)
+    for (SpMat::InnerIterator it(scalar_pattern_, col); it; ++it) {
+      const int i = static_cast<int>(it.row());
+      if (!topo_.is_seam(i) && !topo_.is_seam(col))
+        tc.emplace_back(fold(i) - ns, fold(col) - ns, 1.0);
+    }
+  c_system_.resize(num_c_, num_c_);
+  c_system_.setFromTriplets(tc.begin(), tc.end());
+  c_system_.makeCompressed();
+  c_slot_.assign(static_cast<size_t>(scalar_pattern_.nonZeros()), -1);
+  size_t k = 0;
+  for (int col = 0; col < scalar_pattern_.outerSize(); ++col)
+    for (SpMat::InnerIterator it(scalar_pattern_, col); it; ++it, ++k) {
+      const int i = static_cast<int>(it.row());
+      if (!topo_.is_seam(i) && !topo_.is_seam(col))
+        c_slot_[k] = value_slot(c_system_, fold(i) - ns, fold(col) - ns);
+    }
+  c_solver_.analyzePattern(c_system_);
+  c_pattern_built_ = true;
 }
 
 // The (b, c) system's pattern also depends on which vertices couple b and c.
@@ -305,6 +333,7 @@ void SymmetricFiberMeshSolver::build_bc_pattern() {
     cb_slot_[static_cast<size_t>(q)] = coupled ? value_slot(bc_system_, c, b) : -1;
   }
   bc_solver_.analyzePattern(bc_system_);
+  bc_pattern_built_ = true;
   ++analyses_;
   factors_reusable_ = false;
 }
@@ -319,6 +348,10 @@ void SymmetricFiberMeshSolver::rebuild_system() {
   // and adding reserved landmark vertices then reuse it. Otherwise it is rebuilt for exactly the
   // needed couplings: growing it to the union of successive silhouettes while the plane turns
   // saved the analyses but cost more in fill than it saved.
+  const bool planar = std::abs(gamma_) <= 1e-12 && std::abs(beta_ - 1.0) <= 1e-12;
+  if (planar != planar_) factors_reusable_ = false;
+  planar_ = planar;
+  if (planar_ && !c_pattern_built_) build_c_pattern();
   std::vector<char> needed(static_cast<size_t>(num_c_), 0);
   if (std::abs(gamma_) > 1e-12) {
     for (const auto& pc : constraints_)
@@ -335,7 +368,7 @@ void SymmetricFiberMeshSolver::rebuild_system() {
     num_kept += coupled_[q];
     covered = covered && (!needed[q] || coupled_[q]);
   }
-  if (!covered || 2 * num_kept > 3 * num_needed + 8) {
+  if (!planar_ && (!bc_pattern_built_ || !covered || 2 * num_kept > 3 * num_needed + 8)) {
     coupled_ = std::move(needed);
     build_bc_pattern();
   }
@@ -347,8 +380,39 @@ void SymmetricFiberMeshSolver::rebuild_system() {
   alpha_c_ = alpha_c;
   const int ns = topo_.num_seam;
   double* av = a_system_.valuePtr();
-  double* bv = bc_system_.valuePtr();
   std::fill(av, av + a_system_.nonZeros(), 0.0);
+  const double ap = options_.alpha_p;
+  if (planar_) {
+    // b uses the a system; c has no projection terms (gamma = 0).
+    double* cv = c_system_.valuePtr();
+    std::fill(cv, cv + c_system_.nonZeros(), 0.0);
+    size_t k = 0;
+    for (int col = 0; col < scalar_pattern_.outerSize(); ++col)
+      for (SpMat::InnerIterator it(scalar_pattern_, col); it; ++it, ++k) {
+        const double m = alpha_c_ * ltl_values_[k] + options_.alpha_e * edge_values_[k];
+        av[a_slot_[k]] += m;
+        if (c_slot_[k] >= 0) {
+          const double si = topo_.is_front(static_cast<int>(it.row())) ? 1.0 : -1.0;
+          const double sj = topo_.is_front(static_cast<int>(it.col())) ? 1.0 : -1.0;
+          cv[c_slot_[k]] += si * sj * m;
+        }
+      }
+    for (const auto& pc : constraints_) av[a_diag_[static_cast<size_t>(fold(pc.vertex))]] += ap;
+    system_dirty_ = false;
+    if (factors_reusable_ && update_factors()) {
+      ++updates_;
+      return;
+    }
+    a_solver_.factorize(a_system_);
+    c_solver_.factorize(c_system_);
+    failed_ = failed_ || a_solver_.info() != Eigen::Success || c_solver_.info() != Eigen::Success;
+    ++factorizations_;
+    count_constraints(factored_front_, factored_back_);
+    rank_one_terms_ = 0;
+    factors_reusable_ = !failed_;
+    return;
+  }
+  double* bv = bc_system_.valuePtr();
   std::fill(bv, bv + bc_system_.nonZeros(), 0.0);
   size_t k = 0;
   for (int col = 0; col < scalar_pattern_.outerSize(); ++col)
@@ -362,7 +426,6 @@ void SymmetricFiberMeshSolver::rebuild_system() {
         bv[cc_slot_[k]] += si * sj * m;
       }
     }
-  const double ap = options_.alpha_p;
   for (const auto& pc : constraints_) {
     const int v = pc.vertex;
     const int p = fold(v);
@@ -434,8 +497,8 @@ bool SymmetricFiberMeshSolver::update_factors() {
       ubc.emplace_back(c_index_[p - static_cast<size_t>(ns)], gamma_ * t.side);
     }
     const double sigma = options_.alpha_p * t.sigma;
-    if (!a_solver_.rank_one_update(ua, sigma) || !bc_solver_.rank_one_update(ubc, sigma))
-      return false;
+    if (!a_solver_.rank_one_update(ua, sigma)) return false;
+    if (!planar_ && !bc_solver_.rank_one_update(ubc, sigma)) return false;  // planar: b is a
   }
   rank_one_terms_ += static_cast<int>(terms.size());
   factored_front_ = std::move(front);
@@ -457,6 +520,18 @@ void SymmetricFiberMeshSolver::add_projection_terms(const std::vector<Eigen::Vec
       rhs_bc[c_index_[static_cast<size_t>(p - ns)]] +=
           options_.alpha_p * gamma_ * t2 * (topo_.is_front(v) ? 1.0 : -1.0);
   }
+}
+
+Eigen::VectorXd SymmetricFiberMeshSolver::solve_bc(const Eigen::VectorXd& rhs) const {
+  if (!planar_) return bc_solver_.solve(rhs);
+  Eigen::VectorXd rb(num_ab_), rc(num_c_);
+  for (int p = 0; p < num_ab_; ++p) rb[p] = rhs[b_index_[static_cast<size_t>(p)]];
+  for (int q = 0; q < num_c_; ++q) rc[q] = rhs[c_index_[static_cast<size_t>(q)]];
+  const Eigen::VectorXd xb = a_solver_.solve(rb), xc = c_solver_.solve(rc);
+  Eigen::VectorXd x(rhs.size());
+  for (int p = 0; p < num_ab_; ++p) x[b_index_[static_cast<size_t>(p)]] = xb[p];
+  for (int q = 0; q < num_c_; ++q) x[c_index_[static_cast<size_t>(q)]] = xc[q];
+  return x;
 }
 
 Eigen::Vector2d SymmetricFiberMeshSolver::projection(int v, const Eigen::VectorXd& a,
@@ -541,7 +616,7 @@ Eigen::MatrixX3d SymmetricFiberMeshSolver::solve(const Eigen::MatrixX3d& start, 
     Eigen::VectorXd ra = rhs_a, rbc = rhs_bc;
     add_projection_terms(targets, ra, rbc);
     Eigen::VectorXd a = a_solver_.solve(ra);
-    Eigen::VectorXd bc = bc_solver_.solve(rbc);
+    Eigen::VectorXd bc = solve_bc(rbc);
     std::vector<Eigen::Vector2d> residual(m);
     for (size_t k = 0; k < m; ++k)
       residual[k] =
@@ -568,7 +643,7 @@ Eigen::MatrixX3d SymmetricFiberMeshSolver::solve(const Eigen::MatrixX3d& start, 
                         dbc = Eigen::VectorXd::Zero(rhs_bc.size());
         add_projection_terms(direction, da, dbc);
         da = a_solver_.solve(da);
-        dbc = bc_solver_.solve(dbc);
+        dbc = solve_bc(dbc);
         for (size_t k = 0; k < m; ++k) image[k] = projection(constraints_[k].vertex, da, dbc);
         const double curvature = dot(direction, image);
         if (!(curvature > 0)) break;

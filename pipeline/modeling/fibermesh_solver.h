@@ -118,6 +118,8 @@ class SymmetricFiberMeshSolver {
       const;  // rank-one modifications from the factored constraint counts to now
   void build_a_pattern();
   void build_bc_pattern();
+  void build_c_pattern();
+  Eigen::VectorXd solve_bc(const Eigen::VectorXd& rhs) const;  // (b, c) unknowns
 
   const SymmetricPartMesh& topo_;
   FiberMeshOptions options_;
@@ -150,6 +152,13 @@ class SymmetricFiberMeshSolver {
   // Positions of each folded vertex's a, b and c in the two systems.
   std::vector<int> a_index_, b_index_, c_index_;
   UpdatableLDLT a_solver_, bc_solver_;
+  // Drawing plane: b is solved with a_solver_ and c with c_solver_ instead of bc_solver_.
+  Eigen::SparseMatrix<double> c_system_;
+  std::vector<int> c_slot_;  // per scalar_pattern_ entry (-1: none)
+  UpdatableLDLT c_solver_;
+  bool planar_ = false;
+  bool bc_pattern_built_ = false;
+  bool c_pattern_built_ = false;
   // What the factors hold: constraints per folded vertex on the first side (the symmetry curve
   // counts here) and on the mirror side; valid while the rest of the matrix is unchanged.
   std::vector<int> factored_front_, factored_back_;

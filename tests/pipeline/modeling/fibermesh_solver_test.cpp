@@ -47,10 +47,11 @@ TEST_F(SpheroidSolver, ConjugateGradientMultiplierStepsMeetTheTolerance) {
 }
 
 TEST_F(SpheroidSolver, BuildAndRotationAnalyseTheCoupledPatternOnceForFitAndRefinement) {
-  // One analysis for the base shape (uncoupled), one for the fit that also covers the landmark
-  // vertices chosen afterwards: the refinement reuses it, and its factors too (rank-one terms
-  // for the landmark and midline constraints). Two factorisations and one update.
-  EXPECT_EQ(modeler.analysis_count(), 2);
+  // The base shape in the drawing plane needs no coupled system (b is solved with the a
+  // system's factors); one analysis for the fit that also covers the landmark vertices chosen
+  // afterwards: the refinement reuses it, and its factors too (rank-one terms for the landmark
+  // and midline constraints). Two factorisations and one update.
+  EXPECT_EQ(modeler.analysis_count(), 1);
   EXPECT_EQ(modeler.factorization_count(), 2);
   EXPECT_EQ(modeler.update_count(), 1);
   SymmetryOrientation o = input.orientation;
