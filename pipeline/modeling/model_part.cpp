@@ -84,28 +84,45 @@ Eigen::MatrixX3d initial_inflation(const SymmetricPartMesh& topo, double plane_z
   // near the outline, where the surface is steep. Moving each vertex to its neighbours' centroid
   // and back onto the ball that owns it makes the triangles nearly equilateral in 3D, which the
   // Laplacian and edge-length terms of the optimisation assume.
+  // Flat, contiguous copies for the sweeps: front neighbours (a front vertex's neighbours are
+  // front or seam), ball centres and positions.
   const auto& nbrs = topo.neighbors;
   auto side_index = [&](int v) { return topo.is_back(v) ? v - topo.num_side : v; };
+  std::vector<int> first(static_cast<size_t>(n + 1), 0), front;
+  front.reserve(static_cast<size_t>(6 * n));
+  for (int i = 0; i < n; ++i) {
+    for (int w : nbrs[static_cast<size_t>(i)])
+      if (!topo.is_back(w)) front.push_back(side_index(w));
+    first[static_cast<size_t>(i + 1)] = static_cast<int>(front.size());
+  }
+  std::vector<Eigen::Vector3d> P(static_cast<size_t>(n)), centre(static_cast<size_t>(n));
+  for (int i = 0; i < n; ++i) {
+    P[static_cast<size_t>(i)] = V.row(i).transpose();
+    centre[static_cast<size_t>(i)] = Eigen::Vector3d(topo.domain(i, 0), topo.domain(i, 1), plane_z);
+  }
   // Gauss-Seidel sweeps with over-relaxation: in-place updates converge several times faster
   // than Jacobi sweeps on this diffusion-like problem.
   for (int iter = 0; iter < options.relaxation_iterations; ++iter) {
     for (int i = ns; i < n; ++i) {
-      Eigen::Vector3d q = Eigen::Vector3d::Zero();
-      int count = 0;
-      for (int w : nbrs[static_cast<size_t>(i)]) {
-        if (topo.is_back(w)) continue;  // a front vertex's neighbours are front or seam
-        q += V.row(side_index(w)).transpose();
-        ++count;
-      }
+      const int* nb = front.data() + first[static_cast<size_t>(i)];
+      const int count = first[static_cast<size_t>(i + 1)] - first[static_cast<size_t>(i)];
       if (count == 0) continue;
-      q = V.row(i).transpose() + options.over_relaxation * (q / count - V.row(i).transpose());
-      // The ball that contains q most deeply, among the owners of the vertex and its neighbours.
+      Eigen::Vector3d q = Eigen::Vector3d::Zero();
+      for (int k = 0; k < count; ++k) q += P[static_cast<size_t>(nb[k])];
+      Eigen::Vector3d& pi = P[static_cast<size_t>(i)];
+      q = pi + options.over_relaxation * (q / count - pi);
+      // The ball that contains q most deeply, among the owners of the vertex and its neighbours
+      // (a ball already considered cannot win again: ties keep the first).
       int best_ball = owner[static_cast<size_t>(i)];
       double best_depth = -std::numeric_limits<double>::infinity();
+      int seen[16];
+      int num_seen = 0;
       auto consider = [&](int j) {
         if (j < ns) return;
-        const Eigen::Vector3d c(topo.domain(j, 0), topo.domain(j, 1), plane_z);
-        const double depth = d[j] - (q - c).norm();
+        for (int k = 0; k < num_seen; ++k)
+          if (seen[k] == j) return;
+        if (num_seen < 16) seen[num_seen++] = j;
+        const double depth = d[j] - (q - centre[static_cast<size_t>(j)]).norm();
         if (depth > best_depth) {
           best_depth = depth;
           best_ball = j;
@@ -114,15 +131,16 @@ Eigen::MatrixX3d initial_inflation(const SymmetricPartMesh& topo, double plane_z
       consider(owner[static_cast<size_t>(i)]);
       for (int w : nbrs[static_cast<size_t>(i)])
         consider(owner[static_cast<size_t>(side_index(w))]);
-      const Eigen::Vector3d c(topo.domain(best_ball, 0), topo.domain(best_ball, 1), plane_z);
+      const Eigen::Vector3d& c = centre[static_cast<size_t>(best_ball)];
       Eigen::Vector3d r = q - c;
       if (r.z() < 0) r.z() = 0;
       const double len = r.norm();
       if (len <= 0) continue;
-      V.row(i) = (c + d[best_ball] * r / len).transpose();
+      pi = c + d[best_ball] * r / len;
       owner[static_cast<size_t>(i)] = best_ball;
     }
   }
+  for (int i = 0; i < n; ++i) V.row(i) = P[static_cast<size_t>(i)].transpose();
   Eigen::MatrixX3d full(topo.num_vertices(), 3);
   full.topRows(n) = V;
   for (int f = 0; f < topo.num_side; ++f) {
