@@ -2,6 +2,7 @@
 // midline (targets only), rotate the plane. Oblique spheroid with two landmark pairs and a
 // midline; the argument is the requested vertex count (about 2,000 and 8,000). Nine repetitions,
 // medians reported; on a shared machine compare instruction counts (callgrind) as well.
+#include "pipeline/modeling/auto_orientation.h"
 #include "pipeline/modeling/model_part.h"
 #include "tests/pipeline/modeling/ground_truth.h"
 
@@ -77,6 +78,24 @@ void BM_RotatePlane(benchmark::State& state) {
   state.counters["vertices"] = static_cast<double>(m.model().mesh.V.rows());
 }
 
+// "auto": estimating the plane from the two landmark pairs (a modeler built at angle 0 first,
+// as the CLI does), ending with the part built at the estimated orientation.
+void BM_AutoOrientation(benchmark::State& state) {
+  const cs::ModelPartOptions o = options_for(static_cast<int>(state.range(0)));
+  cs::PartInput in = input();
+  in.orientation = cs::SymmetryOrientation{};
+  PartModeler m(o);
+  if (!m.build(in)) state.SkipWithError(m.error().c_str());
+  int evaluations = 0;
+  for (auto _ : state) {
+    const cs::AutoOrientationResult r = cs::estimate_symmetry_orientation(m, in.landmarks);
+    if (!r.ok()) state.SkipWithError(r.error.c_str());
+    evaluations = r.evaluations;
+  }
+  state.counters["evaluations"] = evaluations;
+  state.counters["vertices"] = static_cast<double>(m.model().mesh.V.rows());
+}
+
 #define CS_MODELING_BENCH(fn)         \
   BENCHMARK(fn)                       \
       ->Arg(2000)                     \
@@ -89,5 +108,11 @@ CS_MODELING_BENCH(BM_BuildPartFromScratch);
 CS_MODELING_BENCH(BM_MoveLandmark);
 CS_MODELING_BENCH(BM_MoveMidline);
 CS_MODELING_BENCH(BM_RotatePlane);
+BENCHMARK(BM_AutoOrientation)
+    ->Arg(2000)
+    ->Arg(8000)
+    ->Unit(benchmark::kMillisecond)
+    ->Repetitions(3)
+    ->ReportAggregatesOnly(true);
 
 }  // namespace

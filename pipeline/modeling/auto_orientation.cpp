@@ -1,7 +1,9 @@
 #include "pipeline/modeling/auto_orientation.h"
 
+#include <Eigen/Dense>
 #include <cmath>
 #include <limits>
+#include <tuple>
 
 namespace cs {
 
@@ -33,7 +35,7 @@ AutoOrientationResult estimate_symmetry_orientation(
   auto asymmetry = [&](double sign, double angle_deg) {
     ++result.evaluations;
     SymmetryOrientation o{sign * dir, angle_deg * M_PI / 180.0};
-    const auto mesh = modeler.oriented_base(o);
+    const auto mesh = modeler.oriented_base(o, options.stretch_to_outline);
     if (!mesh) return inf;
     const Plane plane = symmetry_plane(o, modeler.pivot());
     double sum = 0;
@@ -46,10 +48,12 @@ AutoOrientationResult estimate_symmetry_orientation(
   };
 
   double best = inf, best_angle = 0, best_sign = 1;
+  std::vector<std::tuple<double, double, double>> samples;  // sign, angle, asymmetry
   for (double sign : {1.0, -1.0}) {
     for (double a = sign > 0 ? 0.0 : options.coarse_step_deg; a <= options.max_angle_deg + 1e-9;
          a += options.coarse_step_deg) {
       const double s = asymmetry(sign, a);
+      samples.emplace_back(sign, a, s);
       if (s < best) {
         best = s;
         best_angle = a;
@@ -61,32 +65,33 @@ AutoOrientationResult estimate_symmetry_orientation(
     result.error = "the landmarks do not lie on the part at any orientation";
     return result;
   }
-  // Golden-section refinement inside the neighbouring coarse steps.
-  double lo = std::max(0.0, best_angle - options.coarse_step_deg);
-  double hi = std::min(options.max_angle_deg, best_angle + options.coarse_step_deg);
-  const double g = (std::sqrt(5.0) - 1.0) / 2.0;
-  double x1 = hi - g * (hi - lo), x2 = lo + g * (hi - lo);
-  double f1 = asymmetry(best_sign, x1), f2 = asymmetry(best_sign, x2);
-  for (int i = 0; i < options.refine_steps; ++i) {
-    if (f1 < f2) {
-      hi = x2;
-      x2 = x1;
-      f2 = f1;
-      x1 = hi - g * (hi - lo);
-      f1 = asymmetry(best_sign, x1);
-    } else {
-      lo = x1;
-      x1 = x2;
-      f1 = f2;
-      x2 = lo + g * (hi - lo);
-      f2 = asymmetry(best_sign, x2);
+  {
+    // The criterion is evaluated on fitted surfaces whose outline matching changes in discrete
+    // steps with the angle, so it is noisy at the pixel level: the estimate is the minimum of
+    // the least-squares quadratic through the squared asymmetry of the coarse samples within
+    // `fit_steps` steps of the best one (it is quadratic in the angle near its minimum).
+    Eigen::Matrix3d AtA = Eigen::Matrix3d::Zero();
+    Eigen::Vector3d Atb = Eigen::Vector3d::Zero();
+    int used = 0;
+    for (const auto& [sg, ang, val] : samples) {
+      if (sg != best_sign ||
+          std::abs(ang - best_angle) > options.fit_steps * options.coarse_step_deg + 1e-9 ||
+          !std::isfinite(val))
+        continue;
+      const double x = (ang - best_angle) / options.coarse_step_deg;
+      const Eigen::Vector3d row(1.0, x, x * x);
+      AtA += row * row.transpose();
+      Atb += row * (val * val);
+      ++used;
     }
-  }
-  const double refined = f1 < f2 ? x1 : x2;
-  const double refined_value = std::min(f1, f2);
-  if (refined_value < best) {
-    best = refined_value;
-    best_angle = refined;
+    if (used >= 4) {
+      const Eigen::Vector3d c = AtA.ldlt().solve(Atb);
+      if (c[2] > 0) {
+        const double x = std::clamp(-c[1] / (2 * c[2]), -1.0, 1.0);
+        best_angle =
+            std::clamp(best_angle + x * options.coarse_step_deg, 0.0, options.max_angle_deg);
+      }
+    }
   }
   result.orientation = SymmetryOrientation{best_sign * dir, best_angle * M_PI / 180.0};
   result.asymmetry_px = best;

@@ -3,8 +3,10 @@
 //
 // In: a PartModeler built on the part's outline, and at least one landmark pair (drawing frame).
 // Out: the direction of P(n), taken from the pairs, and the angle (and sign of the direction) at
-// which the pair points, lifted onto the fitted surface, are most nearly mirror images about the
-// plane; the residual asymmetry in pixels. The modeler is left at the chosen orientation.
+// which the pair points, lifted onto the surface modelled at that angle (the base stretched to
+// span the outline, turned into the plane and fitted to the outline), are most nearly mirror
+// images about the plane; the residual asymmetry in pixels. The modeler is left at the chosen
+// orientation.
 #pragma once
 
 #include "pipeline/modeling/model_part.h"
@@ -18,7 +20,12 @@ namespace cs {
 struct AutoOrientationOptions {
   double max_angle_deg = 85.0;
   double coarse_step_deg = 5.0;
-  int refine_steps = 10;  // golden-section steps around the best coarse angle
+  // The angle is refined by a quadratic fitted to the coarse samples within this many steps of
+  // the best one (no further evaluations).
+  int fit_steps = 2;
+  // Lift the landmarks onto the base stretched to span the outline at each candidate angle
+  // (PartModeler::oriented_base); without it the far landmark comes out too shallow.
+  bool stretch_to_outline = true;
 };
 
 struct AutoOrientationResult {

@@ -462,11 +462,70 @@ bool PartModeler::set_orientation(const SymmetryOrientation& orientation) {
   return refine(options_.interactive_rotation_iterations, options_.interactive_rotation_iterations);
 }
 
-std::optional<TriMesh> PartModeler::oriented_base(const SymmetryOrientation& orientation) {
+namespace {
+
+// x + (s - 1) (dir . (x - pivot)) dir for each row: a stretch by s along the horizontal `dir`.
+Eigen::MatrixX3d stretched(const Eigen::MatrixX3d& V, const Eigen::Vector3d& pivot,
+                           const Eigen::Vector3d& dir, double s) {
+  Eigen::MatrixX3d out = V;
+  for (Eigen::Index i = 0; i < V.rows(); ++i) {
+    const Eigen::Vector3d x = V.row(i).transpose();
+    out.row(i) = (x + (s - 1) * dir.dot(x - pivot) * dir).transpose();
+  }
+  return out;
+}
+
+}  // namespace
+
+double PartModeler::outline_stretch(const SymmetryOrientation& o) const {
+  if (!solver_ || in_drawing_plane(o)) return 1.0;
+  const Eigen::Vector2d d2 = o.direction.normalized();
+  const Eigen::Vector3d dir(d2.x(), d2.y(), 0.0);
+  double lo_o = std::numeric_limits<double>::infinity(), hi_o = -lo_o;
+  for (const auto& p : outline_ccw_) {
+    lo_o = std::min(lo_o, p.dot(d2));
+    hi_o = std::max(hi_o, p.dot(d2));
+  }
+  const Eigen::Isometry3d R = symmetry_rotation(o, pivot_);
+  // Extent along dir of the stretched, turned base: increasing in s; bisection on
+  // [0.5, 1 / cos a] (clamped) for the outline's extent.
+  auto extent = [&](double s) {
+    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+    for (Eigen::Index i = 0; i < base_V_.rows(); ++i) {
+      const Eigen::Vector3d x = base_V_.row(i).transpose();
+      const double u = dir.dot(R * (x + (s - 1) * dir.dot(x - pivot_) * dir));
+      lo = std::min(lo, u);
+      hi = std::max(hi, u);
+    }
+    return hi - lo;
+  };
+  const double target = hi_o - lo_o;
+  double lo = 0.5, hi = 1.0 / std::max(std::cos(o.angle_rad), 0.1);
+  if (extent(hi) <= target) return hi;
+  if (extent(lo) >= target) return lo;
+  for (int i = 0; i < 30; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (extent(mid) < target ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
+std::optional<TriMesh> PartModeler::oriented_base(const SymmetryOrientation& orientation,
+                                                  bool stretch_to_outline) {
   if (!solver_) return std::nullopt;
   Eigen::MatrixX3d V;
   std::vector<ProjectionConstraint> silhouette;
-  if (!orient(orientation, V, silhouette)) return std::nullopt;
+  if (stretch_to_outline && !in_drawing_plane(orientation)) {
+    const double s = outline_stretch(orientation);
+    const Eigen::Vector2d d2 = orientation.direction.normalized();
+    const Eigen::MatrixX3d unstretched = base_V_;
+    base_V_ = stretched(base_V_, pivot_, Eigen::Vector3d(d2.x(), d2.y(), 0.0), s);
+    const bool ok = orient(orientation, V, silhouette);
+    base_V_ = unstretched;
+    if (!ok) return std::nullopt;
+  } else if (!orient(orientation, V, silhouette)) {
+    return std::nullopt;
+  }
   if (!in_drawing_plane(orientation)) {
     std::swap(model_.silhouette_constraints, silhouette);
     solver_->set_constraints(merged_constraints(false));

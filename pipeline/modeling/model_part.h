@@ -94,7 +94,14 @@ class PartModeler {
 
   // The base shape rotated into `orientation` and fitted to the outline, without landmark or
   // midline refinement (used to estimate the orientation from landmarks).
-  std::optional<TriMesh> oriented_base(const SymmetryOrientation& orientation);
+  // With `stretch_to_outline` the base is first stretched along the direction of P(n), so that
+  // turned into the plane it spans the outline along that direction: a part seen at angle a
+  // shows its symmetry-plane section foreshortened by cos a plus its projected thickness, and the
+  // base inflated from the outline itself is too short in the plane (its far side too shallow).
+  std::optional<TriMesh> oriented_base(const SymmetryOrientation& orientation,
+                                       bool stretch_to_outline = false);
+  // The stretch factor along P(n) that the above applies (1 at angle 0).
+  double outline_stretch(const SymmetryOrientation& orientation) const;
 
   const PartModel& model() const { return model_; }
   const SymmetricPartMesh& topology() const { return *topology_; }

@@ -37,16 +37,17 @@ TEST_P(SpheroidAccuracy, MeanSymmetricSurfaceDistanceIsAtMostOnePercentOfTheDiag
 INSTANTIATE_TEST_SUITE_P(Oblique, SpheroidAccuracy,
                          ::testing::Values(Case{0, 10}, Case{25, 20}, Case{40, -15}, Case{55, 30}));
 
-// The issue asks for 0.08 rad. Measured: 0.009 rad at a 30 degree tilt, 0.13 at 45 and 0.16 at 60
-// (the estimate comes out 7-10 degrees too flat); the bounds below hold what is achieved so that
-// a regression shows, and the shortfall is reported on the issue.
+// The issue asks for 0.08 rad at every tilt. Measured: 0.032 rad at 30 degrees, 0.004 at 45 and
+// 0.017 at 60. Without the stretched base (AutoOrientationOptions::stretch_to_outline = false)
+// the far landmark is lifted onto a surface that is too shallow and the estimate comes out too
+// flat: 0.005, 0.146 and 0.217 rad; the second test below keeps that contrast visible.
 TEST(AutoOrientation, RecoversTheSymmetryNormal) {
   struct AutoCase {
     Case pose;
     double bound_rad;
   };
   for (const AutoCase ac :
-       {AutoCase{{30, 20}, 0.08}, AutoCase{{45, -10}, 0.15}, AutoCase{{60, 35}, 0.2}}) {
+       {AutoCase{{30, 20}, 0.08}, AutoCase{{45, -10}, 0.08}, AutoCase{{60, 35}, 0.08}}) {
     const Case c = ac.pose;
     const auto truth = testing::Spheroid::oblique(c.tilt_deg, c.turn_deg);
     PartInput in = testing::spheroid_part_input(truth, true, false);
@@ -62,6 +63,32 @@ TEST(AutoOrientation, RecoversTheSymmetryNormal) {
                 std::acos(truth.normal.z()) * 180 / M_PI, error);
     EXPECT_LT(error, ac.bound_rad);
   }
+}
+
+TEST(AutoOrientation, StretchedBaseLiftsTheFarLandmarkDeeperThanTheUnstretchedBase) {
+  // At 60 degrees the true depths of the first pair are 126 and 81 px (ground_truth.h's
+  // spheroid, centre at Z = 0). The base inflated from the foreshortened outline puts the far
+  // point near 31 px (50 px short); stretched to span the outline it comes out 16 px too deep,
+  // and the pair's asymmetry then has its minimum near the true angle.
+  const auto truth = testing::Spheroid::oblique(60, 35);
+  const PartInput in = testing::spheroid_part_input(truth, true, false);
+  PartModeler modeler;
+  PartInput flat = in;
+  flat.orientation = SymmetryOrientation{};
+  ASSERT_TRUE(modeler.build(flat)) << modeler.error();
+  const Eigen::Vector3d far_true =
+      testing::spheroid_landmark_points(truth, 2)[0].second;  // (u, v, -w)
+  const auto plain = modeler.oriented_base(in.orientation, false);
+  const auto stretched = modeler.oriented_base(in.orientation, true);
+  ASSERT_TRUE(plain && stretched);
+  const auto z_plain = front_surface_point(*plain, in.landmarks[0].second);
+  const auto z_stretched = front_surface_point(*stretched, in.landmarks[0].second);
+  ASSERT_TRUE(z_plain && z_stretched);
+  std::printf("far landmark depth: true %.1f, unstretched base %.1f, stretched base %.1f\n",
+              far_true.z(), z_plain->z(), z_stretched->z());
+  EXPECT_GT(modeler.outline_stretch(in.orientation), 1.3);
+  EXPECT_GT(std::abs(z_plain->z() - far_true.z()), 40.0);
+  EXPECT_LT(std::abs(z_stretched->z() - far_true.z()), 20.0);
 }
 
 }  // namespace

@@ -78,6 +78,14 @@ std::vector<Eigen::Vector2d> spheroid_outline(const Spheroid& s, int points) {
 
 std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>> spheroid_landmarks(const Spheroid& s,
                                                                             int count) {
+  std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>> out;
+  for (const auto& [a, b] : spheroid_landmark_points(s, count))
+    out.emplace_back(a.head<2>(), b.head<2>());
+  return out;
+}
+
+std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> spheroid_landmark_points(const Spheroid& s,
+                                                                                  int count) {
   // Symmetric pairs (u, v, +w) and (u, v, -w) that are both visible, like a pair of eyes: among
   // pairs whose normals both face the viewer (z >= 0.05), the widest apart, at least 0.5 apart
   // from each other in (u, v).
@@ -99,10 +107,9 @@ std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>> spheroid_landmarks(cons
     for (const auto& c : chosen) far = far && (c.head<2>() - uvw.head<2>()).norm() >= 0.5;
     if (far) chosen.push_back(uvw);
   }
-  std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>> out;
+  std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> out;
   for (const auto& c : chosen)
-    out.emplace_back(s.point(c.x(), c.y(), c.z()).head<2>(),
-                     s.point(c.x(), c.y(), -c.z()).head<2>());
+    out.emplace_back(s.point(c.x(), c.y(), c.z()), s.point(c.x(), c.y(), -c.z()));
   return out;
 }
 

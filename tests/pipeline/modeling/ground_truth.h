@@ -32,6 +32,9 @@ std::vector<Eigen::Vector2d> spheroid_outline(const Spheroid& s, int points = 24
 // viewer), like a pair of eyes.
 std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>> spheroid_landmarks(const Spheroid& s,
                                                                             int count);
+// The same pairs in 3D (drawing frame): (u, v, +w) and (u, v, -w).
+std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> spheroid_landmark_points(const Spheroid& s,
+                                                                                  int count);
 // Projection of the near (viewer-facing) half of the symmetry curve, end points on the outline.
 std::vector<Eigen::Vector2d> spheroid_midline(const Spheroid& s, int points = 24);
 SymmetryOrientation spheroid_orientation(const Spheroid& s);
