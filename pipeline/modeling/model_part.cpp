@@ -84,28 +84,45 @@ Eigen::MatrixX3d initial_inflation(const SymmetricPartMesh& topo, double plane_z
   // near the outline, where the surface is steep. Moving each vertex to its neighbours' centroid
   // and back onto the ball that owns it makes the triangles nearly equilateral in 3D, which the
   // Laplacian and edge-length terms of the optimisation assume.
+  // Flat, contiguous copies for the sweeps: front neighbours (a front vertex's neighbours are
+  // front or seam), ball centres and positions.
   const auto& nbrs = topo.neighbors;
   auto side_index = [&](int v) { return topo.is_back(v) ? v - topo.num_side : v; };
+  std::vector<int> first(static_cast<size_t>(n + 1), 0), front;
+  front.reserve(static_cast<size_t>(6 * n));
+  for (int i = 0; i < n; ++i) {
+    for (int w : nbrs[static_cast<size_t>(i)])
+      if (!topo.is_back(w)) front.push_back(side_index(w));
+    first[static_cast<size_t>(i + 1)] = static_cast<int>(front.size());
+  }
+  std::vector<Eigen::Vector3d> P(static_cast<size_t>(n)), centre(static_cast<size_t>(n));
+  for (int i = 0; i < n; ++i) {
+    P[static_cast<size_t>(i)] = V.row(i).transpose();
+    centre[static_cast<size_t>(i)] = Eigen::Vector3d(topo.domain(i, 0), topo.domain(i, 1), plane_z);
+  }
   // Gauss-Seidel sweeps with over-relaxation: in-place updates converge several times faster
   // than Jacobi sweeps on this diffusion-like problem.
   for (int iter = 0; iter < options.relaxation_iterations; ++iter) {
     for (int i = ns; i < n; ++i) {
-      Eigen::Vector3d q = Eigen::Vector3d::Zero();
-      int count = 0;
-      for (int w : nbrs[static_cast<size_t>(i)]) {
-        if (topo.is_back(w)) continue;  // a front vertex's neighbours are front or seam
-        q += V.row(side_index(w)).transpose();
-        ++count;
-      }
+      const int* nb = front.data() + first[static_cast<size_t>(i)];
+      const int count = first[static_cast<size_t>(i + 1)] - first[static_cast<size_t>(i)];
       if (count == 0) continue;
-      q = V.row(i).transpose() + options.over_relaxation * (q / count - V.row(i).transpose());
-      // The ball that contains q most deeply, among the owners of the vertex and its neighbours.
+      Eigen::Vector3d q = Eigen::Vector3d::Zero();
+      for (int k = 0; k < count; ++k) q += P[static_cast<size_t>(nb[k])];
+      Eigen::Vector3d& pi = P[static_cast<size_t>(i)];
+      q = pi + options.over_relaxation * (q / count - pi);
+      // The ball that contains q most deeply, among the owners of the vertex and its neighbours
+      // (a ball already considered cannot win again: ties keep the first).
       int best_ball = owner[static_cast<size_t>(i)];
       double best_depth = -std::numeric_limits<double>::infinity();
+      int seen[16];
+      int num_seen = 0;
       auto consider = [&](int j) {
         if (j < ns) return;
-        const Eigen::Vector3d c(topo.domain(j, 0), topo.domain(j, 1), plane_z);
-        const double depth = d[j] - (q - c).norm();
+        for (int k = 0; k < num_seen; ++k)
+          if (seen[k] == j) return;
+        if (num_seen < 16) seen[num_seen++] = j;
+        const double depth = d[j] - (q - centre[static_cast<size_t>(j)]).norm();
         if (depth > best_depth) {
           best_depth = depth;
           best_ball = j;
@@ -114,15 +131,16 @@ Eigen::MatrixX3d initial_inflation(const SymmetricPartMesh& topo, double plane_z
       consider(owner[static_cast<size_t>(i)]);
       for (int w : nbrs[static_cast<size_t>(i)])
         consider(owner[static_cast<size_t>(side_index(w))]);
-      const Eigen::Vector3d c(topo.domain(best_ball, 0), topo.domain(best_ball, 1), plane_z);
+      const Eigen::Vector3d& c = centre[static_cast<size_t>(best_ball)];
       Eigen::Vector3d r = q - c;
       if (r.z() < 0) r.z() = 0;
       const double len = r.norm();
       if (len <= 0) continue;
-      V.row(i) = (c + d[best_ball] * r / len).transpose();
+      pi = c + d[best_ball] * r / len;
       owner[static_cast<size_t>(i)] = best_ball;
     }
   }
+  for (int i = 0; i < n; ++i) V.row(i) = P[static_cast<size_t>(i)].transpose();
   Eigen::MatrixX3d full(topo.num_vertices(), 3);
   full.topRows(n) = V;
   for (int f = 0; f < topo.num_side; ++f) {
@@ -137,6 +155,8 @@ PartModeler::PartModeler(const ModelPartOptions& options) : options_(options) {}
 int PartModeler::factorization_count() const {
   return solver_ ? solver_->factorization_count() : 0;
 }
+
+int PartModeler::update_count() const { return solver_ ? solver_->update_count() : 0; }
 
 int PartModeler::analysis_count() const { return solver_ ? solver_->analysis_count() : 0; }
 
@@ -367,7 +387,9 @@ bool PartModeler::midline_applies() const {
 bool PartModeler::solve_refined(const Eigen::MatrixX3d& start, int iterations,
                                 int multiplier_steps) {
   model_.active_constraints = merged_constraints(true);
-  solver_->set_constraints(model_.active_constraints);
+  // alpha_c counts the outline's constraints only: the refinements reuse the fit's factors.
+  solver_->set_constraints(model_.active_constraints,
+                           static_cast<int>(model_.silhouette_constraints.size()));
   model_.mesh.V = solver_->solve(start, iterations, multiplier_steps);
   model_.mesh.F = topology_->F;
   if (solver_->failed() || !model_.mesh.V.allFinite()) {
@@ -440,11 +462,70 @@ bool PartModeler::set_orientation(const SymmetryOrientation& orientation) {
   return refine(options_.interactive_rotation_iterations, options_.interactive_rotation_iterations);
 }
 
-std::optional<TriMesh> PartModeler::oriented_base(const SymmetryOrientation& orientation) {
+namespace {
+
+// x + (s - 1) (dir . (x - pivot)) dir for each row: a stretch by s along the horizontal `dir`.
+Eigen::MatrixX3d stretched(const Eigen::MatrixX3d& V, const Eigen::Vector3d& pivot,
+                           const Eigen::Vector3d& dir, double s) {
+  Eigen::MatrixX3d out = V;
+  for (Eigen::Index i = 0; i < V.rows(); ++i) {
+    const Eigen::Vector3d x = V.row(i).transpose();
+    out.row(i) = (x + (s - 1) * dir.dot(x - pivot) * dir).transpose();
+  }
+  return out;
+}
+
+}  // namespace
+
+double PartModeler::outline_stretch(const SymmetryOrientation& o) const {
+  if (!solver_ || in_drawing_plane(o)) return 1.0;
+  const Eigen::Vector2d d2 = o.direction.normalized();
+  const Eigen::Vector3d dir(d2.x(), d2.y(), 0.0);
+  double lo_o = std::numeric_limits<double>::infinity(), hi_o = -lo_o;
+  for (const auto& p : outline_ccw_) {
+    lo_o = std::min(lo_o, p.dot(d2));
+    hi_o = std::max(hi_o, p.dot(d2));
+  }
+  const Eigen::Isometry3d R = symmetry_rotation(o, pivot_);
+  // Extent along dir of the stretched, turned base: increasing in s; bisection on
+  // [0.5, 1 / cos a] (clamped) for the outline's extent.
+  auto extent = [&](double s) {
+    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+    for (Eigen::Index i = 0; i < base_V_.rows(); ++i) {
+      const Eigen::Vector3d x = base_V_.row(i).transpose();
+      const double u = dir.dot(R * (x + (s - 1) * dir.dot(x - pivot_) * dir));
+      lo = std::min(lo, u);
+      hi = std::max(hi, u);
+    }
+    return hi - lo;
+  };
+  const double target = hi_o - lo_o;
+  double lo = 0.5, hi = 1.0 / std::max(std::cos(o.angle_rad), 0.1);
+  if (extent(hi) <= target) return hi;
+  if (extent(lo) >= target) return lo;
+  for (int i = 0; i < 30; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (extent(mid) < target ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
+std::optional<TriMesh> PartModeler::oriented_base(const SymmetryOrientation& orientation,
+                                                  bool stretch_to_outline) {
   if (!solver_) return std::nullopt;
   Eigen::MatrixX3d V;
   std::vector<ProjectionConstraint> silhouette;
-  if (!orient(orientation, V, silhouette)) return std::nullopt;
+  if (stretch_to_outline && !in_drawing_plane(orientation)) {
+    const double s = outline_stretch(orientation);
+    const Eigen::Vector2d d2 = orientation.direction.normalized();
+    const Eigen::MatrixX3d unstretched = base_V_;
+    base_V_ = stretched(base_V_, pivot_, Eigen::Vector3d(d2.x(), d2.y(), 0.0), s);
+    const bool ok = orient(orientation, V, silhouette);
+    base_V_ = unstretched;
+    if (!ok) return std::nullopt;
+  } else if (!orient(orientation, V, silhouette)) {
+    return std::nullopt;
+  }
   if (!in_drawing_plane(orientation)) {
     std::swap(model_.silhouette_constraints, silhouette);
     solver_->set_constraints(merged_constraints(false));
