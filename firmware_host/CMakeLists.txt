@@ -33,4 +33,11 @@ target_link_libraries(cs_kiosk_touch PUBLIC cs_kiosk cs_touch_ui_core PRIVATE cs
 add_executable(creatureshop-kiosk kiosk_main.cpp)
 target_link_libraries(creatureshop-kiosk PRIVATE cs_kiosk cs_kiosk_touch PkgConfig::LIBSYSTEMD
                       cs_warnings)
+# ui.backend = touch: the touch UI (touch_ui/gl's cs_touch_ui). touch_ui/ is added after this
+# folder, so the target is named here by whether its source is there (its own configure step
+# requires its dependencies).
+if(EXISTS ${PROJECT_SOURCE_DIR}/touch_ui/gl/CMakeLists.txt)
+  target_link_libraries(creatureshop-kiosk PRIVATE cs_touch_ui)
+  target_compile_definitions(creatureshop-kiosk PRIVATE CS_HAVE_TOUCH_UI=1)
+endif()
 install(TARGETS creatureshop-kiosk RUNTIME DESTINATION bin)

@@ -16,6 +16,7 @@
 #include "pipeline/capture/photo_io.h"
 #include "pipeline/io/annotations.h"
 #include "printer_link/fake_usb_backend.h"
+#include "printer_link/filament_driver.h"
 #include "printer_link/print_spooler.h"
 
 namespace cs::kiosk {
@@ -135,9 +136,16 @@ void Kiosk::printer_loop() {
                       (queue ? "no USB backend " + config_.printer_backend : error) + ")";
     return;
   }
-  auto port = std::make_shared<printer::UsbPrinterPort>(backend, config_.state_dir + "/run",
-                                                        config_.printer_usb_id);
-  std::shared_ptr<printer::PrinterDriver> driver = printer::make_ipp_driver(port);
+  std::shared_ptr<printer::PrinterDriver> driver;
+  if (config_.printer_driver == "marlin") {  // G-code over USB serial (CDC-ACM)
+    printer::FilamentDriverOptions options;
+    options.usb_id = config_.printer_usb_id;
+    driver = printer::make_filament_driver(backend, options);
+  } else {  // IPP over USB
+    auto port = std::make_shared<printer::UsbPrinterPort>(backend, config_.state_dir + "/run",
+                                                          config_.printer_usb_id);
+    driver = printer::make_ipp_driver(port);
+  }
   {
     std::lock_guard lock(driver_mutex_);
     driver_ = driver;
@@ -192,7 +200,8 @@ SessionOutcome Kiosk::queue_print(SessionMachine& machine, SessionRecord& record
   out.session_id = record.id;
   out.started = true;
   const std::string dir = session_dir(config_.state_dir, record.id);
-  const std::string model = dir + "/build/creature.3mf";
+  // The 3MF for an IPP printer, the sliced G-code for a filament printer.
+  const std::string model = print_document(config_, dir + "/build");
   std::lock_guard lock(queue_mutex_);
   if (config_.print_daily_cap > 0 &&
       queue_->jobs_created_since(start_of_today()) >= config_.print_daily_cap) {
@@ -215,9 +224,22 @@ SessionOutcome Kiosk::queue_print(SessionMachine& machine, SessionRecord& record
   out.queued = true;
   out.job_id = r.job_id;
   out.claim_code = record.claim_code;
-  ClaimTicket ticket{record.claim_code, r.job_id, 0, queue_->jobs_ahead_of(r.job_id)};
-  ticket.ready_at = expected_ready_time(now_s(), ticket.jobs_ahead, config_.print_minutes_per_job);
   std::string error;
+  if (config_.printer_driver == "marlin") {
+    // The slicer's estimates go with the job: they time this ticket and the tickets behind it.
+    if (auto estimate = read_slice_estimate(dir + "/build", &error)) {
+      if (printer::QueueResult e = queue_->set_estimates(
+              r.job_id, estimate->print_time_s, estimate->filament_g, estimate->filament_mm))
+        log_line("job " + std::to_string(r.job_id) + ": estimates not stored: " + e.message);
+    } else {
+      log_line("job " + std::to_string(r.job_id) + ": " + error);
+    }
+    error.clear();
+  }
+  ClaimTicket ticket{record.claim_code, r.job_id, 0, queue_->jobs_ahead_of(r.job_id)};
+  if (!make_claim_ticket(*queue_, r.job_id, now_s(), config_.print_minutes_per_job, &ticket))
+    ticket.ready_at =
+        expected_ready_time(now_s(), ticket.jobs_ahead, config_.print_minutes_per_job);
   if (!write_claim_ticket(dir, ticket, dir + "/drawing.png", &error)) {
     out.message = error;
   } else if (record.print_height_mm > 0) {
@@ -252,6 +274,7 @@ bool Kiosk::run_worker(const SessionRecord& record, double height_mm, std::strin
   req.timeout = std::chrono::seconds(config_.build_timeout_s);
   req.log_path = dir + "/build.log";
   req.on_wait = [this] { heartbeat(); };
+  req.filament = filament_slice_request(config_);  // a filament printer: paint and slice too
   const BuildResult result = run_build(req);
   *message = result.message;
   return result.outcome == BuildResult::kBuilt;
@@ -729,7 +752,7 @@ void Kiosk::restore_session() {
   restore_note_ = "restored session " + record->id + " from " + to_string(record->state);
   SessionMachine machine(record->state);
   const bool has_drawing = fs::exists(dir + "/drawing.png");
-  const bool has_model = fs::exists(dir + "/build/creature.3mf");
+  const bool has_model = fs::exists(print_document(config_, dir + "/build"));
   if (record->state == SessionState::kBuild) {
     // The worker died with the daemon: back to annotate, the child presses "make it" again.
     step(machine, *record, SessionState::kAnnotate);

@@ -175,6 +175,9 @@ std::vector<std::string> parse_kiosk_config(const std::string& text, const std::
       {"camera.device", string(&c->camera_device)},
       {"camera.calibration", string(&c->camera_calibration)},
       {"ui.backend", one_of(&c->ui_backend, {"touch", "script"})},
+      // Backend names of touch_ui/gl's registries: an unknown one fails when the UI starts.
+      {"ui.display", [c](const std::string& v) { return !v.empty() && (c->ui_display = v, true); }},
+      {"ui.input", [c](const std::string& v) { return !v.empty() && (c->ui_input = v, true); }},
       {"state_dir", string(&c->state_dir)},
   };
   std::vector<std::string> problems;

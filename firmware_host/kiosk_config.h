@@ -51,6 +51,9 @@ struct KioskConfig {
   std::string camera_device;
   std::string camera_calibration = "/etc/creatureshop/camera.yaml";  // missing: no undistort
   std::string ui_backend = "touch";  // "touch" (touch_ui/gl) or "script" (a touch script)
+  // ui.backend = touch: the touch UI's display and touch input backends (touch_ui/gl).
+  std::string ui_display = "kms";     // "kms" or "offscreen"
+  std::string ui_input = "libinput";  // "libinput" or "script" (needs --touch-script)
   std::string state_dir = "/var/lib/creatureshop";
 };
 

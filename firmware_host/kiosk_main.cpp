@@ -32,6 +32,9 @@
 #include "printer_link/job_queue.h"
 #include "printer_link/print_spooler.h"
 #include "printer_link/usb_backend.h"
+#ifdef CS_HAVE_TOUCH_UI
+#include "touch_ui/gl/touch_ui.h"
+#endif
 
 using namespace cs::kiosk;
 
@@ -236,22 +239,76 @@ int main(int argc, char** argv) {
   sd_notify(0, "READY=1\nSTATUS=ready");
 
   if (!simulate) {
-    // TODO(uigl): ui.backend = touch selects the touch UI (touch_ui/gl) once its factory is
-    // merged; until then the daemon serves the print queue (restored sessions, jobs queued
-    // before a restart), keeps the camera open and purges expired sessions.
+    // ui.backend = touch: sessions on the touch UI (ui.display, ui.input) until SIGTERM or
+    // until its input ends. Without a UI (it did not start, it ended, or ui.backend = script)
+    // the daemon serves the print queue (restored sessions, jobs queued before a restart),
+    // keeps the camera open and purges expired sessions.
     kiosk.open_camera();
-    std::fprintf(stderr,
-                 "creatureshop-kiosk: ui.backend = %s: no touch UI is built into this daemon "
-                 "yet; serving the print queue (sessions run with --simulate)\n",
-                 config.ui_backend.c_str());
     auto last_purge = std::chrono::steady_clock::time_point{};
-    while (!g_stop) {
-      kiosk.heartbeat();
+    auto housekeeping = [&] {
       if (std::chrono::steady_clock::now() - last_purge > std::chrono::hours(1)) {
         kiosk.purge_expired();
         last_purge = std::chrono::steady_clock::now();
       }
       sd_notifyf(0, "STATUS=%s", kiosk.status_line().c_str());
+    };
+    if (config.ui_backend == "touch") {
+#ifdef CS_HAVE_TOUCH_UI
+      cs::touch_ui::TouchUiOptions ui_options =
+          cs::touch_ui::touch_ui_options(config, config.ui_display, config.ui_input);
+      if (opt.count("--touch-script")) {  // ui.input = script: the fingers of a touch script
+        std::ifstream in(opt["--touch-script"]);
+        std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+        auto events = parse_touch_script(text, opt["--touch-script"], &error);
+        if (!in || !events) {
+          std::fprintf(stderr, "creatureshop-kiosk: %s: %s\n", opt["--touch-script"].c_str(),
+                       in ? error.c_str() : "cannot read the touch script");
+          kiosk.stop();
+          return 2;
+        }
+        ui_options.input_options.script = std::move(*events);
+        ui_options.input_options.script_name = opt["--touch-script"];
+      }
+      auto ui = cs::touch_ui::make_touch_ui(std::move(ui_options));
+      if (!ui) {
+        std::fprintf(stderr,
+                     "creatureshop-kiosk: the touch UI (display %s, input %s) did not start: %s; "
+                     "serving the print queue only\n",
+                     config.ui_display.c_str(), config.ui_input.c_str(), ui.error().c_str());
+        sd_notifyf(0, "STATUS=no touch UI: %s", ui.error().c_str());
+      } else {
+        std::fprintf(stderr, "creatureshop-kiosk: touch UI up (display %s, input %s)\n",
+                     config.ui_display.c_str(), config.ui_input.c_str());
+        while (!g_stop) {
+          housekeeping();
+          // Returns at the end of each session; without a session only when the UI ends.
+          const SessionOutcome out = kiosk.run_session(**ui, {});
+          if (out.started)
+            std::fprintf(stderr, "creatureshop-kiosk: session %s claim %s job %lld ended on %s\n",
+                         out.session_id.c_str(), out.claim_code.c_str(),
+                         static_cast<long long>(out.job_id), to_string(out.final_state));
+          else if (!g_stop)
+            break;
+        }
+        if (!g_stop)
+          std::fprintf(stderr,
+                       "creatureshop-kiosk: the touch UI's input ended; serving the print "
+                       "queue only\n");
+      }
+#else
+      std::fprintf(stderr,
+                   "creatureshop-kiosk: ui.backend = touch, but this daemon was built without "
+                   "touch_ui/gl; serving the print queue only\n");
+#endif
+    } else {
+      std::fprintf(stderr,
+                   "creatureshop-kiosk: ui.backend = %s: sessions run with --simulate; serving "
+                   "the print queue\n",
+                   config.ui_backend.c_str());
+    }
+    while (!g_stop) {
+      kiosk.heartbeat();
+      housekeeping();
       for (int i = 0; i < 10 && !g_stop; ++i) {
         kiosk.heartbeat();  // well inside any WatchdogSec: a hung loop stops the pings
         std::this_thread::sleep_for(std::chrono::milliseconds(100));

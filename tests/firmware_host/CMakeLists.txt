@@ -33,3 +33,14 @@ add_dependencies(kiosk_daemon_test creatureshop-kiosk)
 cs_add_test(kiosk_filament_slicing_test
             SOURCES filament_slicing_test.cpp ${PROJECT_SOURCE_DIR}/tests/pipeline/print/generated_toy.cpp
             LIBS cs_kiosk cs_pipeline cs_ipp_test_printer)
+
+# The daemon's two seams (issue #5-#7): a session on the touch UI (offscreen display, scripted
+# fingers), and a session printed on the simulated Marlin printer through the filament driver.
+if(TARGET cs_touch_ui)
+  cs_add_test(kiosk_touch_ui_test SOURCES kiosk_touch_ui_test.cpp
+              LIBS cs_kiosk cs_kiosk_test_util cs_touch_ui)
+  add_dependencies(kiosk_touch_ui_test creatureshop-kiosk)
+endif()
+cs_add_test(kiosk_marlin_test
+            SOURCES kiosk_marlin_test.cpp ${PROJECT_SOURCE_DIR}/tests/pipeline/print/generated_toy.cpp
+            LIBS cs_kiosk cs_kiosk_test_util cs_pipeline cs_printer_link)
