@@ -1,7 +1,7 @@
 // creatureshop-kiosk: the kiosk host daemon. Under systemd (Type=notify) it reports READY=1,
 // STATUS= and WATCHDOG=1 (at half of WatchdogSec, only while its main loop is alive).
 //
-//   creatureshop-kiosk [--config FILE] [--state-dir DIR]
+//   creatureshop-kiosk [--config FILE] [--state-dir DIR] [--touch-script FILE]
 //   creatureshop-kiosk --simulate [--photos DIR | --drawing D.png] [--annotations A.json]
 //                      [--touch-script FILE] [--sessions N] [--printer-peer HOST:PORT]
 //                      [--wait-print SECONDS] [--report FILE]
@@ -93,7 +93,8 @@ class Watchdog {
 
 void usage() {
   std::fprintf(stderr,
-               "usage: creatureshop-kiosk [--config FILE] [--state-dir DIR]\n"
+               "usage: creatureshop-kiosk [--config FILE] [--state-dir DIR]"
+               " [--touch-script FILE]\n"
                "       creatureshop-kiosk --simulate [--photos DIR | --drawing D.png]"
                " [--annotations A.json]\n"
                "           [--touch-script FILE] [--sessions N] [--printer-peer HOST:PORT]\n"

@@ -59,6 +59,24 @@ TEST(KioskConfig, CameraUiAndBuildVolumeKeys) {
   EXPECT_DOUBLE_EQ(d.print_min_height_mm, 30);
 }
 
+// ui.backend = touch: the touch UI's display and input backends by name (touch_ui/gl's
+// registries decide whether a name exists, when the UI starts).
+TEST(KioskConfig, TouchUiBackendKeys) {
+  KioskConfig c;
+  EXPECT_EQ(c.ui_display, "kms");
+  EXPECT_EQ(c.ui_input, "libinput");
+  auto problems =
+      parse_kiosk_config("ui.display = offscreen\nui.input = script\n", "kiosk.conf", &c);
+  EXPECT_TRUE(problems.empty()) << problems.front();
+  EXPECT_EQ(c.ui_display, "offscreen");
+  EXPECT_EQ(c.ui_input, "script");
+  problems = parse_kiosk_config("ui.display =\nui.input =   \n", "kiosk.conf", &c);
+  ASSERT_EQ(problems.size(), 2u);
+  EXPECT_EQ(problems[0].rfind("kiosk.conf:1: ", 0), 0u) << problems[0];
+  EXPECT_EQ(c.ui_display, "offscreen");  // kept
+  EXPECT_EQ(c.ui_input, "script");
+}
+
 TEST(KioskConfig, BadLinesAreReportedAndDefaultsKept) {
   KioskConfig c;
   auto problems = parse_kiosk_config(
