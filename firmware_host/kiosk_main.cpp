@@ -291,10 +291,14 @@ int main(int argc, char** argv) {
           else if (!g_stop)
             break;
         }
-        if (!g_stop)
+        if (!g_stop) {
+          const auto* touch = dynamic_cast<const cs::touch_ui::TouchUi*>(ui->get());
+          const std::string why = touch ? touch->input_error() : "";
           std::fprintf(stderr,
-                       "creatureshop-kiosk: the touch UI's input ended; serving the print "
-                       "queue only\n");
+                       "creatureshop-kiosk: the touch UI's input ended%s%s; serving the print "
+                       "queue only\n",
+                       why.empty() ? "" : ": ", why.c_str());
+        }
       }
 #else
       std::fprintf(stderr,

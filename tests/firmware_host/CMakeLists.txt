@@ -38,7 +38,7 @@ cs_add_test(kiosk_filament_slicing_test
 # fingers), and a session printed on the simulated Marlin printer through the filament driver.
 if(TARGET cs_touch_ui)
   cs_add_test(kiosk_touch_ui_test SOURCES kiosk_touch_ui_test.cpp
-              LIBS cs_kiosk cs_kiosk_test_util cs_touch_ui)
+              LIBS cs_kiosk cs_kiosk_test_util cs_kiosk_photo_util cs_touch_ui)
   add_dependencies(kiosk_touch_ui_test creatureshop-kiosk)
 endif()
 cs_add_test(kiosk_marlin_test

@@ -23,6 +23,7 @@
 #include "firmware_host/kiosk_config.h"
 #include "firmware_host/touch_script.h"
 #include "pipeline/io/annotations.h"
+#include "tests/firmware_host/kiosk_photo_util.h"
 #include "tests/firmware_host/kiosk_test_util.h"
 #include "tests/printer_link/ipp_test_printer.h"
 #include "touch_ui/annotate_controller.h"
@@ -91,7 +92,11 @@ class KioskTouchUi : public ::testing::Test {
   // an ellipse around the drawing's blob, placed with the layout the touch UI's controller
   // has for this screen and drawing.
   std::string session_script() const {
-    const cv::Mat drawing = cv::imread(work_ + "/drawing.png", cv::IMREAD_COLOR);
+    return session_script(cv::imread(work_ + "/drawing.png", cv::IMREAD_COLOR), {300, 212},
+                          {150, 110});
+  }
+  std::string session_script(const cv::Mat& drawing, Eigen::Vector2d centre,
+                             Eigen::Vector2d radii) const {
     const touch_ui::TouchUiOptions o = touch_ui::touch_ui_options(config_, "offscreen", "script");
     ui::AnnotateController reference(o.screen, drawing, drawing.cols, drawing.rows);
     const ui::DrawingViewport vp = reference.viewport();
@@ -99,7 +104,8 @@ class KioskTouchUi : public ::testing::Test {
     int64_t t = 100;
     for (int i = 0; i <= 45; ++i) {  // stops short of its start: a stroke, not a tap
       const double a = 2 * M_PI * i / 48;
-      const Eigen::Vector2d p = vp.to_screen({300 + 150 * std::cos(a), 212 + 110 * std::sin(a)});
+      const Eigen::Vector2d p = vp.to_screen(
+          {centre.x() + radii.x() * std::cos(a), centre.y() + radii.y() * std::sin(a)});
       s += std::to_string(t) + (i == 0 ? " down 0 " : " move 0 ") +
            std::to_string(std::lround(p.x())) + " " + std::to_string(std::lround(p.y())) + "\n";
       t += 16;
@@ -202,6 +208,65 @@ TEST_F(KioskTouchUi, ADaemonWhoseTouchUiCannotStartKeepsServingTheQueue) {
             std::string::npos)
       << text;
   EXPECT_NE(text.find("/dev/dri/card0"), std::string::npos) << text;
+}
+
+}  // namespace
+}  // namespace cs::kiosk
+
+namespace cs::kiosk {
+namespace {
+
+// The daemon's own loop (no --simulate): ui.backend = touch on the offscreen display with the
+// fingers of --touch-script, a photo from the file camera through capture. It runs the
+// session, queues the job, then (the script has ended) says so and serves the queue until
+// SIGTERM.
+TEST_F(KioskTouchUi, TheDaemonRunsTouchUiSessionsUntilItsInputEnds) {
+  fs::create_directories(work_ + "/photos");
+  const cv::Point offset = cs::testing::centred_on_sheet({564, 352});
+  std::string error;
+  ASSERT_TRUE(
+      cs::testing::write_template_photo(cs::testing::source_path("examples/pig/drawing.png"),
+                                        work_ + "/photos/still.png", offset, 12, 14, &error))
+      << error;
+  // The rectified sheet is 1754 x 1240; the finger circles the pig in its middle.
+  const std::string script = session_script(cv::Mat(1240, 1754, CV_8UC3, cv::Scalar(250, 250, 250)),
+                                            {offset.x + 282.0, offset.y + 176.0}, {250, 160});
+  std::ofstream(work_ + "/session.touch") << script;
+  const std::string conf = work_ + "/kiosk.conf";
+  std::ofstream(conf) << "ui.backend = touch\nui.display = offscreen\nui.input = script\n"
+                      << "screen.width_px = " << kScreenW << "\nscreen.height_px = " << kScreenH
+                      << "\ntimeouts.idle_s = 10\nprint.daily_cap = 0\nprinter.backend = fake\n"
+                      << "camera.backend = file\ncamera.device = " << work_ << "/photos\n"
+                      << "pipeline.command = " << config_.pipeline_command << "\n";
+  const std::string log = work_ + "/daemon.log", state = work_ + "/daemon";
+  const int pid =
+      cs::testing::start_process({cs::testing::kiosk_binary(), "--config", conf, "--state-dir",
+                                  state, "--touch-script", work_ + "/session.touch"},
+                                 log);
+  ASSERT_GT(pid, 0);
+  std::string text;
+  for (int i = 0; i < 600 && text.find("serving the print queue") == std::string::npos; ++i) {
+    std::this_thread::sleep_for(50ms);
+    text = cs::testing::read_file(log);
+  }
+  int status = 0;
+  EXPECT_EQ(::waitpid(pid, &status, WNOHANG), 0) << "the daemon exited:\n" << text;
+  ::kill(pid, SIGTERM);
+  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << text;
+  EXPECT_NE(text.find("touch UI up (display offscreen, input script)"), std::string::npos) << text;
+  EXPECT_NE(text.find("ended on attract"), std::string::npos) << text;
+  // Every `wait` of the script saw its screen: a failed one is named after "input ended".
+  EXPECT_NE(text.find("the touch UI's input ended; serving the print queue only"),
+            std::string::npos)
+      << text;
+  auto queue = printer::JobQueue::open(state + "/jobs.sqlite", &error);
+  ASSERT_TRUE(queue) << error;
+  const auto jobs = queue->list();
+  ASSERT_EQ(jobs.size(), 1u) << text;
+  EXPECT_EQ(jobs[0].state, printer::JobState::kQueued);
+  EXPECT_TRUE(is_claim_code(jobs[0].claim_code));
+  EXPECT_TRUE(fs::exists(state + "/sessions/" + jobs[0].session + "/ticket.json"));
 }
 
 }  // namespace
