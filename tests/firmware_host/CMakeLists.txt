@@ -28,7 +28,7 @@ cs_add_test(kiosk_print_fit_test SOURCES print_fit_test.cpp
 
 cs_add_test(kiosk_daemon_test SOURCES kiosk_daemon_test.cpp
             LIBS cs_kiosk cs_kiosk_test_util cs_kiosk_photo_util cs_touch_ui_core)
-add_dependencies(kiosk_daemon_test creatureshop-kiosk)
+add_dependencies(kiosk_daemon_test creatureshop-kiosk creatureshop)  # the photo-to-print test runs the real build
 # Slicing in the worker (filament printers): the generated toy stands in for a built model.
 cs_add_test(kiosk_filament_slicing_test
             SOURCES filament_slicing_test.cpp ${PROJECT_SOURCE_DIR}/tests/pipeline/print/generated_toy.cpp
