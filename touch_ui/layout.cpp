@@ -307,6 +307,29 @@ ScreenLayout pin_pad_layout(const ScreenConfig& c) {
   return l;
 }
 
+ScreenLayout print_confirm_layout(const ScreenConfig& c) {
+  ScreenLayout l;
+  l.state = SessionState::kPreview;
+  const int t = target_px(c), g = gap_px(c);
+  const Rect mid = middle(c);
+  // Two big buttons side by side (3:2, at least the minimum target high) under the question.
+  const int h = std::max(t, std::min(mid.h / 2, (mid.w - 8 * g) * 2 / 7));
+  const int w = std::max(t, h * 3 / 2);
+  const int question_h = std::max(t, h / 2);
+  const int card_w = 2 * w + 6 * g, card_h = question_h + h + 5 * g;
+  const int x0 = mid.x + (mid.w - card_w) / 2;
+  const int y0 = mid.y + std::max(0, (mid.h - card_h) / 2);
+  l.elements.push_back(area("print_card", ElementKind::kText, {x0, y0, card_w, card_h}));
+  l.elements.push_back(area("print_question", ElementKind::kText,
+                            {x0 + 2 * g, y0 + 2 * g, card_w - 4 * g, question_h},
+                            "Print this one?"));
+  const int by = y0 + 3 * g + question_h;
+  l.elements.push_back(button("print_no", {x0 + 2 * g, by, w, h}, "Not yet", "exit"));
+  l.elements.push_back(
+      button("print_yes", {x0 + 4 * g + w, by, w, h}, "Yes, print", "printer", UiAction::kPrint));
+  return l;
+}
+
 std::vector<std::string> violations(const ScreenLayout& layout, const ScreenConfig& c) {
   std::vector<std::string> out;
   for (const Element& e : layout.elements) {

@@ -106,6 +106,10 @@ int max_visible_parts(const ScreenConfig& config);
 // The staff PIN pad: digits 0-9 ("pin_0".."pin_9"), "pin_clear", "pin_ok", "pin_close".
 ScreenLayout pin_pad_layout(const ScreenConfig& config);
 
+// The print confirm dialog over the preview ("Print this one?"): "print_question" (text),
+// "print_yes" (reports kPrint) and "print_no" (closes the dialog; handled by the UI).
+ScreenLayout print_confirm_layout(const ScreenConfig& config);
+
 // Touch targets smaller than config.min_target_mm in either dimension, as "id: W x H mm".
 std::vector<std::string> violations(const ScreenLayout& layout, const ScreenConfig& config);
 

@@ -113,8 +113,11 @@ class KioskTouchUi : public ::testing::Test {
     s += std::to_string(t) + " up 0\n";
     t += 200;
     const std::string at = std::to_string(t);
-    s += at + " press make_it\n" + at + " wait preview\n" + at + " press print\n" + at +
-         " wait ticket\n" + at + " press done\n" + at + " wait attract\n";
+    // Print asks first ("Print this one?"): tap Yes.
+    const Eigen::Vector2d yes = ui::print_confirm_layout(o.screen).find("print_yes")->rect.centre();
+    s += at + " press make_it\n" + at + " wait preview\n" + at + " press print\n" + at + " tap " +
+         std::to_string(std::lround(yes.x())) + " " + std::to_string(std::lround(yes.y())) + "\n" +
+         at + " wait ticket\n" + at + " press done\n" + at + " wait attract\n";
     return s;
   }
 

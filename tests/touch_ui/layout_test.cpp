@@ -28,6 +28,7 @@ std::vector<ScreenLayout> all_layouts(const ScreenConfig& c) {
     out.push_back(annotate_layout(c, 600, 900, parts));
   }
   out.push_back(pin_pad_layout(c));
+  out.push_back(print_confirm_layout(c));
   return out;
 }
 
@@ -160,6 +161,27 @@ TEST(Layout, PinPadHasTenDigitsClearOkAndBack) {
   EXPECT_EQ(l.find("pin_ok")->action, UiAction::kStaffPin);
   EXPECT_NE(l.find("pin_clear"), nullptr);
   EXPECT_NE(l.find("pin_close"), nullptr);
+}
+
+TEST(Layout, PrintConfirmHasYesAndNotYetSideBySideInsideTheCard) {
+  for (const ScreenConfig& c : kScreens) {
+    const ScreenLayout l = print_confirm_layout(c);
+    const Element* yes = l.find("print_yes");
+    const Element* no = l.find("print_no");
+    const Element* card = l.find("print_card");
+    ASSERT_TRUE(yes && no && card);
+    EXPECT_EQ(yes->action, UiAction::kPrint);
+    EXPECT_EQ(no->action, UiAction::kNone);
+    EXPECT_EQ(yes->label, "Yes, print");
+    EXPECT_EQ(no->label, "Not yet");
+    EXPECT_LT(no->rect.x + no->rect.w, yes->rect.x);  // apart, "Not yet" on the left
+    for (const Element* b : {yes, no}) {
+      EXPECT_GE(b->rect.x, card->rect.x);
+      EXPECT_LE(b->rect.x + b->rect.w, card->rect.x + card->rect.w);
+      EXPECT_LE(b->rect.y + b->rect.h, card->rect.y + card->rect.h);
+      EXPECT_EQ(l.hit(b->rect.centre().x(), b->rect.centre().y()), b);
+    }
+  }
 }
 
 }  // namespace

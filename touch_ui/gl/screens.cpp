@@ -173,8 +173,12 @@ void Screens::element(const ui::Element& e, const FrameModel& m) {
   if (e.id == "close" || e.id == "pin_close") {
     fill = kRed;
     ink = kWhite;
-  } else if (e.id == "make_it" || e.id == "print" || e.id == "done" || e.id == "pin_ok") {
+  } else if (e.id == "make_it" || e.id == "print" || e.id == "done" || e.id == "pin_ok" ||
+             e.id == "print_yes") {
     fill = kGreen;
+    ink = kWhite;
+  } else if (e.id == "print_no") {
+    fill = kOrange;
     ink = kWhite;
   } else if (e.id == "undo") {
     fill = m.can_undo ? kOrange : rgb(0xE5DED3);
@@ -597,6 +601,23 @@ void Screens::draw_pin_pad(const FrameModel& m) {
   }
 }
 
+void Screens::draw_print_confirm(const FrameModel& m) {
+  Painter& p = *painter_;
+  const float W = static_cast<float>(config_.width_px), H = static_cast<float>(config_.height_px);
+  p.rect({0, 0, W, H}, rgb(0x1E1A2E, 150));
+  for (const ui::Element& e : m.print_confirm->elements) {
+    const Rect r = to_rect(e.rect);
+    if (e.id == "print_card") {
+      p.rounded_rect(r, mm(6), kPanel);
+    } else if (e.id == "print_question") {
+      text_->draw(p, e.label, r.centre(), std::min(mm(12), r.h * 0.7f), kInk, HAlign::kCentre,
+                  VAlign::kMiddle);
+    } else {
+      element(e, m);
+    }
+  }
+}
+
 void Screens::draw_countdown(int seconds) {
   const float W = static_cast<float>(config_.width_px), H = static_cast<float>(config_.height_px);
   Painter& p = *painter_;
@@ -644,6 +665,7 @@ void Screens::draw(const FrameModel& m, int width, int height, bool flip_y) {
       draw_staff(m);
       break;
   }
+  if (m.print_confirm) draw_print_confirm(m);
   if (m.pin_pad) draw_pin_pad(m);
   if (m.idle_seconds_left) draw_countdown(*m.idle_seconds_left);
   p.flush();

@@ -41,7 +41,8 @@ struct FrameModel {
   float turntable_yaw = 0;             // preview, radians
   std::string claim_code, ready_time;  // ticket
   std::vector<std::string> staff_jobs;
-  std::optional<ui::ScreenLayout> pin_pad;  // the PIN pad over the screen
+  std::optional<ui::ScreenLayout> pin_pad;        // the PIN pad over the screen
+  std::optional<ui::ScreenLayout> print_confirm;  // "Print this one?" over the preview
   std::string pin_digits;
 };
 
@@ -91,6 +92,7 @@ class Screens {
   void draw_ticket(const FrameModel& m);
   void draw_staff(const FrameModel& m);
   void draw_pin_pad(const FrameModel& m);
+  void draw_print_confirm(const FrameModel& m);
   void draw_countdown(int seconds);
   void draw_message(const std::string& message, float y);
   void draw_creature(Vec2 centre, float size, float t);

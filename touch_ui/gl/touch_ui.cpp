@@ -223,6 +223,10 @@ void TouchUi::push_action(UiAction a) {
 void TouchUi::handle(const InputEvent& e, double now_s) {
   last_activity_s_ = now_s;
   if (e.kind == InputEvent::kPress) {  // a scripted `press BUTTON`
+    if (e.action == UiAction::kPrint && shown_ == SessionState::kPreview && !pin_pad_) {
+      print_confirm_ = true;  // as a touch on Print: ask first
+      return;
+    }
     if (e.action == UiAction::kMakeIt && controller_) {
       std::lock_guard lock(mutex_);
       annotations_taken_ = controller_->editor().annotations();
@@ -267,6 +271,20 @@ void TouchUi::handle(const InputEvent& e, double now_s) {
     return;
   }
 
+  if (print_confirm_) {  // modal: only its two buttons answer
+    if (e.kind != InputEvent::kDown) return;
+    const ui::Element* hit = ui::print_confirm_layout(config_).hit(e.x, e.y);
+    if (!hit) return;
+    f.down = false;
+    if (hit->id == "print_yes") {
+      print_confirm_ = false;
+      push_action(UiAction::kPrint);
+    } else if (hit->id == "print_no") {
+      print_confirm_ = false;
+    }
+    return;
+  }
+
   if (shown_ == SessionState::kAnnotate && controller_) {
     ui::TouchPoint t;
     t.phase = e.kind == InputEvent::kDown   ? ui::TouchPoint::Phase::kDown
@@ -298,6 +316,11 @@ void TouchUi::handle(const InputEvent& e, double now_s) {
   // Buttons act on touch down (no double taps, no waiting for the lift).
   const ui::Element* hit = layout.hit(e.x, e.y);
   if (!hit || hit->action == UiAction::kNone) return;
+  if (hit->action == UiAction::kPrint && shown_ == SessionState::kPreview) {
+    f.down = false;
+    print_confirm_ = true;
+    return;
+  }
   if (shown_ == SessionState::kStaff) {
     std::vector<std::string> jobs;
     {
@@ -365,6 +388,7 @@ FrameModel TouchUi::frame_model(double now_s) {
   } else {
     m.layout = ui::screen_layout(shown_, config_);
   }
+  if (print_confirm_) m.print_confirm = ui::print_confirm_layout(config_);
   if (pin_pad_) m.pin_pad = ui::pin_pad_layout(config_);
   m.pin_digits = pin_digits_;
   int limit = 0;
@@ -466,6 +490,7 @@ void TouchUi::render_loop(std::promise<std::string>* started) {
         last_activity_s_ = now_s;
         pin_pad_ = false;
         pin_digits_.clear();
+        print_confirm_ = false;
         input_->state_shown(shown_);
         if (shown_ == SessionState::kAnnotate && previous != SessionState::kAnnotate) {
           lock.unlock();
@@ -501,6 +526,7 @@ void TouchUi::render_loop(std::promise<std::string>* started) {
             staff_corner->rect.contains(f.x, f.y) && now_s - f.since_s >= options_.staff_hold_s) {
           pin_pad_ = true;
           pin_digits_.clear();
+          print_confirm_ = false;
           f.down = false;
         }
       }

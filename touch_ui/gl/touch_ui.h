@@ -135,6 +135,7 @@ class TouchUi final : public kiosk::SessionUi {
   float yaw_ = 0, yaw_velocity_ = 0;
   bool pin_pad_ = false;
   std::string pin_digits_;
+  bool print_confirm_ = false;  // "Print this one?" over the preview
   struct Finger {
     bool down = false;
     float x0 = 0, y0 = 0, x = 0, y = 0;

@@ -157,6 +157,13 @@ TEST_F(ScreensTest, Print) {
   check("print", m);
 }
 
+TEST_F(ScreensTest, PrintConfirmOverThePreview) {
+  FrameModel m = model(SessionState::kPreview);
+  m.turntable_yaw = 0.6f;
+  m.print_confirm = ui::print_confirm_layout(config());
+  check("print_confirm", m);
+}
+
 TEST_F(ScreensTest, Ticket) {
   FrameModel m = model(SessionState::kTicket);
   m.claim_code = "K7Q-4M2";

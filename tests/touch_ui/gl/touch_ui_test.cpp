@@ -266,6 +266,33 @@ TEST(TouchUiTest, ButtonsActOnPressOnlyWhereTheScreenHasThem) {
   EXPECT_EQ((*ui)->next_action(200ms), UiAction::kNone);  // nothing else was pressed
 }
 
+TEST(TouchUiTest, PrintAsksFirstNotYetKeepsThePreviewAndYesReportsPrint) {
+  const ui::ScreenLayout preview = ui::screen_layout(SessionState::kPreview, config());
+  const ui::ScreenLayout confirm = ui::print_confirm_layout(config());
+  const Eigen::Vector2d print = preview.find("print")->rect.centre();
+  const Eigen::Vector2d yes = confirm.find("print_yes")->rect.centre();
+  const Eigen::Vector2d no = confirm.find("print_no")->rect.centre();
+  // Where Yes is, the preview itself has no button: a tap there with the dialog shut is nothing.
+  const ui::Element* under_yes = preview.hit(yes.x(), yes.y());
+  ASSERT_TRUE(under_yes == nullptr || under_yes->action == UiAction::kNone);
+  auto tap = [](int64_t t, const Eigen::Vector2d& c) {
+    return std::to_string(t) + " tap " + std::to_string(std::lround(c.x())) + " " +
+           std::to_string(std::lround(c.y())) + "\n";
+  };
+  // Print (a touch) opens the dialog, Not yet shuts it, a tap where Yes was does nothing; a
+  // scripted `press print` opens it again and Yes prints.
+  const std::string script = "0 wait preview\n" + tap(50, print) + tap(400, no) + tap(700, yes) +
+                             "1000 press print\n" + tap(1300, yes);
+  const auto t0 = std::chrono::steady_clock::now();  // the script's clock starts in create
+  auto ui = TouchUi::create(options(script));
+  ASSERT_TRUE(ui) << ui.error();
+  (*ui)->show(SessionState::kPreview, "");
+  EXPECT_EQ(next(**ui, 5000ms), UiAction::kPrint);
+  EXPECT_GE(std::chrono::steady_clock::now() - t0, 1300ms);  // not before Yes was tapped
+  EXPECT_EQ(next(**ui, 2000ms), UiAction::kEnd);  // the script's end, no second print
+  EXPECT_EQ((*ui)->input_error(), "");
+}
+
 TEST(TouchUiTest, StaffGestureOpensThePinPadAndStaffButtonsNameTheirJob) {
   const ui::ScreenLayout pad = ui::pin_pad_layout(config());
   auto key = [&](const std::string& id) { return pad.find(id)->rect.centre(); };
