@@ -15,6 +15,7 @@ packages=(
   # rendering: EGL + GLES 3 on Mesa (llvmpipe headless, KMS/GBM on the kiosk)
   libegl-dev libgles-dev libegl1-mesa-dev libgbm-dev libdrm-dev libegl-mesa0 libgl1-mesa-dri
   libfreetype-dev fonts-dejavu-core libinput-dev libudev-dev
+  xvfb  # the touch UI's "window" display is tested in a private Xvfb
   # hardware and host
   libusb-1.0-0-dev libcamera-dev libsystemd-dev libsqlite3-dev libcups2-dev
   cups-ipp-utils umockdev libumockdev-dev libqrencode-dev systemd dbus-daemon

@@ -8,6 +8,7 @@ pkg_check_modules(LIBINPUT REQUIRED IMPORTED_TARGET libinput)
 pkg_check_modules(LIBUDEV REQUIRED IMPORTED_TARGET libudev)
 pkg_check_modules(LIBDRM REQUIRED IMPORTED_TARGET libdrm)
 pkg_check_modules(GBM_UI REQUIRED IMPORTED_TARGET gbm)
+pkg_check_modules(X11_UI REQUIRED IMPORTED_TARGET x11)  # the "window" display (development)
 
 set(CS_TOUCH_UI_SOURCES
   painter.cpp
@@ -15,6 +16,7 @@ set(CS_TOUCH_UI_SOURCES
   icons.cpp
   display.cpp
   display_kms.cpp
+  display_x11.cpp
   touch_input.cpp
   mesh_view.cpp
   screens.cpp
@@ -26,7 +28,7 @@ target_include_directories(cs_touch_ui SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(cs_touch_ui
   PUBLIC cs_render cs_kiosk ${OpenCV_LIBS} Threads::Threads
   PRIVATE PkgConfig::FREETYPE PkgConfig::LIBINPUT PkgConfig::LIBUDEV PkgConfig::LIBDRM
-          PkgConfig::GBM_UI cs_warnings)
+          PkgConfig::GBM_UI PkgConfig::X11_UI cs_warnings)
 if(TARGET cs_touch_ui_core)
   target_link_libraries(cs_touch_ui PUBLIC cs_touch_ui_core)
   target_compile_definitions(cs_touch_ui PUBLIC CS_HAVE_TOUCH_UI_CORE=1)

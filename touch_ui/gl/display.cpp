@@ -62,7 +62,9 @@ class OffscreenDisplay final : public Display {
 struct Registry {
   std::mutex mutex;
   std::vector<std::pair<std::string, DisplayFactory>> factories{
-      {"offscreen", OffscreenDisplay::create}, {"kms", create_kms_display}};
+      {"offscreen", OffscreenDisplay::create},
+      {"kms", create_kms_display},
+      {"window", create_window_display}};
 };
 Registry& registry() {
   static Registry r;

@@ -4,6 +4,9 @@
 //   "kms"        DRM/KMS on options.drm_device (default /dev/dri/card0): the connected
 //                connector's preferred mode, two GBM scan-out buffers imported into GLES as
 //                dma-bufs, drmModePageFlip and a wait for the flip event (vblank) per frame.
+//   "window"     development: an X11 window of options' size on $DISPLAY (EGL_PLATFORM_X11_KHR,
+//                window surface, eglSwapBuffers per frame); read_frame() reads the back buffer,
+//                so call it before end_frame. Its mouse is the "window" input (touch_input.h).
 // A Display owns its GL context; every call is made on the thread that created it (the UI's
 // render thread). Errors are messages, never exceptions.
 #pragma once
@@ -61,5 +64,7 @@ render::Expected<std::unique_ptr<Display>> create_display(const std::string& nam
 
 // The built-in "kms" factory (display_kms.cpp).
 render::Expected<std::unique_ptr<Display>> create_kms_display(const DisplayOptions& options);
+// The built-in "window" factory (display_x11.cpp).
+render::Expected<std::unique_ptr<Display>> create_window_display(const DisplayOptions& options);
 
 }  // namespace cs::touch_ui

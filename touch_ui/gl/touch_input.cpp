@@ -208,7 +208,8 @@ struct Registry {
        [](const TouchInputOptions& o) -> render::Expected<std::unique_ptr<TouchInput>> {
          return std::unique_ptr<TouchInput>(std::make_unique<ScriptInput>(o));
        }},
-      {"libinput", LibinputInput::create}};
+      {"libinput", LibinputInput::create},
+      {"window", create_window_input}};
 };
 Registry& registry() {
   static Registry r;

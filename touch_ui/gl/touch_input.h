@@ -4,6 +4,8 @@
 //               button press, wait/expect are checked against the state the UI shows.
 //   "libinput"  libinput on udev seat "seat0": touch down/motion/up, transformed to the
 //               screen size. Fails with a message when there is no seat or no permission.
+//   "window"    the "window" display's mouse (display_x11.cpp): button 1 press/motion/release
+//               are finger 0; closing the window ends the input. Needs that display open.
 // Coordinates are screen pixels, origin top left. poll() is called from one thread (the UI's
 // render thread).
 #pragma once
@@ -61,5 +63,7 @@ bool register_touch_input(const std::string& name, TouchInputFactory factory);
 std::vector<std::string> touch_inputs();
 render::Expected<std::unique_ptr<TouchInput>> create_touch_input(const std::string& name,
                                                                  const TouchInputOptions& options);
+// The built-in "window" factory (display_x11.cpp).
+render::Expected<std::unique_ptr<TouchInput>> create_window_input(const TouchInputOptions& options);
 
 }  // namespace cs::touch_ui

@@ -7,7 +7,7 @@ add_library(cs_touch_ui_fixtures STATIC ui_fixtures.cpp)
 target_link_libraries(cs_touch_ui_fixtures PUBLIC cs_touch_ui PRIVATE cs_warnings)
 target_compile_definitions(cs_touch_ui_fixtures PRIVATE CS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
-cs_add_test(touch_ui_gl_test SOURCES painter_test.cpp backends_test.cpp
+cs_add_test(touch_ui_gl_test SOURCES painter_test.cpp backends_test.cpp window_display_test.cpp
             LIBS cs_touch_ui cs_touch_ui_fixtures)
 cs_add_test(touch_ui_screens_test SOURCES screens_test.cpp
             LIBS cs_touch_ui cs_touch_ui_fixtures)
