@@ -9,6 +9,9 @@ target_compile_definitions(cs_touch_ui_fixtures PRIVATE CS_SOURCE_DIR="${PROJECT
 
 cs_add_test(touch_ui_gl_test SOURCES painter_test.cpp backends_test.cpp window_display_test.cpp
             LIBS cs_touch_ui cs_touch_ui_fixtures)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(X11_UI_TEST REQUIRED IMPORTED_TARGET x11)
+target_link_libraries(touch_ui_gl_test PRIVATE PkgConfig::X11_UI_TEST)  # sends the window events
 cs_add_test(touch_ui_screens_test SOURCES screens_test.cpp
             LIBS cs_touch_ui cs_touch_ui_fixtures)
 cs_add_test(touch_ui_session_test SOURCES touch_ui_test.cpp

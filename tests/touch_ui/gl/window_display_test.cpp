@@ -1,6 +1,8 @@
 // The "window" display (development): a clear failure without $DISPLAY, and, when Xvfb is
 // installed, one frame of the attract screen drawn into a real X11 window on a private Xvfb and
-// read back from the window surface, matching the offscreen render within the golden tolerance.
+// read back from the window surface, matching the offscreen render within the golden tolerance;
+// button 1 press / motion / release sent to the window arrive as finger 0 on the "window" input,
+// and WM_DELETE_WINDOW ends it.
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -22,6 +24,9 @@
 #include "touch_ui/gl/display.h"
 #include "touch_ui/gl/screens.h"
 #include "touch_ui/gl/touch_input.h"
+
+#include <X11/Xlib.h>
+#undef Status
 
 namespace cs::touch_ui {
 namespace {
@@ -170,8 +175,67 @@ TEST(WindowDisplay, AttractInAnXvfbWindowMatchesTheOffscreenRender) {
     EXPECT_EQ((*d)->width(), kW);
     EXPECT_EQ((*d)->height(), kH);
     auto in = create_touch_input("window", {});
-    EXPECT_TRUE(in) << in.error();
+    ASSERT_TRUE(in) << in.error();
     in_window = attract_frame(**d, &samples);
+    // A mouse drag with button 1 is finger 0; the window manager's close ends the input. Sent
+    // from a second connection to the window under the pointer's name (the test's only one).
+    ::Display* x = XOpenDisplay(server.display().c_str());
+    ASSERT_NE(x, nullptr);
+    ::Window root_return = 0, parent = 0, *children = nullptr;
+    unsigned count = 0;
+    XQueryTree(x, DefaultRootWindow(x), &root_return, &parent, &children, &count);
+    ASSERT_EQ(count, 1u);
+    const ::Window w = children[0];
+    XFree(children);
+    auto send = [&](XEvent e, long mask) {
+      e.xany.window = w;
+      e.xany.display = x;
+      XSendEvent(x, w, False, mask, &e);
+    };
+    XEvent e{};
+    e.xbutton.type = ButtonPress;
+    e.xbutton.button = Button1;
+    e.xbutton.x = 100;
+    e.xbutton.y = 200;
+    send(e, ButtonPressMask);
+    e = {};
+    e.xmotion.type = MotionNotify;
+    e.xmotion.state = Button1Mask;
+    e.xmotion.x = 150;
+    e.xmotion.y = 210;
+    send(e, Button1MotionMask);
+    e = {};
+    e.xbutton.type = ButtonRelease;
+    e.xbutton.button = Button1;
+    e.xbutton.x = 150;
+    e.xbutton.y = 210;
+    send(e, ButtonReleaseMask);
+    XFlush(x);
+    std::vector<InputEvent> events;
+    for (int i = 0; i < 50 && events.size() < 3; ++i) {
+      ASSERT_TRUE((*in)->poll(events, std::chrono::milliseconds(20)));
+    }
+    ASSERT_EQ(events.size(), 3u);
+    EXPECT_EQ(events[0].kind, InputEvent::kDown);
+    EXPECT_EQ(events[0].finger, 0);
+    EXPECT_EQ(events[0].x, 100.0f);
+    EXPECT_EQ(events[0].y, 200.0f);
+    EXPECT_EQ(events[1].kind, InputEvent::kMove);
+    EXPECT_EQ(events[1].x, 150.0f);
+    EXPECT_EQ(events[2].kind, InputEvent::kUp);
+    e = {};
+    e.xclient.type = ClientMessage;
+    e.xclient.message_type = XInternAtom(x, "WM_PROTOCOLS", False);
+    e.xclient.format = 32;
+    e.xclient.data.l[0] = static_cast<long>(XInternAtom(x, "WM_DELETE_WINDOW", False));
+    send(e, 0);
+    XFlush(x);
+    bool alive = true;
+    for (int i = 0; i < 50 && alive; ++i)
+      alive = (*in)->poll(events, std::chrono::milliseconds(20));
+    EXPECT_FALSE(alive);
+    EXPECT_EQ((*in)->error(), "the window was closed");
+    XCloseDisplay(x);
   }
   cv::Mat offscreen;
   {
