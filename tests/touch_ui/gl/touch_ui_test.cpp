@@ -289,7 +289,7 @@ TEST(TouchUiTest, PrintAsksFirstNotYetKeepsThePreviewAndYesReportsPrint) {
   (*ui)->show(SessionState::kPreview, "");
   EXPECT_EQ(next(**ui, 5000ms), UiAction::kPrint);
   EXPECT_GE(std::chrono::steady_clock::now() - t0, 1300ms);  // not before Yes was tapped
-  EXPECT_EQ(next(**ui, 2000ms), UiAction::kEnd);  // the script's end, no second print
+  EXPECT_EQ(next(**ui, 2000ms), UiAction::kEnd);             // the script's end, no second print
   EXPECT_EQ((*ui)->input_error(), "");
 }
 
@@ -350,6 +350,38 @@ TEST(TouchUiTest, IdleCountdownShowsBeforeTheTimeoutAndGoesWithAttract) {
   (*ui)->show(SessionState::kAttract, "");
   ASSERT_TRUE((*ui)->wait_frames(2, 5000ms));
   EXPECT_GT(darkness((*ui)->last_frame()), darkness(late) + 40);
+}
+
+TEST(TouchUiTest, TheIdleCountdownStillRunsOverThePrintDialog) {
+  const Eigen::Vector2d print =
+      ui::screen_layout(SessionState::kPreview, config()).find("print")->rect.centre();
+  auto o = options("0 wait preview\n50 tap " + std::to_string(std::lround(print.x())) + " " +
+                   std::to_string(std::lround(print.y())) + "\n100 wait ticket\n");
+  o.idle_timeout_s = 3;
+  o.countdown_s = 1;
+  auto ui = TouchUi::create(o);
+  ASSERT_TRUE(ui) << ui.error();
+  (*ui)->show(SessionState::kPreview, "");
+  std::this_thread::sleep_for(400ms);
+  ASSERT_TRUE((*ui)->wait_frames(2, 5000ms));
+  auto darkness = [](const cv::Mat& f) { return cv::mean(f)[1]; };
+  const cv::Mat preview_only = [&] {
+    auto plain = TouchUi::create(options("0 wait ticket\n"));
+    EXPECT_TRUE(plain);
+    (*plain)->show(SessionState::kPreview, "");
+    EXPECT_TRUE((*plain)->wait_frames(2, 5000ms));
+    return (*plain)->last_frame();
+  }();
+  const cv::Mat dialog = (*ui)->last_frame();
+  ASSERT_FALSE(dialog.empty());
+  EXPECT_LT(darkness(dialog), darkness(preview_only) - 20);  // the dialog dims the preview
+  EXPECT_EQ((*ui)->next_action(10ms), UiAction::kNone);      // and reports nothing
+  std::this_thread::sleep_for(2300ms);
+  const cv::Mat late = (*ui)->last_frame();
+  EXPECT_LT(darkness(late), darkness(dialog) - 20);  // the countdown over it
+  (*ui)->show(SessionState::kAttract, "");           // the daemon's idle timeout: the dialog goes
+  ASSERT_TRUE((*ui)->wait_frames(2, 5000ms));
+  EXPECT_GT(darkness((*ui)->last_frame()), darkness(dialog) + 20);
 }
 
 TEST(TouchUiTest, AFailedExpectEndsTheInputWithFileAndLine) {
