@@ -1,5 +1,7 @@
 #include "touch_ui/gl/display.h"
 
+#include "touch_ui/gl/backend_registry.h"
+
 #include <algorithm>
 #include <mutex>
 #include <optional>
@@ -59,54 +61,25 @@ class OffscreenDisplay final : public Display {
   std::optional<render::Framebuffer> framebuffer_;
 };
 
-struct Registry {
-  std::mutex mutex;
-  std::vector<std::pair<std::string, DisplayFactory>> factories{
-      {"offscreen", OffscreenDisplay::create},
-      {"kms", create_kms_display},
-      {"window", create_window_display}};
-};
-Registry& registry() {
-  static Registry r;
+BackendRegistry<DisplayFactory>& registry() {
+  static BackendRegistry<DisplayFactory> r({{"offscreen", OffscreenDisplay::create},
+                                            {"kms", create_kms_display},
+                                            {"window", create_window_display}});
   return r;
 }
 
 }  // namespace
 
 bool register_display_backend(const std::string& name, DisplayFactory factory) {
-  if (name.empty() || !factory) return false;
-  Registry& r = registry();
-  std::lock_guard lock(r.mutex);
-  for (auto& [n, f] : r.factories) {
-    if (n == name) {
-      f = std::move(factory);
-      return true;
-    }
-  }
-  r.factories.emplace_back(name, std::move(factory));
-  return true;
+  return registry().add(name, std::move(factory));
 }
 
-std::vector<std::string> display_backends() {
-  Registry& r = registry();
-  std::lock_guard lock(r.mutex);
-  std::vector<std::string> names;
-  for (const auto& entry : r.factories) names.push_back(entry.first);
-  return names;
-}
+std::vector<std::string> display_backends() { return registry().names(); }
 
 render::Expected<std::unique_ptr<Display>> create_display(const std::string& name,
                                                           const DisplayOptions& options) {
-  DisplayFactory factory;
   std::string known;
-  {
-    Registry& r = registry();
-    std::lock_guard lock(r.mutex);
-    for (const auto& [n, f] : r.factories) {
-      known += (known.empty() ? "" : ", ") + n;
-      if (n == name) factory = f;
-    }
-  }
+  const DisplayFactory factory = registry().find(name, known);
   if (!factory) {
     return render::Unexpected{"unknown display backend '" + name + "' (known: " + known + ")"};
   }

@@ -1,5 +1,7 @@
 #include "touch_ui/gl/touch_input.h"
 
+#include "touch_ui/gl/backend_registry.h"
+
 #include <fcntl.h>
 #include <libinput.h>
 #include <libudev.h>
@@ -201,57 +203,29 @@ class LibinputInput final : public TouchInput {
   int touch_devices_ = 0;
 };
 
-struct Registry {
-  std::mutex mutex;
-  std::vector<std::pair<std::string, TouchInputFactory>> factories{
-      {"script",
-       [](const TouchInputOptions& o) -> render::Expected<std::unique_ptr<TouchInput>> {
-         return std::unique_ptr<TouchInput>(std::make_unique<ScriptInput>(o));
-       }},
-      {"libinput", LibinputInput::create},
-      {"window", create_window_input}};
-};
-Registry& registry() {
-  static Registry r;
+BackendRegistry<TouchInputFactory>& registry() {
+  static BackendRegistry<TouchInputFactory> r(
+      {{"script",
+        [](const TouchInputOptions& o) -> render::Expected<std::unique_ptr<TouchInput>> {
+          return std::unique_ptr<TouchInput>(std::make_unique<ScriptInput>(o));
+        }},
+       {"libinput", LibinputInput::create},
+       {"window", create_window_input}});
   return r;
 }
 
 }  // namespace
 
 bool register_touch_input(const std::string& name, TouchInputFactory factory) {
-  if (name.empty() || !factory) return false;
-  Registry& r = registry();
-  std::lock_guard lock(r.mutex);
-  for (auto& [n, f] : r.factories) {
-    if (n == name) {
-      f = std::move(factory);
-      return true;
-    }
-  }
-  r.factories.emplace_back(name, std::move(factory));
-  return true;
+  return registry().add(name, std::move(factory));
 }
 
-std::vector<std::string> touch_inputs() {
-  Registry& r = registry();
-  std::lock_guard lock(r.mutex);
-  std::vector<std::string> names;
-  for (const auto& entry : r.factories) names.push_back(entry.first);
-  return names;
-}
+std::vector<std::string> touch_inputs() { return registry().names(); }
 
 render::Expected<std::unique_ptr<TouchInput>> create_touch_input(const std::string& name,
                                                                  const TouchInputOptions& options) {
-  TouchInputFactory factory;
   std::string known;
-  {
-    Registry& r = registry();
-    std::lock_guard lock(r.mutex);
-    for (const auto& [n, f] : r.factories) {
-      known += (known.empty() ? "" : ", ") + n;
-      if (n == name) factory = f;
-    }
-  }
+  const TouchInputFactory factory = registry().find(name, known);
   if (!factory) {
     return render::Unexpected{"unknown touch input '" + name + "' (known: " + known + ")"};
   }
