@@ -32,10 +32,25 @@ const TexturedMesh& character() {
   return holed;
 }
 
-void BM_InpaintCharacter(benchmark::State& state) {
-  const TexturedMesh& holed = character();
+// The character's atlas keeps its bottom quarter free for the target charts.
+InpaintOptions character_options() {
   InpaintOptions options;
   options.free_rect = cv::Rect(0, 768, 1024, 256);
+  return options;
+}
+
+// Each phase's seconds in the last run, as counters.
+void report_phases(benchmark::State& state, const InpaintStats& last) {
+  state.counters["discs_s"] = last.discs_s;
+  state.counters["search_s"] = last.search_s;
+  state.counters["vote_s"] = last.vote_s;
+  state.counters["poisson_s"] = last.poisson_s + last.parameterization_s;
+  state.counters["iterations"] = last.iterations;
+}
+
+void BM_InpaintCharacter(benchmark::State& state) {
+  const TexturedMesh& holed = character();
+  InpaintOptions options = character_options();
   options.threads = static_cast<int>(state.range(0));
   CpuDiscVoter cpu(options.threads);
   InpaintStats last;
@@ -46,11 +61,7 @@ void BM_InpaintCharacter(benchmark::State& state) {
   }
   state.counters["vertices"] = static_cast<double>(holed.mesh.V.rows());
   state.counters["area_pct"] = 100 * last.inpainted_fraction;
-  state.counters["discs_s"] = last.discs_s;
-  state.counters["search_s"] = last.search_s;
-  state.counters["vote_s"] = last.vote_s;
-  state.counters["poisson_s"] = last.poisson_s + last.parameterization_s;
-  state.counters["iterations"] = last.iterations;
+  report_phases(state, last);
 }
 BENCHMARK(BM_InpaintCharacter)
     ->ArgName("threads")
@@ -78,8 +89,7 @@ void BM_InpaintCharacterEgl(benchmark::State& state) {
     return;
   }
   const TexturedMesh& holed = character();
-  InpaintOptions options;
-  options.free_rect = cv::Rect(0, 768, 1024, 256);
+  InpaintOptions options = character_options();
   InpaintStats last;
   for (auto _ : state) {
     const InpaintResult r = inpaint_surface(holed, options, egl);
@@ -87,11 +97,7 @@ void BM_InpaintCharacterEgl(benchmark::State& state) {
     last = r.stats;
     if (last.voter != "egl") state.SkipWithError(("voted on " + last.voter).c_str());
   }
-  state.counters["discs_s"] = last.discs_s;
-  state.counters["search_s"] = last.search_s;
-  state.counters["vote_s"] = last.vote_s;
-  state.counters["poisson_s"] = last.poisson_s + last.parameterization_s;
-  state.counters["iterations"] = last.iterations;
+  report_phases(state, last);
 }
 BENCHMARK(BM_InpaintCharacterEgl)
     ->UseRealTime()
@@ -150,8 +156,7 @@ void BM_VotePhaseEglVsCpu(benchmark::State& state) {
     return;
   }
   const TexturedMesh& holed = character();
-  InpaintOptions options;
-  options.free_rect = cv::Rect(0, 768, 1024, 256);
+  InpaintOptions options = character_options();
   double egl_s = 0, cpu_s = 0, egl_cpu_s = 0, cpu_cpu_s = 0;
   int votes = 0;
   for (auto _ : state) {
