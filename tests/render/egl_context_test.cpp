@@ -118,6 +118,23 @@ TEST(EglContext, TwoContextsOnOneDisplayOutliveEachOther) {
   ASSERT_NE(shared_context(), nullptr);
 }
 
+// Draws `image` (texture unit 0) over the viewport; texture coordinate = (clip + 1) / 2, so
+// t = 0 at the bottom of the viewport.
+Expected<GlProgram> link_image_program() {
+  return link_program(R"(#version 300 es
+layout(location = 0) in vec3 position;
+out vec2 st;
+void main() { st = 0.5 * (position.xy + 1.0); gl_Position = vec4(position, 1.0); }
+)",
+                      R"(#version 300 es
+precision highp float;
+uniform sampler2D image;
+in vec2 st;
+out vec4 fragment;
+void main() { fragment = texture(image, st); }
+)");
+}
+
 TEST(GlResources, ShaderErrorsCarryTheLogAndNumberedSource) {
   ASSERT_NE(shared_context(), nullptr);
   auto program = link_program(kSolidVertex, "#version 300 es\nvoid main() { undefined_call(); }\n");
@@ -174,19 +191,7 @@ TEST(GlResources, TextureRoundTripsPixelExactWithNearestSampling) {
   }
   auto texture = upload_texture(image, {.linear_filter = false});
   ASSERT_TRUE(texture) << texture.error();
-  // Texture coordinate = (clip + 1) / 2: t = 0 at the bottom of the viewport.
-  auto program = link_program(R"(#version 300 es
-layout(location = 0) in vec3 position;
-out vec2 st;
-void main() { st = 0.5 * (position.xy + 1.0); gl_Position = vec4(position, 1.0); }
-)",
-                              R"(#version 300 es
-precision highp float;
-uniform sampler2D image;
-in vec2 st;
-out vec4 fragment;
-void main() { fragment = texture(image, st); }
-)");
+  auto program = link_image_program();
   ASSERT_TRUE(program) << program.error();
   auto fb = Framebuffer::create(context->capabilities(), {5, 3, ColorFormat::kRGBA8, false});
   ASSERT_TRUE(fb) << fb.error();
@@ -210,18 +215,7 @@ void main() { fragment = texture(image, st); }
 TEST(GlResources, FourAndOneChannelTexturesKeepAlphaAndRed) {
   EglContext* context = shared_context();
   ASSERT_NE(context, nullptr);
-  auto program = link_program(R"(#version 300 es
-layout(location = 0) in vec3 position;
-out vec2 st;
-void main() { st = 0.5 * (position.xy + 1.0); gl_Position = vec4(position, 1.0); }
-)",
-                              R"(#version 300 es
-precision highp float;
-uniform sampler2D image;
-in vec2 st;
-out vec4 fragment;
-void main() { fragment = texture(image, st); }
-)");
+  auto program = link_image_program();
   ASSERT_TRUE(program) << program.error();
   cv::Mat bgra(2, 4, CV_8UC4), gray(2, 4, CV_8UC1);
   for (int i = 0; i < 8; ++i) {
