@@ -30,7 +30,15 @@ target_link_libraries(cs_kiosk PUBLIC cs_printer_link cs_annotations cs_camera c
 add_library(cs_kiosk_touch STATIC annotate_input.cpp)
 target_link_libraries(cs_kiosk_touch PUBLIC cs_kiosk cs_touch_ui_core PRIVATE cs_warnings)
 
+# The filament preview of a painted build (printer.driver = marlin), run by the paint stage in a
+# fresh process (EGL cannot be used in a fork of the daemon); found beside the running program.
+add_executable(creatureshop-filament-preview filament_preview_main.cpp)
+target_link_libraries(creatureshop-filament-preview PRIVATE cs_pipeline cs_render
+                      nlohmann_json::nlohmann_json cs_warnings)
+install(TARGETS creatureshop-filament-preview RUNTIME DESTINATION bin)
+
 add_executable(creatureshop-kiosk kiosk_main.cpp)
+add_dependencies(creatureshop-kiosk creatureshop-filament-preview)
 target_link_libraries(creatureshop-kiosk PRIVATE cs_kiosk cs_kiosk_touch PkgConfig::LIBSYSTEMD
                       cs_warnings)
 # ui.backend = touch: the touch UI (touch_ui/gl's cs_touch_ui). touch_ui/ is added after this

@@ -276,6 +276,8 @@ bool Kiosk::run_worker(const SessionRecord& record, double height_mm, std::strin
   req.on_wait = [this] { heartbeat(); };
   req.filament = filament_slice_request(config_);  // a filament printer: paint and slice too
   const BuildResult result = run_build(req);
+  for (const std::string& warning : result.warnings)
+    log_line("session " + record.id + ": " + warning + " (the print goes on)");
   *message = result.message;
   return result.outcome == BuildResult::kBuilt;
 }
@@ -634,6 +636,8 @@ SessionView Kiosk::view_of(const SessionRecord* record, SessionState state) cons
     v.annotations = existing(dir + "/annotations.json");
     v.model = existing(dir + "/build/creature.glb");
     v.preview_image = existing(dir + "/build/preview.png");
+    if (config_.printer_driver == "marlin" && fs::exists(dir + "/build/filament_preview.json", ec))
+      v.filament_preview = existing(dir + "/build/filament_preview.png");
     v.claim_code = record->claim_code;
     if (state == SessionState::kTicket) {
       v.ticket_qr = existing(dir + "/ticket_qr.png");

@@ -21,7 +21,9 @@
 
 #include "firmware_host/session_store.h"
 #include "pipeline/export/print_transform.h"
+#include "pipeline/io/atomic_file.h"
 #include "pipeline/io/obj_io.h"
+#include "pipeline/print/filament_preview.h"
 #include "pipeline/print/filament_quantisation.h"
 #include "pipeline/print/mmu_3mf_writer.h"
 #include "pipeline/print/mmu_painting.h"
@@ -66,26 +68,107 @@ std::string last_line(const std::string& path) {
   return last;
 }
 
-// The paint stage, run in the forked child: exit 0 when painted.3mf was written; 3 bad or
-// missing model, 4 quantisation refused it, 5 write failed, 6 out of memory.
-int paint_model(const BuildRequest& req, std::FILE* log) {
+// Exit codes of the paint child. kPreviewFailed: painted.3mf is written, the preview is not.
+constexpr int kPainted = 0, kBadModel = 3, kQuantisationRefused = 4, kWriteFailed = 5,
+              kOutOfMemory = 6, kPreviewFailed = 8;
+
+std::array<std::uint8_t, 3> parse_hex_srgb(const std::string& s) {
+  std::array<std::uint8_t, 3> c{};
+  if (s.size() != 6) return c;
+  for (int i = 0; i < 3; ++i)
+    c[i] = static_cast<std::uint8_t>(std::strtoul(s.substr(2 * i, 2).c_str(), nullptr, 16));
+  return c;
+}
+
+// The helper that renders the preview (filament_preview_main.cpp): the configured path, or
+// creatureshop-filament-preview beside the running executable (/usr/bin, build/bin).
+std::string preview_command(const FilamentSliceRequest& fr) {
+  if (!fr.preview_command.empty()) return fr.preview_command;
+  std::error_code ec;
+  const fs::path self = fs::read_symlink("/proc/self/exe", ec);
+  return (ec ? fs::path("/usr/bin") : self.parent_path()) / "creatureshop-filament-preview";
+}
+
+// In the paint child: runs the preview helper (same process group, inherits the rlimits) with
+// the painting on its stdin and its output into paint.log. "" when it wrote the preview;
+// otherwise why not (the helper's own reason is then already the last line of paint.log).
+std::string run_preview_helper(const BuildRequest& req, const std::vector<Filament>& filaments,
+                               const FilamentQuantisation& quantised, const MmuPainting& painting,
+                               std::FILE* log) {
+  std::vector<double> area(filaments.size(), 0.0);
+  for (const FilamentRegion& r : quantised.regions)
+    if (r.filament >= 0 && r.filament < static_cast<int>(area.size()))
+      area[r.filament] += r.area_mm2;
+  nlohmann::json in = {{"out_dir", req.out_dir},
+                       {"panel_px", req.filament->preview_panel_px},
+                       {"codes", painting.face_code}};
+  in["filaments"] = nlohmann::json::array();
+  for (std::size_t k = 0; k < filaments.size(); ++k) {
+    char hex[8];
+    std::snprintf(hex, sizeof hex, "%02x%02x%02x", filaments[k].srgb[0], filaments[k].srgb[1],
+                  filaments[k].srgb[2]);
+    in["filaments"].push_back({{"name", filaments[k].name}, {"srgb", hex}, {"area_mm2", area[k]}});
+  }
+  const std::string text = in.dump();
+
+  const std::string command = preview_command(*req.filament);
+  int stdin_pipe[2];
+  if (::pipe2(stdin_pipe, O_CLOEXEC) != 0) return std::string("pipe: ") + std::strerror(errno);
+  std::fflush(log);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_adddup2(&actions, stdin_pipe[0], 0);
+  posix_spawn_file_actions_adddup2(&actions, ::fileno(log), 1);
+  posix_spawn_file_actions_adddup2(&actions, ::fileno(log), 2);
+  std::string arg0 = command;
+  char* argv[] = {arg0.data(), nullptr};
+  pid_t pid = -1;
+  const int rc = ::posix_spawn(&pid, command.c_str(), &actions, nullptr, argv, environ);
+  posix_spawn_file_actions_destroy(&actions);
+  ::close(stdin_pipe[0]);
+  if (rc != 0) {
+    ::close(stdin_pipe[1]);
+    return "cannot start " + command + ": " + std::strerror(rc);
+  }
+  ::signal(SIGPIPE, SIG_IGN);  // a helper that dies early must not take the child with it
+  for (std::size_t done = 0; done < text.size();) {
+    const ssize_t n = ::write(stdin_pipe[1], text.data() + done, text.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) break;
+    done += static_cast<std::size_t>(n);
+  }
+  ::close(stdin_pipe[1]);
+  int status = 0;
+  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
+  if (WIFEXITED(status) && WEXITSTATUS(status) == 0) return {};
+  if (WIFEXITED(status) && WEXITSTATUS(status) == 1) return "see above";
+  if (WIFSIGNALED(status))
+    return std::string("the preview process crashed (") + strsignal(WTERMSIG(status)) + ")";
+  return "the preview process ended with status " + std::to_string(status);
+}
+
+// The paint stage, run in the forked child: painted.3mf (then `painted` is called), then the
+// filament preview. Exit codes above.
+int paint_model(const BuildRequest& req, std::FILE* log, const std::function<void()>& painted) {
   auto say = [&](const std::string& line) {
     std::fprintf(log, "%s\n", line.c_str());
     std::fflush(log);
   };
+  const auto start = std::chrono::steady_clock::now();
   const FilamentSliceRequest& fr = *req.filament;
   const ObjReadResult obj = read_obj(req.out_dir + "/creature.obj");
-  if (!obj.error.empty()) return say("cannot read creature.obj: " + obj.error), 3;
+  if (!obj.error.empty()) return say("cannot read creature.obj: " + obj.error), kBadModel;
   if (obj.mesh.F.rows() == 0 || obj.face_uv.rows() != obj.mesh.F.rows())
-    return say("creature.obj has no faces or no texture coordinates"), 3;
+    return say("creature.obj has no faces or no texture coordinates"), kBadModel;
   TexturedMesh mesh;
   mesh.mesh = obj.mesh;
   mesh.uv = obj.uv;
   mesh.face_uv = obj.face_uv;
   mesh.texture = cv::imread(req.out_dir + "/creature_texture.png", cv::IMREAD_COLOR);
-  if (mesh.texture.empty()) return say("cannot read creature_texture.png"), 3;
+  if (mesh.texture.empty()) return say("cannot read creature_texture.png"), kBadModel;
   const PrintTransform transform = print_transform(mesh.mesh.V, {req.print_height_mm, {125, 105}});
-  if (!transform.ok()) return say("print transform: " + transform.error), 3;
+  if (!transform.ok()) return say("print transform: " + transform.error), kBadModel;
   std::vector<Filament> filaments;
   for (const FilamentColour& f : fr.filaments) filaments.push_back({f.name, f.srgb});
   FilamentQuantisationOptions q;
@@ -93,26 +176,40 @@ int paint_model(const BuildRequest& req, std::FILE* log) {
   q.min_region_area_mm2 = fr.min_region_area_mm2;
   q.min_region_width_mm = fr.min_region_width_mm;
   const FilamentQuantisation quantised = quantise_to_filaments(mesh, filaments, q);
-  if (!quantised.error.empty()) return say("quantisation: " + quantised.error), 4;
+  if (!quantised.error.empty())
+    return say("quantisation: " + quantised.error), kQuantisationRefused;
   MmuPaintingOptions p;
   p.mm_per_unit = transform.scale;
   const MmuPainting painting = paint_filaments(mesh, filaments, quantised, p);
   const std::string error = write_mmu_3mf(req.out_dir + "/painted.3mf",
                                           to_print_frame(mesh.mesh, transform), painting.face_code);
-  if (!error.empty()) return say("painted 3MF: " + error), 5;
+  if (!error.empty()) return say("painted 3MF: " + error), kWriteFailed;
   for (const FilamentRegion& r : quantised.regions) {
     char line[160];
     std::snprintf(line, sizeof line, "region T%d: %d faces, %.1f mm2, Delta E %.1f", r.filament,
                   r.faces, r.area_mm2, r.delta_e);
     say(line);
   }
-  say("painted " + std::to_string(mesh.num_faces()) + " faces, " +
-      std::to_string(painting.split_faces) + " split, " + std::to_string(quantised.regions.size()) +
-      " regions");
-  return 0;
+  const double paint_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  char line[200];
+  std::snprintf(line, sizeof line, "painted %d faces, %d split, %zu regions in %.0f ms",
+                mesh.num_faces(), painting.split_faces, quantised.regions.size(), paint_ms);
+  say(line);
+  painted();
+  if (!fr.render_preview) return kPainted;
+  // The preview shows the model as the kiosk's screen does: the drawing frame, unscaled.
+  const std::string preview_error = run_preview_helper(req, filaments, quantised, painting, log);
+  if (preview_error == "see above") return kPreviewFailed;
+  if (!preview_error.empty())
+    return say("filament preview not rendered: " + preview_error), kPreviewFailed;
+  return kPainted;
 }
 
 // Forks the paint stage into its own process group with rlimits; fills `result` on failure.
+// The child reports on a pipe when painted.3mf is written: from then on the preview has its
+// own time limit, and whatever happens to it (an error, a crash, a hang in the GL driver) is a
+// warning, and the build goes on to the slicer.
 bool run_paint_stage(const BuildRequest& req, BuildResult* result) {
   const std::string log_path = req.out_dir + "/paint.log";
   std::FILE* log = std::fopen(log_path.c_str(), "w");
@@ -122,38 +219,122 @@ bool run_paint_stage(const BuildRequest& req, BuildResult* result) {
     return false;
   }
   const FilamentSliceRequest& fr = *req.filament;
+  int painted_pipe[2];
+  if (::pipe2(painted_pipe, O_CLOEXEC) != 0) {
+    std::fclose(log);
+    result->outcome = BuildResult::kNotStarted;
+    result->message = std::string("cannot start the paint stage: ") + std::strerror(errno);
+    return false;
+  }
   const pid_t pid = ::fork();
   if (pid == 0) {
     ::setpgid(0, 0);
+    ::close(painted_pipe[0]);
     const rlim_t as = fr.paint_address_space_bytes;
-    const rlim_t cpu = static_cast<rlim_t>(fr.paint_timeout.count() / 1000 + 1);
+    // CPU of all threads (llvmpipe rasterises on several) over the paint and preview limits.
+    const rlim_t cpu = static_cast<rlim_t>(
+        (fr.paint_timeout.count() + (fr.render_preview ? fr.preview_timeout.count() : 0)) / 1000 +
+        1);
     const rlimit as_limit{as, as}, cpu_limit{cpu, cpu}, no_core{0, 0};
     ::setrlimit(RLIMIT_AS, &as_limit);
     ::setrlimit(RLIMIT_CPU, &cpu_limit);
     ::setrlimit(RLIMIT_CORE, &no_core);
-    int code = 6;
+    bool painted = false;
+    int code = kOutOfMemory;
     try {
       cv::setNumThreads(0);  // the parent's thread pool did not survive the fork
-      code = paint_model(req, log);
+      code = paint_model(req, log, [&] {
+        painted = true;
+        const char byte = 'p';
+        (void)!::write(painted_pipe[1], &byte, 1);
+      });
     } catch (const std::bad_alloc&) {
-      std::fprintf(log, "out of memory (address space limit)\n");
+      std::fprintf(log, "%sout of memory (address space limit)\n",
+                   painted ? "filament preview not rendered: " : "");
+      if (painted) code = kPreviewFailed;
     } catch (const std::exception& e) {
-      std::fprintf(log, "paint failed: %s\n", e.what());
-      code = 5;
+      std::fprintf(log, "%s%s\n",
+                   painted ? "filament preview not rendered: " : "paint failed: ", e.what());
+      code = painted ? kPreviewFailed : kWriteFailed;
     }
     std::fflush(log);
     ::_exit(code);
   }
   std::fclose(log);
+  ::close(painted_pipe[1]);
   if (pid < 0) {
+    ::close(painted_pipe[0]);
     result->outcome = BuildResult::kNotStarted;
     result->message = std::string("cannot start the paint stage: ") + std::strerror(errno);
     return false;
   }
   ::setpgid(pid, pid);
+  ::fcntl(painted_pipe[0], F_SETFL, O_NONBLOCK);
+  bool painted = false;
+  auto check_painted = [&] {
+    char byte = 0;
+    if (!painted && ::read(painted_pipe[0], &byte, 1) == 1) painted = true;
+    return painted;
+  };
+  const auto paint_deadline = std::chrono::steady_clock::now() + fr.paint_timeout;
+  auto preview_deadline = paint_deadline;
   int status = 0;
-  const Waited waited = wait_for_child(pid, fr.paint_timeout, req.on_wait, &status);
-  if (waited == Waited::kExited && WIFEXITED(status) && WEXITSTATUS(status) == 0) return true;
+  Waited waited = Waited::kExited;
+  for (;;) {
+    const pid_t done = ::waitpid(pid, &status, WNOHANG);
+    if (done == pid) break;
+    if (done < 0 && errno != EINTR) {
+      waited = Waited::kLost;
+      break;
+    }
+    const auto now = std::chrono::steady_clock::now();
+    if (!painted && check_painted()) preview_deadline = now + fr.preview_timeout;
+    if (now >= (painted ? preview_deadline : paint_deadline)) {
+      ::kill(-pid, SIGKILL);
+      ::waitpid(pid, &status, 0);
+      waited = Waited::kTimedOut;
+      break;
+    }
+    if (req.on_wait) req.on_wait();
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  ::kill(-pid, SIGKILL);  // leftovers of the group, if any
+  check_painted();
+  ::close(painted_pipe[0]);
+  const bool exited_with = [&](int code) {
+    return waited == Waited::kExited && WIFEXITED(status) && WEXITSTATUS(status) == code;
+  }(kPainted);
+  if (exited_with) return true;
+  if (painted) {
+    // The painting is done; only the preview is missing. Say why, in paint.log too when the
+    // child could not.
+    std::string why;
+    if (waited == Waited::kExited && WIFEXITED(status) && WEXITSTATUS(status) == kPreviewFailed) {
+      why = last_line(log_path);
+    } else {
+      why = waited == Waited::kTimedOut
+                ? "filament preview not rendered: killed after " +
+                      std::to_string(fr.preview_timeout.count() / 1000) + " s"
+            : waited == Waited::kExited && WIFSIGNALED(status)
+                ? std::string("filament preview not rendered: the paint child crashed (") +
+                      strsignal(WTERMSIG(status)) + ")"
+                : "filament preview not rendered: the paint child ended with status " +
+                      std::to_string(status);
+      if (std::FILE* append = std::fopen(log_path.c_str(), "a")) {
+        std::fprintf(append, "%s\n", why.c_str());
+        std::fclose(append);
+      }
+    }
+    // A half-written image never stays behind (a killed child leaves its temporary file).
+    std::error_code ec;
+    for (const auto& entry : fs::directory_iterator(req.out_dir, ec)) {
+      const std::string name = entry.path().filename().string();
+      if (name.rfind(".filament_preview.", 0) == 0) fs::remove(entry.path(), ec);
+    }
+    fs::remove(req.out_dir + "/filament_preview.png", ec);
+    result->warnings.push_back(why);
+    return true;
+  }
   result->stage = "paint";
   if (waited == Waited::kTimedOut) {
     result->outcome = BuildResult::kTimedOut;
@@ -303,7 +484,8 @@ BuildResult run_build(const BuildRequest& req) {
       result.outcome = BuildResult::kBuilt;
       if (req.filament) {
         // A re-slice never streams an older G-code.
-        for (const char* stale : {"/painted.3mf", "/creature.gcode", "/slice.json"})
+        for (const char* stale : {"/painted.3mf", "/creature.gcode", "/slice.json",
+                                  "/filament_preview.png", "/filament_preview.json"})
           fs::remove(req.out_dir + stale, ec);
         if (run_paint_stage(req, &result)) run_slice_stage(req, &result);
       }
@@ -337,6 +519,46 @@ std::optional<FilamentSliceRequest> filament_slice_request(const KioskConfig& co
 
 std::string print_document(const KioskConfig& config, const std::string& out_dir) {
   return out_dir + (config.printer_driver == "marlin" ? "/creature.gcode" : "/creature.3mf");
+}
+
+std::optional<FilamentPreviewInfo> read_filament_preview_info(const std::string& out_dir,
+                                                              std::string* error) {
+  std::ifstream in(out_dir + "/filament_preview.json");
+  if (!in) {
+    if (error) *error = "no filament_preview.json in " + out_dir;
+    return std::nullopt;
+  }
+  std::stringstream text;
+  text << in.rdbuf();
+  const nlohmann::json j = nlohmann::json::parse(text.str(), nullptr, false);
+  auto malformed = [&] {
+    if (error) *error = out_dir + "/filament_preview.json is malformed";
+    return std::nullopt;
+  };
+  if (j.is_discarded() || !j.is_object() ||
+      j.value("format", "") != "creatureshop.filament_preview" || !j.contains("filaments") ||
+      !j["filaments"].is_array() || !j.contains("panel_px") || !j["panel_px"].is_number_integer() ||
+      !j.contains("panel_top") || !j["panel_top"].is_number_integer())
+    return malformed();
+  FilamentPreviewInfo info;
+  info.panel_px = j["panel_px"].get<int>();
+  info.panel_top = j["panel_top"].get<int>();
+  info.background = parse_hex_srgb(j.value("background", "f5f5f5"));
+  for (const nlohmann::json& f : j["filaments"]) {
+    if (!f.is_object() || !f.contains("name") || !f["name"].is_string() || !f.contains("srgb") ||
+        !f["srgb"].is_string() || f["srgb"].get<std::string>().size() != 6)
+      return malformed();
+    FilamentPreviewInfo::Swatch s;
+    s.name = f["name"].get<std::string>();
+    s.srgb = parse_hex_srgb(f["srgb"].get<std::string>());
+    s.area_share = f.contains("area_share") && f["area_share"].is_number()
+                       ? f["area_share"].get<double>()
+                       : 0.0;
+    info.used.push_back(s);
+  }
+  if (info.panel_px <= 0 || info.panel_top < 0 || info.used.empty() || info.used.size() > 5)
+    return malformed();
+  return info;
 }
 
 std::optional<SliceEstimate> read_slice_estimate(const std::string& out_dir, std::string* error) {

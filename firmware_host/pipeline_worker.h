@@ -6,12 +6,18 @@
 // then goes through two more child processes, each under a time limit and rlimits:
 //   paint  (forked): creature.obj + creature_texture.png -> quantised to the loaded
 //          filaments, painted, written as painted.3mf in print millimetres (paint.log);
+//          then the filament preview, filament_preview.png + .json (the toy in full colour
+//          next to the same view in the filament colours, EGL MeshRenderer, rendered by the
+//          creatureshop-filament-preview helper the child starts: a fork of a process that
+//          holds an EGL context cannot use EGL). A preview that
+//          cannot be rendered is a warning (BuildResult::warnings), never a failed build;
 //   slice  (PrusaSlicer CLI, pipeline/print/prusa_slicer.h): painted.3mf + the shipped
 //          profile -> creature.gcode (slice.log),
 // and the slicer's estimates go to slice.json, read back with read_slice_estimate(). A
 // failure or timeout of either is the build's outcome, with a message naming the stage.
 #pragma once
 
+#include <array>
 #include <chrono>
 #include <cstdint>
 #include <functional>
@@ -32,6 +38,14 @@ struct FilamentSliceRequest {
   std::chrono::milliseconds slice_timeout{600000};
   double min_region_area_mm2 = 4.0;  // filament_quantisation.h
   double min_region_width_mm = 1.0;
+  // The preview, rendered in the paint child after painted.3mf is written. Its time limit
+  // starts when the painting is done; past it the child is killed and the build goes on.
+  bool render_preview = true;
+  // The program that renders it (firmware_host/filament_preview_main.cpp) in a fresh process:
+  // "" = creatureshop-filament-preview beside the running executable.
+  std::string preview_command;
+  std::chrono::milliseconds preview_timeout{60000};
+  int preview_panel_px = 480;  // filament_preview.png is 2 x this wide, 70 + this high
 };
 
 // What the slicer estimated for the G-code (from its `; estimated printing time` and
@@ -62,6 +76,7 @@ struct BuildResult {
   std::string message;                 // for staff and logs; never contains drawing content
   std::string stage;                   // where it ended: "build", "paint" or "slice"
   std::optional<SliceEstimate> slice;  // kBuilt with a filament request: the estimates
+  std::vector<std::string> warnings;   // what did not stop the build (no filament preview)
 };
 const char* to_string(BuildResult::Outcome outcome);
 
@@ -73,6 +88,21 @@ std::optional<FilamentSliceRequest> filament_slice_request(const KioskConfig& co
 // The print document of a build folder for the configured driver: creature.gcode for a
 // filament printer, creature.3mf otherwise.
 std::string print_document(const KioskConfig& config, const std::string& out_dir);
+
+// filament_preview.json of a build folder (written with filament_preview.png): what the
+// kiosk's preview screen shows next to the image.
+struct FilamentPreviewInfo {
+  struct Swatch {
+    std::string name;
+    std::array<std::uint8_t, 3> srgb{};
+    double area_share = 0;  // of the toy's surface, 0..1
+  };
+  std::vector<Swatch> used;  // the filaments the toy prints in, T0 first (unused ones left out)
+  int panel_px = 0, panel_top = 0;  // image rows panel_top.. hold the two panels side by side
+  std::array<std::uint8_t, 3> background{};  // sRGB of the panels' background
+};
+std::optional<FilamentPreviewInfo> read_filament_preview_info(const std::string& out_dir,
+                                                              std::string* error);
 
 // slice.json of a build folder (written by run_build after slicing); nullopt and a reason
 // when it is missing or malformed.

@@ -49,6 +49,10 @@ struct SessionView {
   std::filesystem::path annotations;    // annotate: annotations.json to resume from, if any
   std::filesystem::path model;          // preview: build/creature.glb
   std::filesystem::path preview_image;  // preview: build/preview.png
+  // preview, filament printer (printer.driver = marlin) only: build/filament_preview.png, the
+  // toy in full colour next to the same view in the loaded filaments; its
+  // filament_preview.json beside it lists the filaments used (read_filament_preview_info).
+  std::filesystem::path filament_preview;
   std::string claim_code, ready_time;   // ticket ("K7Q-4M2", "15:40")
   std::filesystem::path ticket_qr;      // ticket: ticket_qr.png
   std::vector<std::string> staff_jobs;  // staff: one line per job, newest first

@@ -32,7 +32,8 @@ add_dependencies(kiosk_daemon_test creatureshop-kiosk creatureshop)  # the photo
 # Slicing in the worker (filament printers): the generated toy stands in for a built model.
 cs_add_test(kiosk_filament_slicing_test
             SOURCES filament_slicing_test.cpp ${PROJECT_SOURCE_DIR}/tests/pipeline/print/generated_toy.cpp
-            LIBS cs_kiosk cs_pipeline cs_ipp_test_printer)
+            LIBS cs_kiosk cs_pipeline cs_render cs_ipp_test_printer)
+add_dependencies(kiosk_filament_slicing_test creatureshop-filament-preview)
 
 # The daemon's two seams (issue #5-#7): a session on the touch UI (offscreen display, scripted
 # fingers), and a session printed on the simulated Marlin printer through the filament driver.
@@ -44,3 +45,4 @@ endif()
 cs_add_test(kiosk_marlin_test
             SOURCES kiosk_marlin_test.cpp ${PROJECT_SOURCE_DIR}/tests/pipeline/print/generated_toy.cpp
             LIBS cs_kiosk cs_kiosk_test_util cs_pipeline cs_printer_link)
+add_dependencies(kiosk_marlin_test creatureshop-filament-preview)

@@ -8,15 +8,20 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <thread>
 
 #include "firmware_host/claim_ticket.h"
 #include "firmware_host/kiosk_config.h"
 #include "firmware_host/pipeline_worker.h"
 #include "pipeline/export/write_textured_obj.h"
 #include "printer_link/job_queue.h"
+#include "render/gles_mesh_renderer.h"
 #include "tests/pipeline/print/generated_toy.h"
 #include "tests/printer_link/ipp_test_printer.h"
 
@@ -34,6 +39,71 @@ bool have_prusa_slicer() { return ::access("/usr/bin/prusa-slicer", X_OK) == 0; 
 std::vector<FilamentColour> toy_filament_colours() {
   std::vector<FilamentColour> out;
   for (const cs::Filament& f : cs::testing::toy_filaments()) out.push_back({f.name, f.srgb});
+  return out;
+}
+
+// An EGL platform that does not exist: the machine without a GPU driver, for the paint child
+// (forked: it inherits the environment). Restores the variable on destruction.
+class NoEgl {
+ public:
+  NoEgl() {
+    if (const char* v = std::getenv("CS_EGL_PLATFORM")) saved_ = v;
+    ::setenv("CS_EGL_PLATFORM", "no-such-platform", 1);
+  }
+  ~NoEgl() {
+    if (saved_.empty())
+      ::unsetenv("CS_EGL_PLATFORM");
+    else
+      ::setenv("CS_EGL_PLATFORM", saved_.c_str(), 1);
+  }
+
+ private:
+  std::string saved_;
+};
+
+cv::Vec3f lab_of(const cv::Vec3b& bgr) {
+  cv::Mat3f px(1, 1, cv::Vec3f(bgr[0] / 255.f, bgr[1] / 255.f, bgr[2] / 255.f)), lab;
+  cv::cvtColor(px, lab, cv::COLOR_BGR2Lab);
+  return lab(0, 0);
+}
+
+// The filament panel of filament_preview.png, pixel by pixel: each pixel of the toy (not the
+// background) is explained by the filament f and headlight shade s in [0.5, 1] (the renderer
+// multiplies the colour by ambient + diffuse) that come nearest, in CIE76 Delta E.
+struct PanelColours {
+  int toy_pixels = 0;
+  int within_tolerance = 0;          // Delta E to s * f below 6
+  std::vector<int> pixels_per_tool;  // best-matching filament, of those within tolerance
+};
+PanelColours classify_filament_panel(const cv::Mat& image, const FilamentPreviewInfo& info,
+                                     const std::vector<cs::Filament>& filaments) {
+  PanelColours out;
+  out.pixels_per_tool.assign(filaments.size(), 0);
+  const cv::Vec3b background(info.background[2], info.background[1], info.background[0]);
+  const cv::Mat panel =
+      image(cv::Rect(info.panel_px, info.panel_top, info.panel_px, info.panel_px));
+  for (int y = 0; y < panel.rows; ++y) {
+    for (int x = 0; x < panel.cols; ++x) {
+      const cv::Vec3b p = panel.at<cv::Vec3b>(y, x);
+      if (cv::norm(cv::Vec3f(p) - cv::Vec3f(background)) < 12) continue;
+      ++out.toy_pixels;
+      double best = 1e9;
+      int best_tool = -1;
+      for (std::size_t k = 0; k < filaments.size(); ++k) {
+        const cv::Vec3f f(filaments[k].srgb[2], filaments[k].srgb[1], filaments[k].srgb[0]);
+        const double shade = std::clamp(cv::Vec3f(p).dot(f) / std::max(1.f, f.dot(f)), 0.5f, 1.f);
+        const cv::Vec3f shaded = f * static_cast<float>(shade);
+        const cv::Vec3b q(cv::saturate_cast<uchar>(shaded[0]), cv::saturate_cast<uchar>(shaded[1]),
+                          cv::saturate_cast<uchar>(shaded[2]));
+        const double delta_e = cv::norm(lab_of(p) - lab_of(q));
+        if (delta_e < best) best = delta_e, best_tool = static_cast<int>(k);
+      }
+      if (best < 6) {
+        ++out.within_tolerance;
+        ++out.pixels_per_tool[best_tool];
+      }
+    }
+  }
   return out;
 }
 
@@ -99,6 +169,8 @@ TEST_F(FilamentWorker, ASlicedJobHasItsEstimatesInTheQueueAndOnTheTicket) {
   EXPECT_GT(waits, 0);  // the watchdog heartbeat kept coming while painting and slicing
   const std::string paint_log = cs::testing::read_file(r.out_dir + "/paint.log");
   EXPECT_NE(paint_log.find("Delta E"), std::string::npos) << paint_log;
+  EXPECT_TRUE(built.warnings.empty()) << built.warnings.front();
+  EXPECT_TRUE(fs::exists(r.out_dir + "/filament_preview.png")) << paint_log;
 
   // slice.json reads back as the result said.
   std::string error;
@@ -182,6 +254,148 @@ TEST_F(FilamentWorker, AModelTooLargeForThePaintLimitFailsCleanly) {
   EXPECT_NE(res.outcome, BuildResult::kBuilt);
   EXPECT_EQ(res.stage, "paint");
   EXPECT_FALSE(res.message.empty());
+}
+
+// The paint stage renders filament_preview.png (EGL, llvmpipe here) after painted.3mf: the
+// toy in full colour on the left, in the loaded filaments on the right, swatches below.
+TEST_F(FilamentWorker, ThePaintStageRendersTheFilamentPreviewInTheLoadedColours) {
+  BuildRequest r = request("exit 1");  // the preview is written before the slicer runs
+  const BuildResult res = run_build(r);
+  EXPECT_EQ(res.stage, "slice");
+  const std::string paint_log = cs::testing::read_file(r.out_dir + "/paint.log");
+  ASSERT_TRUE(res.warnings.empty()) << res.warnings.front() << "\n" << paint_log;
+  const std::string png_path = r.out_dir + "/filament_preview.png";
+  ASSERT_TRUE(fs::exists(png_path)) << paint_log;
+  EXPECT_EQ(cs::testing::read_file(png_path).substr(0, 8), "\x89PNG\r\n\x1a\n");
+  const cv::Mat image = cv::imread(png_path, cv::IMREAD_COLOR);
+  // Kept in the build folder to look at.
+  fs::copy_file(png_path, std::string(CS_BINARY_DIR) + "/filament_preview_toy.png",
+                fs::copy_options::overwrite_existing);
+  ASSERT_EQ(image.cols, 2 * 480);
+  ASSERT_EQ(image.rows, 30 + 480 + 40);  // labels, panels, swatches
+  std::string error;
+  const auto info = read_filament_preview_info(r.out_dir, &error);
+  ASSERT_TRUE(info) << error;
+  EXPECT_EQ(info->panel_px, 480);
+  EXPECT_EQ(info->panel_top, 30);
+  // The toy's red, blue, green and yellow regions; white is loaded but not used.
+  ASSERT_EQ(info->used.size(), 4u);
+  double shares = 0;
+  for (const auto& s : info->used) {
+    EXPECT_NE(s.name, "white");
+    EXPECT_GT(s.area_share, 0.01) << s.name;
+    shares += s.area_share;
+  }
+  EXPECT_NEAR(shares, 1.0, 1e-9);
+  EXPECT_NE(paint_log.find("filament preview: 960 x 550, 4 of 5 filaments"), std::string::npos)
+      << paint_log;
+  EXPECT_NE(paint_log.find("VmPeak"), std::string::npos) << paint_log;
+
+  const auto filaments = cs::testing::toy_filaments();
+  const PanelColours panel = classify_filament_panel(image, *info, filaments);
+  EXPECT_GT(panel.toy_pixels, 480 * 480 / 5);  // the toy fills the panel
+  EXPECT_GT(panel.within_tolerance, 0.97 * panel.toy_pixels)
+      << panel.within_tolerance << " of " << panel.toy_pixels;
+  // red 0, blue 1, green 2, yellow 3 all show (front, right and top faces), white does not.
+  for (int k = 0; k < 4; ++k)
+    EXPECT_GT(panel.pixels_per_tool[k], panel.toy_pixels / 400) << filaments[k].name;
+  EXPECT_LT(panel.pixels_per_tool[4], panel.toy_pixels / 200);
+  // The full-colour panel is the texture: more distinct colours than five shaded filaments
+  // would leave, and the toy in the same place.
+  const cv::Mat left = image(cv::Rect(0, info->panel_top, info->panel_px, info->panel_px));
+  const cv::Mat right =
+      image(cv::Rect(info->panel_px, info->panel_top, info->panel_px, info->panel_px));
+  cv::Mat diff_left, diff_right, mask_left, mask_right;
+  const cv::Scalar bg(info->background[2], info->background[1], info->background[0]);
+  cv::absdiff(left, bg, diff_left);
+  cv::absdiff(right, bg, diff_right);
+  cv::cvtColor(diff_left, mask_left, cv::COLOR_BGR2GRAY);
+  cv::cvtColor(diff_right, mask_right, cv::COLOR_BGR2GRAY);
+  cv::Mat silhouette_xor;
+  cv::bitwise_xor(mask_left > 4, mask_right > 4, silhouette_xor);
+  EXPECT_LT(cv::countNonZero(silhouette_xor), 0.02 * panel.toy_pixels);
+}
+
+// No EGL (no GPU driver, no llvmpipe): the preview is a warning in the result and in
+// paint.log, the paint and the slice still go on to a sliced job.
+TEST_F(FilamentWorker, WithoutEglThePreviewIsAWarningAndTheSliceIsDone) {
+  if (!have_prusa_slicer()) GTEST_SKIP() << "prusa-slicer is not installed";
+  const NoEgl no_egl;
+  BuildRequest r = request();
+  const BuildResult res = run_build(r);
+  ASSERT_EQ(res.outcome, BuildResult::kBuilt) << res.stage << ": " << res.message;
+  ASSERT_TRUE(res.slice.has_value());
+  EXPECT_GT(res.slice->print_time_s, 60);
+  EXPECT_TRUE(fs::exists(r.out_dir + "/creature.gcode"));
+  ASSERT_EQ(res.warnings.size(), 1u);
+  EXPECT_NE(res.warnings[0].find("filament preview not rendered: no EGL renderer"),
+            std::string::npos)
+      << res.warnings[0];
+  EXPECT_NE(res.warnings[0].find("no-such-platform"), std::string::npos) << res.warnings[0];
+  const std::string paint_log = cs::testing::read_file(r.out_dir + "/paint.log");
+  EXPECT_NE(paint_log.find("filament preview not rendered"), std::string::npos) << paint_log;
+  EXPECT_NE(paint_log.find("Delta E"), std::string::npos) << paint_log;
+  EXPECT_FALSE(fs::exists(r.out_dir + "/filament_preview.png"));
+}
+
+// A preview past its own time limit (a GL driver that hangs) is killed; the painting stays,
+// the slicer runs, nothing half-written is left.
+TEST_F(FilamentWorker, APreviewPastItsTimeLimitIsKilledAndTheSlicerStillRuns) {
+  BuildRequest r = request("touch " + dir_ + "/slicer_ran\nexit 1");
+  r.filament->preview_timeout = 1ms;
+  const BuildResult res = run_build(r);
+  EXPECT_EQ(res.stage, "slice");  // the fake slicer's failure, not the preview's
+  EXPECT_TRUE(fs::exists(dir_ + "/slicer_ran"));
+  EXPECT_TRUE(fs::exists(r.out_dir + "/painted.3mf"));
+  ASSERT_EQ(res.warnings.size(), 1u);
+  EXPECT_NE(res.warnings[0].find("killed after 0 s"), std::string::npos) << res.warnings[0];
+  EXPECT_FALSE(fs::exists(r.out_dir + "/filament_preview.png"));
+  for (const auto& entry : fs::directory_iterator(r.out_dir))
+    EXPECT_NE(entry.path().filename().string().rfind(".filament_preview", 0), 0u) << entry.path();
+  EXPECT_NE(cs::testing::read_file(r.out_dir + "/paint.log").find("killed after 0 s"),
+            std::string::npos);
+}
+
+// In the kiosk the touch UI holds an EGL context on its render thread when the worker forks
+// the paint child. The child makes its own display and context: the preview still renders.
+TEST_F(FilamentWorker, ThePreviewRendersWhileTheParentHoldsAnEglContextOnAnotherThread) {
+  std::unique_ptr<cs::MeshRenderer> parent_renderer;
+  std::string error;
+  std::thread ui_thread([&] {
+    parent_renderer = cs::render::make_gles_mesh_renderer(error);
+    if (!parent_renderer) return;
+    const cs::TexturedMesh toy = cs::testing::make_toy_cube(2, 16);
+    cs::MeshCamera camera = cs::orbit_camera(toy.mesh, cv::Size(64, 64), {});
+    (void)parent_renderer->render(toy, camera, {});
+  });
+  ui_thread.join();
+  if (!parent_renderer) GTEST_SKIP() << "no EGL here: " << error;
+  BuildRequest r = request("exit 1");
+  r.filament->preview_timeout = 30s;
+  const BuildResult res = run_build(r);
+  EXPECT_TRUE(res.warnings.empty()) << res.warnings.front();
+  EXPECT_TRUE(fs::exists(r.out_dir + "/filament_preview.png"));
+}
+
+TEST(FilamentPreviewInfo, AMissingOrMalformedFileIsAReason) {
+  const std::string dir = cs::testing::make_temp_dir("filament_preview_info");
+  std::string error;
+  EXPECT_FALSE(read_filament_preview_info(dir, &error));
+  EXPECT_NE(error.find("no filament_preview.json"), std::string::npos);
+  std::ofstream(dir + "/filament_preview.json") << R"({"format": "creatureshop.filament_preview",
+      "panel_px": 480, "panel_top": 30, "filaments": [{"name": "red", "srgb": "c0282"}]})";
+  EXPECT_FALSE(read_filament_preview_info(dir, &error));
+  EXPECT_NE(error.find("malformed"), std::string::npos);
+  std::ofstream(dir + "/filament_preview.json") << R"({"format": "creatureshop.filament_preview",
+      "panel_px": 480, "panel_top": 30, "background": "cedef0",
+      "filaments": [{"name": "red", "srgb": "c0282d", "area_share": 0.25}]})";
+  const auto info = read_filament_preview_info(dir, &error);
+  ASSERT_TRUE(info) << error;
+  ASSERT_EQ(info->used.size(), 1u);
+  EXPECT_EQ(info->used[0].srgb, (std::array<std::uint8_t, 3>{0xc0, 0x28, 0x2d}));
+  EXPECT_EQ(info->background, (std::array<std::uint8_t, 3>{0xce, 0xde, 0xf0}));
+  EXPECT_DOUBLE_EQ(info->used[0].area_share, 0.25);
+  cs::testing::remove_tree(dir);
 }
 
 TEST(FilamentConfig, FilamentListsParse) {
