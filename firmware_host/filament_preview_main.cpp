@@ -48,31 +48,6 @@ bool parse_hex(const std::string& s, std::array<std::uint8_t, 3>* c) {
   return true;
 }
 
-// The panels' background: of a few soft colours the one farthest (CIE76) from every loaded
-// filament, so that a white or grey part never melts into it.
-std::array<std::uint8_t, 3> preview_background(const std::vector<cs::Filament>& filaments) {
-  static const std::array<std::uint8_t, 3> kCandidates[] = {
-      {206, 222, 240},  // pale sky blue
-      {232, 222, 200},  // warm sand
-      {150, 156, 166},  // mid grey
-      {212, 236, 214},  // pale mint
-  };
-  auto lab = [](const std::array<std::uint8_t, 3>& c) {
-    cv::Mat3f px(1, 1, cv::Vec3f(c[2] / 255.f, c[1] / 255.f, c[0] / 255.f)), out;
-    cv::cvtColor(px, out, cv::COLOR_BGR2Lab);
-    return out(0, 0);
-  };
-  std::array<std::uint8_t, 3> best = kCandidates[0];
-  double best_distance = -1;
-  for (const auto& candidate : kCandidates) {
-    double nearest = 1e9;
-    for (const cs::Filament& f : filaments)
-      nearest = std::min(nearest, cv::norm(lab(candidate) - lab(f.srgb)));
-    if (nearest > best_distance) best_distance = nearest, best = candidate;
-  }
-  return best;
-}
-
 // Peak address space and resident size of this process (/proc/self/status), for paint.log.
 std::string memory_peaks() {
   std::ifstream in("/proc/self/status");
@@ -128,8 +103,10 @@ std::string render(const nlohmann::json& in) {
   if (!renderer) return "no EGL renderer: " + error;
   cs::FilamentPreviewOptions options;
   options.panel_px = in.value("panel_px", options.panel_px);
-  const std::array<std::uint8_t, 3> background = preview_background(filaments);
-  options.background = cv::Scalar(background[2], background[1], background[0]);
+  options.background = cs::filament_preview_background(filaments);
+  const std::array<std::uint8_t, 3> background = {static_cast<std::uint8_t>(options.background[2]),
+                                                  static_cast<std::uint8_t>(options.background[1]),
+                                                  static_cast<std::uint8_t>(options.background[0])};
   const cs::FilamentPreviewResult preview =
       cs::render_filament_preview(*renderer, mesh, painting, filaments, options);
   if (!preview.ok()) return preview.error;

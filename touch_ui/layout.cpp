@@ -118,13 +118,7 @@ ScreenLayout screen_layout(SessionState state, const ScreenConfig& c) {
       l.elements.push_back(area("progress", ElementKind::kText, mid, "Making your creature"));
       break;
     case SessionState::kPreview:
-      l.elements.push_back(area("turntable", ElementKind::kView3d, mid));
-      l.elements.push_back(
-          button("change", region(c, 0, 0.8, 0.25, 1), "Change", "pencil", UiAction::kChange));
-      l.elements.push_back(
-          button("print", region(c, 0.75, 0.8, 1, 1), "Print", "printer", UiAction::kPrint));
-      add_corners(l, c, false);
-      break;
+      return preview_layout(c, 0);
     case SessionState::kPrint:
       l.elements.push_back(area("progress", ElementKind::kText, mid, "Sending to the printer"));
       add_corners(l, c, false);
@@ -304,6 +298,45 @@ ScreenLayout pin_pad_layout(const ScreenConfig& c) {
   l.elements.push_back(button("pin_0", cell(3, 1), "0", ""));
   l.elements.push_back(button("pin_ok", cell(3, 2), "OK", "check", UiAction::kStaffPin));
   l.elements.push_back(button("pin_close", region(c, 0, 0, 0.15, 0.15), "Back", "close"));
+  return l;
+}
+
+ScreenLayout preview_layout(const ScreenConfig& c, int filament_colours) {
+  ScreenLayout l;
+  l.state = SessionState::kPreview;
+  const Rect mid = middle(c);
+  if (filament_colours <= 0) {
+    l.elements.push_back(area("turntable", ElementKind::kView3d, mid));
+  } else {
+    const int g = gap_px(c);
+    const int half = (mid.w - g) / 2;
+    l.elements.push_back(area("turntable", ElementKind::kView3d, {mid.x, mid.y, half, mid.h}));
+    const Rect right{mid.x + half + g, mid.y, mid.w - half - g, mid.h};
+    const int caption_h = static_cast<int>(std::lround(0.14 * mid.h));
+    const int swatch_h = static_cast<int>(std::lround(0.12 * mid.h));
+    const int side = std::min(right.w, right.h - caption_h - swatch_h - 2 * g);
+    char caption[64];
+    std::snprintf(caption, sizeof caption, "This is how it will print: %d colour%s",
+                  filament_colours, filament_colours == 1 ? "" : "s");
+    l.elements.push_back(area("filament_caption", ElementKind::kText,
+                              {right.x, right.y, right.w, caption_h}, caption));
+    const int panel_x = right.x + (right.w - side) / 2;
+    const int panel_y = right.y + caption_h + g;
+    l.elements.push_back(
+        area("filament_panel", ElementKind::kImage, {panel_x, panel_y, side, side}));
+    const int row_w = std::min(right.w, std::max(side, filament_colours * side / 3));
+    const int row_x = right.x + (right.w - row_w) / 2;
+    const int w = (row_w - (filament_colours - 1) * g) / filament_colours;
+    for (int k = 0; k < filament_colours; ++k) {
+      l.elements.push_back(area("filament_swatch_" + std::to_string(k), ElementKind::kImage,
+                                {row_x + k * (w + g), panel_y + side + g, w, swatch_h}));
+    }
+  }
+  l.elements.push_back(
+      button("change", region(c, 0, 0.8, 0.25, 1), "Change", "pencil", UiAction::kChange));
+  l.elements.push_back(
+      button("print", region(c, 0.75, 0.8, 1, 1), "Print", "printer", UiAction::kPrint));
+  add_corners(l, c, false);
   return l;
 }
 

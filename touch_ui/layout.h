@@ -103,6 +103,13 @@ ScreenLayout annotate_layout(const ScreenConfig& config, int image_width, int im
                              const PartListView& parts);
 int max_visible_parts(const ScreenConfig& config);
 
+// The preview screen. With `filament_colours` > 0 (a filament printer whose paint stage
+// rendered build/filament_preview.png) the turntable takes the left half of the middle band
+// and the right half shows what will print: "filament_caption" (text, "This is how it will
+// print: 3 colours"), "filament_panel" (image, square) and one "filament_swatch_K" (image)
+// per colour in a row under it. With 0 it is screen_layout(kPreview).
+ScreenLayout preview_layout(const ScreenConfig& config, int filament_colours);
+
 // The staff PIN pad: digits 0-9 ("pin_0".."pin_9"), "pin_clear", "pin_ok", "pin_close".
 ScreenLayout pin_pad_layout(const ScreenConfig& config);
 

@@ -3,6 +3,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
+#include <array>
 #include <map>
 #include <utility>
 
@@ -74,6 +75,29 @@ FilamentColouredMesh filament_coloured_mesh(const TexturedMesh& mesh, const MmuP
     out.mesh.face_uv.row(i) = face_uv[i];
   }
   return out;
+}
+
+cv::Scalar filament_preview_background(const std::vector<Filament>& filaments) {
+  static const std::array<std::uint8_t, 3> kCandidates[] = {
+      {206, 222, 240},  // pale sky blue
+      {232, 222, 200},  // warm sand
+      {150, 156, 166},  // mid grey
+      {212, 236, 214},  // pale mint
+  };
+  auto lab = [](const std::array<std::uint8_t, 3>& c) {
+    cv::Mat3f px(1, 1, cv::Vec3f(c[2] / 255.f, c[1] / 255.f, c[0] / 255.f)), out;
+    cv::cvtColor(px, out, cv::COLOR_BGR2Lab);
+    return out(0, 0);
+  };
+  std::array<std::uint8_t, 3> best = kCandidates[0];
+  double best_distance = -1;
+  for (const auto& candidate : kCandidates) {
+    double nearest = 1e9;
+    for (const Filament& f : filaments)
+      nearest = std::min(nearest, cv::norm(lab(candidate) - lab(f.srgb)));
+    if (nearest > best_distance) best_distance = nearest, best = candidate;
+  }
+  return cv::Scalar(best[2], best[1], best[0]);
 }
 
 FilamentPreviewResult render_filament_preview(MeshRenderer& renderer, const TexturedMesh& mesh,

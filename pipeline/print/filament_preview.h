@@ -53,6 +53,10 @@ struct FilamentPreviewResult {
   bool ok() const { return error.empty(); }
 };
 
+// A background for the panels that no filament melts into: of a few soft colours (pale sky
+// blue, warm sand, mid grey, pale mint) the one farthest (CIE76) from every filament. BGR.
+cv::Scalar filament_preview_background(const std::vector<Filament>& filaments);
+
 FilamentPreviewResult render_filament_preview(MeshRenderer& renderer, const TexturedMesh& mesh,
                                               const MmuPainting& painting,
                                               const std::vector<Filament>& filaments,

@@ -29,6 +29,7 @@ std::vector<ScreenLayout> all_layouts(const ScreenConfig& c) {
   }
   out.push_back(pin_pad_layout(c));
   out.push_back(print_confirm_layout(c));
+  for (int colours = 1; colours <= 5; ++colours) out.push_back(preview_layout(c, colours));
   return out;
 }
 
@@ -180,6 +181,52 @@ TEST(Layout, PrintConfirmHasYesAndNotYetSideBySideInsideTheCard) {
       EXPECT_LE(b->rect.x + b->rect.w, card->rect.x + card->rect.w);
       EXPECT_LE(b->rect.y + b->rect.h, card->rect.y + card->rect.h);
       EXPECT_EQ(l.hit(b->rect.centre().x(), b->rect.centre().y()), b);
+    }
+  }
+}
+
+// A filament printer's preview: the turntable on the left half, the caption, the square panel
+// and one swatch per colour on the right, all above the bottom bar; the buttons stay where the
+// daemon expects them, and 0 colours is the plain preview.
+TEST(Layout, FilamentPreviewPutsTheTurntableLeftAndWhatWillPrintRight) {
+  for (const ScreenConfig& c : kScreens) {
+    const ScreenLayout plain = screen_layout(SessionState::kPreview, c);
+    ASSERT_EQ(preview_layout(c, 0).elements.size(), plain.elements.size());
+    for (int colours = 1; colours <= 5; ++colours) {
+      const ScreenLayout l = preview_layout(c, colours);
+      const Element* tt = l.find("turntable");
+      const Element* panel = l.find("filament_panel");
+      const Element* caption = l.find("filament_caption");
+      ASSERT_TRUE(tt && panel && caption);
+      EXPECT_EQ(caption->label, "This is how it will print: " + std::to_string(colours) +
+                                    (colours == 1 ? " colour" : " colours"));
+      EXPECT_LE(tt->rect.x + tt->rect.w, c.width_px / 2);
+      EXPECT_GE(panel->rect.x, c.width_px / 2);
+      EXPECT_EQ(panel->rect.w, panel->rect.h);
+      EXPECT_GT(panel->rect.h, plain.find("turntable")->rect.h / 2);  // big enough to see
+      EXPECT_GE(panel->rect.y, caption->rect.y + caption->rect.h);
+      for (int k = 0; k < colours; ++k) {
+        const Element* s = l.find("filament_swatch_" + std::to_string(k));
+        ASSERT_NE(s, nullptr);
+        EXPECT_GE(s->rect.y, panel->rect.y + panel->rect.h);
+        EXPECT_LE(s->rect.y + s->rect.h, static_cast<int>(0.8 * c.height_px));  // above the bar
+        EXPECT_GE(s->rect.x, c.width_px / 2);
+        EXPECT_LE(s->rect.x + s->rect.w, c.width_px);
+        EXPECT_GE(s->rect.w, s->rect.h);  // room for the name
+        if (k > 0) {
+          const Element* before = l.find("filament_swatch_" + std::to_string(k - 1));
+          EXPECT_LT(before->rect.x + before->rect.w, s->rect.x);
+        }
+      }
+      EXPECT_EQ(l.find("filament_swatch_" + std::to_string(colours)), nullptr);
+      for (const char* id : {"change", "print", "staff"}) {
+        ASSERT_NE(l.find(id), nullptr) << id;
+        EXPECT_EQ(l.find(id)->rect.x, plain.find(id)->rect.x) << id;
+        EXPECT_EQ(l.find(id)->rect.y, plain.find(id)->rect.y) << id;
+        EXPECT_EQ(l.find(id)->rect.w, plain.find(id)->rect.w) << id;
+      }
+      // The panel and the swatches are pictures, not buttons: nothing to hit there.
+      EXPECT_EQ(l.hit(panel->rect.centre().x(), panel->rect.centre().y()), nullptr);
     }
   }
 }

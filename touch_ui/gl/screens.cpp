@@ -106,6 +106,11 @@ void Screens::set_viewfinder(const cv::Mat& image) {
   upload(viewfinder_, image);
 }
 
+void Screens::set_filament_preview(const cv::Mat& panel, Color background) {
+  upload(filament_, panel);
+  filament_background_ = background;
+}
+
 void Screens::set_ticket_images(const cv::Mat& qr, const cv::Mat& thumbnail) {
   // The QR code must stay crisp: scale it up with nearest neighbour before uploading.
   cv::Mat big;
@@ -494,11 +499,41 @@ void Screens::draw_preview(const FrameModel& m, bool flip_y) {
   draw_icon(p, Icon::kArrowRight, {tt.x + tt.w - arrow, tt.centre().y}, arrow,
             kOrange.with_alpha(200));
   if (preview_->empty()) text_in(tt, "Your creature is ready", 8, kSoftInk);
+  draw_filament_panel(m);
   draw_message(m.message, 0.16f * H);
   p.flush();
   const float side = std::min(tt.w - 4 * arrow, tt.h);
   preview_->draw({tt.centre().x - side / 2, tt.y, side, tt.h * 0.95f}, config_.width_px,
                  config_.height_px, flip_y, m.turntable_yaw, 0.25f, rgb(0xC4B2FF));
+}
+
+// What a filament printer will make: the toy in its filament colours on a card, the caption
+// above, a swatch per filament below (its name on it, in ink that reads on the colour).
+void Screens::draw_filament_panel(const FrameModel& m) {
+  const ui::Element* panel = m.layout.find("filament_panel");
+  if (!panel || !filament_.texture || m.filament_swatches.empty()) return;
+  Painter& p = *painter_;
+  if (const ui::Element* caption = m.layout.find("filament_caption")) {
+    text_in(to_rect(caption->rect), caption->label, 8, kInk);
+  }
+  const Rect r = to_rect(panel->rect);
+  p.rounded_rect({r.x, r.y + mm(1.0), r.w, r.h}, mm(5), rgb(0x000000, 40));
+  p.rounded_rect(r, mm(5), filament_background_);
+  p.image(filament_.texture->get(), r.inset(mm(2)));
+  for (size_t k = 0; k < m.filament_swatches.size(); ++k) {
+    const ui::Element* e = m.layout.find("filament_swatch_" + std::to_string(k));
+    if (!e) continue;
+    const Rect s = to_rect(e->rect);
+    const FilamentSwatch& swatch = m.filament_swatches[k];
+    const float luma = 0.3f * swatch.colour.r + 0.59f * swatch.colour.g + 0.11f * swatch.colour.b;
+    // A thin dark rim (a pill behind the pill) keeps a white or yellow swatch visible.
+    const float rim = mm(0.6);
+    p.rounded_rect({s.x - rim, s.y - rim + mm(0.8), s.w + 2 * rim, s.h + 2 * rim}, s.h / 2 + rim,
+                   rgb(0x000000, 40));
+    p.rounded_rect(s.inset(-rim), s.h / 2 + rim, rgb(0x2B2540, 110));
+    p.rounded_rect(s, s.h / 2, swatch.colour);
+    text_in(s.inset(s.h * 0.2f), swatch.name, 6, luma > 140.f ? kInk : kWhite);
+  }
 }
 
 void Screens::draw_print(const FrameModel& m) {

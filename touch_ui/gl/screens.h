@@ -25,6 +25,12 @@
 
 namespace cs::touch_ui {
 
+// One filament the toy prints in (preview, filament printers): its swatch under the panel.
+struct FilamentSwatch {
+  std::string name;  // as staff named it in print.filaments ("red")
+  Color colour;
+};
+
 // Everything one frame shows: the screen's layout (uilogic's cs::ui::ScreenLayout: every
 // element's place, label, icon and action) and the state behind it. The layout is the same one
 // the touch handling hit-tests, so what is drawn is what is touched.
@@ -38,7 +44,10 @@ struct FrameModel {
   Annotations annotations;  // the editor's (live) annotations, image pixels
   ui::AnnotateView annotate;
   bool can_undo = false;
-  float turntable_yaw = 0;             // preview, radians
+  float turntable_yaw = 0;  // preview, radians
+  // preview on a filament printer: the filaments used (the layout is ui::preview_layout with
+  // as many colours); the panel image is set_filament_preview's.
+  std::vector<FilamentSwatch> filament_swatches;
   std::string claim_code, ready_time;  // ticket
   std::vector<std::string> staff_jobs;
   std::optional<ui::ScreenLayout> pin_pad;        // the PIN pad over the screen
@@ -64,6 +73,10 @@ class Screens {
     return preview_->set_textured_mesh(mesh);
   }
   bool has_preview_mesh() const { return !preview_->empty(); }
+  // The filament panel of build/filament_preview.png (the toy in its filament colours, BGR);
+  // an empty image clears it. `background` is the panel's own background, the card's colour.
+  void set_filament_preview(const cv::Mat& panel, Color background);
+  bool has_filament_preview() const { return filament_.texture.has_value(); }
   int drawing_width() const { return drawing_size_.width; }
   int drawing_height() const { return drawing_size_.height; }
 
@@ -88,6 +101,7 @@ class Screens {
   void draw_annotate(const FrameModel& m, bool flip_y);
   void draw_build(const FrameModel& m);
   void draw_preview(const FrameModel& m, bool flip_y);
+  void draw_filament_panel(const FrameModel& m);
   void draw_print(const FrameModel& m);
   void draw_ticket(const FrameModel& m);
   void draw_staff(const FrameModel& m);
@@ -103,7 +117,8 @@ class Screens {
   std::unique_ptr<Painter> painter_;
   std::unique_ptr<GlyphAtlas> text_;
   std::unique_ptr<MeshView> live_, preview_;
-  Image drawing_, viewfinder_, qr_, thumbnail_;
+  Image drawing_, viewfinder_, qr_, thumbnail_, filament_;
+  Color filament_background_ = rgb(0xFFFFFF);
   cv::Size drawing_size_;
 };
 

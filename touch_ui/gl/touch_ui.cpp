@@ -6,6 +6,7 @@
 
 #include <opencv2/imgcodecs.hpp>
 
+#include "firmware_host/pipeline_worker.h"
 #include "pipeline/io/obj_io.h"
 
 namespace cs::touch_ui {
@@ -50,6 +51,31 @@ std::optional<TexturedMesh> load_preview_model(const std::filesystem::path& mode
       out.texture = texture;
     }
   }
+  return out;
+}
+
+// The filament panel of build/filament_preview.png and the filaments it uses (from
+// filament_preview.json beside it); nothing when either is missing or does not fit.
+struct FilamentPreviewView {
+  cv::Mat panel;
+  Color background;
+  std::vector<FilamentSwatch> swatches;
+};
+FilamentPreviewView load_filament_preview(const std::filesystem::path& image_path) {
+  FilamentPreviewView out;
+  if (image_path.empty()) return out;
+  const cv::Mat image = cv::imread(image_path.string(), cv::IMREAD_COLOR);
+  const auto info = kiosk::read_filament_preview_info(image_path.parent_path().string(), nullptr);
+  if (image.empty() || !info) return out;
+  // The filament panel, less its first column (the image's divider) and a row each side, so
+  // that it stays square.
+  const cv::Rect panel(info->panel_px + 1, info->panel_top + 1, info->panel_px - 2,
+                       info->panel_px - 2);
+  if ((panel & cv::Rect(0, 0, image.cols, image.rows)) != panel) return out;
+  out.panel = image(panel).clone();
+  out.background = {info->background[0], info->background[1], info->background[2], 255};
+  for (const auto& f : info->used)
+    out.swatches.push_back({f.name, {f.srgb[0], f.srgb[1], f.srgb[2], 255}});
   return out;
 }
 
@@ -128,6 +154,7 @@ void TouchUi::set_view(const kiosk::SessionView& view) {
     if (loaded.ok()) resume = std::move(loaded.annotations);
   }
   std::optional<TexturedMesh> model = load_preview_model(view.model);
+  FilamentPreviewView filament = load_filament_preview(view.filament_preview);
   cv::Mat qr, thumbnail;
   if (!view.ticket_qr.empty()) qr = cv::imread(view.ticket_qr.string(), cv::IMREAD_COLOR);
   if (!view.session_dir.empty() && !view.claim_code.empty()) {
@@ -148,6 +175,10 @@ void TouchUi::set_view(const kiosk::SessionView& view) {
   qr_ = qr;
   thumbnail_ = thumbnail;
   ticket_pending_ = true;
+  filament_panel_ = filament.panel;
+  filament_background_ = filament.background;
+  filament_swatches_pending_ = std::move(filament.swatches);
+  filament_pending_ = true;
 }
 
 void TouchUi::set_preview_mesh(TexturedMesh mesh) {
@@ -305,7 +336,7 @@ void TouchUi::handle(const InputEvent& e, double now_s) {
     return;
   }
 
-  const ui::ScreenLayout layout = ui::screen_layout(shown_, config_);
+  const ui::ScreenLayout layout = layout_shown();
   if (e.kind == InputEvent::kMove && shown_ == SessionState::kPreview) {
     if (const ui::Element* tt = layout.find("turntable"); tt && tt->rect.contains(f.x0, f.y0)) {
       yaw_ += (e.x - previous_x) * 0.006f;  // a swipe turns the model with the finger
@@ -386,8 +417,9 @@ FrameModel TouchUi::frame_model(double now_s) {
     m.annotate = controller_->view();
     m.can_undo = controller_->editor().can_undo();
   } else {
-    m.layout = ui::screen_layout(shown_, config_);
+    m.layout = layout_shown();
   }
+  if (shown_ == SessionState::kPreview) m.filament_swatches = filament_swatches_;
   if (print_confirm_) m.print_confirm = ui::print_confirm_layout(config_);
   if (pin_pad_) m.pin_pad = ui::pin_pad_layout(config_);
   m.pin_digits = pin_digits_;
@@ -411,6 +443,12 @@ FrameModel TouchUi::frame_model(double now_s) {
     }
   }
   return m;
+}
+
+ui::ScreenLayout TouchUi::layout_shown() const {
+  if (shown_ == SessionState::kPreview && !filament_swatches_.empty())
+    return ui::preview_layout(config_, static_cast<int>(filament_swatches_.size()));
+  return ui::screen_layout(shown_, config_);
 }
 
 void TouchUi::render_loop(std::promise<std::string>* started) {
@@ -514,10 +552,16 @@ void TouchUi::render_loop(std::promise<std::string>* started) {
         screens_->set_ticket_images(qr_, thumbnail_);
         ticket_pending_ = false;
       }
+      if (filament_pending_) {
+        screens_->set_filament_preview(filament_panel_, filament_background_);
+        filament_swatches_ = screens_->has_filament_preview() ? filament_swatches_pending_
+                                                              : std::vector<FilamentSwatch>{};
+        filament_pending_ = false;
+      }
     }
 
     for (const InputEvent& e : events) handle(e, now_s);
-    const ui::ScreenLayout layout = ui::screen_layout(shown_, config_);
+    const ui::ScreenLayout layout = layout_shown();
     const ui::Element* staff_corner = layout.find("staff");
     // The staff gesture: a finger held still in the top-right corner.
     if (!pin_pad_ && staff_corner && shown_ != SessionState::kStaff) {

@@ -91,6 +91,7 @@ class TouchUi final : public kiosk::SessionUi {
   void start_annotate();
   void push_action(kiosk::UiAction a);
   FrameModel frame_model(double now_s);
+  ui::ScreenLayout layout_shown() const;  // the layout of shown_ (render thread)
 
   TouchUiOptions options_;
   std::thread thread_;
@@ -112,6 +113,11 @@ class TouchUi final : public kiosk::SessionUi {
   cv::Mat drawing_, qr_, thumbnail_;
   std::optional<Annotations> resume_;
   std::optional<TexturedMesh> preview_mesh_;
+  // build/filament_preview.png's filament panel and swatches (filament printers only).
+  bool filament_pending_ = false;
+  cv::Mat filament_panel_;
+  Color filament_background_;
+  std::vector<FilamentSwatch> filament_swatches_pending_;
   cv::Mat viewfinder_;
   bool viewfinder_pending_ = false;
   std::string pin_taken_;
@@ -135,7 +141,8 @@ class TouchUi final : public kiosk::SessionUi {
   float yaw_ = 0, yaw_velocity_ = 0;
   bool pin_pad_ = false;
   std::string pin_digits_;
-  bool print_confirm_ = false;  // "Print this one?" over the preview
+  bool print_confirm_ = false;                     // "Print this one?" over the preview
+  std::vector<FilamentSwatch> filament_swatches_;  // shown with the filament panel
   struct Finger {
     bool down = false;
     float x0 = 0, y0 = 0, x = 0, y = 0;

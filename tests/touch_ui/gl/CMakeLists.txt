@@ -3,7 +3,8 @@
 if(NOT TARGET cs_touch_ui)
   return()
 endif()
-add_library(cs_touch_ui_fixtures STATIC ui_fixtures.cpp)
+add_library(cs_touch_ui_fixtures STATIC ui_fixtures.cpp
+            ${PROJECT_SOURCE_DIR}/tests/pipeline/print/generated_toy.cpp)  # the filament toy
 target_link_libraries(cs_touch_ui_fixtures PUBLIC cs_touch_ui PRIVATE cs_warnings)
 target_compile_definitions(cs_touch_ui_fixtures PRIVATE CS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 

@@ -23,6 +23,9 @@ using kiosk::SessionState;
 class ScreensTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
+    // Before the display: the preview renders on a context of its own.
+    filament_ = std::make_unique<testing::FilamentToyPreview>(testing::filament_toy_preview());
+    ASSERT_EQ(filament_->error, "");
     auto d = create_display("offscreen", {1920, 1080, 4});
     ASSERT_TRUE(d) << d.error();
     display_ = std::move(*d);
@@ -46,6 +49,7 @@ class ScreensTest : public ::testing::Test {
                                 cv::imread((dir / "thumb.png").string(), cv::IMREAD_COLOR));
   }
   static void TearDownTestSuite() {
+    filament_.reset();
     screens_.reset();
     display_.reset();
   }
@@ -119,9 +123,11 @@ class ScreensTest : public ::testing::Test {
 
   static std::unique_ptr<Display> display_;
   static std::unique_ptr<Screens> screens_;
+  static std::unique_ptr<testing::FilamentToyPreview> filament_;
 };
 std::unique_ptr<Display> ScreensTest::display_;
 std::unique_ptr<Screens> ScreensTest::screens_;
+std::unique_ptr<testing::FilamentToyPreview> ScreensTest::filament_;
 
 TEST_F(ScreensTest, Attract) { check("attract", model(SessionState::kAttract)); }
 
@@ -150,6 +156,46 @@ TEST_F(ScreensTest, Preview) {
   FrameModel m = model(SessionState::kPreview);
   m.turntable_yaw = 0.6f;
   check("preview", m);
+}
+
+// A filament printer: the turntable on the left, on the right the toy in its filament colours
+// (the paint stage's filament_preview.png, its filament panel), the caption and the swatches.
+TEST_F(ScreensTest, PreviewWithTheFilamentColours) {
+  ASSERT_TRUE(screens_->set_preview_mesh(filament_->toy));
+  // As TouchUi crops it: without the image's divider column, square.
+  const cv::Mat panel =
+      filament_->image(cv::Rect(filament_->panel_px + 1, filament_->panel_top + 1,
+                                filament_->panel_px - 2, filament_->panel_px - 2));
+  const cv::Scalar bg = filament_->background;
+  screens_->set_filament_preview(
+      panel, rgb((static_cast<uint32_t>(bg[2]) << 16) | (static_cast<uint32_t>(bg[1]) << 8) |
+                 static_cast<uint32_t>(bg[0])));
+  FrameModel m = model(SessionState::kPreview);
+  m.turntable_yaw = 0.5f;
+  for (const Filament& f : filament_->used)
+    m.filament_swatches.push_back({f.name, {f.srgb[0], f.srgb[1], f.srgb[2], 255}});
+  ASSERT_EQ(m.filament_swatches.size(), 4u);  // red, blue, green, yellow; white is not used
+  m.layout = ui::preview_layout(config(), 4);
+  const cv::Mat frame = render(m);
+  // The panel shows the image: its centre pixel is the image's, within the scaling's blur.
+  const ui::Element* p = m.layout.find("filament_panel");
+  ASSERT_NE(p, nullptr);
+  const cv::Vec3b on_screen = frame.at<cv::Vec3b>(static_cast<int>(p->rect.centre().y()),
+                                                  static_cast<int>(p->rect.centre().x()));
+  const cv::Vec3b in_image = panel.at<cv::Vec3b>(panel.rows / 2, panel.cols / 2);
+  EXPECT_LT(cv::norm(cv::Vec3f(on_screen) - cv::Vec3f(in_image)), 30.0);
+  // Each swatch is its filament's colour.
+  for (int k = 0; k < 4; ++k) {
+    const ui::Element* s = m.layout.find("filament_swatch_" + std::to_string(k));
+    ASSERT_NE(s, nullptr);
+    const cv::Vec3b px = frame.at<cv::Vec3b>(static_cast<int>(s->rect.y + s->rect.h / 5),
+                                             static_cast<int>(s->rect.centre().x()));
+    const auto& c = filament_->used[k].srgb;
+    EXPECT_LT(cv::norm(cv::Vec3f(px) - cv::Vec3f(c[2], c[1], c[0])), 12.0) << k;
+  }
+  check("preview_filament", m);
+  screens_->set_filament_preview({}, rgb(0xFFFFFF));
+  ASSERT_TRUE(screens_->set_preview_mesh(testing::textured_pig_blob()));
 }
 
 TEST_F(ScreensTest, Print) {

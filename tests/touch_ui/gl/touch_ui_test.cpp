@@ -487,5 +487,60 @@ TEST(TouchUiTest, ViewfinderFramesAndTheBuiltModelAreOnScreen) {
   EXPECT_LT(px[0], 40);
 }
 
+// A filament printer's build: set_view names build/filament_preview.png (+ .json beside it),
+// and the preview shows its filament panel and a swatch per filament used, with the turntable
+// moved to the left half; without it (IPP) the screen is the plain preview again.
+TEST(TouchUiTest, TheFilamentPreviewIsShownNextToTheTurntableOnlyWhenThereIsOne) {
+  const auto dir = fresh_dir("filament_preview");
+  std::filesystem::create_directories(dir / "build");
+  // A synthetic preview: grey labels and swatch rows, a green square in the filament panel.
+  const int panel = 100, top = 30;
+  cv::Mat image(top + panel + 40, 2 * panel, CV_8UC3, cv::Scalar(166, 156, 150));
+  image(cv::Rect(panel + 20, top + 20, panel - 40, panel - 40)).setTo(cv::Scalar(60, 160, 40));
+  ASSERT_TRUE(cv::imwrite((dir / "build/filament_preview.png").string(), image));
+  std::ofstream(dir / "build/filament_preview.json") << R"({
+    "format": "creatureshop.filament_preview", "version": 1, "panel_px": 100, "panel_top": 30,
+    "background": "969ca6", "filaments": [
+      {"tool": 0, "name": "red", "srgb": "c0282d", "area_share": 0.7},
+      {"tool": 2, "name": "blue", "srgb": "1565c0", "area_share": 0.3}]})";
+
+  auto ui = TouchUi::create(options("0 wait ticket\n"));
+  ASSERT_TRUE(ui) << ui.error();
+  kiosk::SessionView view;
+  view.session_dir = dir;
+  view.filament_preview = dir / "build/filament_preview.png";
+  (*ui)->set_view(view);
+  (*ui)->show(SessionState::kPreview, "");
+  ASSERT_TRUE((*ui)->wait_frames(3, 5000ms));
+  cv::Mat frame = (*ui)->last_frame();
+  const ui::ScreenLayout layout = ui::preview_layout(config(), 2);
+  auto at = [&](const cv::Mat& f, const Eigen::Vector2d& p) {
+    const cv::Vec4b px = f.at<cv::Vec4b>(static_cast<int>(p.y()), static_cast<int>(p.x()));
+    return cv::Vec3f(px[0], px[1], px[2]);
+  };
+  const Eigen::Vector2d centre = layout.find("filament_panel")->rect.centre();
+  EXPECT_LT(cv::norm(at(frame, centre) - cv::Vec3f(60, 160, 40)), 20.0);
+  const ui::Rect& r0 = layout.find("filament_swatch_0")->rect;
+  const ui::Rect& r1 = layout.find("filament_swatch_1")->rect;
+  EXPECT_LT(
+      cv::norm(at(frame, {r0.x + r0.w / 2.0, r0.y + r0.h / 5.0}) - cv::Vec3f(0x2d, 0x28, 0xc0)),
+      12.0);
+  EXPECT_LT(
+      cv::norm(at(frame, {r1.x + r1.w / 2.0, r1.y + r1.h / 5.0}) - cv::Vec3f(0xc0, 0x65, 0x15)),
+      12.0);
+  // The turntable is the left half: the plain preview's turntable reaches past the middle.
+  EXPECT_LT(layout.find("turntable")->rect.x + layout.find("turntable")->rect.w, kW / 2 + 1);
+
+  // An IPP build (no filament preview): the panel's place is the screen's background again.
+  view.filament_preview.clear();
+  (*ui)->set_view(view);
+  ASSERT_TRUE((*ui)->wait_frames(3, 5000ms));
+  frame = (*ui)->last_frame();
+  EXPECT_GT(cv::norm(at(frame, centre) - cv::Vec3f(60, 160, 40)), 100.0);
+  EXPECT_LT(cv::norm(at(frame, {r0.x + r0.w / 2.0, r0.y + r0.h / 5.0}) -
+                     cv::Vec3f(0xE0, 0xF4, 0xFF)),  // kBackground, BGR
+            12.0);
+}
+
 }  // namespace
 }  // namespace cs::touch_ui

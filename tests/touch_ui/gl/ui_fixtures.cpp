@@ -6,6 +6,11 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "pipeline/print/filament_preview.h"
+#include "pipeline/print/mmu_painting.h"
+#include "render/gles_mesh_renderer.h"
+#include "tests/pipeline/print/generated_toy.h"
+
 namespace cs::touch_ui::testing {
 
 std::filesystem::path pig_drawing_path() {
@@ -81,6 +86,35 @@ TexturedMesh textured_pig_blob() {
   t.face_uv = t.mesh.F;
   t.texture = drawing;
   return t;
+}
+
+FilamentToyPreview filament_toy_preview(int panel_px) {
+  FilamentToyPreview out;
+  out.toy = cs::testing::make_toy_cube(8, 64);
+  const std::vector<Filament> filaments = cs::testing::toy_filaments();
+  FilamentQuantisationOptions q;
+  q.mm_per_unit = 20.0 / (2 * cs::testing::kToyHalf);  // printed 20 mm high
+  const FilamentQuantisation quantised = quantise_to_filaments(out.toy, filaments, q);
+  if (!quantised.error.empty()) return out.error = quantised.error, out;
+  MmuPaintingOptions p;
+  p.mm_per_unit = q.mm_per_unit;
+  const MmuPainting painting = paint_filaments(out.toy, filaments, quantised, p);
+  render::register_mesh_renderers();
+  FilamentPreviewOptions options;
+  options.panel_px = panel_px;
+  options.background = filament_preview_background(filaments);
+  const FilamentPreviewResult r =
+      render_filament_preview("egl", out.toy, painting, filaments, options);
+  if (!r.ok()) return out.error = r.error, out;
+  out.image = r.image;
+  out.panel_px = panel_px;
+  out.panel_top = r.panel_top;
+  out.background = options.background;
+  std::vector<bool> used(filaments.size(), false);
+  for (const FilamentRegion& region : quantised.regions) used[region.filament] = true;
+  for (std::size_t k = 0; k < filaments.size(); ++k)
+    if (used[k]) out.used.push_back(filaments[k]);
+  return out;
 }
 
 }  // namespace cs::touch_ui::testing
