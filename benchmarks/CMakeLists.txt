@@ -60,8 +60,9 @@ if(TARGET cs_pipeline AND TARGET cs_printer_link)
   find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc)
   cs_add_benchmark(filament_bench
                    SOURCES filament_bench.cpp ${PROJECT_SOURCE_DIR}/tests/pipeline/print/generated_toy.cpp
-                   LIBS cs_pipeline cs_printer_link ${OpenCV_LIBS})
+                   LIBS cs_pipeline cs_printer_link cs_kiosk ${OpenCV_LIBS})
   target_include_directories(filament_bench SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+  add_dependencies(filament_bench creatureshop-filament-preview)  # BM_PaintStage20k/1
 endif()
 
 # Surface inpainting (issue #4); its generated character lives with the inpainting tests.

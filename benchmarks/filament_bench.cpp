@@ -9,10 +9,12 @@
 #include <fstream>
 #include <sstream>
 
+#include "firmware_host/pipeline_worker.h"
+#include "pipeline/export/print_transform.h"
+#include "pipeline/export/write_textured_obj.h"
 #include "pipeline/print/filament_quantisation.h"
 #include "pipeline/print/mmu_3mf_writer.h"
 #include "pipeline/print/mmu_painting.h"
-#include "pipeline/export/print_transform.h"
 #include "pipeline/print/prusa_slicer.h"
 #include "printer_link/fake_usb_backend.h"
 #include "printer_link/marlin_simulator.h"
@@ -116,6 +118,48 @@ void BM_Slice20k(benchmark::State& state) {
   state.counters["gcode_lines"] = static_cast<double>(result.stats.command_lines);
 }
 BENCHMARK(BM_Slice20k)->Unit(benchmark::kSecond)->UseRealTime()->Iterations(1);
+
+// The worker's paint stage on the 20k toy (fork, read creature.obj + texture, quantise, paint,
+// painted.3mf), without (0) and with (1) the filament preview (the helper process: EGL on
+// llvmpipe here, two 480 px panels, PNG). run_build around it: a stand-in `creatureshop` that
+// copies the toy in and a stand-in slicer that exits at once (a few ms each, in both).
+void BM_PaintStage20k(benchmark::State& state) {
+  const std::filesystem::path dir = bench_dir() / "paint_stage";
+  static const bool written = [&] {
+    std::filesystem::create_directories(dir / "model");
+    std::ofstream(dir / "creatureshop") << "#!/bin/sh\ncp " << (dir / "model").string()
+                                        << "/* \"$7/\"\necho solid > \"$7/creature.3mf\"\n";
+    std::ofstream(dir / "slicer") << "#!/bin/sh\nexit 1\n";
+    for (const char* f : {"creatureshop", "slicer"})
+      std::filesystem::permissions(dir / f, std::filesystem::perms::owner_all);
+    return cs::write_textured_obj(toy(), {}, (dir / "model/creature.obj").string()).empty();
+  }();
+  if (!written) {
+    state.SkipWithError("cannot write the toy");
+    return;
+  }
+  cs::kiosk::BuildRequest r;
+  r.command = (dir / "creatureshop").string();
+  r.drawing = r.annotations = "unused";
+  r.out_dir = (dir / "build").string();
+  r.print_height_mm = kHeightMm;
+  cs::kiosk::FilamentSliceRequest f;
+  for (const cs::Filament& filament : cs::testing::toy_filaments())
+    f.filaments.push_back({filament.name, filament.srgb});
+  f.slicer = (dir / "slicer").string();
+  f.render_preview = state.range(0) != 0;
+  r.filament = f;
+  for (auto _ : state) {
+    const cs::kiosk::BuildResult result = cs::kiosk::run_build(r);
+    if (result.stage != "slice" || !result.warnings.empty()) {
+      state.SkipWithError((result.stage + ": " + result.message +
+                           (result.warnings.empty() ? "" : result.warnings[0]))
+                              .c_str());
+      return;
+    }
+  }
+}
+BENCHMARK(BM_PaintStage20k)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // Streams the sliced toy (sliced once) to the simulator with no execution time: the
 // host + fake USB + simulator protocol overhead per line.

@@ -356,6 +356,24 @@ TEST_F(FilamentWorker, APreviewPastItsTimeLimitIsKilledAndTheSlicerStillRuns) {
             std::string::npos);
 }
 
+// The preview process inherits the paint child's address-space limit. llvmpipe needs about
+// 0.9 GiB of address space on 2 cores (1.9 GiB with 32 rasteriser threads; the default limit
+// is 4 GiB): under a limit the painting fits but llvmpipe does not, the preview is a warning.
+TEST_F(FilamentWorker, APreviewOverTheAddressSpaceLimitIsAWarning) {
+  BuildRequest r = request("touch " + dir_ + "/slicer_ran\nexit 1");
+  r.filament->paint_address_space_bytes = std::uint64_t(400) << 20;
+  const BuildResult res = run_build(r);
+  const std::string paint_log = cs::testing::read_file(r.out_dir + "/paint.log");
+  EXPECT_EQ(res.stage, "slice") << res.message << "\n" << paint_log;
+  EXPECT_TRUE(fs::exists(dir_ + "/slicer_ran"));
+  ASSERT_EQ(res.warnings.size(), 1u) << paint_log;
+  EXPECT_NE(res.warnings[0].find("filament preview not rendered"), std::string::npos)
+      << res.warnings[0];
+  EXPECT_FALSE(fs::exists(r.out_dir + "/filament_preview.png"));
+  // llvmpipe does not check its allocations: it crashes under the limit, and says so.
+  EXPECT_NE(paint_log.find("filament preview not rendered"), std::string::npos) << paint_log;
+}
+
 // In the kiosk the touch UI holds an EGL context on its render thread when the worker forks
 // the paint child. The child makes its own display and context: the preview still renders.
 TEST_F(FilamentWorker, ThePreviewRendersWhileTheParentHoldsAnEglContextOnAnotherThread) {

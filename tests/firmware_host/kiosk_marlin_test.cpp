@@ -36,8 +36,10 @@ class PressingUi final : public SessionUi {
  public:
   std::deque<UiAction> actions;
   std::vector<std::pair<SessionState, std::string>> shown;
+  std::vector<fs::path> filament_previews;  // SessionView::filament_preview at each show()
   void show(SessionState state, const std::string& message) override {
     shown.emplace_back(state, message);
+    filament_previews.push_back(view_.filament_preview);
   }
   UiAction next_action(std::chrono::milliseconds) override {
     if (actions.empty()) return UiAction::kEnd;
@@ -45,10 +47,13 @@ class PressingUi final : public SessionUi {
     actions.pop_front();
     return a;
   }
-  void set_view(const SessionView&) override {}
+  void set_view(const SessionView& view) override { view_ = view; }
   std::optional<Annotations> take_annotations() override { return std::nullopt; }
   std::string take_pin() override { return ""; }
   StaffCommand take_staff_command() override { return {}; }
+
+ private:
+  SessionView view_;
 };
 
 TEST(KioskMarlin, ASessionPrintsItsGcodeOnTheSimulatedMarlinPrinterWithTheSlicersEstimates) {
@@ -104,6 +109,15 @@ TEST(KioskMarlin, ASessionPrintsItsGcodeOnTheSimulatedMarlinPrinterWithTheSlicer
   for (const auto& s : ui.shown) states.push_back(s.first);
   EXPECT_EQ(states, (std::vector<S>{S::kAttract, S::kCapture, S::kAnnotate, S::kBuild, S::kPreview,
                                     S::kPrint, S::kTicket, S::kAttract}));
+
+  // The paint stage rendered the filament preview; the preview screen was given it.
+  const std::string preview_png = dir + "/build/filament_preview.png";
+  ASSERT_TRUE(fs::exists(preview_png)) << cs::testing::read_file(dir + "/build/paint.log");
+  EXPECT_EQ(cs::testing::read_file(preview_png).substr(0, 4), "\x89PNG");
+  ASSERT_EQ(ui.filament_previews.size(), ui.shown.size());
+  EXPECT_EQ(ui.filament_previews[4], fs::absolute(preview_png));  // kPreview
+  EXPECT_TRUE(ui.filament_previews[0].empty());                   // attract
+  EXPECT_TRUE(read_filament_preview_info(dir + "/build", &error)) << error;
 
   // The job's document is the G-code, with the slicer's estimates stored.
   ASSERT_TRUE(job);
