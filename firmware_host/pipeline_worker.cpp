@@ -89,6 +89,8 @@ std::string preview_command(const FilamentSliceRequest& fr) {
   return (ec ? fs::path("/usr/bin") : self.parent_path()) / "creatureshop-filament-preview";
 }
 
+constexpr const char* kHelperSaidWhy = "(the helper's reason is in paint.log)";
+
 // In the paint child: runs the preview helper (same process group, inherits the rlimits) with
 // the painting on its stdin and its output into paint.log. "" when it wrote the preview;
 // otherwise why not (the helper's own reason is then already the last line of paint.log).
@@ -120,11 +122,21 @@ std::string run_preview_helper(const BuildRequest& req, const std::vector<Filame
   posix_spawn_file_actions_adddup2(&actions, stdin_pipe[0], 0);
   posix_spawn_file_actions_adddup2(&actions, ::fileno(log), 1);
   posix_spawn_file_actions_adddup2(&actions, ::fileno(log), 2);
+  // Signals as for the build: none blocked, default dispositions (the daemon's are its own).
+  posix_spawnattr_t attr;
+  posix_spawnattr_init(&attr);
+  posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETSIGMASK | POSIX_SPAWN_SETSIGDEF);
+  sigset_t none, all;
+  sigemptyset(&none);
+  sigfillset(&all);
+  posix_spawnattr_setsigmask(&attr, &none);
+  posix_spawnattr_setsigdefault(&attr, &all);
   std::string arg0 = command;
   char* argv[] = {arg0.data(), nullptr};
   pid_t pid = -1;
-  const int rc = ::posix_spawn(&pid, command.c_str(), &actions, nullptr, argv, environ);
+  const int rc = ::posix_spawn(&pid, command.c_str(), &actions, &attr, argv, environ);
   posix_spawn_file_actions_destroy(&actions);
+  posix_spawnattr_destroy(&attr);
   ::close(stdin_pipe[0]);
   if (rc != 0) {
     ::close(stdin_pipe[1]);
@@ -142,7 +154,7 @@ std::string run_preview_helper(const BuildRequest& req, const std::vector<Filame
   while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
   }
   if (WIFEXITED(status) && WEXITSTATUS(status) == 0) return {};
-  if (WIFEXITED(status) && WEXITSTATUS(status) == 1) return "see above";
+  if (WIFEXITED(status) && WEXITSTATUS(status) == 1) return kHelperSaidWhy;
   if (WIFSIGNALED(status))
     return std::string("the preview process crashed (") + strsignal(WTERMSIG(status)) + ")";
   return "the preview process ended with status " + std::to_string(status);
@@ -200,7 +212,7 @@ int paint_model(const BuildRequest& req, std::FILE* log, const std::function<voi
   if (!fr.render_preview) return kPainted;
   // The preview shows the model as the kiosk's screen does: the drawing frame, unscaled.
   const std::string preview_error = run_preview_helper(req, filaments, quantised, painting, log);
-  if (preview_error == "see above") return kPreviewFailed;
+  if (preview_error == kHelperSaidWhy) return kPreviewFailed;
   if (!preview_error.empty())
     return say("filament preview not rendered: " + preview_error), kPreviewFailed;
   return kPainted;
