@@ -110,6 +110,10 @@ std::string render(const nlohmann::json& in) {
   const cs::FilamentPreviewResult preview =
       cs::render_filament_preview(*renderer, mesh, painting, filaments, options);
   if (!preview.ok()) return preview.error;
+  // EGL goes before anything is written: a driver that crashes on the way out then leaves no
+  // files, never a preview that the worker reports as not rendered.
+  const std::string backend(renderer->backend());
+  renderer.reset();
 
   double total = 0;
   for (double a : area) total += a;
@@ -144,8 +148,7 @@ std::string render(const nlohmann::json& in) {
   const double ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   std::printf("filament preview: %d x %d, %zu of %zu filaments, %.0f ms (%s)\n", preview.image.cols,
-              preview.image.rows, used.size(), filaments.size(), ms,
-              std::string(renderer->backend()).c_str());
+              preview.image.rows, used.size(), filaments.size(), ms, backend.c_str());
   return {};
 }
 

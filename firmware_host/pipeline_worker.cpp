@@ -344,6 +344,7 @@ bool run_paint_stage(const BuildRequest& req, BuildResult* result) {
       if (name.rfind(".filament_preview.", 0) == 0) fs::remove(entry.path(), ec);
     }
     fs::remove(req.out_dir + "/filament_preview.png", ec);
+    fs::remove(req.out_dir + "/filament_preview.json", ec);
     result->warnings.push_back(why);
     return true;
   }

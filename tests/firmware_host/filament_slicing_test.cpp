@@ -350,6 +350,7 @@ TEST_F(FilamentWorker, APreviewPastItsTimeLimitIsKilledAndTheSlicerStillRuns) {
   ASSERT_EQ(res.warnings.size(), 1u);
   EXPECT_NE(res.warnings[0].find("killed after 0 s"), std::string::npos) << res.warnings[0];
   EXPECT_FALSE(fs::exists(r.out_dir + "/filament_preview.png"));
+  EXPECT_FALSE(fs::exists(r.out_dir + "/filament_preview.json"));
   for (const auto& entry : fs::directory_iterator(r.out_dir))
     EXPECT_NE(entry.path().filename().string().rfind(".filament_preview", 0), 0u) << entry.path();
   EXPECT_NE(cs::testing::read_file(r.out_dir + "/paint.log").find("killed after 0 s"),
