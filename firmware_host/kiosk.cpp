@@ -657,6 +657,13 @@ SessionView Kiosk::view_of(const SessionRecord* record, SessionState state) cons
       if (j.reprint_of) line += " (reprint of " + std::to_string(j.reprint_of) + ")";
       if (!j.message.empty()) line += " - " + j.message;
       v.staff_jobs.push_back(line);
+      fs::path preview;
+      if (config_.printer_driver == "marlin" && !j.model_path.empty()) {
+        const fs::path build = fs::path(j.model_path).parent_path();
+        if (fs::exists(build / "filament_preview.json", ec))
+          preview = existing((build / "filament_preview.png").string());
+      }
+      v.staff_job_previews.push_back(preview);
     }
   }
   return v;

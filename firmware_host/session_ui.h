@@ -56,6 +56,8 @@ struct SessionView {
   std::string claim_code, ready_time;   // ticket ("K7Q-4M2", "15:40")
   std::filesystem::path ticket_qr;      // ticket: ticket_qr.png
   std::vector<std::string> staff_jobs;  // staff: one line per job, newest first
+  // staff, filament printer: per job line, its build's filament_preview.png ("" for none)
+  std::vector<std::filesystem::path> staff_job_previews;
 };
 
 struct StaffCommand {

@@ -37,9 +37,12 @@ class PressingUi final : public SessionUi {
   std::deque<UiAction> actions;
   std::vector<std::pair<SessionState, std::string>> shown;
   std::vector<fs::path> filament_previews;  // SessionView::filament_preview at each show()
+  std::vector<SessionView> views;           // the view at each show()
+  std::string pin;
   void show(SessionState state, const std::string& message) override {
     shown.emplace_back(state, message);
     filament_previews.push_back(view_.filament_preview);
+    views.push_back(view_);
   }
   UiAction next_action(std::chrono::milliseconds) override {
     if (actions.empty()) return UiAction::kEnd;
@@ -49,7 +52,7 @@ class PressingUi final : public SessionUi {
   }
   void set_view(const SessionView& view) override { view_ = view; }
   std::optional<Annotations> take_annotations() override { return std::nullopt; }
-  std::string take_pin() override { return ""; }
+  std::string take_pin() override { return pin; }
   StaffCommand take_staff_command() override { return {}; }
 
  private:
@@ -81,6 +84,7 @@ TEST(KioskMarlin, ASessionPrintsItsGcodeOnTheSimulatedMarlinPrinterWithTheSlicer
   config.printer_backend = "fake";
   config.printer_fake_options = "127.0.0.1:" + std::to_string(marlin.port());
   config.print_daily_cap = 0;
+  config.staff_pin_hash = hash_staff_pin("4711");
   config.print_height_mm = 20;
   config.print_minutes_per_job = 120;
   for (const cs::Filament& f : cs::testing::toy_filaments())
@@ -102,7 +106,19 @@ TEST(KioskMarlin, ASessionPrintsItsGcodeOnTheSimulatedMarlinPrinterWithTheSlicer
   ASSERT_TRUE(out.queued) << out.message << "\n" << cs::testing::read_file(dir + "/build.log");
   const bool idle = kiosk.wait_until_idle(120s);
   const auto job = kiosk.job(out.job_id);
+  // Staff: the job's line comes with its build's filament preview.
+  PressingUi staff;
+  staff.pin = "4711";
+  staff.actions = {UiAction::kStaffPin, UiAction::kStaffCommand};  // the PIN, then exit
+  kiosk.run_session(staff, {work + "/drawing.png", work + "/annotations.json"});
   kiosk.stop();
+  ASSERT_GE(staff.views.size(), 2u);
+  ASSERT_EQ(staff.shown[1].first, SessionState::kStaff);
+  ASSERT_EQ(staff.views[1].staff_jobs.size(), 1u);
+  ASSERT_EQ(staff.views[1].staff_job_previews.size(), 1u);
+  EXPECT_EQ(staff.views[1].staff_job_previews[0],
+            fs::absolute(config.state_dir + "/sessions/" + out.session_id +
+                         "/build/filament_preview.png"));
 
   using S = SessionState;
   std::vector<S> states;

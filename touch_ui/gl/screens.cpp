@@ -111,6 +111,11 @@ void Screens::set_filament_preview(const cv::Mat& panel, Color background) {
   filament_background_ = background;
 }
 
+void Screens::set_staff_previews(const std::vector<cv::Mat>& panels) {
+  staff_previews_.resize(panels.size());
+  for (size_t i = 0; i < panels.size(); ++i) upload(staff_previews_[i], panels[i]);
+}
+
 void Screens::set_ticket_images(const cv::Mat& qr, const cv::Mat& thumbnail) {
   // The QR code must stay crisp: scale it up with nearest neighbour before uploading.
   cv::Mat big;
@@ -608,6 +613,13 @@ void Screens::draw_staff(const FrameModel& m) {
       p.rounded_rect(r, mm(2), row % 2 ? rgb(0xFBF7F0) : kPanel);
       text_->draw(p, m.staff_jobs[static_cast<size_t>(row)], {r.x + mm(4), r.centre().y}, mm(5),
                   kInk, HAlign::kLeft, VAlign::kMiddle);
+      // A filament job: what it prints, at the row's right end.
+      if (static_cast<size_t>(row) < staff_previews_.size() &&
+          staff_previews_[static_cast<size_t>(row)].texture) {
+        const Rect thumb{r.x + r.w - r.h, r.y, r.h, r.h};
+        p.rounded_rect(thumb, mm(2), row % 2 ? rgb(0xFBF7F0) : kPanel);  // over a long line
+        p.image(staff_previews_[static_cast<size_t>(row)].texture->get(), thumb.inset(mm(1)));
+      }
     } else {
       element(e, m);
     }

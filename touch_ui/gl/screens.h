@@ -77,6 +77,8 @@ class Screens {
   // an empty image clears it. `background` is the panel's own background, the card's colour.
   void set_filament_preview(const cv::Mat& panel, Color background);
   bool has_filament_preview() const { return filament_.texture.has_value(); }
+  // Staff screen: the filament panel of each job line's build (empty where it has none).
+  void set_staff_previews(const std::vector<cv::Mat>& panels);
   int drawing_width() const { return drawing_size_.width; }
   int drawing_height() const { return drawing_size_.height; }
 
@@ -119,6 +121,7 @@ class Screens {
   std::unique_ptr<MeshView> live_, preview_;
   Image drawing_, viewfinder_, qr_, thumbnail_, filament_;
   Color filament_background_ = rgb(0xFFFFFF);
+  std::vector<Image> staff_previews_;
   cv::Size drawing_size_;
 };
 

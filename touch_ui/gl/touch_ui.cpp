@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "firmware_host/pipeline_worker.h"
 #include "pipeline/io/obj_io.h"
@@ -155,6 +156,15 @@ void TouchUi::set_view(const kiosk::SessionView& view) {
   }
   std::optional<TexturedMesh> model = load_preview_model(view.model);
   FilamentPreviewView filament = load_filament_preview(view.filament_preview);
+  std::vector<cv::Mat> staff_previews;
+  for (const std::filesystem::path& path : view.staff_job_previews) {
+    cv::Mat small;
+    if (staff_previews.size() < 32) {  // more rows than any screen has
+      const FilamentPreviewView job = load_filament_preview(path);
+      if (!job.panel.empty()) cv::resize(job.panel, small, {128, 128}, 0, 0, cv::INTER_AREA);
+    }
+    staff_previews.push_back(small);
+  }
   cv::Mat qr, thumbnail;
   if (!view.ticket_qr.empty()) qr = cv::imread(view.ticket_qr.string(), cv::IMREAD_COLOR);
   if (!view.session_dir.empty() && !view.claim_code.empty()) {
@@ -179,6 +189,7 @@ void TouchUi::set_view(const kiosk::SessionView& view) {
   filament_background_ = filament.background;
   filament_swatches_pending_ = std::move(filament.swatches);
   filament_pending_ = true;
+  staff_previews_ = std::move(staff_previews);
 }
 
 void TouchUi::set_preview_mesh(TexturedMesh mesh) {
@@ -556,6 +567,7 @@ void TouchUi::render_loop(std::promise<std::string>* started) {
         screens_->set_filament_preview(filament_panel_, filament_background_);
         filament_swatches_ = screens_->has_filament_preview() ? filament_swatches_pending_
                                                               : std::vector<FilamentSwatch>{};
+        screens_->set_staff_previews(staff_previews_);
         filament_pending_ = false;
       }
     }

@@ -118,6 +118,7 @@ class TouchUi final : public kiosk::SessionUi {
   cv::Mat filament_panel_;
   Color filament_background_;
   std::vector<FilamentSwatch> filament_swatches_pending_;
+  std::vector<cv::Mat> staff_previews_;  // per staff job line, its filament panel or empty
   cv::Mat viewfinder_;
   bool viewfinder_pending_ = false;
   std::string pin_taken_;

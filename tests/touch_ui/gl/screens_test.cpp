@@ -231,6 +231,27 @@ TEST_F(ScreensTest, Staff) {
   check("staff", m);
 }
 
+// A filament printer's staff screen: each job's line ends in what it prints (its build's
+// filament panel), a job without one (IPP, not rendered) in nothing.
+TEST_F(ScreensTest, StaffWithFilamentPreviews) {
+  cv::Mat panel;
+  cv::resize(filament_->image(cv::Rect(filament_->panel_px + 1, filament_->panel_top + 1,
+                                       filament_->panel_px - 2, filament_->panel_px - 2)),
+             panel, {128, 128}, 0, 0, cv::INTER_AREA);
+  screens_->set_staff_previews({panel, {}, panel});
+  FrameModel m = model(SessionState::kStaff);
+  m.staff_jobs = {"#14  K7Q-4M2  waiting for approval", "#13  P2X-9RT  printing",
+                  "#12  HH4-7QA  done"};
+  const cv::Mat frame = render(m);
+  const ui::Element* row0 = m.layout.find("job_0");
+  ASSERT_NE(row0, nullptr);
+  const ui::Rect& r = row0->rect;
+  const cv::Vec3b thumb = frame.at<cv::Vec3b>(r.y + r.h / 2, r.x + r.w - r.h / 2);
+  EXPECT_GT(cv::norm(cv::Vec3f(thumb) - cv::Vec3f(255, 255, 255)), 60.0);  // not the white row
+  check("staff_filament", m);
+  screens_->set_staff_previews({});
+}
+
 // A message from the daemon is shown on the screen it is for.
 TEST_F(ScreensTest, PreviewWithMessage) {
   FrameModel m = model(SessionState::kPreview);

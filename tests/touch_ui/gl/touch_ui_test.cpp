@@ -540,6 +540,25 @@ TEST(TouchUiTest, TheFilamentPreviewIsShownNextToTheTurntableOnlyWhenThereIsOne)
   EXPECT_LT(cv::norm(at(frame, {r0.x + r0.w / 2.0, r0.y + r0.h / 5.0}) -
                      cv::Vec3f(0xE0, 0xF4, 0xFF)),  // kBackground, BGR
             12.0);
+
+  // The staff screen: the job line whose build has a filament preview shows it at its right
+  // end; the other line does not.
+  view.staff_jobs = {"14 K7Q-4M2 printing", "13 P2X-9RT done"};
+  view.staff_job_previews = {dir / "build/filament_preview.png", {}};
+  (*ui)->set_view(view);
+  (*ui)->show(SessionState::kStaff, "");
+  ASSERT_TRUE((*ui)->wait_frames(3, 5000ms));
+  frame = (*ui)->last_frame();
+  const ui::ScreenLayout staff = ui::screen_layout(SessionState::kStaff, config());
+  for (int row = 0; row < 2; ++row) {
+    const ui::Rect& line = staff.find("job_" + std::to_string(row))->rect;
+    const Eigen::Vector2d thumb{line.x + line.w - line.h / 2.0, line.y + line.h / 2.0};
+    const double to_green = cv::norm(at(frame, thumb) - cv::Vec3f(60, 160, 40));
+    if (row == 0)
+      EXPECT_LT(to_green, 25.0);
+    else
+      EXPECT_GT(to_green, 100.0);
+  }
 }
 
 }  // namespace
