@@ -313,10 +313,8 @@ bool run_paint_stage(const BuildRequest& req, BuildResult* result) {
   ::kill(-pid, SIGKILL);  // leftovers of the group, if any
   check_painted();
   ::close(painted_pipe[0]);
-  const bool exited_with = [&](int code) {
-    return waited == Waited::kExited && WIFEXITED(status) && WEXITSTATUS(status) == code;
-  }(kPainted);
-  if (exited_with) return true;
+  if (waited == Waited::kExited && WIFEXITED(status) && WEXITSTATUS(status) == kPainted)
+    return true;
   if (painted) {
     // The painting is done; only the preview is missing. Say why, in paint.log too when the
     // child could not.
