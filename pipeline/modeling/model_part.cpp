@@ -49,6 +49,7 @@ std::vector<ProjectionConstraint> seam_constraints(const SymmetricPartMesh& topo
 Eigen::MatrixX3d initial_inflation(const SymmetricPartMesh& topo, double plane_z,
                                    const InflationOptions& options) {
   const int ns = topo.num_seam, n = ns + topo.num_side;
+  const double height_scale = options.height_scale > 0 ? options.height_scale : 1.0;
   Eigen::VectorXd d = Eigen::VectorXd::Zero(n);
   for (int i = ns; i < n; ++i) {
     const Eigen::Vector2d p = topo.domain.row(i);
@@ -77,7 +78,7 @@ Eigen::MatrixX3d initial_inflation(const SymmetricPartMesh& topo, double plane_z
         owner[static_cast<size_t>(i)] = j;
       }
     }
-    V(i, 2) = plane_z + std::sqrt(best2);
+    V(i, 2) = plane_z + height_scale * std::sqrt(best2);
   }
 
   // Tangential relaxation on the union of balls: the lifted planar triangulation is stretched
@@ -111,6 +112,8 @@ Eigen::MatrixX3d initial_inflation(const SymmetricPartMesh& topo, double plane_z
       for (int k = 0; k < count; ++k) q += P[static_cast<size_t>(nb[k])];
       Eigen::Vector3d& pi = P[static_cast<size_t>(i)];
       q = pi + options.over_relaxation * (q / count - pi);
+      // The balls live in the unscaled frame: the surface is their envelope stretched in Z.
+      if (height_scale != 1.0) q.z() = plane_z + (q.z() - plane_z) / height_scale;
       // The ball that contains q most deeply, among the owners of the vertex and its neighbours
       // (a ball already considered cannot win again: ties keep the first).
       int best_ball = owner[static_cast<size_t>(i)];
@@ -137,6 +140,7 @@ Eigen::MatrixX3d initial_inflation(const SymmetricPartMesh& topo, double plane_z
       const double len = r.norm();
       if (len <= 0) continue;
       pi = c + d[best_ball] * r / len;
+      if (height_scale != 1.0) pi.z() = plane_z + height_scale * (pi.z() - plane_z);
       owner[static_cast<size_t>(i)] = best_ball;
     }
   }
@@ -148,6 +152,10 @@ Eigen::MatrixX3d initial_inflation(const SymmetricPartMesh& topo, double plane_z
     full.row(v + topo.num_side) << V(v, 0), V(v, 1), 2 * plane_z - V(v, 2);
   }
   return full;
+}
+
+double thickness_depth_scale(double k, double exponent) {
+  return k > 0 && std::isfinite(k) ? std::pow(k, exponent) : 1.0;
 }
 
 PartModeler::PartModeler(const ModelPartOptions& options) : options_(options) {}
@@ -195,7 +203,10 @@ bool PartModeler::build(const PartInput& input) {
 
   // Base shape: symmetry plane z = pivot.z, the outline as symmetry curve.
   const SymmetricPartMesh& topo = *topology_;
-  const Eigen::MatrixX3d V = initial_inflation(topo, pivot_.z(), options_.inflation);
+  InflationOptions inflation = options_.inflation;
+  inflation.height_scale *=
+      thickness_depth_scale(input.thickness, options_.thickness_depth_exponent);
+  const Eigen::MatrixX3d V = initial_inflation(topo, pivot_.z(), inflation);
   Plane base_plane;
   base_plane.offset = -pivot_.z();
   solver_->set_plane(base_plane);

@@ -41,6 +41,9 @@ struct PartInput {
 struct InflationOptions {
   int relaxation_iterations = 100;  // Gauss-Seidel sweeps along the surface
   double over_relaxation = 1.6;
+  // Depth of the inflated base relative to the inscribed balls (1: round cross-sections). The
+  // balls are stretched by it along Z and the relaxation runs on the stretched envelope.
+  double height_scale = 1.0;
 };
 
 struct ModelPartOptions {
@@ -53,6 +56,9 @@ struct ModelPartOptions {
   int silhouette_rounds = 1;  // match -> optimise rounds after a rotation
   int fit_iterations = 5;     // fitting the rotated base to the outline, before refinements
   double min_midline_angle_deg = 1.0;  // below it the midline is the outline itself
+  // The thickness k also sets the base shape's depth: height_scale = k^exponent (see
+  // thickness_depth_scale). 0 leaves k to alpha_c alone, as in the paper, where it barely acts.
+  double thickness_depth_exponent = 0.65;
   // Alternations after a landmark or midline move: the shape starts from the converged one.
   int interactive_iterations = 2;
   int interactive_multiplier_steps = 3;     // the constraint offsets carry over from the last solve
@@ -78,6 +84,12 @@ struct PartModel {
 // with the vertices relaxed along that surface into nearly equilateral triangles. #V x 3.
 Eigen::MatrixX3d initial_inflation(const SymmetricPartMesh& topology, double plane_z,
                                    const InflationOptions& options = {});
+
+// The thickness slider's depth factor for the base shape: k^exponent (1 at k = 1, and for k <= 0
+// or not finite). Why: E_c and E_e both take their targets from the current shape, so the
+// optimisation keeps the depth of the shape it starts from, whatever alpha_c = k #E / #B is; the
+// paper's weight alone moves the depth by only +-4 % over k = 0.25 .. 4 (docs/modeling.md).
+double thickness_depth_scale(double k, double exponent = 0.5);
 
 class PartModeler {
  public:

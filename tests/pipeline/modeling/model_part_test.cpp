@@ -151,19 +151,66 @@ TEST(ModelPart, CircleAtAngleZeroHasANearRoundCrossSection) {
   EXPECT_NEAR(V.col(2).maxCoeff(), -V.col(2).minCoeff(), 1e-3);
 }
 
-TEST(ModelPart, ThicknessGrowsWithK) {
-  double previous = 0;
-  for (double k : {0.1, 1.0, 10.0}) {
+// The touch UI's thickness slider runs k = 0.25 .. 4. A child must see the part get clearly
+// thinner and fatter: depth (Z extent at angle 0) about proportional to sqrt(k), i.e. a factor 2
+// per slider quarter; asserted as at least 1.6x between k = 0.25, 1 and 4 (1.4x is already
+// plainly visible side by side, 1.6 leaves room below the design's 2x for the bulge the
+// optimisation smooths away), with the outline and symmetry kept exactly.
+TEST(ModelPart, ThicknessSliderScalesTheDepthAndKeepsTheOutline) {
+  for (const auto& outline : {bean(), circle(200, 200, 60)}) {
+    std::vector<double> depth;
+    for (double k : {0.25, 1.0, 4.0}) {
+      PartModeler modeler;
+      PartInput in;
+      in.outline = outline;
+      in.thickness = k;
+      ASSERT_TRUE(modeler.build(in)) << modeler.error();
+      const PartModel& m = modeler.model();
+      depth.push_back(m.mesh.V.col(2).maxCoeff() - m.mesh.V.col(2).minCoeff());
+      EXPECT_LT(max_mirror_error(m, modeler.topology()), 1e-3) << "k = " << k;
+      // The silhouette at angle 0 is the symmetry curve: every vertex projects inside or onto the
+      // outline, and the curve's vertices onto it.
+      for (int s = 0; s < modeler.topology().num_seam; ++s)
+        EXPECT_LT(distance_to_polygon(outline, m.mesh.V.row(s).head<2>().transpose()), 0.5)
+            << "k = " << k << ", seam vertex " << s;
+      const MeshChecks c = check_mesh(m.mesh);
+      EXPECT_TRUE(c.closed && c.manifold) << "k = " << k;
+      EXPECT_EQ(c.self_intersections, 0) << "k = " << k;
+      std::printf("k = %.2f: depth %.2f px\n", k, depth.back());
+    }
+    EXPECT_GT(depth[1], 1.6 * depth[0]) << depth[0] << " " << depth[1];
+    EXPECT_GT(depth[2], 1.6 * depth[1]) << depth[1] << " " << depth[2];
+  }
+}
+
+// Oblique, the slider changes the part's extent along the symmetry plane's normal (its
+// thickness across the plane) the same way, and the fit keeps the silhouette on the outline.
+TEST(ModelPart, ThicknessSliderActsOnAnObliquePartToo) {
+  std::vector<double> width;
+  for (double k : {0.25, 1.0, 4.0}) {
     PartModeler modeler;
     PartInput in;
-    in.outline = bean();
+    in.outline = circle(200, 200, 60);
+    in.orientation.direction = Eigen::Vector2d(1, 0);
+    in.orientation.angle_rad = 30 * M_PI / 180;
     in.thickness = k;
     ASSERT_TRUE(modeler.build(in)) << modeler.error();
-    const double thickness =
-        modeler.model().mesh.V.col(2).maxCoeff() - modeler.model().mesh.V.col(2).minCoeff();
-    EXPECT_GT(thickness, previous * 1.02) << "k = " << k;
-    previous = thickness;
+    const PartModel& m = modeler.model();
+    const Eigen::VectorXd across = m.mesh.V * m.plane.normal;
+    width.push_back(across.maxCoeff() - across.minCoeff());
+    EXPECT_LT(max_mirror_error(m, modeler.topology()), 1e-3) << "k = " << k;
+    const MeshChecks c = check_mesh(m.mesh);
+    EXPECT_TRUE(c.closed && c.manifold) << "k = " << k;
+    EXPECT_EQ(c.self_intersections, 0) << "k = " << k;
+    for (const auto& sc : m.silhouette_constraints) {
+      if (!is_active(m, sc)) continue;
+      EXPECT_LT(distance_to_polygon(in.outline, m.mesh.V.row(sc.vertex).head<2>().transpose()), 0.5)
+          << "k = " << k;
+    }
+    std::printf("oblique k = %.2f: width across the plane %.2f px\n", k, width.back());
   }
+  EXPECT_GT(width[1], 1.5 * width[0]) << width[0] << " " << width[1];
+  EXPECT_GT(width[2], 1.5 * width[1]) << width[1] << " " << width[2];
 }
 
 TEST(ModelPart, NonConvexOutlineAtAnObliqueAngleIsAValidSolid) {
