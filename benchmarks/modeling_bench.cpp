@@ -36,6 +36,18 @@ void BM_BuildPartFromScratch(benchmark::State& state) {
   state.counters["vertices"] = static_cast<double>(vertices);
 }
 
+// The same build on one thread (FiberMeshOptions::parallel off): what a fully loaded machine
+// gives, and the work the second thread takes off the critical path.
+void BM_BuildPartFromScratchOneThread(benchmark::State& state) {
+  cs::ModelPartOptions o = options_for(static_cast<int>(state.range(0)));
+  o.fibermesh.parallel = false;
+  for (auto _ : state) {
+    PartModeler m(o);
+    if (!m.build(input())) state.SkipWithError(m.error().c_str());
+    benchmark::DoNotOptimize(m.model().mesh.V.data());
+  }
+}
+
 void BM_MoveLandmark(benchmark::State& state) {
   PartModeler m(options_for(static_cast<int>(state.range(0))));
   if (!m.build(input())) state.SkipWithError(m.error().c_str());
@@ -96,15 +108,20 @@ void BM_AutoOrientation(benchmark::State& state) {
   state.counters["vertices"] = static_cast<double>(m.model().mesh.V.rows());
 }
 
+// The modeller runs independent steps on two threads: "Time" is wall-clock time (what the user
+// waits), "CPU" the whole process's CPU time (both threads).
 #define CS_MODELING_BENCH(fn)         \
   BENCHMARK(fn)                       \
       ->Arg(2000)                     \
       ->Arg(8000)                     \
       ->Unit(benchmark::kMillisecond) \
+      ->UseRealTime()                 \
+      ->MeasureProcessCPUTime()       \
       ->Repetitions(9)                \
       ->ReportAggregatesOnly(true)
 
 CS_MODELING_BENCH(BM_BuildPartFromScratch);
+CS_MODELING_BENCH(BM_BuildPartFromScratchOneThread);
 CS_MODELING_BENCH(BM_MoveLandmark);
 CS_MODELING_BENCH(BM_MoveMidline);
 CS_MODELING_BENCH(BM_RotatePlane);
@@ -112,6 +129,8 @@ BENCHMARK(BM_AutoOrientation)
     ->Arg(2000)
     ->Arg(8000)
     ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->MeasureProcessCPUTime()
     ->Repetitions(3)
     ->ReportAggregatesOnly(true);
 

@@ -1,5 +1,7 @@
 #include "pipeline/modeling/fibermesh_solver.h"
 
+#include "pipeline/modeling/concurrent_pair.h"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -65,6 +67,17 @@ bool UpdatableLDLT::rank_one_update(const std::vector<std::pair<int, double>>& u
   return ok;
 }
 
+void UpdatableLDLT::analyze_with_order(const Eigen::SparseMatrix<double>& a,
+                                       const Eigen::VectorXi& order) {
+  const Eigen::Index n = a.rows();
+  m_Pinv.resize(n);
+  m_Pinv.indices() = order;
+  m_P = m_Pinv.inverse();
+  CholMatrixType ap(n, n);
+  ap.selfadjointView<Eigen::Upper>() = a.selfadjointView<Eigen::Lower>().twistedBy(m_P);
+  analyzePattern_preordered(ap, true);
+}
+
 SymmetricFiberMeshSolver::SymmetricFiberMeshSolver(const SymmetricPartMesh& topology,
                                                    const FiberMeshOptions& options)
     : topo_(topology), options_(options) {
@@ -98,9 +111,10 @@ SymmetricFiberMeshSolver::SymmetricFiberMeshSolver(const SymmetricPartMesh& topo
     for (SpMat::InnerIterator it(LtL, col); it; ++it)
       folded.emplace_back(fold(static_cast<int>(it.row())), fold(col), it.value());
   for (int i = 0; i < n; ++i) folded.emplace_back(fold(i), fold(i), 1.0);
-  SpMat Q(num_ab_, num_ab_);
-  Q.setFromTriplets(folded.begin(), folded.end());
-  eq1_solver_.compute(Q);
+  eq1_matrix_.resize(num_ab_, num_ab_);
+  eq1_matrix_.setFromTriplets(folded.begin(), folded.end());
+  eq1_matrix_.makeCompressed();
+  eq1_solver_.compute(eq1_matrix_);
   failed_ = eq1_solver_.info() != Eigen::Success;
   set_plane(Plane{});
 }
@@ -247,7 +261,17 @@ void SymmetricFiberMeshSolver::build_a_pattern() {
       a_slot_[k] = value_slot(a_system_, fold(static_cast<int>(it.row())), fold(col));
   a_diag_.resize(static_cast<size_t>(num_ab_));
   for (int p = 0; p < num_ab_; ++p) a_diag_[static_cast<size_t>(p)] = value_slot(a_system_, p, p);
-  a_solver_.analyzePattern(a_system_);
+  // Eq. 1's matrix has the same folded 2-ring pattern: its AMD ordering serves here as well.
+  const bool same_pattern =
+      eq1_matrix_.nonZeros() == a_system_.nonZeros() && eq1_matrix_.rows() == a_system_.rows() &&
+      std::equal(a_system_.outerIndexPtr(), a_system_.outerIndexPtr() + num_ab_ + 1,
+                 eq1_matrix_.outerIndexPtr()) &&
+      std::equal(a_system_.innerIndexPtr(), a_system_.innerIndexPtr() + a_system_.nonZeros(),
+                 eq1_matrix_.innerIndexPtr());
+  if (same_pattern && eq1_solver_.elimination_order().size() == num_ab_)
+    a_solver_.analyze_with_order(a_system_, eq1_solver_.elimination_order());
+  else
+    a_solver_.analyzePattern(a_system_);
 }
 
 // In the drawing plane (beta = 1, gamma = 0) b and c decouple: b's matrix is the a system's, and
@@ -274,7 +298,18 @@ void SymmetricFiberMeshSolver::build_c_pattern() {
       if (!topo_.is_seam(i) && !topo_.is_seam(col))
         c_slot_[k] = value_slot(c_system_, fold(i) - ns, fold(col) - ns);
     }
-  c_solver_.analyzePattern(c_system_);
+  // c's pattern is the a pattern without the symmetry curve: a's elimination order restricted to
+  // the one-side vertices reduces its fill as well, without an ordering of its own.
+  const Eigen::VectorXi& a_order = a_solver_.elimination_order();
+  if (a_order.size() == num_ab_) {
+    Eigen::VectorXi c_order(num_c_);
+    int next = 0;
+    for (Eigen::Index pos = 0; pos < a_order.size(); ++pos)
+      if (a_order[pos] >= ns) c_order[next++] = a_order[pos] - ns;
+    c_solver_.analyze_with_order(c_system_, c_order);
+  } else {
+    c_solver_.analyzePattern(c_system_);
+  }
   c_pattern_built_ = true;
 }
 
@@ -368,9 +403,12 @@ void SymmetricFiberMeshSolver::rebuild_system() {
     num_kept += coupled_[q];
     covered = covered && (!needed[q] || coupled_[q]);
   }
-  if (!planar_ && (!bc_pattern_built_ || !covered || 2 * num_kept > 3 * num_needed + 8)) {
+  // A new (b, c) pattern is analysed on the second thread, beside the a factorisation.
+  const bool new_bc_pattern =
+      !planar_ && (!bc_pattern_built_ || !covered || 2 * num_kept > 3 * num_needed + 8);
+  if (new_bc_pattern) {
     coupled_ = std::move(needed);
-    build_bc_pattern();
+    factors_reusable_ = false;
   }
   const size_t weighted =
       weight_count_ > 0 ? static_cast<size_t>(weight_count_) : constraints_.size();
@@ -403,8 +441,9 @@ void SymmetricFiberMeshSolver::rebuild_system() {
       ++updates_;
       return;
     }
-    a_solver_.factorize(a_system_);
-    c_solver_.factorize(c_system_);
+    run_concurrently(
+        options_.parallel, [&] { a_solver_.factorize(a_system_); },
+        [&] { c_solver_.factorize(c_system_); });
     failed_ = failed_ || a_solver_.info() != Eigen::Success || c_solver_.info() != Eigen::Success;
     ++factorizations_;
     count_constraints(factored_front_, factored_back_);
@@ -412,44 +451,62 @@ void SymmetricFiberMeshSolver::rebuild_system() {
     factors_reusable_ = !failed_;
     return;
   }
-  double* bv = bc_system_.valuePtr();
-  std::fill(bv, bv + bc_system_.nonZeros(), 0.0);
-  size_t k = 0;
-  for (int col = 0; col < scalar_pattern_.outerSize(); ++col)
-    for (SpMat::InnerIterator it(scalar_pattern_, col); it; ++it, ++k) {
-      const double m = alpha_c_ * ltl_values_[k] + options_.alpha_e * edge_values_[k];
-      av[a_slot_[k]] += m;
-      bv[bb_slot_[k]] += m;
-      if (cc_slot_[k] >= 0) {
-        const double si = topo_.is_front(static_cast<int>(it.row())) ? 1.0 : -1.0;
-        const double sj = topo_.is_front(static_cast<int>(it.col())) ? 1.0 : -1.0;
-        bv[cc_slot_[k]] += si * sj * m;
-      }
-    }
-  for (const auto& pc : constraints_) {
-    const int v = pc.vertex;
-    const int p = fold(v);
-    av[a_diag_[static_cast<size_t>(p)]] += ap;
-    bv[bb_diag_[static_cast<size_t>(p)]] += ap * beta_ * beta_;
-    if (!topo_.is_seam(v)) {
-      const int q = p - ns;
-      const double s = topo_.is_front(v) ? 1.0 : -1.0;
-      bv[cc_diag_[static_cast<size_t>(q)]] += ap * gamma_ * gamma_;
-      if (bc_slot_[static_cast<size_t>(q)] >= 0) {
-        bv[bc_slot_[static_cast<size_t>(q)]] += ap * beta_ * gamma_ * s;
-        bv[cb_slot_[static_cast<size_t>(q)]] += ap * beta_ * gamma_ * s;
-      }
-    }
+  {
+    size_t k = 0;
+    for (int col = 0; col < scalar_pattern_.outerSize(); ++col)
+      for (int q = scalar_pattern_.outerIndexPtr()[col];
+           q < scalar_pattern_.outerIndexPtr()[col + 1]; ++q, ++k)
+        av[a_slot_[k]] += alpha_c_ * ltl_values_[k] + options_.alpha_e * edge_values_[k];
+    for (const auto& pc : constraints_) av[a_diag_[static_cast<size_t>(fold(pc.vertex))]] += ap;
   }
+  auto fill_bc = [&] {
+    if (new_bc_pattern) build_bc_pattern();
+    double* bv = bc_system_.valuePtr();
+    std::fill(bv, bv + bc_system_.nonZeros(), 0.0);
+    size_t k = 0;
+    for (int col = 0; col < scalar_pattern_.outerSize(); ++col)
+      for (SpMat::InnerIterator it(scalar_pattern_, col); it; ++it, ++k) {
+        const double m = alpha_c_ * ltl_values_[k] + options_.alpha_e * edge_values_[k];
+        bv[bb_slot_[k]] += m;
+        if (cc_slot_[k] >= 0) {
+          const double si = topo_.is_front(static_cast<int>(it.row())) ? 1.0 : -1.0;
+          const double sj = topo_.is_front(static_cast<int>(it.col())) ? 1.0 : -1.0;
+          bv[cc_slot_[k]] += si * sj * m;
+        }
+      }
+    for (const auto& pc : constraints_) {
+      const int v = pc.vertex;
+      const int p = fold(v);
+      bv[bb_diag_[static_cast<size_t>(p)]] += ap * beta_ * beta_;
+      if (!topo_.is_seam(v)) {
+        const int q = p - ns;
+        const double s = topo_.is_front(v) ? 1.0 : -1.0;
+        bv[cc_diag_[static_cast<size_t>(q)]] += ap * gamma_ * gamma_;
+        if (bc_slot_[static_cast<size_t>(q)] >= 0) {
+          bv[bc_slot_[static_cast<size_t>(q)]] += ap * beta_ * gamma_ * s;
+          bv[cb_slot_[static_cast<size_t>(q)]] += ap * beta_ * gamma_ * s;
+        }
+      }
+    }
+  };
   system_dirty_ = false;
   // Only the constrained set changed since the factorisation (e.g. landmarks and the midline
   // join the outline's constraints): each added or removed constraint is one rank-one term.
-  if (factors_reusable_ && update_factors()) {
-    ++updates_;
-    return;
+  bool bc_filled = false;
+  if (factors_reusable_) {
+    fill_bc();
+    bc_filled = true;
+    if (update_factors()) {
+      ++updates_;
+      return;
+    }
   }
-  a_solver_.factorize(a_system_);
-  bc_solver_.factorize(bc_system_);
+  run_concurrently(
+      options_.parallel, [&] { a_solver_.factorize(a_system_); },
+      [&] {
+        if (!bc_filled) fill_bc();
+        bc_solver_.factorize(bc_system_);
+      });
   failed_ = failed_ || a_solver_.info() != Eigen::Success || bc_solver_.info() != Eigen::Success;
   ++factorizations_;
   count_constraints(factored_front_, factored_back_);
@@ -487,19 +544,31 @@ bool SymmetricFiberMeshSolver::update_factors() {
   std::stable_partition(terms.begin(), terms.end(), [](const Term& t) { return t.sigma > 0; });
   const int ns = topo_.num_seam;
   const bool coupled = std::abs(gamma_) > 1e-12;
-  std::vector<std::pair<int, double>> ua(1), ubc;
-  for (const Term& t : terms) {
-    const size_t p = static_cast<size_t>(t.p);
-    ua[0] = {a_index_[p], 1.0};
-    ubc.assign(1, {b_index_[p], beta_});
-    if (t.p >= ns && coupled) {
-      if (!coupled_[p - static_cast<size_t>(ns)]) return false;  // would need new fill
-      ubc.emplace_back(c_index_[p - static_cast<size_t>(ns)], gamma_ * t.side);
-    }
-    const double sigma = options_.alpha_p * t.sigma;
-    if (!a_solver_.rank_one_update(ua, sigma)) return false;
-    if (!planar_ && !bc_solver_.rank_one_update(ubc, sigma)) return false;  // planar: b is a
-  }
+  for (const Term& t : terms)  // a coupling outside the pattern would need new fill
+    if (t.p >= ns && coupled && !coupled_[static_cast<size_t>(t.p - ns)]) return false;
+  // The a and (b, c) factors are modified independently, one on each thread.
+  bool a_ok = true, bc_ok = true;
+  run_concurrently(
+      options_.parallel && !planar_,
+      [&] {
+        std::vector<std::pair<int, double>> ua(1);
+        for (const Term& t : terms) {
+          ua[0] = {a_index_[static_cast<size_t>(t.p)], 1.0};
+          if (!(a_ok = a_solver_.rank_one_update(ua, options_.alpha_p * t.sigma))) return;
+        }
+      },
+      [&] {
+        if (planar_) return;  // b is solved with the a factors
+        std::vector<std::pair<int, double>> ubc;
+        for (const Term& t : terms) {
+          const size_t p = static_cast<size_t>(t.p);
+          ubc.assign(1, {b_index_[p], beta_});
+          if (t.p >= ns && coupled)
+            ubc.emplace_back(c_index_[p - static_cast<size_t>(ns)], gamma_ * t.side);
+          if (!(bc_ok = bc_solver_.rank_one_update(ubc, options_.alpha_p * t.sigma))) return;
+        }
+      });
+  if (!a_ok || !bc_ok) return false;
   rank_one_terms_ += static_cast<int>(terms.size());
   factored_front_ = std::move(front);
   factored_back_ = std::move(back);

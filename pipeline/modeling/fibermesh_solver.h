@@ -41,6 +41,8 @@ struct FiberMeshOptions {
       20;  // at most this many extra constraint-residual steps in the last iteration
   // The extra steps stop once every constrained projection is this close to its target (pixels).
   double multiplier_tolerance = 1e-3;
+  // Factorise (and update) the two Eq. 2 systems on two threads; same results either way.
+  bool parallel = true;
 };
 
 // Eigen's simplicial LDL^T factor that can also be modified by rank-one terms in place: the
@@ -53,6 +55,12 @@ class UpdatableLDLT : public Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> 
   // u: (row, value) pairs in the matrix's own numbering. Returns false when a pivot would not be
   // positive; the factor is then unusable until the next factorize().
   bool rank_one_update(const std::vector<std::pair<int, double>>& u, double sigma);
+  // Symbolic analysis of `a` (lower triangle used) with a given elimination order (order[k]: the
+  // unknown eliminated k-th) instead of a fresh AMD ordering: for a matrix whose pattern is, or
+  // lies inside, one already ordered.
+  void analyze_with_order(const Eigen::SparseMatrix<double>& a, const Eigen::VectorXi& order);
+  // The analysed elimination order (empty before an analysis).
+  const Eigen::VectorXi& elimination_order() const { return m_Pinv.indices(); }
 
  private:
   Eigen::VectorXd work_;
@@ -135,8 +143,9 @@ class SymmetricFiberMeshSolver {
   Eigen::MatrixX2i edges_;
   // Eq. 1 on one side and the symmetry curve: c and e are mirror-symmetric, so the system is
   // folded onto seam + one side (I - D^-1 A, graph Laplacian).
-  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> eq1_solver_;
-  Eigen::SparseMatrix<double> shape_laplacian_;    // N x N, E_c
+  UpdatableLDLT eq1_solver_;
+  Eigen::SparseMatrix<double> eq1_matrix_;       // its pattern is the a system's: one AMD ordering
+  Eigen::SparseMatrix<double> shape_laplacian_;  // N x N, E_c
   Eigen::SparseMatrix<double> shape_laplacian_t_;  // its transpose
   Eigen::SparseMatrix<double> edge_laplacian_;     // N x N, D - A (normal matrix of E_e)
   Eigen::SparseMatrix<double> scalar_pattern_;     // union pattern of Lc^T Lc and D - A

@@ -1,6 +1,7 @@
 #include "pipeline/modeling/model_part.h"
 
 #include "pipeline/core/polygon.h"
+#include "pipeline/modeling/concurrent_pair.h"
 
 #include <algorithm>
 #include <cmath>
@@ -184,15 +185,24 @@ bool PartModeler::build(const PartInput& input) {
     return false;
   }
   topology_ = std::make_unique<SymmetricPartMesh>(make_symmetric_mesh(tri));
+  const SymmetricPartMesh& topo = *topology_;
+  const Eigen::Vector2d c = polygon::centroid(outline_ccw_);
+  pivot_ = input.pivot.value_or(Eigen::Vector3d(c.x(), c.y(), 0.0));
   FiberMeshOptions fm = options_.fibermesh;
   fm.thickness = input.thickness;
-  solver_ = std::make_unique<SymmetricFiberMeshSolver>(*topology_, fm);
+  // Base shape: symmetry plane z = pivot.z, the outline as symmetry curve. Its inflation and the
+  // solver's set-up (Eq. 1 factorisation) need only the topology: one on each thread.
+  InflationOptions inflation = options_.inflation;
+  inflation.height_scale *=
+      thickness_depth_scale(input.thickness, options_.thickness_depth_exponent);
+  Eigen::MatrixX3d V;
+  run_concurrently(
+      fm.parallel, [&] { solver_ = std::make_unique<SymmetricFiberMeshSolver>(topo, fm); },
+      [&] { V = initial_inflation(topo, pivot_.z(), inflation); });
   if (solver_->failed()) {
     error_ = "could not factorise the part's Laplacian";
     return false;
   }
-  const Eigen::Vector2d c = polygon::centroid(outline_ccw_);
-  pivot_ = input.pivot.value_or(Eigen::Vector3d(c.x(), c.y(), 0.0));
 
   double perimeter = 0;
   for (size_t i = 0; i < outline_ccw_.size(); ++i)
@@ -201,12 +211,6 @@ bool PartModeler::build(const PartInput& input) {
       std::max(8, static_cast<int>(std::lround(options_.sample_ratio * topology_->num_seam)));
   samples_ = resample_closed_polygon(outline_ccw_, perimeter / count);
 
-  // Base shape: symmetry plane z = pivot.z, the outline as symmetry curve.
-  const SymmetricPartMesh& topo = *topology_;
-  InflationOptions inflation = options_.inflation;
-  inflation.height_scale *=
-      thickness_depth_scale(input.thickness, options_.thickness_depth_exponent);
-  const Eigen::MatrixX3d V = initial_inflation(topo, pivot_.z(), inflation);
   Plane base_plane;
   base_plane.offset = -pivot_.z();
   solver_->set_plane(base_plane);

@@ -53,16 +53,27 @@ std::vector<int> silhouette_vertices(const TriMesh& mesh) {
   struct HalfEdge {
     int lo, hi, face;
   };
-  std::vector<HalfEdge> half;
-  half.reserve(static_cast<size_t>(mesh.F.rows()) * 3);
+  // Bucketed by the lower vertex (counting sort), then each small bucket sorted: the order of
+  // one full sort, in linear time (the full sort was half of the matching's cost).
+  const size_t nv = static_cast<size_t>(mesh.V.rows());
+  std::vector<int> start(nv + 1, 0);
+  for (Eigen::Index f = 0; f < mesh.F.rows(); ++f)
+    for (int k = 0; k < 3; ++k)
+      ++start[static_cast<size_t>(std::min(mesh.F(f, k), mesh.F(f, (k + 1) % 3))) + 1];
+  for (size_t v = 0; v < nv; ++v) start[v + 1] += start[v];
+  std::vector<HalfEdge> half(static_cast<size_t>(mesh.F.rows()) * 3);
+  std::vector<int> fill(start.begin(), start.end() - 1);
   for (Eigen::Index f = 0; f < mesh.F.rows(); ++f)
     for (int k = 0; k < 3; ++k) {
       const int a = mesh.F(f, k), b = mesh.F(f, (k + 1) % 3);
-      half.push_back({std::min(a, b), std::max(a, b), static_cast<int>(f)});
+      half[static_cast<size_t>(fill[static_cast<size_t>(std::min(a, b))]++)] = {
+          std::min(a, b), std::max(a, b), static_cast<int>(f)};
     }
-  std::sort(half.begin(), half.end(), [](const HalfEdge& x, const HalfEdge& y) {
-    return x.lo != y.lo ? x.lo < y.lo : (x.hi != y.hi ? x.hi < y.hi : x.face < y.face);
-  });
+  for (size_t v = 0; v < nv; ++v)
+    std::sort(half.begin() + start[v], half.begin() + start[v + 1],
+              [](const HalfEdge& x, const HalfEdge& y) {
+                return x.hi != y.hi ? x.hi < y.hi : x.face < y.face;
+              });
   std::vector<char> on(static_cast<size_t>(mesh.V.rows()), 0);
   for (size_t i = 0; i < half.size();) {
     size_t j = i + 1;
