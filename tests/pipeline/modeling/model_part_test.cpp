@@ -1,10 +1,12 @@
 #include "pipeline/modeling/model_part.h"
 #include "pipeline/mesh/mesh_checks.h"
+#include "pipeline/modeling/concurrent_pair.h"
 #include "tests/pipeline/modeling/ground_truth.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <stdexcept>
 
 namespace cs {
 namespace {
@@ -128,6 +130,33 @@ TEST_F(ObliqueSpheroid, MovingTargetsReusesTheFactorisationAndRotatingRefactoris
   // the factors as rank-one terms.
   EXPECT_EQ(modeler.factorization_count(), before + 1);
   EXPECT_LT(max_mirror_error(modeler.model(), modeler.topology()), 1e-3);
+}
+
+// The second thread (inflation beside the solver's set-up, the two factorisations side by side)
+// changes when work is done, not what is computed: one thread gives the same shape bit for bit.
+TEST_F(ObliqueSpheroid, OneThreadGivesTheSameShape) {
+  ModelPartOptions one_thread;
+  one_thread.fibermesh.parallel = false;
+  PartModeler serial(one_thread);
+  ASSERT_TRUE(serial.build(input)) << serial.error();
+  ASSERT_EQ(serial.model().mesh.V.rows(), modeler.model().mesh.V.rows());
+  EXPECT_EQ((serial.model().mesh.V - modeler.model().mesh.V).cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_EQ(serial.factorization_count(), modeler.factorization_count());
+}
+
+TEST(RunConcurrently, RunsBothAndRethrowsEitherException) {
+  for (bool parallel : {false, true}) {
+    int first = 0, second = 0;
+    run_concurrently(
+        parallel, [&] { first = 1; }, [&] { second = 2; });
+    EXPECT_EQ(first + second, 3);
+    EXPECT_THROW(run_concurrently(
+                     parallel, [] {}, [] { throw std::runtime_error("second"); }),
+                 std::runtime_error);
+    EXPECT_THROW(run_concurrently(
+                     parallel, [] { throw std::runtime_error("first"); }, [] {}),
+                 std::runtime_error);
+  }
 }
 
 TEST(ModelPart, CircleAtAngleZeroHasANearRoundCrossSection) {
