@@ -36,11 +36,11 @@ void BM_BuildPartFromScratch(benchmark::State& state) {
   state.counters["vertices"] = static_cast<double>(vertices);
 }
 
-// The same build on one thread (FiberMeshOptions::parallel off): what a fully loaded machine
+// The same build on one thread (Concurrency::kSerial): what a fully loaded machine
 // gives, and the work the second thread takes off the critical path.
 void BM_BuildPartFromScratchOneThread(benchmark::State& state) {
   cs::ModelPartOptions o = options_for(static_cast<int>(state.range(0)));
-  o.fibermesh.parallel = false;
+  o.fibermesh.concurrency = cs::Concurrency::kSerial;
   for (auto _ : state) {
     PartModeler m(o);
     if (!m.build(input())) state.SkipWithError(m.error().c_str());

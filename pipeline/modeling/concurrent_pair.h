@@ -5,9 +5,10 @@
 // A worker only pays off on an idle core: on a loaded machine it is preempted mid-way and the
 // caller waits for its next time slice (a 2,000-vertex build took 80-100 ms instead of 56-76 ms
 // serially at load 5 on 2 cores). So the worker is started only when fewer threads are runnable
-// than there are cores at that moment (/proc/loadavg); otherwise, with `parallel` false, or when
-// no thread can be started, both run here one after the other. The two pieces share no mutable
-// state, so the results are the same either way. An exception from either is rethrown here.
+// than there are cores at that moment (/proc/loadavg; Concurrency::kAlways skips the check);
+// otherwise, with Concurrency::kSerial, or when no thread can be started, both run here one after
+// the other. The two pieces share no mutable state, so the results are the same either way. An
+// exception from either is rethrown here.
 #pragma once
 
 #include <atomic>
@@ -17,6 +18,12 @@
 #include <thread>
 
 namespace cs {
+
+enum class Concurrency {
+  kSerial,        // both on the calling thread
+  kWhenCoreIdle,  // a worker thread when a core is idle at that moment
+  kAlways,        // a worker thread whenever one can be started
+};
 
 // Whether a core is idle now: the kernel's count of runnable threads (ours included) is below
 // the core count. True where /proc/loadavg cannot be read.
@@ -33,8 +40,9 @@ inline bool idle_core_available() {
 }
 
 template <typename First, typename Second>
-void run_concurrently(bool parallel, First&& first, Second&& second) {
-  if (!parallel || !idle_core_available()) {
+void run_concurrently(Concurrency mode, First&& first, Second&& second) {
+  if (mode == Concurrency::kSerial ||
+      (mode == Concurrency::kWhenCoreIdle && !idle_core_available())) {
     first();
     second();
     return;

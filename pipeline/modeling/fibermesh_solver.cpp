@@ -442,7 +442,7 @@ void SymmetricFiberMeshSolver::rebuild_system() {
       return;
     }
     run_concurrently(
-        options_.parallel, [&] { a_solver_.factorize(a_system_); },
+        options_.concurrency, [&] { a_solver_.factorize(a_system_); },
         [&] { c_solver_.factorize(c_system_); });
     failed_ = failed_ || a_solver_.info() != Eigen::Success || c_solver_.info() != Eigen::Success;
     ++factorizations_;
@@ -501,12 +501,15 @@ void SymmetricFiberMeshSolver::rebuild_system() {
       return;
     }
   }
+  // The worker takes the smaller a system: preempted on a busy machine, it still tends to be
+  // done before the (b, c) system here is.
   run_concurrently(
-      options_.parallel, [&] { a_solver_.factorize(a_system_); },
+      options_.concurrency,
       [&] {
         if (!bc_filled) fill_bc();
         bc_solver_.factorize(bc_system_);
-      });
+      },
+      [&] { a_solver_.factorize(a_system_); });
   failed_ = failed_ || a_solver_.info() != Eigen::Success || bc_solver_.info() != Eigen::Success;
   ++factorizations_;
   count_constraints(factored_front_, factored_back_);
@@ -546,17 +549,11 @@ bool SymmetricFiberMeshSolver::update_factors() {
   const bool coupled = std::abs(gamma_) > 1e-12;
   for (const Term& t : terms)  // a coupling outside the pattern would need new fill
     if (t.p >= ns && coupled && !coupled_[static_cast<size_t>(t.p - ns)]) return false;
-  // The a and (b, c) factors are modified independently, one on each thread.
+  // The a and (b, c) factors are modified independently, one on each thread (the worker takes
+  // the smaller a factor).
   bool a_ok = true, bc_ok = true;
   run_concurrently(
-      options_.parallel && !planar_,
-      [&] {
-        std::vector<std::pair<int, double>> ua(1);
-        for (const Term& t : terms) {
-          ua[0] = {a_index_[static_cast<size_t>(t.p)], 1.0};
-          if (!(a_ok = a_solver_.rank_one_update(ua, options_.alpha_p * t.sigma))) return;
-        }
-      },
+      planar_ ? Concurrency::kSerial : options_.concurrency,
       [&] {
         if (planar_) return;  // b is solved with the a factors
         std::vector<std::pair<int, double>> ubc;
@@ -566,6 +563,13 @@ bool SymmetricFiberMeshSolver::update_factors() {
           if (t.p >= ns && coupled)
             ubc.emplace_back(c_index_[p - static_cast<size_t>(ns)], gamma_ * t.side);
           if (!(bc_ok = bc_solver_.rank_one_update(ubc, options_.alpha_p * t.sigma))) return;
+        }
+      },
+      [&] {
+        std::vector<std::pair<int, double>> ua(1);
+        for (const Term& t : terms) {
+          ua[0] = {a_index_[static_cast<size_t>(t.p)], 1.0};
+          if (!(a_ok = a_solver_.rank_one_update(ua, options_.alpha_p * t.sigma))) return;
         }
       });
   if (!a_ok || !bc_ok) return false;

@@ -21,6 +21,7 @@
 #pragma once
 
 #include "pipeline/core/plane.h"
+#include "pipeline/modeling/concurrent_pair.h"
 #include "pipeline/modeling/symmetric_mesh.h"
 
 #include <Eigen/OrderingMethods>
@@ -41,8 +42,9 @@ struct FiberMeshOptions {
       20;  // at most this many extra constraint-residual steps in the last iteration
   // The extra steps stop once every constrained projection is this close to its target (pixels).
   double multiplier_tolerance = 1e-3;
-  // Factorise (and update) the two Eq. 2 systems on two threads; same results either way.
-  bool parallel = true;
+  // Factorise (and update) the two Eq. 2 systems on two threads (and, in PartModeler, inflate the
+  // base shape beside the solver's set-up); the results are the same either way.
+  Concurrency concurrency = Concurrency::kWhenCoreIdle;
 };
 
 // Eigen's simplicial LDL^T factor that can also be modified by rank-one terms in place: the

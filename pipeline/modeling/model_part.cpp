@@ -197,7 +197,7 @@ bool PartModeler::build(const PartInput& input) {
       thickness_depth_scale(input.thickness, options_.thickness_depth_exponent);
   Eigen::MatrixX3d V;
   run_concurrently(
-      fm.parallel, [&] { solver_ = std::make_unique<SymmetricFiberMeshSolver>(topo, fm); },
+      fm.concurrency, [&] { solver_ = std::make_unique<SymmetricFiberMeshSolver>(topo, fm); },
       [&] { V = initial_inflation(topo, pivot_.z(), inflation); });
   if (solver_->failed()) {
     error_ = "could not factorise the part's Laplacian";

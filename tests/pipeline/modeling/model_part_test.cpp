@@ -135,17 +135,26 @@ TEST_F(ObliqueSpheroid, MovingTargetsReusesTheFactorisationAndRotatingRefactoris
 // The second thread (inflation beside the solver's set-up, the two factorisations side by side)
 // changes when work is done, not what is computed: one thread gives the same shape bit for bit.
 TEST_F(ObliqueSpheroid, OneThreadGivesTheSameShape) {
-  ModelPartOptions one_thread;
-  one_thread.fibermesh.parallel = false;
-  PartModeler serial(one_thread);
+  ModelPartOptions one_thread, two_threads;
+  one_thread.fibermesh.concurrency = Concurrency::kSerial;
+  two_threads.fibermesh.concurrency = Concurrency::kAlways;  // whatever the machine's load
+  PartModeler serial(one_thread), parallel(two_threads);
   ASSERT_TRUE(serial.build(input)) << serial.error();
-  ASSERT_EQ(serial.model().mesh.V.rows(), modeler.model().mesh.V.rows());
-  EXPECT_EQ((serial.model().mesh.V - modeler.model().mesh.V).cwiseAbs().maxCoeff(), 0.0);
-  EXPECT_EQ(serial.factorization_count(), modeler.factorization_count());
+  ASSERT_TRUE(parallel.build(input)) << parallel.error();
+  ASSERT_EQ(serial.model().mesh.V.rows(), parallel.model().mesh.V.rows());
+  EXPECT_EQ((serial.model().mesh.V - parallel.model().mesh.V).cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_EQ(serial.factorization_count(), parallel.factorization_count());
+  EXPECT_EQ(serial.update_count(), parallel.update_count());
+  // Rotating (a factorisation of both systems, then rank-one updates of both) as well.
+  SymmetryOrientation o = input.orientation;
+  o.angle_rad += 5 * M_PI / 180;
+  ASSERT_TRUE(serial.set_orientation(o));
+  ASSERT_TRUE(parallel.set_orientation(o));
+  EXPECT_EQ((serial.model().mesh.V - parallel.model().mesh.V).cwiseAbs().maxCoeff(), 0.0);
 }
 
 TEST(RunConcurrently, RunsBothAndRethrowsEitherException) {
-  for (bool parallel : {false, true}) {
+  for (Concurrency parallel : {Concurrency::kSerial, Concurrency::kAlways}) {
     int first = 0, second = 0;
     run_concurrently(
         parallel, [&] { first = 1; }, [&] { second = 2; });
