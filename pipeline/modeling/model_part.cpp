@@ -1,6 +1,7 @@
 #include "pipeline/modeling/model_part.h"
 
 #include "pipeline/core/polygon.h"
+#include "pipeline/modeling/concurrent_pair.h"
 
 #include <algorithm>
 #include <cmath>
@@ -49,6 +50,7 @@ std::vector<ProjectionConstraint> seam_constraints(const SymmetricPartMesh& topo
 Eigen::MatrixX3d initial_inflation(const SymmetricPartMesh& topo, double plane_z,
                                    const InflationOptions& options) {
   const int ns = topo.num_seam, n = ns + topo.num_side;
+  const double height_scale = options.height_scale > 0 ? options.height_scale : 1.0;
   Eigen::VectorXd d = Eigen::VectorXd::Zero(n);
   for (int i = ns; i < n; ++i) {
     const Eigen::Vector2d p = topo.domain.row(i);
@@ -77,7 +79,7 @@ Eigen::MatrixX3d initial_inflation(const SymmetricPartMesh& topo, double plane_z
         owner[static_cast<size_t>(i)] = j;
       }
     }
-    V(i, 2) = plane_z + std::sqrt(best2);
+    V(i, 2) = plane_z + height_scale * std::sqrt(best2);
   }
 
   // Tangential relaxation on the union of balls: the lifted planar triangulation is stretched
@@ -111,6 +113,8 @@ Eigen::MatrixX3d initial_inflation(const SymmetricPartMesh& topo, double plane_z
       for (int k = 0; k < count; ++k) q += P[static_cast<size_t>(nb[k])];
       Eigen::Vector3d& pi = P[static_cast<size_t>(i)];
       q = pi + options.over_relaxation * (q / count - pi);
+      // The balls live in the unscaled frame: the surface is their envelope stretched in Z.
+      if (height_scale != 1.0) q.z() = plane_z + (q.z() - plane_z) / height_scale;
       // The ball that contains q most deeply, among the owners of the vertex and its neighbours
       // (a ball already considered cannot win again: ties keep the first).
       int best_ball = owner[static_cast<size_t>(i)];
@@ -137,6 +141,7 @@ Eigen::MatrixX3d initial_inflation(const SymmetricPartMesh& topo, double plane_z
       const double len = r.norm();
       if (len <= 0) continue;
       pi = c + d[best_ball] * r / len;
+      if (height_scale != 1.0) pi.z() = plane_z + height_scale * (pi.z() - plane_z);
       owner[static_cast<size_t>(i)] = best_ball;
     }
   }
@@ -148,6 +153,10 @@ Eigen::MatrixX3d initial_inflation(const SymmetricPartMesh& topo, double plane_z
     full.row(v + topo.num_side) << V(v, 0), V(v, 1), 2 * plane_z - V(v, 2);
   }
   return full;
+}
+
+double thickness_depth_scale(double k, double exponent) {
+  return k > 0 && std::isfinite(k) ? std::pow(k, exponent) : 1.0;
 }
 
 PartModeler::PartModeler(const ModelPartOptions& options) : options_(options) {}
@@ -176,15 +185,24 @@ bool PartModeler::build(const PartInput& input) {
     return false;
   }
   topology_ = std::make_unique<SymmetricPartMesh>(make_symmetric_mesh(tri));
+  const SymmetricPartMesh& topo = *topology_;
+  const Eigen::Vector2d c = polygon::centroid(outline_ccw_);
+  pivot_ = input.pivot.value_or(Eigen::Vector3d(c.x(), c.y(), 0.0));
   FiberMeshOptions fm = options_.fibermesh;
   fm.thickness = input.thickness;
-  solver_ = std::make_unique<SymmetricFiberMeshSolver>(*topology_, fm);
+  // Base shape: symmetry plane z = pivot.z, the outline as symmetry curve. Its inflation and the
+  // solver's set-up (Eq. 1 factorisation) need only the topology: one on each thread.
+  InflationOptions inflation = options_.inflation;
+  inflation.height_scale *=
+      thickness_depth_scale(input.thickness, options_.thickness_depth_exponent);
+  Eigen::MatrixX3d V;
+  run_concurrently(
+      fm.concurrency, [&] { solver_ = std::make_unique<SymmetricFiberMeshSolver>(topo, fm); },
+      [&] { V = initial_inflation(topo, pivot_.z(), inflation); });
   if (solver_->failed()) {
     error_ = "could not factorise the part's Laplacian";
     return false;
   }
-  const Eigen::Vector2d c = polygon::centroid(outline_ccw_);
-  pivot_ = input.pivot.value_or(Eigen::Vector3d(c.x(), c.y(), 0.0));
 
   double perimeter = 0;
   for (size_t i = 0; i < outline_ccw_.size(); ++i)
@@ -193,9 +211,6 @@ bool PartModeler::build(const PartInput& input) {
       std::max(8, static_cast<int>(std::lround(options_.sample_ratio * topology_->num_seam)));
   samples_ = resample_closed_polygon(outline_ccw_, perimeter / count);
 
-  // Base shape: symmetry plane z = pivot.z, the outline as symmetry curve.
-  const SymmetricPartMesh& topo = *topology_;
-  const Eigen::MatrixX3d V = initial_inflation(topo, pivot_.z(), options_.inflation);
   Plane base_plane;
   base_plane.offset = -pivot_.z();
   solver_->set_plane(base_plane);
