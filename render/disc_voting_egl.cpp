@@ -8,7 +8,6 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
-#include <map>
 #include <unordered_map>
 #include <vector>
 
@@ -16,34 +15,20 @@ namespace cs::render {
 
 namespace {
 
-// Pass 1: one instance per vote; its source disc's triangles, GPC turned by -alpha, land in the
-// vote's tile. Corners come from a texture (x, y = GPC, z, w = atlas texel coordinates).
+// Pass 1: the triangles of new tiles' source discs, corners already in tile-image pixels
+// (GPC / h - origin + tile), with the atlas texel coordinates as attribute.
 constexpr const char* kIntermediateVertex = R"(#version 300 es
 precision highp float;
-precision highp int;
-uniform highp sampler2D u_geometry;
-uniform int u_geometry_width;
-uniform float u_origin;
-uniform float u_h;
 uniform vec2 u_target_size;
-layout(location = 0) in ivec2 a_triangles;  // first corner, triangle count
-layout(location = 1) in vec2 a_rotation;    // cos(alpha), sin(alpha)
-layout(location = 2) in vec2 a_tile;        // tile's first pixel
+layout(location = 0) in vec2 a_pixel;  // tile-image pixel coordinates
+layout(location = 1) in vec2 a_atlas;  // atlas texel coordinates
+layout(location = 2) in vec2 a_tile;   // the tile's first pixel
 out vec2 v_atlas;
 flat out vec2 v_tile;
 void main() {
   v_tile = a_tile;
-  v_atlas = vec2(0.0);
-  if (gl_VertexID / 3 >= a_triangles.y) {  // past this disc's triangles: clipped away
-    gl_Position = vec4(2.0, 2.0, 2.0, 1.0);
-    return;
-  }
-  int i = a_triangles.x + gl_VertexID;
-  vec4 g = texelFetch(u_geometry, ivec2(i % u_geometry_width, i / u_geometry_width), 0);
-  float c = a_rotation.x, s = a_rotation.y;
-  vec2 turned = (vec2(c * g.x + s * g.y, -s * g.x + c * g.y) - vec2(u_origin)) / u_h;
-  gl_Position = vec4((a_tile + turned) / u_target_size * 2.0 - 1.0, 0.0, 1.0);
-  v_atlas = g.zw;
+  v_atlas = a_atlas;
+  gl_Position = vec4(a_pixel / u_target_size * 2.0 - 1.0, 0.0, 1.0);
 }
 )";
 
@@ -82,42 +67,34 @@ void main() {
 }
 )";
 
-// Pass 2: one instance per vote; its target disc's target faces in roi texels, with the GPC as
-// attribute and the per-face affine derivative of the GPC along +x/+y texels (the gradient taps).
+// Before pass 1: one quad per new tile, zeroing it (the tile image is never cleared whole).
+constexpr const char* kZeroFragment = R"(#version 300 es
+precision highp float;
+layout(location = 0) out vec4 o_colour;
+void main() { o_colour = vec4(0.0); }
+)";
+
+// Pass 2: the target discs' target faces in roi texels, GPC as attribute, turned by the vote's
+// alpha (per vote: tile position and rotation, fetched by vote index = slot + offset).
 constexpr const char* kAccumulateVertex = R"(#version 300 es
 precision highp float;
 precision highp int;
-uniform highp sampler2D u_geometry;
-uniform int u_geometry_width;
+uniform highp sampler2D u_votes;  // per vote: tile x, tile y, cos(alpha), sin(alpha)
+uniform int u_votes_width;
+uniform int u_vote_offset;
 uniform vec2 u_target_size;
-layout(location = 0) in ivec2 a_triangles;
-layout(location = 2) in vec2 a_tile;
+layout(location = 0) in vec2 a_texel;  // roi texel coordinates
+layout(location = 1) in vec2 a_local;  // the target disc's GPC
+layout(location = 2) in int a_slot;    // the target disc's slot in the geometry
 out vec2 v_local;
-flat out vec2 v_dx;
-flat out vec2 v_dy;
 flat out vec2 v_tile;
-vec4 corner(int i) {
-  return texelFetch(u_geometry, ivec2(i % u_geometry_width, i / u_geometry_width), 0);
-}
 void main() {
-  v_tile = a_tile;
-  v_local = vec2(0.0);
-  v_dx = vec2(0.0);
-  v_dy = vec2(0.0);
-  gl_Position = vec4(2.0, 2.0, 2.0, 1.0);
-  int tri = gl_VertexID / 3;
-  if (tri >= a_triangles.y) return;
-  int first = a_triangles.x + 3 * tri;
-  vec4 c0 = corner(first), c1 = corner(first + 1), c2 = corner(first + 2);
-  vec2 t0 = c0.zw, t1 = c1.zw, t2 = c2.zw;
-  float det = (t1.x - t0.x) * (t2.y - t0.y) - (t2.x - t0.x) * (t1.y - t0.y);
-  if (abs(det) < 1e-12) return;
-  vec2 x0 = c0.xy, x1 = c1.xy, x2 = c2.xy;
-  v_dx = ((x1 - x0) * (t2.y - t0.y) - (x2 - x0) * (t1.y - t0.y)) / det;
-  v_dy = ((x2 - x0) * (t1.x - t0.x) - (x1 - x0) * (t2.x - t0.x)) / det;
-  vec4 me = corner(first + gl_VertexID % 3);
-  v_local = me.xy;
-  gl_Position = vec4(me.zw / u_target_size * 2.0 - 1.0, 0.0, 1.0);
+  int i = a_slot + u_vote_offset;
+  vec4 vote = texelFetch(u_votes, ivec2(i % u_votes_width, i / u_votes_width), 0);
+  v_tile = vote.xy;
+  float c = vote.z, s = vote.w;
+  v_local = vec2(c * a_local.x - s * a_local.y, s * a_local.x + c * a_local.y);
+  gl_Position = vec4(a_texel / u_target_size * 2.0 - 1.0, 0.0, 1.0);
 }
 )";
 
@@ -127,11 +104,9 @@ precision highp int;
 uniform highp sampler2D u_tiles;  // pass 1's output: (premultiplied L*a*b*, weight)
 uniform float u_origin;
 uniform float u_h;
-uniform float u_radius;
+uniform float u_radius2;
 uniform int u_tile_size;
 in vec2 v_local;
-flat in vec2 v_dx;
-flat in vec2 v_dy;
 flat in vec2 v_tile;
 layout(location = 0) out vec4 o_colour;  // (w * colour, w)
 layout(location = 1) out vec4 o_grad_x;  // w * grad_x
@@ -150,11 +125,14 @@ vec4 sample_tile(vec2 local) {
          t.x * t.y * d;
 }
 void main() {
-  if (length(v_local) > u_radius) discard;
+  // The GPC is affine on each face in texel space: its screen derivatives are the +x/+y texel
+  // taps (window y = roi row). Taken before any discard.
+  vec2 dx = dFdx(v_local), dy = dFdy(v_local);
+  if (dot(v_local, v_local) > u_radius2) discard;
   vec4 s = sample_tile(v_local);
   if (s.w < 1e-6) discard;
-  vec4 sx = sample_tile(v_local + v_dx);
-  vec4 sy = sample_tile(v_local + v_dy);
+  vec4 sx = sample_tile(v_local + dx);
+  vec4 sy = sample_tile(v_local + dy);
   vec3 colour = s.rgb / s.w;
   vec3 gx = sx.w > 1e-6 ? sx.rgb / sx.w - colour : vec3(0.0);
   vec3 gy = sy.w > 1e-6 ? sy.rgb / sy.w - colour : vec3(0.0);
@@ -164,21 +142,27 @@ void main() {
 }
 )";
 
-// Pass 1's instances: one intermediate image (tile) each.
-struct TileInstance {
-  std::int32_t source_first = 0, source_count = 0;  // corners in the source texture
-  float cos_alpha = 1, sin_alpha = 0;
-  float tile_x = 0, tile_y = 0;
+// Pass 1's vertices: one per (source disc vertex, uv corner) of a new tile.
+struct TileVertex {
+  float pixel[2];
+  float atlas[2];
+  float tile[2];
 };
-// Pass 2's instances: one vote each, reading its tile.
-struct VoteInstance {
-  std::int32_t target_first = 0, target_count = 0;  // corners in the target texture
-  float tile_x = 0, tile_y = 0;
+// Pass 2's vertices: one per (target disc vertex, uv corner), for the scale.
+struct TargetVertex {
+  float texel[2];
+  float local[2];
+  std::int32_t slot;
 };
-// A run of votes whose tiles fit one tile image.
-struct Batch {
-  size_t tiles_begin = 0, tiles_end = 0, votes_begin = 0, votes_end = 0;
-  int max_source = 0, max_target = 0;  // triangles per instance, the longest
+// A target disc's faces in the pass-2 index buffer.
+struct TargetRange {
+  int slot = 0;
+  std::uint32_t first = 0, count = 0;  // indices
+};
+// A run of votes whose tiles are resident together: its new tiles are drawn, then its votes.
+struct Round {
+  size_t votes_begin = 0, votes_end = 0;
+  std::vector<std::pair<const GeodesicDisc*, int>> new_tiles;  // source disc, slot
 };
 
 // Distance from the origin to the triangle a, b, c (0 when it holds the origin).
@@ -198,7 +182,7 @@ float distance_to_origin(const Eigen::Vector2f& a, const Eigen::Vector2f& b,
   return std::min({segment(a, b), segment(b, c), segment(c, a)});
 }
 
-constexpr int kGeometryWidth = 1024;  // texels per row of the corner textures
+constexpr int kVotesWidth = 1024;  // texels per row of the per-vote texture
 
 Eigen::Vector2f texel_of(const TexturedMesh& mesh, int uv_row, int width, int height) {
   return {static_cast<float>(mesh.uv(uv_row, 0) * width),
@@ -218,42 +202,102 @@ void define_float_texture(GLuint texture, GLenum internal_format, GLenum format,
                GL_FLOAT, data);
 }
 
-// Corners (x, y, z, w) padded to whole rows of kGeometryWidth.
-void upload_corners(GLuint texture, std::vector<float>& corners) {
-  const size_t count = std::max<size_t>(corners.size() / 4, 1);
-  const size_t rows = (count + kGeometryWidth - 1) / kGeometryWidth;
-  corners.resize(rows * kGeometryWidth * 4, 0.0f);
-  define_float_texture(texture, GL_RGBA32F, GL_RGBA, kGeometryWidth, static_cast<int>(rows),
-                       corners.data());
-}
+// Index of the vertex for corner (disc vertex v, uv row) of one disc: each disc vertex keeps the
+// vertex of its first uv row; a corner across a uv seam gets a vertex of its own.
+class CornerVertices {
+ public:
+  void reset(size_t disc_vertices) { first_.assign(disc_vertices, {-1, 0}); }
+  // Returns the index, or -1 (with `index` the next free one to create) when it is new.
+  template <typename Make>
+  std::uint32_t find_or_add(int v, int uv_row, std::uint32_t next, Make&& make) {
+    auto& [row, index] = first_[static_cast<size_t>(v)];
+    if (row == uv_row) return index;
+    make();
+    if (row < 0) {
+      row = uv_row;
+      index = next;
+    }
+    return next;
+  }
+
+ private:
+  std::vector<std::pair<int, std::uint32_t>> first_;
+};
 
 GLint uniform(GLuint program, const char* name) { return glGetUniformLocation(program, name); }
+
+const void* byte_offset(size_t bytes) {
+  return reinterpret_cast<const void*>(static_cast<std::uintptr_t>(bytes));
+}
 
 }  // namespace
 
 struct EglDiscVoter::State {
   std::unique_ptr<EglContext> context;
   EglDiscVoterOptions options;
-  GlProgram intermediate, accumulate;
-  GlVertexArray vao;
-  GlBuffer tile_instances, vote_instances;
-  GlTexture lab, source_corners, target_corners, tiles;
+  GlProgram intermediate, zero, accumulate;
+  GlVertexArray tile_vao, target_vao;
+  GlBuffer tile_vertices, tile_indices, target_vertices, target_indices;
+  GlTexture lab, tiles, vote_data;
   GlTexture sums[3];
-  GlFramebuffer tile_fbo, sum_fbo;
+  GlFramebuffer tile_fbo, sum_fbo, copy_fbo;
   int draw_calls = 0;
+  size_t last_new_tiles = 0;
+
+  // What the kept data was derived for (VotingProblem::cache_key and the problem's constants).
+  struct Key {
+    std::uint64_t cache_key = 0;
+    const TexturedMesh* mesh = nullptr;
+    const std::vector<std::uint8_t>* target_faces = nullptr;
+    cv::Rect roi;
+    cv::Size atlas;
+    float sigma = 0, texels_per_unit = 0, radius = 0;
+    int tile = 0;
+    bool operator==(const Key&) const = default;
+  } key;
+  bool lab_uploaded = false;
+  // Intermediate images kept in the tile image: slot per source disc (slot s at tile
+  // (s % tiles_x, s / tiles_x)).
+  std::unordered_map<const GeodesicDisc*, int> tile_slot;
+  std::vector<const GeodesicDisc*> slot_owner;  // per slot
+  std::vector<std::uint64_t> slot_used;         // per slot: the last vote that read it
+  std::uint64_t vote_serial = 0;
+  size_t clock_hand = 0;      // where the search for a slot to recycle goes on
+  int tile_layout = 0;        // tile side the slots are laid out for
+  int tile_image_height = 0;  // allocated rows (side_limit wide), kept across keys
+  // Pass 2's geometry: every target disc seen under the key, uploaded when it grows.
+  std::unordered_map<const GeodesicDisc*, TargetRange> target_range;
+  std::vector<TargetVertex> target_vertex_data;
+  std::vector<std::uint32_t> target_index_data;
+  bool target_uploaded = false;
+  cv::Size sums_size;
+
+  void drop_tiles() {
+    tile_slot.clear();
+    slot_owner.clear();
+    slot_used.clear();
+    clock_hand = 0;
+  }
+
+  void reset(const Key& k) {
+    key = k;
+    lab_uploaded = false;
+    drop_tiles();
+    target_range.clear();
+    target_vertex_data.clear();
+    target_index_data.clear();
+    target_uploaded = false;
+  }
 
   ~State() {
     // Names are deleted in this context; without it current they go with the context.
     if (context && context->make_current()) return;
-    for (GlProgram* p : {&intermediate, &accumulate}) p->release();
-    vao.release();
-    tile_instances.release();
-    vote_instances.release();
-    for (GlTexture* t :
-         {&lab, &source_corners, &target_corners, &tiles, &sums[0], &sums[1], &sums[2]})
-      t->release();
-    tile_fbo.release();
-    sum_fbo.release();
+    for (GlProgram* p : {&intermediate, &zero, &accumulate}) p->release();
+    for (GlVertexArray* v : {&tile_vao, &target_vao}) v->release();
+    for (GlBuffer* b : {&tile_vertices, &tile_indices, &target_vertices, &target_indices})
+      b->release();
+    for (GlTexture* t : {&lab, &tiles, &vote_data, &sums[0], &sums[1], &sums[2]}) t->release();
+    for (GlFramebuffer* f : {&tile_fbo, &sum_fbo, &copy_fbo}) f->release();
   }
 };
 
@@ -264,6 +308,8 @@ EglDiscVoter::~EglDiscVoter() = default;
 const EglContext& EglDiscVoter::context() const { return *state_->context; }
 
 int EglDiscVoter::last_draw_calls() const { return state_->draw_calls; }
+
+size_t EglDiscVoter::last_new_tiles() const { return state_->last_new_tiles; }
 
 std::unique_ptr<EglDiscVoter> EglDiscVoter::create(std::string& error,
                                                    const EglDiscVoterOptions& options) {
@@ -284,23 +330,53 @@ std::unique_ptr<EglDiscVoter> EglDiscVoter::create(std::string& error,
   state->options = options;
   state->context = std::move(*context);
   auto intermediate = link_program(kIntermediateVertex, kIntermediateFragment);
+  auto zero = link_program(kIntermediateVertex, kZeroFragment);
   auto accumulate = link_program(kAccumulateVertex, kAccumulateFragment);
-  if (!intermediate || !accumulate) {
-    error = "egl voting: " + (intermediate ? accumulate.error() : intermediate.error());
+  if (!intermediate || !zero || !accumulate) {
+    error = "egl voting: " + (!intermediate ? intermediate.error()
+                              : !zero       ? zero.error()
+                                            : accumulate.error());
     return nullptr;
   }
   state->intermediate = std::move(*intermediate);
+  state->zero = std::move(*zero);
   state->accumulate = std::move(*accumulate);
-  state->vao = make_vertex_array();
-  state->tile_instances = make_buffer();
-  state->vote_instances = make_buffer();
-  for (GlTexture* t : {&state->lab, &state->source_corners, &state->target_corners, &state->tiles,
-                       &state->sums[0], &state->sums[1], &state->sums[2]})
+  state->tile_vao = make_vertex_array();
+  state->target_vao = make_vertex_array();
+  for (GlBuffer* b : {&state->tile_vertices, &state->tile_indices, &state->target_vertices,
+                      &state->target_indices})
+    *b = make_buffer();
+  for (GlTexture* t : {&state->lab, &state->tiles, &state->vote_data, &state->sums[0],
+                       &state->sums[1], &state->sums[2]})
     *t = make_texture();
-  GLuint fbos[2] = {0, 0};
-  glGenFramebuffers(2, fbos);
+  GLuint fbos[3] = {0, 0, 0};
+  glGenFramebuffers(3, fbos);
   state->tile_fbo = GlFramebuffer(fbos[0]);
   state->sum_fbo = GlFramebuffer(fbos[1]);
+  state->copy_fbo = GlFramebuffer(fbos[2]);
+  // Vertex layouts (the element buffers are part of each VAO).
+  glBindVertexArray(state->tile_vao.get());
+  glBindBuffer(GL_ARRAY_BUFFER, state->tile_vertices.get());
+  glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, state->tile_indices.get());
+  glVertexAttribPointer(0, 2, GL_FLOAT, GL_FALSE, sizeof(TileVertex),
+                        byte_offset(offsetof(TileVertex, pixel)));
+  glVertexAttribPointer(1, 2, GL_FLOAT, GL_FALSE, sizeof(TileVertex),
+                        byte_offset(offsetof(TileVertex, atlas)));
+  glVertexAttribPointer(2, 2, GL_FLOAT, GL_FALSE, sizeof(TileVertex),
+                        byte_offset(offsetof(TileVertex, tile)));
+  for (GLuint loc : {0u, 1u, 2u}) glEnableVertexAttribArray(loc);
+  glBindVertexArray(state->target_vao.get());
+  glBindBuffer(GL_ARRAY_BUFFER, state->target_vertices.get());
+  glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, state->target_indices.get());
+  glVertexAttribPointer(0, 2, GL_FLOAT, GL_FALSE, sizeof(TargetVertex),
+                        byte_offset(offsetof(TargetVertex, texel)));
+  glVertexAttribPointer(1, 2, GL_FLOAT, GL_FALSE, sizeof(TargetVertex),
+                        byte_offset(offsetof(TargetVertex, local)));
+  glVertexAttribIPointer(2, 1, GL_INT, sizeof(TargetVertex),
+                         byte_offset(offsetof(TargetVertex, slot)));
+  for (GLuint loc : {0u, 1u, 2u}) glEnableVertexAttribArray(loc);
+  glBindVertexArray(0);
+  glBindBuffer(GL_ARRAY_BUFFER, 0);
   if (Status s = check_gl_errors("egl voting: set-up"); !s) {
     error = s.error();
     return nullptr;
@@ -311,6 +387,7 @@ std::unique_ptr<EglDiscVoter> EglDiscVoter::create(std::string& error,
 bool EglDiscVoter::vote(const VotingProblem& problem, VoteResult& result, std::string* error) {
   auto fail = [&](const std::string& why) {
     if (error) *error = "egl voting: " + why;
+    state_->reset({});  // nothing kept from a failed vote
     return false;
   };
   if (!problem.mesh || problem.lab.type() != CV_32FC3 || !problem.target_faces ||
@@ -319,6 +396,7 @@ bool EglDiscVoter::vote(const VotingProblem& problem, VoteResult& result, std::s
   }
   State& s = *state_;
   s.draw_calls = 0;
+  s.last_new_tiles = 0;
   if (Status st = s.context->make_current(); !st) return fail(st.error());
   const GlCapabilities& caps = s.context->capabilities();
   const TexturedMesh& mesh = *problem.mesh;
@@ -344,99 +422,124 @@ bool EglDiscVoter::vote(const VotingProblem& problem, VoteResult& result, std::s
   const int side_limit = std::min(s.options.max_tile_image_size, caps.max_texture_size);
   if (tile > side_limit) return fail("a disc's intermediate image exceeds the tile image");
   const int tiles_x = side_limit / tile;
-  const int per_batch = tiles_x * (side_limit / tile);
+  const int tile_rows_max = side_limit / tile;
+  const size_t capacity = static_cast<size_t>(tiles_x) * static_cast<size_t>(tile_rows_max);
+  const int tile_w = side_limit;  // the tile image's width
+  const float origin = -0.5f * static_cast<float>(tile) * h;
 
-  // Geometry: corners of each distinct source disc (GPC, atlas texel), without the faces that lie
-  // wholly beyond `reach` (they write no intermediate pixel), and of each vote's target faces
-  // (GPC, roi texel).
-  std::vector<float> source_corners, target_corners;
-  std::unordered_map<const GeodesicDisc*, std::pair<int, int>> source_range;
-  auto pack_source = [&](const GeodesicDisc& src) {
-    const int first = static_cast<int>(source_corners.size() / 4);
-    int count = 0;
-    for (size_t fi = 0; fi < src.faces.size(); ++fi) {
-      const Eigen::Vector2f x[3] = {src.coords[src.faces[fi][0]], src.coords[src.faces[fi][1]],
-                                    src.coords[src.faces[fi][2]]};
-      if (distance_to_origin(x[0], x[1], x[2]) > reach) continue;
-      const int face = src.face_ids[fi];
-      for (int k = 0; k < 3; ++k) {
-        const Eigen::Vector2f t = texel_of(mesh, mesh.face_uv(face, k), W, H);
-        source_corners.insert(source_corners.end(), {x[k].x(), x[k].y(), t.x(), t.y()});
+  // Kept data is valid for the same key and constants; key 0 keeps nothing.
+  const State::Key key{problem.cache_key,
+                       problem.mesh,
+                       problem.target_faces,
+                       roi,
+                       {W, H},
+                       problem.sigma,
+                       problem.texels_per_unit,
+                       radius,
+                       tile};
+  if (key.cache_key == 0 || !(key == s.key)) s.reset(key);
+
+  // Pass 2's geometry for target discs not seen under this key: their target faces within the
+  // radius (faces wholly beyond it vote on no texel), corners shared within a disc.
+  {
+    bool grew = false;
+    CornerVertices corners;
+    const Eigen::Vector2f roi_origin(static_cast<float>(roi.x), static_cast<float>(roi.y));
+    for (const VoteDisc& vd : problem.discs) {
+      if (s.target_range.count(vd.target)) continue;
+      grew = true;
+      const GeodesicDisc& dst = *vd.target;
+      TargetRange range;
+      range.slot = static_cast<int>(s.target_range.size());
+      range.first = static_cast<std::uint32_t>(s.target_index_data.size());
+      corners.reset(dst.coords.size());
+      for (size_t fi = 0; fi < dst.faces.size(); ++fi) {
+        const int face = dst.face_ids[fi];
+        if (face < 0 || static_cast<size_t>(face) >= target_faces.size() || !target_faces[face])
+          continue;
+        const Eigen::Vector3i& f = dst.faces[fi];
+        if (distance_to_origin(dst.coords[f[0]], dst.coords[f[1]], dst.coords[f[2]]) >
+            radius * 1.001f)
+          continue;
+        for (int k = 0; k < 3; ++k) {
+          const int uv_row = mesh.face_uv(face, k);
+          const auto next = static_cast<std::uint32_t>(s.target_vertex_data.size());
+          s.target_index_data.push_back(corners.find_or_add(f[k], uv_row, next, [&] {
+            const Eigen::Vector2f t = texel_of(mesh, uv_row, W, H) - roi_origin;
+            const Eigen::Vector2f x = dst.coords[f[k]];
+            s.target_vertex_data.push_back({{t.x(), t.y()}, {x.x(), x.y()}, range.slot});
+          }));
+        }
       }
-      ++count;
+      range.count = static_cast<std::uint32_t>(s.target_index_data.size()) - range.first;
+      s.target_range.emplace(vd.target, range);
     }
-    return std::pair{first, count};
-  };
-  // An intermediate image depends on the source disc and the rotation only (rotations are
-  // multiples of 2 pi / n): votes that share both share a tile. Batches are runs of votes, in
-  // order, whose tiles fit one tile image.
-  std::vector<TileInstance> tiles;
-  std::vector<VoteInstance> votes(problem.discs.size());
-  std::vector<Batch> batches;
-  std::map<std::pair<const GeodesicDisc*, float>, int> slot_of;
-  Batch batch;
+    if (grew) s.target_uploaded = false;
+  }
+
+  // Rounds: runs of votes whose source discs' tiles fit the tile image together. A vote whose
+  // source disc has no tile gets a free slot, or else the slot of a tile that no vote of this
+  // call has read so far, or else a new slot (the image grows); when the image is full the cache
+  // starts again after the votes so far. Per vote: its tile and rotation.
+  if (s.tile_layout != tile) {  // another scale's layout: nothing to keep
+    s.drop_tiles();
+    s.tile_layout = tile;
+  }
+  const std::uint64_t serial = ++s.vote_serial;
+  const size_t allocated = static_cast<size_t>(s.tile_image_height / tile) * tiles_x;
+  const size_t kept_slots = s.slot_owner.size();  // tiles from earlier votes
+  size_t most_slots = kept_slots;
+  std::vector<Round> rounds(1);
+  std::vector<float> vote_data(std::max<size_t>(problem.discs.size(), 1) * 4, 0.0f);
   for (size_t i = 0; i < problem.discs.size(); ++i) {
     const VoteDisc& vd = problem.discs[i];
-    const auto key = std::pair{vd.source, vd.rotation};
-    auto slot = slot_of.find(key);
-    if (slot == slot_of.end()) {
-      if (static_cast<int>(slot_of.size()) == per_batch) {
-        batch.tiles_end = tiles.size();
-        batch.votes_end = i;
-        batches.push_back(batch);
-        batch = Batch{tiles.size(), tiles.size(), i, i, 0, 0};
-        slot_of.clear();
+    auto it = s.tile_slot.find(vd.source);
+    if (it == s.tile_slot.end()) {
+      int slot = -1;
+      if (s.slot_owner.size() >= allocated) {  // recycle a tile this call has not read
+        for (size_t step = 0; step < s.slot_owner.size() && slot < 0; ++step) {
+          const size_t k = s.clock_hand;
+          s.clock_hand = (s.clock_hand + 1) % s.slot_owner.size();
+          if (s.slot_used[k] < serial) slot = static_cast<int>(k);
+        }
+        if (slot >= 0) s.tile_slot.erase(s.slot_owner[static_cast<size_t>(slot)]);
       }
-      auto range = source_range.find(vd.source);
-      if (range == source_range.end())
-        range = source_range.emplace(vd.source, pack_source(*vd.source)).first;
-      const int n_slot = static_cast<int>(slot_of.size());
-      TileInstance t;
-      t.source_first = range->second.first;
-      t.source_count = range->second.second;
-      t.cos_alpha = std::cos(vd.rotation);
-      t.sin_alpha = std::sin(vd.rotation);
-      t.tile_x = static_cast<float>((n_slot % tiles_x) * tile);
-      t.tile_y = static_cast<float>((n_slot / tiles_x) * tile);
-      tiles.push_back(t);
-      batch.max_source = std::max(batch.max_source, t.source_count);
-      slot = slot_of.emplace(key, static_cast<int>(tiles.size() - 1)).first;
-    }
-    VoteInstance& v = votes[i];
-    v.tile_x = tiles[static_cast<size_t>(slot->second)].tile_x;
-    v.tile_y = tiles[static_cast<size_t>(slot->second)].tile_y;
-    const GeodesicDisc& dst = *vd.target;
-    v.target_first = static_cast<int>(target_corners.size() / 4);
-    for (size_t fi = 0; fi < dst.faces.size(); ++fi) {
-      const int face = dst.face_ids[fi];
-      if (face < 0 || static_cast<size_t>(face) >= target_faces.size() || !target_faces[face])
-        continue;
-      for (int k = 0; k < 3; ++k) {
-        const Eigen::Vector2f x = dst.coords[dst.faces[fi][k]];
-        const Eigen::Vector2f t =
-            texel_of(mesh, mesh.face_uv(face, k), W, H) -
-            Eigen::Vector2f(static_cast<float>(roi.x), static_cast<float>(roi.y));
-        target_corners.insert(target_corners.end(), {x.x(), x.y(), t.x(), t.y()});
+      if (slot < 0 && s.slot_owner.size() == capacity) {  // full: a new round, the cache anew
+        rounds.back().votes_end = i;
+        rounds.push_back({i, i, {}});
+        s.drop_tiles();
       }
-      ++v.target_count;
+      if (slot < 0) {
+        slot = static_cast<int>(s.slot_owner.size());
+        s.slot_owner.push_back(vd.source);
+        s.slot_used.push_back(serial);
+      }
+      s.slot_owner[static_cast<size_t>(slot)] = vd.source;
+      it = s.tile_slot.emplace(vd.source, slot).first;
+      rounds.back().new_tiles.emplace_back(vd.source, slot);
+      ++s.last_new_tiles;
+      most_slots = std::max(most_slots, s.slot_owner.size());
     }
-    batch.max_target = std::max(batch.max_target, v.target_count);
+    s.slot_used[static_cast<size_t>(it->second)] = serial;
+    vote_data[4 * i + 0] = static_cast<float>((it->second % tiles_x) * tile);
+    vote_data[4 * i + 1] = static_cast<float>((it->second / tiles_x) * tile);
+    vote_data[4 * i + 2] = std::cos(vd.rotation);
+    vote_data[4 * i + 3] = std::sin(vd.rotation);
   }
-  batch.tiles_end = tiles.size();
-  batch.votes_end = votes.size();
-  if (batch.votes_end > batch.votes_begin) batches.push_back(batch);
-  const size_t corner_rows_limit = static_cast<size_t>(caps.max_texture_size) * kGeometryWidth;
-  if (source_corners.size() / 4 > corner_rows_limit ||
-      target_corners.size() / 4 > corner_rows_limit) {
-    return fail("too many disc faces for one corner texture");
-  }
+  rounds.back().votes_end = problem.discs.size();
 
   // Accumulators: three RGBA32F targets over the roi, cleared to zero.
+  glBindVertexArray(0);
+  glActiveTexture(GL_TEXTURE1);
+  glBindTexture(GL_TEXTURE_2D, 0);  // the tiles may be a render target below
   glBindFramebuffer(GL_FRAMEBUFFER, s.sum_fbo.get());
-  for (int k = 0; k < 3; ++k) {
-    define_float_texture(s.sums[k].get(), GL_RGBA32F, GL_RGBA, roi.width, roi.height, nullptr);
-    glFramebufferTexture2D(GL_FRAMEBUFFER, static_cast<GLenum>(GL_COLOR_ATTACHMENT0 + k),
-                           GL_TEXTURE_2D, s.sums[k].get(), 0);
+  if (s.sums_size != roi.size()) {
+    for (int k = 0; k < 3; ++k) {
+      define_float_texture(s.sums[k].get(), GL_RGBA32F, GL_RGBA, roi.width, roi.height, nullptr);
+      glFramebufferTexture2D(GL_FRAMEBUFFER, static_cast<GLenum>(GL_COLOR_ATTACHMENT0 + k),
+                             GL_TEXTURE_2D, s.sums[k].get(), 0);
+    }
+    s.sums_size = roi.size();
   }
   const GLenum draw_buffers[3] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1, GL_COLOR_ATTACHMENT2};
   glDrawBuffers(3, draw_buffers);
@@ -445,50 +548,72 @@ bool EglDiscVoter::vote(const VotingProblem& problem, VoteResult& result, std::s
   glDisable(GL_DEPTH_TEST);
   glDisable(GL_CULL_FACE);
   glDisable(GL_SCISSOR_TEST);
+  glDisable(GL_BLEND);
   glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
   glClearColor(0, 0, 0, 0);
+  glViewport(0, 0, roi.width, roi.height);
   glClear(GL_COLOR_BUFFER_BIT);
 
-  if (!batches.empty()) {
-    // Inputs: the atlas (rows as the image's) and the corner textures.
-    // RGBA32F: four-channel float texels are llvmpipe's fast path.
-    cv::Mat lab;
-    cv::cvtColor(problem.lab, lab, cv::COLOR_BGR2BGRA);  // channel order kept, a 4th appended
-    define_float_texture(s.lab.get(), GL_RGBA32F, GL_RGBA, W, H, lab.data);
-    upload_corners(s.source_corners.get(), source_corners);
-    upload_corners(s.target_corners.get(), target_corners);
-
-    size_t most_tiles = 0;
-    for (const Batch& b : batches) most_tiles = std::max(most_tiles, b.tiles_end - b.tiles_begin);
-    const int tile_rows = static_cast<int>((most_tiles + tiles_x - 1) / tiles_x);
-    const int tile_w = std::min<int>(tiles_x, static_cast<int>(most_tiles)) * tile,
-              tile_h = tile_rows * tile;
-    glBindFramebuffer(GL_FRAMEBUFFER, s.tile_fbo.get());
-    define_float_texture(s.tiles.get(), GL_RGBA32F, GL_RGBA, tile_w, tile_h, nullptr);
-    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, s.tiles.get(), 0);
-    if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
-      return fail("the RGBA32F tile image is not a complete framebuffer");
-    glBindVertexArray(s.vao.get());
-    glBindBuffer(GL_ARRAY_BUFFER, s.tile_instances.get());
-    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(tiles.size() * sizeof(TileInstance)),
-                 tiles.data(), GL_STREAM_DRAW);
-    glBindBuffer(GL_ARRAY_BUFFER, s.vote_instances.get());
-    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(votes.size() * sizeof(VoteInstance)),
-                 votes.data(), GL_STREAM_DRAW);
-    for (GLuint loc : {0u, 1u, 2u}) {
-      glEnableVertexAttribArray(loc);
-      glVertexAttribDivisor(loc, 1);
+  if (!problem.discs.empty()) {
+    // Inputs: the atlas (rows as the image's; RGBA32F, llvmpipe's fast path), once per key: the
+    // source texels do not change under one.
+    if (!s.lab_uploaded) {
+      cv::Mat lab;
+      cv::cvtColor(problem.lab, lab, cv::COLOR_BGR2BGRA);  // channel order kept, a 4th appended
+      define_float_texture(s.lab.get(), GL_RGBA32F, GL_RGBA, W, H, lab.data);
+      s.lab_uploaded = true;
     }
+    if (!s.target_uploaded) {
+      glBindVertexArray(s.target_vao.get());
+      glBindBuffer(GL_ARRAY_BUFFER, s.target_vertices.get());
+      glBufferData(GL_ARRAY_BUFFER,
+                   static_cast<GLsizeiptr>(s.target_vertex_data.size() * sizeof(TargetVertex)),
+                   s.target_vertex_data.data(), GL_STATIC_DRAW);
+      glBufferData(GL_ELEMENT_ARRAY_BUFFER,
+                   static_cast<GLsizeiptr>(s.target_index_data.size() * sizeof(std::uint32_t)),
+                   s.target_index_data.data(), GL_STATIC_DRAW);
+      glBindVertexArray(0);
+      s.target_uploaded = true;
+    }
+    const int vote_rows = static_cast<int>((problem.discs.size() + kVotesWidth - 1) / kVotesWidth);
+    vote_data.resize(static_cast<size_t>(vote_rows) * kVotesWidth * 4, 0.0f);
+    define_float_texture(s.vote_data.get(), GL_RGBA32F, GL_RGBA, kVotesWidth, vote_rows,
+                         vote_data.data());
 
-    // The CPU's per-disc constants.
-    const float origin = -0.5f * static_cast<float>(tile) * h;
+    // The tile image: side_limit wide, as many rows of tiles as the slots need and a quarter
+    // more, grown with the kept tiles copied over, kept for later keys (new tiles are zeroed by a
+    // quad each: it is never cleared).
+    const int rows_needed = static_cast<int>((most_slots + tiles_x - 1) / tiles_x);
+    if (s.tile_image_height < rows_needed * tile) {
+      const int height = std::min(side_limit, (rows_needed + rows_needed / 4 + 1) * tile);
+      GlTexture grown = make_texture();
+      define_float_texture(grown.get(), GL_RGBA32F, GL_RGBA, tile_w, height, nullptr);
+      if (s.tile_image_height > 0 && kept_slots > 0 && rounds.size() == 1) {
+        const int kept_h = static_cast<int>((kept_slots + tiles_x - 1) / tiles_x) * tile;
+        glBindFramebuffer(GL_DRAW_FRAMEBUFFER, s.copy_fbo.get());
+        glFramebufferTexture2D(GL_DRAW_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D,
+                               grown.get(), 0);
+        glBindFramebuffer(GL_READ_FRAMEBUFFER, s.tile_fbo.get());
+        glBlitFramebuffer(0, 0, tile_w, kept_h, 0, 0, tile_w, kept_h, GL_COLOR_BUFFER_BIT,
+                          GL_NEAREST);
+        glFramebufferTexture2D(GL_DRAW_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, 0, 0);
+      }
+      s.tiles = std::move(grown);
+      s.tile_image_height = height;
+      glBindFramebuffer(GL_FRAMEBUFFER, s.tile_fbo.get());
+      glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, s.tiles.get(), 0);
+      if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
+        return fail("the RGBA32F tile image is not a complete framebuffer");
+    }
+    const int tile_h = s.tile_image_height;
+
     const float inv_two_sigma2 = 1.0f / (2.0f * problem.sigma * problem.sigma);
-
-    const GLuint p1 = s.intermediate.get(), p2 = s.accumulate.get();
+    const GLuint p0 = s.zero.get(), p1 = s.intermediate.get(), p2 = s.accumulate.get();
+    glUseProgram(p0);
+    glUniform2f(uniform(p0, "u_target_size"), static_cast<float>(tile_w),
+                static_cast<float>(tile_h));
     glUseProgram(p1);
-    glUniform1i(uniform(p1, "u_geometry"), 0);
-    glUniform1i(uniform(p1, "u_lab"), 1);
-    glUniform1i(uniform(p1, "u_geometry_width"), kGeometryWidth);
+    glUniform1i(uniform(p1, "u_lab"), 0);
     glUniform1f(uniform(p1, "u_origin"), origin);
     glUniform1f(uniform(p1, "u_h"), h);
     glUniform2f(uniform(p1, "u_target_size"), static_cast<float>(tile_w),
@@ -497,75 +622,115 @@ bool EglDiscVoter::vote(const VotingProblem& problem, VoteResult& result, std::s
     glUniform1f(uniform(p1, "u_inv_two_sigma2"), inv_two_sigma2);
     glUniform1f(uniform(p1, "u_tile_size"), static_cast<float>(tile));
     glUseProgram(p2);
-    glUniform1i(uniform(p2, "u_geometry"), 0);
+    glUniform1i(uniform(p2, "u_votes"), 2);
     glUniform1i(uniform(p2, "u_tiles"), 1);
-    glUniform1i(uniform(p2, "u_geometry_width"), kGeometryWidth);
+    glUniform1i(uniform(p2, "u_votes_width"), kVotesWidth);
     glUniform2f(uniform(p2, "u_target_size"), static_cast<float>(roi.width),
                 static_cast<float>(roi.height));
     glUniform1f(uniform(p2, "u_origin"), origin);
     glUniform1f(uniform(p2, "u_h"), h);
-    glUniform1f(uniform(p2, "u_radius"), radius);
+    glUniform1f(uniform(p2, "u_radius2"), radius * radius);
     glUniform1i(uniform(p2, "u_tile_size"), tile);
+    const GLint vote_offset = uniform(p2, "u_vote_offset");
 
-    const auto at = [](size_t first, size_t stride, size_t member) {
-      return reinterpret_cast<const void*>(static_cast<std::uintptr_t>(first * stride + member));
-    };
-    for (const Batch& b : batches) {
-      // Pass 1: the intermediate images, overwritten in primitive order as the CPU does.
+    std::vector<TileVertex> tile_vertex_data;
+    std::vector<std::uint32_t> tile_index_data;
+    CornerVertices corners;
+    for (const Round& round : rounds) {
+      // Pass 1: the round's new intermediate images, overwritten in primitive order as the CPU
+      // does, faces wholly beyond `reach` left out (they write no pixel).
       glBindFramebuffer(GL_FRAMEBUFFER, s.tile_fbo.get());
       glViewport(0, 0, tile_w, tile_h);
       glDisable(GL_BLEND);
-      glClear(GL_COLOR_BUFFER_BIT);
-      glUseProgram(p1);
-      glActiveTexture(GL_TEXTURE0);
-      glBindTexture(GL_TEXTURE_2D, s.source_corners.get());
       glActiveTexture(GL_TEXTURE1);
-      glBindTexture(GL_TEXTURE_2D, s.lab.get());
-      glBindBuffer(GL_ARRAY_BUFFER, s.tile_instances.get());
-      glEnableVertexAttribArray(1);
-      glVertexAttribIPointer(
-          0, 2, GL_INT, sizeof(TileInstance),
-          at(b.tiles_begin, sizeof(TileInstance), offsetof(TileInstance, source_first)));
-      glVertexAttribPointer(
-          1, 2, GL_FLOAT, GL_FALSE, sizeof(TileInstance),
-          at(b.tiles_begin, sizeof(TileInstance), offsetof(TileInstance, cos_alpha)));
-      glVertexAttribPointer(
-          2, 2, GL_FLOAT, GL_FALSE, sizeof(TileInstance),
-          at(b.tiles_begin, sizeof(TileInstance), offsetof(TileInstance, tile_x)));
-      if (b.max_source > 0) {
-        glDrawArraysInstanced(GL_TRIANGLES, 0, 3 * b.max_source,
-                              static_cast<GLsizei>(b.tiles_end - b.tiles_begin));
-        ++s.draw_calls;
+      glBindTexture(GL_TEXTURE_2D, 0);
+      tile_vertex_data.clear();
+      tile_index_data.clear();
+      for (const auto& [src_ptr, slot] : round.new_tiles) {
+        const float tx = static_cast<float>((slot % tiles_x) * tile),
+                    ty = static_cast<float>((slot / tiles_x) * tile), e = static_cast<float>(tile);
+        const auto q = static_cast<std::uint32_t>(tile_vertex_data.size());
+        for (const auto& [x, y] : {std::pair{0.0f, 0.0f}, {e, 0.0f}, {0.0f, e}, {e, e}})
+          tile_vertex_data.push_back({{tx + x, ty + y}, {0, 0}, {tx, ty}});
+        tile_index_data.insert(tile_index_data.end(), {q, q + 1, q + 2, q + 2, q + 1, q + 3});
       }
-      // Pass 2: accumulate into the roi by additive blending.
+      const size_t zero_indices = tile_index_data.size();
+      for (const auto& [src_ptr, slot] : round.new_tiles) {
+        const GeodesicDisc& src = *src_ptr;
+        const float tx = static_cast<float>((slot % tiles_x) * tile),
+                    ty = static_cast<float>((slot / tiles_x) * tile);
+        corners.reset(src.coords.size());
+        for (size_t fi = 0; fi < src.faces.size(); ++fi) {
+          const Eigen::Vector3i& f = src.faces[fi];
+          if (distance_to_origin(src.coords[f[0]], src.coords[f[1]], src.coords[f[2]]) > reach)
+            continue;
+          const int face = src.face_ids[fi];
+          for (int k = 0; k < 3; ++k) {
+            const int uv_row = mesh.face_uv(face, k);
+            const auto next = static_cast<std::uint32_t>(tile_vertex_data.size());
+            tile_index_data.push_back(corners.find_or_add(f[k], uv_row, next, [&] {
+              const Eigen::Vector2f p = (src.coords[f[k]] - Eigen::Vector2f(origin, origin)) / h;
+              const Eigen::Vector2f t = texel_of(mesh, uv_row, W, H);
+              tile_vertex_data.push_back({{tx + p.x(), ty + p.y()}, {t.x(), t.y()}, {tx, ty}});
+            }));
+          }
+        }
+      }
+      if (!tile_index_data.empty()) {
+        glUseProgram(p1);
+        glActiveTexture(GL_TEXTURE0);
+        glBindTexture(GL_TEXTURE_2D, s.lab.get());
+        glBindVertexArray(s.tile_vao.get());
+        glBindBuffer(GL_ARRAY_BUFFER, s.tile_vertices.get());
+        glBufferData(GL_ARRAY_BUFFER,
+                     static_cast<GLsizeiptr>(tile_vertex_data.size() * sizeof(TileVertex)),
+                     tile_vertex_data.data(), GL_STREAM_DRAW);
+        glBufferData(GL_ELEMENT_ARRAY_BUFFER,
+                     static_cast<GLsizeiptr>(tile_index_data.size() * sizeof(std::uint32_t)),
+                     tile_index_data.data(), GL_STREAM_DRAW);
+        glUseProgram(p0);
+        glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(zero_indices), GL_UNSIGNED_INT, nullptr);
+        glUseProgram(p1);
+        glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(tile_index_data.size() - zero_indices),
+                       GL_UNSIGNED_INT, byte_offset(zero_indices * sizeof(std::uint32_t)));
+        s.draw_calls += 2;
+      }
+      // Pass 2: the round's votes, accumulated into the roi by additive blending in vote order;
+      // one draw per run of votes whose target discs are consecutive in the geometry.
       glBindFramebuffer(GL_FRAMEBUFFER, s.sum_fbo.get());
       glViewport(0, 0, roi.width, roi.height);
       glEnable(GL_BLEND);
       glBlendEquation(GL_FUNC_ADD);
       glBlendFunc(GL_ONE, GL_ONE);
       glUseProgram(p2);
-      glActiveTexture(GL_TEXTURE0);
-      glBindTexture(GL_TEXTURE_2D, s.target_corners.get());
       glActiveTexture(GL_TEXTURE1);
       glBindTexture(GL_TEXTURE_2D, s.tiles.get());
-      glBindBuffer(GL_ARRAY_BUFFER, s.vote_instances.get());
-      glDisableVertexAttribArray(1);  // the accumulation reads no rotation
-      glVertexAttribIPointer(
-          0, 2, GL_INT, sizeof(VoteInstance),
-          at(b.votes_begin, sizeof(VoteInstance), offsetof(VoteInstance, target_first)));
-      glVertexAttribPointer(
-          2, 2, GL_FLOAT, GL_FALSE, sizeof(VoteInstance),
-          at(b.votes_begin, sizeof(VoteInstance), offsetof(VoteInstance, tile_x)));
-      if (b.max_target > 0) {
-        glDrawArraysInstanced(GL_TRIANGLES, 0, 3 * b.max_target,
-                              static_cast<GLsizei>(b.votes_end - b.votes_begin));
-        ++s.draw_calls;
+      glActiveTexture(GL_TEXTURE2);
+      glBindTexture(GL_TEXTURE_2D, s.vote_data.get());
+      glBindVertexArray(s.target_vao.get());
+      for (size_t i = round.votes_begin; i < round.votes_end;) {
+        const TargetRange& first = s.target_range.at(problem.discs[i].target);
+        std::uint32_t count = first.count;
+        size_t j = i + 1;
+        for (; j < round.votes_end; ++j) {
+          const TargetRange& next = s.target_range.at(problem.discs[j].target);
+          if (next.slot != first.slot + static_cast<int>(j - i)) break;
+          count += next.count;
+        }
+        if (count > 0) {
+          glUniform1i(vote_offset, static_cast<GLint>(i) - first.slot);
+          glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(count), GL_UNSIGNED_INT,
+                         byte_offset(first.first * sizeof(std::uint32_t)));
+          ++s.draw_calls;
+        }
+        i = j;
       }
+      glBindVertexArray(0);
       glActiveTexture(GL_TEXTURE1);
-      glBindTexture(GL_TEXTURE_2D, 0);  // the tiles are a render target again next batch
+      glBindTexture(GL_TEXTURE_2D, 0);  // the tiles are a render target again next round
+      glActiveTexture(GL_TEXTURE0);
     }
     glDisable(GL_BLEND);
-    glBindVertexArray(0);
   }
 
   // Read the sums back (GL row y = roi row y: no flip) and divide by the weight.

@@ -1,18 +1,19 @@
 // The "egl" DiscVoter (paper section 5.1, Fig. 10; issue #4): disc voting on GLES 3 through an
 // offscreen EGL context. It computes what CpuDiscVoter (pipeline/texture/disc_voting.h) computes,
-// in two instanced passes per batch of discs:
-//   1. intermediate images: each distinct (source disc D(q), rotation alpha) of the problem's
-//   votes,
-//      D(q)'s GPC turned by -alpha, is rasterised into its own tile of an RGBA32F image
-//      (premultiplied L*a*b* * w, w) with the Gaussian falloff w, reading the atlas bilinearly
-//      (one instance per tile; gl_InstanceID's geometry fetched by gl_VertexID from a texture of
-//      GPC and atlas texel coordinates; faces wholly beyond the pixels the CPU writes are left
-//      out). Votes that share a source disc and a rotation (rotations are multiples of 2 pi / n)
-//      share the tile: the CPU would build the same image for each;
-//   2. one instance per vote: the target disc D(p)'s target faces are rasterised in the roi with
-//      their GPC as attribute; each texel reads the vote's tile at the GPC and at the +x/+y taps
-//      (bilinear, as the CPU) and adds (w * colour, w), w * grad_x and w * grad_y into three
-//      float render targets by additive blending, in vote order.
+// in two passes:
+//   1. intermediate images: each source disc D(q) that has no tile yet is rasterised in its own
+//      GPC into a tile of an RGBA32F tile image (premultiplied L*a*b* * w, w) with the Gaussian
+//      falloff w, reading the atlas bilinearly (one indexed draw of all new tiles' faces; faces
+//      wholly beyond the pixels the CPU writes are left out). A tile depends on D(q) alone (the
+//      rotation is applied in pass 2), so every vote of D(q) reads the same tile, and under one
+//      VotingProblem::cache_key the tiles are kept from vote to vote: only source discs new to
+//      the scale are drawn;
+//   2. the target discs' target faces within the radius, in roi texels, kept under the key in one
+//      vertex/index buffer with the GPC as attribute; per vote (a small texture) the tile and the
+//      rotation alpha: each texel reads the tile at the GPC turned by alpha and at the +x/+y taps
+//      (the GPC's screen derivatives; bilinear, as the CPU) and adds (w * colour, w),
+//      w * grad_x and w * grad_y into three float render targets by additive blending, in vote
+//      order (one draw per run of votes whose target discs are consecutive in the buffer).
 // The sums are read back and divided by the weight. The accumulators are RGBA32F and need
 // EXT_color_buffer_float and EXT_float_blend (Mesa llvmpipe has both); without them create()
 // fails with the reason and the caller votes on the CPU.
@@ -31,9 +32,10 @@ namespace cs::render {
 
 struct EglDiscVoterOptions {
   EglContextOptions context;  // platform by name ("auto": CS_EGL_PLATFORM or the first that works)
-  // Side limit (texels) of the image holding the intermediate images: votes beyond what one such
-  // image holds go in further batches.
-  int max_tile_image_size = 2048;
+  // Side limit (texels) of the image holding the intermediate images (allocated as far as the
+  // tiles need it). When a vote's source discs do not all fit, the kept tiles are dropped and the
+  // votes go in further rounds (two or more draw calls each).
+  int max_tile_image_size = 4096;
 };
 
 class EglDiscVoter final : public DiscVoter {
@@ -52,8 +54,11 @@ class EglDiscVoter final : public DiscVoter {
   bool vote(const VotingProblem& problem, VoteResult& result, std::string* error) override;
 
   const EglContext& context() const;
-  // Instanced draw calls issued by the last vote() (two per batch).
+  // Draw calls issued by the last vote() (two per round when the votes' target discs come in
+  // the order of the first vote under the key).
   int last_draw_calls() const;
+  // Intermediate images the last vote() drew (the others were kept from earlier votes).
+  size_t last_new_tiles() const;
 
  private:
   struct State;

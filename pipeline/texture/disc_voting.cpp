@@ -4,6 +4,7 @@
 #include "pipeline/texture/parallel_ranges.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 
 namespace cs {
@@ -46,6 +47,11 @@ Eigen::Vector2f texel_of(const TexturedMesh& mesh, int uv_row, int width, int he
 }
 
 }  // namespace
+
+std::uint64_t new_voting_cache_key() {
+  static std::atomic<std::uint64_t> next{1};
+  return next.fetch_add(1);
+}
 
 bool CpuDiscVoter::vote(const VotingProblem& problem, VoteResult& result, std::string* error) {
   if (!problem.mesh || problem.lab.type() != CV_32FC3 || !problem.target_faces ||
@@ -107,12 +113,14 @@ bool CpuDiscVoter::vote(const VotingProblem& problem, VoteResult& result, std::s
     }
   }
 
-  // Intermediate image of one disc: premultiplied colour and weight (4 floats per pixel), in the
-  // turned GPC of the source disc.
+  // Intermediate image of one source disc: premultiplied colour and weight (4 floats per pixel),
+  // in the source disc's own GPC (the rotation is applied where the target reads it).
   struct Intermediate {
     cv::Mat pixels;  // CV_32FC4
     int size = 0;
-    float origin = 0;  // local coordinate of pixel edge 0
+    float origin = 0;                      // local coordinate of pixel edge 0
+    const GeodesicDisc* source = nullptr;  // whose image it holds, at which radius
+    float radius = 0;
   };
   auto render_intermediate = [&](const VoteDisc& vd, Intermediate& out,
                                  std::vector<Eigen::Vector2f>& turned) {
@@ -122,21 +130,18 @@ bool CpuDiscVoter::vote(const VotingProblem& problem, VoteResult& result, std::s
     const float origin = -0.5f * static_cast<float>(size) * h;
     out.size = size;
     out.origin = origin;
+    out.source = &src;
+    out.radius = radius;
     // Target texels read within the radius, their +x/+y taps and bilinear footprint a few
     // pixels out.
     const float reach = radius + 4 * h;
     const float reach2 = reach * reach;
     out.pixels.create(size, size, CV_32FC4);
     out.pixels.setTo(cv::Scalar::all(0));
-    // Turn D(q)'s coordinates by -alpha so that target coordinates address it directly.
-    const float ca = std::cos(vd.rotation), sa = std::sin(vd.rotation);
+    // D(q)'s coordinates in pixel units.
     turned.resize(src.coords.size());
-    for (size_t i = 0; i < src.coords.size(); ++i) {
-      const Eigen::Vector2f x = src.coords[i];
-      turned[i] = (Eigen::Vector2f(ca * x.x() + sa * x.y(), -sa * x.x() + ca * x.y()) -
-                   Eigen::Vector2f(origin, origin)) /
-                  h;
-    }
+    for (size_t i = 0; i < src.coords.size(); ++i)
+      turned[i] = (src.coords[i] - Eigen::Vector2f(origin, origin)) / h;
     const float centre = -origin / h;  // the disc centre in pixel units
     for (size_t fi = 0; fi < src.faces.size(); ++fi) {
       const Eigen::Vector3i& f = src.faces[fi];
@@ -166,9 +171,14 @@ bool CpuDiscVoter::vote(const VotingProblem& problem, VoteResult& result, std::s
     }
   };
   // Maps a disc's intermediate image onto the target texels of rows [y_lo, y_hi) through D(p)'s
-  // coordinates and accumulates.
+  // coordinates turned by alpha (target angle phi reads source angle phi + alpha) and
+  // accumulates.
   auto splat = [&](const VoteDisc& vd, const Intermediate& in, int y_lo, int y_hi) {
     const GeodesicDisc& dst = *vd.target;
+    const float ca = std::cos(vd.rotation), sa = std::sin(vd.rotation);
+    auto turn = [&](const Eigen::Vector2f& x) {
+      return Eigen::Vector2f(ca * x.x() - sa * x.y(), sa * x.x() + ca * x.y());
+    };
     const float radius = static_cast<float>(dst.radius);
     const int size = in.size;
     const float origin = in.origin;
@@ -206,7 +216,8 @@ bool CpuDiscVoter::vote(const VotingProblem& problem, VoteResult& result, std::s
       const Eigen::Vector2f t0 = texel_of(mesh, mesh.face_uv(face, 0), W, H) - roi_origin;
       const Eigen::Vector2f t1 = texel_of(mesh, mesh.face_uv(face, 1), W, H) - roi_origin;
       const Eigen::Vector2f t2 = texel_of(mesh, mesh.face_uv(face, 2), W, H) - roi_origin;
-      const Eigen::Vector2f x0 = dst.coords[f[0]], x1 = dst.coords[f[1]], x2 = dst.coords[f[2]];
+      const Eigen::Vector2f x0 = turn(dst.coords[f[0]]), x1 = turn(dst.coords[f[1]]),
+                            x2 = turn(dst.coords[f[2]]);
       // Affine map texel -> local coordinates on this face: its derivatives give the gradient
       // taps.
       const float det =
@@ -252,10 +263,15 @@ bool CpuDiscVoter::vote(const VotingProblem& problem, VoteResult& result, std::s
     for (int band = begin; band < end; ++band) {
       const int y_lo = band_start[static_cast<size_t>(band)],
                 y_hi = band_start[static_cast<size_t>(band) + 1];
+      image.source = nullptr;
       for (int d = 0; d < num_discs; ++d) {
         if (row_hi[d] < y_lo || row_lo[d] >= y_hi) continue;
-        render_intermediate(problem.discs[static_cast<size_t>(d)], image, turned);
-        splat(problem.discs[static_cast<size_t>(d)], image, y_lo, y_hi);
+        const VoteDisc& vd = problem.discs[static_cast<size_t>(d)];
+        // Consecutive votes of one source disc share its image (its size and reach come from
+        // the target's radius: the scale's).
+        if (image.source != vd.source || image.radius != static_cast<float>(vd.target->radius))
+          render_intermediate(vd, image, turned);
+        splat(vd, image, y_lo, y_hi);
       }
     }
   });

@@ -1,9 +1,10 @@
 // Disc voting (paper section 5.1, Fig. 10): every target disc D(p) pulls the texture of its
-// matched source disc D(q) into the target charts. D(q)'s GPC is turned by the best angle and
-// rasterised with the source texture into an intermediate image with a Gaussian falloff; that image
-// is mapped onto the target texels through D(p)'s GPC; colours, gradients and weights accumulate
-// and are divided by the weight. The pipeline declares the interface; render/ holds the EGL
-// backend, this file the CPU reference (and fallback).
+// matched source disc D(q) into the target charts. D(q) is rasterised with the source texture in
+// its own GPC into an intermediate image with a Gaussian falloff; that image is mapped onto the
+// target texels through D(p)'s GPC turned by the best angle alpha (the same as turning D(q)'s
+// GPC by -alpha, but the image then depends on D(q) alone and can be shared and kept); colours,
+// gradients and weights accumulate and are divided by the weight. The pipeline declares the
+// interface; render/ holds the EGL backend, this file the CPU reference (and fallback).
 #pragma once
 
 #include "pipeline/core/textured_mesh.h"
@@ -32,7 +33,17 @@ struct VotingProblem {
   std::vector<VoteDisc> discs;
   float sigma = 1;            // Gaussian falloff (drawing-frame units) about the disc centre
   float texels_per_unit = 1;  // intermediate-image resolution (the target charts' density)
+  // 0: a voter may keep nothing between vote() calls. Non-zero: a promise that every problem
+  // with this key has the same mesh, target_faces, roi, sigma and texels_per_unit, that each
+  // GeodesicDisc it points to stays alive at its address with the same contents, and that lab
+  // keeps its texels wherever a source face's bilinear footprint reaches (only texels of the
+  // target charts change); a voter may then reuse what it derived from source discs and target
+  // discs (the EGL voter keeps intermediate images and target geometry). Keys are not reused.
+  std::uint64_t cache_key = 0;
 };
+
+// A fresh non-zero VotingProblem::cache_key (process-wide counter).
+std::uint64_t new_voting_cache_key();
 
 // Per texel of the roi: the weighted means of colour and of its forward differences (the
 // gradient along +x and +y texels, taken through the same source disc), and the total weight.

@@ -8,6 +8,7 @@
 #include <Eigen/Geometry>
 #include <opencv2/imgproc.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 
@@ -84,6 +85,36 @@ std::vector<cv::Point> bleed_source_texels(const TexturedMesh& mesh,
 }
 
 }  // namespace
+
+// True when a target texel (the only texels written between votes) lies where a source face's
+// bilinear reads reach (its uv triangle's bounding box, one texel out): the votes of one scale may
+// then not share what they derive from the source discs (VotingProblem::cache_key).
+bool target_texels_meet_source_reads(const TexturedMesh& mesh,
+                                     const std::vector<std::uint8_t>& target,
+                                     const TargetTexels& texels, int width, int height) {
+  cv::Mat written(height, width, CV_8U, cv::Scalar(0));
+  for (const cv::Point& p : texels.atlas) written.at<std::uint8_t>(p) = 1;
+  for (int f = 0; f < mesh.face_uv.rows(); ++f) {
+    if (target[static_cast<size_t>(f)]) continue;
+    double x_lo = 1e30, x_hi = -1e30, y_lo = 1e30, y_hi = -1e30;
+    for (int k = 0; k < 3; ++k) {
+      const double x = mesh.uv(mesh.face_uv(f, k), 0) * width;
+      const double y = (1.0 - mesh.uv(mesh.face_uv(f, k), 1)) * height;
+      x_lo = std::min(x_lo, x);
+      x_hi = std::max(x_hi, x);
+      y_lo = std::min(y_lo, y);
+      y_hi = std::max(y_hi, y);
+    }
+    const int x0 = std::max(0, static_cast<int>(std::floor(x_lo)) - 1);
+    const int x1 = std::min(width - 1, static_cast<int>(std::ceil(x_hi)) + 1);
+    const int y0 = std::max(0, static_cast<int>(std::floor(y_lo)) - 1);
+    const int y1 = std::min(height - 1, static_cast<int>(std::ceil(y_hi)) + 1);
+    for (int y = y0; y <= y1; ++y)
+      for (int x = x0; x <= x1; ++x)
+        if (written.at<std::uint8_t>(y, x)) return true;
+  }
+  return false;
+}
 
 cv::Mat bgr_to_lab(const cv::Mat& bgr) {
   cv::Mat f, lab;
@@ -186,6 +217,10 @@ InpaintResult inpaint_surface(const TexturedMesh& input, const InpaintOptions& o
       result.warnings.push_back("inpainting: no GPU voter; voting on the CPU");
       active = &cpu_voter;
     }
+    // Between votes only target texels change; if none is read by a source face, each scale's
+    // votes may share what a voter derives from its discs.
+    const bool cacheable =
+        !target_texels_meet_source_reads(param.mesh, flags, texels, lab.cols, lab.rows);
     std::mt19937 rng(options.seed);
     const DiscSampling& sampling = options.sampling;
     const int nv = static_cast<int>(mesh.V.rows());
@@ -303,6 +338,7 @@ InpaintResult inpaint_surface(const TexturedMesh& input, const InpaintOptions& o
       // Source discs the votes read, truncated from the maps on first use at this scale.
       std::vector<GeodesicDisc> source_discs(discs.source.size());
       std::vector<std::uint8_t> source_disc_ready(discs.source.size(), 0);
+      const std::uint64_t cache_key = cacheable ? new_voting_cache_key() : 0;
 
       t0 = Clock::now();
       NearestNeighbourField nnf;
@@ -342,6 +378,7 @@ InpaintResult inpaint_surface(const TexturedMesh& input, const InpaintOptions& o
         problem.roi = texels.roi;
         problem.sigma = static_cast<float>(options.falloff_sigma_fraction * radius);
         problem.texels_per_unit = static_cast<float>(param.texels_per_unit);
+        problem.cache_key = cache_key;
         for (size_t t = 0; t < discs.target.size(); ++t)
           problem.discs.push_back(
               {&target_discs[t], &source_discs[nnf.source[t]],
