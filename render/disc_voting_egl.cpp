@@ -74,8 +74,8 @@ layout(location = 0) out vec4 o_colour;
 void main() { o_colour = vec4(0.0); }
 )";
 
-// Pass 2: the target discs' target faces in roi texels, GPC as attribute, turned by the vote's
-// alpha (per vote: tile position and rotation, fetched by vote index = slot + offset).
+// Pass 2: one quad per rectangle of a target disc's texels; per vote (a small texture, by slot +
+// offset) the tile and the rotation alpha.
 constexpr const char* kAccumulateVertex = R"(#version 300 es
 precision highp float;
 precision highp int;
@@ -83,31 +83,41 @@ uniform highp sampler2D u_votes;  // per vote: tile x, tile y, cos(alpha), sin(a
 uniform int u_votes_width;
 uniform int u_vote_offset;
 uniform vec2 u_target_size;
-layout(location = 0) in vec2 a_texel;  // roi texel coordinates
-layout(location = 1) in vec2 a_local;  // the target disc's GPC
-layout(location = 2) in int a_slot;    // the target disc's slot in the geometry
-out vec2 v_local;
+layout(location = 0) in ivec4 a_rect;  // roi texels: x, y, width, height
+layout(location = 1) in ivec2 a_map;   // the rectangle's first texel in the face map
+layout(location = 2) in int a_slot;    // the target disc's slot
+flat out ivec2 v_rect;
+flat out ivec2 v_map;
 flat out vec2 v_tile;
+flat out vec2 v_rotation;
 void main() {
   int i = a_slot + u_vote_offset;
   vec4 vote = texelFetch(u_votes, ivec2(i % u_votes_width, i / u_votes_width), 0);
   v_tile = vote.xy;
-  float c = vote.z, s = vote.w;
-  v_local = vec2(c * a_local.x - s * a_local.y, s * a_local.x + c * a_local.y);
-  gl_Position = vec4(a_texel / u_target_size * 2.0 - 1.0, 0.0, 1.0);
+  v_rotation = vote.zw;
+  v_rect = a_rect.xy;
+  v_map = a_map;
+  vec2 corner = vec2(float(gl_VertexID & 1), float(gl_VertexID >> 1));
+  vec2 p = vec2(a_rect.xy) + corner * vec2(a_rect.zw);
+  gl_Position = vec4(p / u_target_size * 2.0 - 1.0, 0.0, 1.0);
 }
 )";
 
 constexpr const char* kAccumulateFragment = R"(#version 300 es
 precision highp float;
 precision highp int;
-uniform highp sampler2D u_tiles;  // pass 1's output: (premultiplied L*a*b*, weight)
+uniform highp sampler2D u_tiles;    // pass 1's output: (premultiplied L*a*b*, weight)
+uniform highp isampler2D u_map;     // per texel of a disc's rectangle: its face record or -1
+uniform highp sampler2D u_records;  // per face: (GPC, roi texel) of corner 0, d GPC / d x, d y
+uniform int u_records_width;
 uniform float u_origin;
 uniform float u_h;
 uniform float u_radius2;
 uniform int u_tile_size;
-in vec2 v_local;
+flat in ivec2 v_rect;
+flat in ivec2 v_map;
 flat in vec2 v_tile;
+flat in vec2 v_rotation;
 layout(location = 0) out vec4 o_colour;  // (w * colour, w)
 layout(location = 1) out vec4 o_grad_x;  // w * grad_x
 layout(location = 2) out vec4 o_grad_y;  // w * grad_y
@@ -125,14 +135,20 @@ vec4 sample_tile(vec2 local) {
          t.x * t.y * d;
 }
 void main() {
-  // The GPC is affine on each face in texel space: its screen derivatives are the +x/+y texel
-  // taps (window y = roi row). Taken before any discard.
-  vec2 dx = dFdx(v_local), dy = dFdy(v_local);
-  if (dot(v_local, v_local) > u_radius2) discard;
-  vec4 s = sample_tile(v_local);
+  int k = texelFetch(u_map, v_map + ivec2(gl_FragCoord.xy) - v_rect, 0).r;
+  if (k < 0) discard;  // no target face of this disc here
+  int e = 2 * k;
+  ivec2 at = ivec2(e % u_records_width, e / u_records_width);
+  vec4 corner = texelFetch(u_records, at, 0), taps = texelFetch(u_records, at + ivec2(1, 0), 0);
+  // The face's affine map from roi texels to its GPC, at the texel centre.
+  vec2 l = corner.xy + taps.xy * (gl_FragCoord.x - corner.z) + taps.zw * (gl_FragCoord.y - corner.w);
+  if (dot(l, l) > u_radius2) discard;
+  mat2 turn = mat2(v_rotation.x, v_rotation.y, -v_rotation.y, v_rotation.x);  // by alpha
+  vec2 local = turn * l;
+  vec4 s = sample_tile(local);
   if (s.w < 1e-6) discard;
-  vec4 sx = sample_tile(v_local + dx);
-  vec4 sy = sample_tile(v_local + dy);
+  vec4 sx = sample_tile(local + turn * taps.xy);
+  vec4 sy = sample_tile(local + turn * taps.zw);
   vec3 colour = s.rgb / s.w;
   vec3 gx = sx.w > 1e-6 ? sx.rgb / sx.w - colour : vec3(0.0);
   vec3 gy = sy.w > 1e-6 ? sy.rgb / sy.w - colour : vec3(0.0);
@@ -148,16 +164,17 @@ struct TileVertex {
   float atlas[2];
   float tile[2];
 };
-// Pass 2's vertices: one per (target disc vertex, uv corner), for the scale.
-struct TargetVertex {
-  float texel[2];
-  float local[2];
+// Pass 2's instances: a rectangle of roi texels holding a cluster of one target disc's faces,
+// and where its face map lies in the map image.
+struct TargetRect {
+  std::int32_t roi[4];  // x, y, width, height
+  std::int32_t map[2];
   std::int32_t slot;
 };
-// A target disc's faces in the pass-2 index buffer.
+// A target disc's rectangles in the pass-2 instance buffer.
 struct TargetRange {
   int slot = 0;
-  std::uint32_t first = 0, count = 0;  // indices
+  std::uint32_t first = 0, count = 0;
 };
 // A run of votes whose tiles are resident together: its new tiles are drawn, then its votes.
 struct Round {
@@ -182,7 +199,8 @@ float distance_to_origin(const Eigen::Vector2f& a, const Eigen::Vector2f& b,
   return std::min({segment(a, b), segment(b, c), segment(c, a)});
 }
 
-constexpr int kVotesWidth = 1024;  // texels per row of the per-vote texture
+constexpr int kVotesWidth = 1024;    // texels per row of the per-vote texture
+constexpr int kRecordsWidth = 1024;  // texels per row of the face records (two per record)
 
 Eigen::Vector2f texel_of(const TexturedMesh& mesh, int uv_row, int width, int height) {
   return {static_cast<float>(mesh.uv(uv_row, 0) * width),
@@ -237,8 +255,8 @@ struct EglDiscVoter::State {
   EglDiscVoterOptions options;
   GlProgram intermediate, zero, accumulate;
   GlVertexArray tile_vao, target_vao;
-  GlBuffer tile_vertices, tile_indices, target_vertices, target_indices;
-  GlTexture lab, tiles, vote_data;
+  GlBuffer tile_vertices, tile_indices, target_rects;
+  GlTexture lab, tiles, vote_data, face_map, face_records;
   GlTexture sums[3];
   GlFramebuffer tile_fbo, sum_fbo, copy_fbo;
   int draw_calls = 0;
@@ -267,8 +285,8 @@ struct EglDiscVoter::State {
   int tile_image_height = 0;  // allocated rows (side_limit wide), kept across keys
   // Pass 2's geometry: every target disc seen under the key, uploaded when it grows.
   std::unordered_map<const GeodesicDisc*, TargetRange> target_range;
-  std::vector<TargetVertex> target_vertex_data;
-  std::vector<std::uint32_t> target_index_data;
+  std::vector<const GeodesicDisc*> target_discs;  // per slot
+  std::vector<TargetRect> target_rect_data;
   bool target_uploaded = false;
   cv::Size sums_size;
 
@@ -284,8 +302,8 @@ struct EglDiscVoter::State {
     lab_uploaded = false;
     drop_tiles();
     target_range.clear();
-    target_vertex_data.clear();
-    target_index_data.clear();
+    target_discs.clear();
+    target_rect_data.clear();
     target_uploaded = false;
   }
 
@@ -294,9 +312,10 @@ struct EglDiscVoter::State {
     if (context && context->make_current()) return;
     for (GlProgram* p : {&intermediate, &zero, &accumulate}) p->release();
     for (GlVertexArray* v : {&tile_vao, &target_vao}) v->release();
-    for (GlBuffer* b : {&tile_vertices, &tile_indices, &target_vertices, &target_indices})
-      b->release();
-    for (GlTexture* t : {&lab, &tiles, &vote_data, &sums[0], &sums[1], &sums[2]}) t->release();
+    for (GlBuffer* b : {&tile_vertices, &tile_indices, &target_rects}) b->release();
+    for (GlTexture* t :
+         {&lab, &tiles, &vote_data, &face_map, &face_records, &sums[0], &sums[1], &sums[2]})
+      t->release();
     for (GlFramebuffer* f : {&tile_fbo, &sum_fbo, &copy_fbo}) f->release();
   }
 };
@@ -343,11 +362,10 @@ std::unique_ptr<EglDiscVoter> EglDiscVoter::create(std::string& error,
   state->accumulate = std::move(*accumulate);
   state->tile_vao = make_vertex_array();
   state->target_vao = make_vertex_array();
-  for (GlBuffer* b : {&state->tile_vertices, &state->tile_indices, &state->target_vertices,
-                      &state->target_indices})
+  for (GlBuffer* b : {&state->tile_vertices, &state->tile_indices, &state->target_rects})
     *b = make_buffer();
-  for (GlTexture* t : {&state->lab, &state->tiles, &state->vote_data, &state->sums[0],
-                       &state->sums[1], &state->sums[2]})
+  for (GlTexture* t : {&state->lab, &state->tiles, &state->vote_data, &state->face_map,
+                       &state->face_records, &state->sums[0], &state->sums[1], &state->sums[2]})
     *t = make_texture();
   GLuint fbos[3] = {0, 0, 0};
   glGenFramebuffers(3, fbos);
@@ -365,16 +383,11 @@ std::unique_ptr<EglDiscVoter> EglDiscVoter::create(std::string& error,
   glVertexAttribPointer(2, 2, GL_FLOAT, GL_FALSE, sizeof(TileVertex),
                         byte_offset(offsetof(TileVertex, tile)));
   for (GLuint loc : {0u, 1u, 2u}) glEnableVertexAttribArray(loc);
-  glBindVertexArray(state->target_vao.get());
-  glBindBuffer(GL_ARRAY_BUFFER, state->target_vertices.get());
-  glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, state->target_indices.get());
-  glVertexAttribPointer(0, 2, GL_FLOAT, GL_FALSE, sizeof(TargetVertex),
-                        byte_offset(offsetof(TargetVertex, texel)));
-  glVertexAttribPointer(1, 2, GL_FLOAT, GL_FALSE, sizeof(TargetVertex),
-                        byte_offset(offsetof(TargetVertex, local)));
-  glVertexAttribIPointer(2, 1, GL_INT, sizeof(TargetVertex),
-                         byte_offset(offsetof(TargetVertex, slot)));
-  for (GLuint loc : {0u, 1u, 2u}) glEnableVertexAttribArray(loc);
+  glBindVertexArray(state->target_vao.get());  // per instance; pointers set per draw
+  for (GLuint loc : {0u, 1u, 2u}) {
+    glEnableVertexAttribArray(loc);
+    glVertexAttribDivisor(loc, 1);
+  }
   glBindVertexArray(0);
   glBindBuffer(GL_ARRAY_BUFFER, 0);
   if (Status s = check_gl_errors("egl voting: set-up"); !s) {
@@ -439,42 +452,144 @@ bool EglDiscVoter::vote(const VotingProblem& problem, VoteResult& result, std::s
                        tile};
   if (key.cache_key == 0 || !(key == s.key)) s.reset(key);
 
-  // Pass 2's geometry for target discs not seen under this key: their target faces within the
-  // radius (faces wholly beyond it vote on no texel), corners shared within a disc.
+  // Pass 2's geometry, rebuilt when a problem brings target discs not seen under this key: per
+  // target disc, its target faces within the radius (faces wholly beyond it vote on no texel),
+  // clustered into rectangles of roi texels; a face map per rectangle (the face record whose
+  // triangle holds each texel centre, or -1) packed in shelves into one integer image; per face
+  // record the affine map from roi texels to the GPC.
+  std::vector<std::int32_t> face_map;
+  std::vector<float> face_records;
+  int map_width = 0, map_height = 0;
   {
     bool grew = false;
-    CornerVertices corners;
-    const Eigen::Vector2f roi_origin(static_cast<float>(roi.x), static_cast<float>(roi.y));
     for (const VoteDisc& vd : problem.discs) {
       if (s.target_range.count(vd.target)) continue;
       grew = true;
-      const GeodesicDisc& dst = *vd.target;
-      TargetRange range;
-      range.slot = static_cast<int>(s.target_range.size());
-      range.first = static_cast<std::uint32_t>(s.target_index_data.size());
-      corners.reset(dst.coords.size());
-      for (size_t fi = 0; fi < dst.faces.size(); ++fi) {
-        const int face = dst.face_ids[fi];
-        if (face < 0 || static_cast<size_t>(face) >= target_faces.size() || !target_faces[face])
-          continue;
-        const Eigen::Vector3i& f = dst.faces[fi];
-        if (distance_to_origin(dst.coords[f[0]], dst.coords[f[1]], dst.coords[f[2]]) >
-            radius * 1.001f)
-          continue;
-        for (int k = 0; k < 3; ++k) {
-          const int uv_row = mesh.face_uv(face, k);
-          const auto next = static_cast<std::uint32_t>(s.target_vertex_data.size());
-          s.target_index_data.push_back(corners.find_or_add(f[k], uv_row, next, [&] {
-            const Eigen::Vector2f t = texel_of(mesh, uv_row, W, H) - roi_origin;
-            const Eigen::Vector2f x = dst.coords[f[k]];
-            s.target_vertex_data.push_back({{t.x(), t.y()}, {x.x(), x.y()}, range.slot});
-          }));
+      s.target_range.emplace(vd.target, TargetRange{static_cast<int>(s.target_discs.size()), 0, 0});
+      s.target_discs.push_back(vd.target);
+    }
+    if (grew) {
+      s.target_uploaded = false;
+      s.target_rect_data.clear();
+      map_width = std::min(4096, caps.max_texture_size);
+      struct Face {
+        Eigen::Vector2f t[3];
+        cv::Rect box;  // texels whose centres its triangle may hold
+        int record = 0;
+      };
+      std::vector<Face> faces;
+      std::vector<cv::Rect> clusters;
+      std::vector<std::pair<size_t, size_t>> disc_faces(s.target_discs.size());  // range in faces
+      std::vector<std::pair<size_t, size_t>> disc_clusters(s.target_discs.size());
+      const Eigen::Vector2f roi_origin(static_cast<float>(roi.x), static_cast<float>(roi.y));
+      int shelf_x = 0, shelf_y = 0, shelf_h = 0;
+      for (size_t slot = 0; slot < s.target_discs.size(); ++slot) {
+        const GeodesicDisc& dst = *s.target_discs[slot];
+        disc_faces[slot].first = faces.size();
+        for (size_t fi = 0; fi < dst.faces.size(); ++fi) {
+          const int face = dst.face_ids[fi];
+          if (face < 0 || static_cast<size_t>(face) >= target_faces.size() || !target_faces[face])
+            continue;
+          const Eigen::Vector3i& f = dst.faces[fi];
+          const Eigen::Vector2f x0 = dst.coords[f[0]], x1 = dst.coords[f[1]], x2 = dst.coords[f[2]];
+          if (distance_to_origin(x0, x1, x2) > radius * 1.001f) continue;
+          Face out;
+          for (int k = 0; k < 3; ++k)
+            out.t[k] = texel_of(mesh, mesh.face_uv(face, k), W, H) - roi_origin;
+          const Eigen::Vector2f &t0 = out.t[0], &t1 = out.t[1], &t2 = out.t[2];
+          const float det =
+              (t1.x() - t0.x()) * (t2.y() - t0.y()) - (t2.x() - t0.x()) * (t1.y() - t0.y());
+          if (std::abs(det) < 1e-12f) continue;
+          const int bx0 =
+              std::max(0, static_cast<int>(std::floor(std::min({t0.x(), t1.x(), t2.x()}) - 0.5f)));
+          const int bx1 =
+              std::min(roi.width - 1,
+                       static_cast<int>(std::ceil(std::max({t0.x(), t1.x(), t2.x()}) - 0.5f)));
+          const int by0 =
+              std::max(0, static_cast<int>(std::floor(std::min({t0.y(), t1.y(), t2.y()}) - 0.5f)));
+          const int by1 =
+              std::min(roi.height - 1,
+                       static_cast<int>(std::ceil(std::max({t0.y(), t1.y(), t2.y()}) - 0.5f)));
+          if (bx0 > bx1 || by0 > by1) continue;
+          out.box = cv::Rect(bx0, by0, bx1 - bx0 + 1, by1 - by0 + 1);
+          // Record: GPC and roi texel of corner 0, then the GPC's derivatives along +x, +y.
+          const Eigen::Vector2f dx =
+              ((x1 - x0) * (t2.y() - t0.y()) - (x2 - x0) * (t1.y() - t0.y())) / det;
+          const Eigen::Vector2f dy =
+              ((x2 - x0) * (t1.x() - t0.x()) - (x1 - x0) * (t2.x() - t0.x())) / det;
+          out.record = static_cast<int>(face_records.size() / 8);
+          face_records.insert(face_records.end(),
+                              {x0.x(), x0.y(), t0.x(), t0.y(), dx.x(), dx.y(), dy.x(), dy.y()});
+          faces.push_back(out);
+        }
+        disc_faces[slot].second = faces.size();
+        // Clusters: face boxes joined while they overlap (faces in far-apart charts stay apart).
+        disc_clusters[slot].first = clusters.size();
+        for (size_t i = disc_faces[slot].first; i < disc_faces[slot].second; ++i) {
+          cv::Rect box = faces[i].box;
+          for (bool merged = true; merged;) {
+            merged = false;
+            for (size_t c = disc_clusters[slot].first; c < clusters.size(); ++c) {
+              if ((clusters[c] & box).area() == 0) continue;
+              box |= clusters[c];
+              clusters.erase(clusters.begin() + static_cast<std::ptrdiff_t>(c));
+              merged = true;
+              break;
+            }
+          }
+          clusters.push_back(box);
+        }
+        disc_clusters[slot].second = clusters.size();
+        TargetRange& range = s.target_range.at(s.target_discs[slot]);
+        range.first = static_cast<std::uint32_t>(s.target_rect_data.size());
+        for (size_t c = disc_clusters[slot].first; c < disc_clusters[slot].second; ++c) {
+          const cv::Rect& r = clusters[c];
+          if (r.width > map_width) return fail("a target disc wider than the face map");
+          if (shelf_x + r.width > map_width) {
+            shelf_y += shelf_h;
+            shelf_x = 0;
+            shelf_h = 0;
+          }
+          s.target_rect_data.push_back(
+              {{r.x, r.y, r.width, r.height}, {shelf_x, shelf_y}, static_cast<std::int32_t>(slot)});
+          shelf_x += r.width;
+          shelf_h = std::max(shelf_h, r.height);
+        }
+        range.count = static_cast<std::uint32_t>(s.target_rect_data.size()) - range.first;
+      }
+      map_height = std::max(1, shelf_y + shelf_h);
+      if (map_height > caps.max_texture_size)
+        return fail("the target discs' face map is too large");
+      face_map.assign(static_cast<size_t>(map_width) * static_cast<size_t>(map_height), -1);
+      // Each face writes the texel centres inside its triangle (the CPU's inclusive test) into
+      // its cluster's map; on an edge two faces share, the later one.
+      for (size_t slot = 0; slot < s.target_discs.size(); ++slot) {
+        const TargetRange& range = s.target_range.at(s.target_discs[slot]);
+        for (size_t i = disc_faces[slot].first; i < disc_faces[slot].second; ++i) {
+          const Face& f = faces[i];
+          const TargetRect* rect = nullptr;
+          for (std::uint32_t c = range.first; c < range.first + range.count && !rect; ++c) {
+            const TargetRect& r = s.target_rect_data[c];
+            if ((cv::Rect(r.roi[0], r.roi[1], r.roi[2], r.roi[3]) & f.box) == f.box) rect = &r;
+          }
+          if (!rect) continue;  // not reached: every box lies in its cluster
+          const Eigen::Vector2f &a = f.t[0], &b = f.t[1], &c = f.t[2];
+          const float det = (b.x() - a.x()) * (c.y() - a.y()) - (c.x() - a.x()) * (b.y() - a.y());
+          for (int y = f.box.y; y < f.box.y + f.box.height; ++y)
+            for (int x = f.box.x; x < f.box.x + f.box.width; ++x) {
+              const float px = static_cast<float>(x) + 0.5f - a.x(),
+                          py = static_cast<float>(y) + 0.5f - a.y();
+              const float b1 = (px * (c.y() - a.y()) - py * (c.x() - a.x())) / det;
+              const float b2 = ((b.x() - a.x()) * py - (b.y() - a.y()) * px) / det;
+              const float b0 = 1.0f - b1 - b2;
+              if (b0 < -1e-6f || b1 < -1e-6f || b2 < -1e-6f) continue;
+              const size_t mx = static_cast<size_t>(rect->map[0] + x - rect->roi[0]),
+                           my = static_cast<size_t>(rect->map[1] + y - rect->roi[1]);
+              face_map[my * static_cast<size_t>(map_width) + mx] = f.record;
+            }
         }
       }
-      range.count = static_cast<std::uint32_t>(s.target_index_data.size()) - range.first;
-      s.target_range.emplace(vd.target, range);
     }
-    if (grew) s.target_uploaded = false;
   }
 
   // Rounds: runs of votes whose source discs' tiles fit the tile image together. A vote whose
@@ -564,15 +679,22 @@ bool EglDiscVoter::vote(const VotingProblem& problem, VoteResult& result, std::s
       s.lab_uploaded = true;
     }
     if (!s.target_uploaded) {
-      glBindVertexArray(s.target_vao.get());
-      glBindBuffer(GL_ARRAY_BUFFER, s.target_vertices.get());
+      glBindTexture(GL_TEXTURE_2D, s.face_map.get());
+      glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+      glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+      glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
+      glTexImage2D(GL_TEXTURE_2D, 0, GL_R32I, map_width, map_height, 0, GL_RED_INTEGER, GL_INT,
+                   face_map.data());
+      const int record_rows =
+          static_cast<int>((face_records.size() / 4 + kRecordsWidth - 1) / kRecordsWidth);
+      face_records.resize(static_cast<size_t>(std::max(record_rows, 1)) * kRecordsWidth * 4, 0.0f);
+      define_float_texture(s.face_records.get(), GL_RGBA32F, GL_RGBA, kRecordsWidth,
+                           std::max(record_rows, 1), face_records.data());
+      glBindBuffer(GL_ARRAY_BUFFER, s.target_rects.get());
       glBufferData(GL_ARRAY_BUFFER,
-                   static_cast<GLsizeiptr>(s.target_vertex_data.size() * sizeof(TargetVertex)),
-                   s.target_vertex_data.data(), GL_STATIC_DRAW);
-      glBufferData(GL_ELEMENT_ARRAY_BUFFER,
-                   static_cast<GLsizeiptr>(s.target_index_data.size() * sizeof(std::uint32_t)),
-                   s.target_index_data.data(), GL_STATIC_DRAW);
-      glBindVertexArray(0);
+                   static_cast<GLsizeiptr>(s.target_rect_data.size() * sizeof(TargetRect)),
+                   s.target_rect_data.data(), GL_STATIC_DRAW);
+      glBindBuffer(GL_ARRAY_BUFFER, 0);
       s.target_uploaded = true;
     }
     const int vote_rows = static_cast<int>((problem.discs.size() + kVotesWidth - 1) / kVotesWidth);
@@ -630,6 +752,9 @@ bool EglDiscVoter::vote(const VotingProblem& problem, VoteResult& result, std::s
     glUniform1f(uniform(p2, "u_origin"), origin);
     glUniform1f(uniform(p2, "u_h"), h);
     glUniform1f(uniform(p2, "u_radius2"), radius * radius);
+    glUniform1i(uniform(p2, "u_map"), 3);
+    glUniform1i(uniform(p2, "u_records"), 4);
+    glUniform1i(uniform(p2, "u_records_width"), kRecordsWidth);
     glUniform1i(uniform(p2, "u_tile_size"), tile);
     const GLint vote_offset = uniform(p2, "u_vote_offset");
 
@@ -707,7 +832,12 @@ bool EglDiscVoter::vote(const VotingProblem& problem, VoteResult& result, std::s
       glBindTexture(GL_TEXTURE_2D, s.tiles.get());
       glActiveTexture(GL_TEXTURE2);
       glBindTexture(GL_TEXTURE_2D, s.vote_data.get());
+      glActiveTexture(GL_TEXTURE3);
+      glBindTexture(GL_TEXTURE_2D, s.face_map.get());
+      glActiveTexture(GL_TEXTURE4);
+      glBindTexture(GL_TEXTURE_2D, s.face_records.get());
       glBindVertexArray(s.target_vao.get());
+      glBindBuffer(GL_ARRAY_BUFFER, s.target_rects.get());
       for (size_t i = round.votes_begin; i < round.votes_end;) {
         const TargetRange& first = s.target_range.at(problem.discs[i].target);
         std::uint32_t count = first.count;
@@ -718,9 +848,16 @@ bool EglDiscVoter::vote(const VotingProblem& problem, VoteResult& result, std::s
           count += next.count;
         }
         if (count > 0) {
+          // No base instance in GLES 3.0: the run's first rectangle by the pointers' offsets.
+          const size_t at = first.first * sizeof(TargetRect);
+          glVertexAttribIPointer(0, 4, GL_INT, sizeof(TargetRect),
+                                 byte_offset(at + offsetof(TargetRect, roi)));
+          glVertexAttribIPointer(1, 2, GL_INT, sizeof(TargetRect),
+                                 byte_offset(at + offsetof(TargetRect, map)));
+          glVertexAttribIPointer(2, 1, GL_INT, sizeof(TargetRect),
+                                 byte_offset(at + offsetof(TargetRect, slot)));
           glUniform1i(vote_offset, static_cast<GLint>(i) - first.slot);
-          glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(count), GL_UNSIGNED_INT,
-                         byte_offset(first.first * sizeof(std::uint32_t)));
+          glDrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, static_cast<GLsizei>(count));
           ++s.draw_calls;
         }
         i = j;
