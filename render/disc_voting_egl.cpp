@@ -289,6 +289,10 @@ struct EglDiscVoter::State {
   std::vector<TargetRect> target_rect_data;
   bool target_uploaded = false;
   cv::Size sums_size;
+  // Scratch kept between votes (fresh allocations of this size cost page faults every vote).
+  std::vector<TileVertex> tile_vertex_scratch;
+  std::vector<std::uint32_t> tile_index_scratch;
+  cv::Mat readback[3];
 
   void drop_tiles() {
     tile_slot.clear();
@@ -758,8 +762,8 @@ bool EglDiscVoter::vote(const VotingProblem& problem, VoteResult& result, std::s
     glUniform1i(uniform(p2, "u_tile_size"), tile);
     const GLint vote_offset = uniform(p2, "u_vote_offset");
 
-    std::vector<TileVertex> tile_vertex_data;
-    std::vector<std::uint32_t> tile_index_data;
+    std::vector<TileVertex>& tile_vertex_data = s.tile_vertex_scratch;
+    std::vector<std::uint32_t>& tile_index_data = s.tile_index_scratch;
     CornerVertices corners;
     for (const Round& round : rounds) {
       // Pass 1: the round's new intermediate images, overwritten in primitive order as the CPU
@@ -873,7 +877,7 @@ bool EglDiscVoter::vote(const VotingProblem& problem, VoteResult& result, std::s
   // Read the sums back (GL row y = roi row y: no flip) and divide by the weight.
   glBindFramebuffer(GL_FRAMEBUFFER, s.sum_fbo.get());
   glPixelStorei(GL_PACK_ALIGNMENT, 4);
-  cv::Mat sums[3];
+  cv::Mat* sums = s.readback;
   for (int k = 0; k < 3; ++k) {
     sums[k].create(roi.size(), CV_32FC4);
     glReadBuffer(static_cast<GLenum>(GL_COLOR_ATTACHMENT0 + k));

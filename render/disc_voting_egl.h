@@ -8,12 +8,16 @@
 //      rotation is applied in pass 2), so every vote of D(q) reads the same tile, and under one
 //      VotingProblem::cache_key the tiles are kept from vote to vote: only source discs new to
 //      the scale are drawn;
-//   2. the target discs' target faces within the radius, in roi texels, kept under the key in one
-//      vertex/index buffer with the GPC as attribute; per vote (a small texture) the tile and the
-//      rotation alpha: each texel reads the tile at the GPC turned by alpha and at the +x/+y taps
-//      (the GPC's screen derivatives; bilinear, as the CPU) and adds (w * colour, w),
-//      w * grad_x and w * grad_y into three float render targets by additive blending, in vote
-//      order (one draw per run of votes whose target discs are consecutive in the buffer).
+//   2. one instanced quad per rectangle of roi texels holding a target disc's target faces
+//      within the radius (usually one per disc); a face map kept under the key gives, per texel
+//      of the rectangle, the face whose triangle holds its centre, and a record per face its
+//      affine map from roi texels to the disc's GPC (and so the +x/+y taps). Per vote (a small
+//      texture) the tile and the rotation alpha: each texel reads the tile at the GPC turned by
+//      alpha and at the turned taps (bilinear, as the CPU) and adds (w * colour, w), w * grad_x
+//      and w * grad_y into three float render targets by additive blending, in vote order (one
+//      draw per run of votes whose target discs are consecutive under the key). On llvmpipe,
+//      which shades whole blocks of texels per primitive, this costs far less than drawing the
+//      discs' triangles of a few texels each.
 // The sums are read back and divided by the weight. The accumulators are RGBA32F and need
 // EXT_color_buffer_float and EXT_float_blend (Mesa llvmpipe has both); without them create()
 // fails with the reason and the caller votes on the CPU.
