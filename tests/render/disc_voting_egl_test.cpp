@@ -17,6 +17,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <functional>
+#include <set>
 
 namespace cs::render {
 namespace {
@@ -291,6 +292,38 @@ TEST(EglDiscVoter, CoexistsWithTheMeshRendererInOneProcess) {
     EXPECT_TRUE(identical(first, second));
     EXPECT_GT(cv::countNonZero(before.weight > 1e-3f), 1000);
   });
+}
+
+// Under one cache key the second vote draws no tile and votes the same; with key 0 every distinct
+// source disc is drawn again, with the same result.
+TEST(EglDiscVoter, KeepsTilesUnderACacheKeyAndVotesTheSame) {
+  REQUIRE_EGL_VOTER();
+  std::string error;
+  auto voter = EglDiscVoter::create(error);
+  ASSERT_TRUE(voter) << error;
+  bool ran = false;
+  with_first_problem([&](const VotingProblem& problem) {
+    ran = true;
+    ASSERT_NE(problem.cache_key, 0u);
+    std::set<const GeodesicDisc*> sources;
+    for (const VoteDisc& vd : problem.discs) sources.insert(vd.source);
+    VoteResult first, second, uncached;
+    ASSERT_TRUE(voter->vote(problem, first, &error)) << error;
+    EXPECT_EQ(voter->last_new_tiles(), sources.size());
+    ASSERT_TRUE(voter->vote(problem, second, &error)) << error;
+    EXPECT_EQ(voter->last_new_tiles(), 0u);
+    EXPECT_TRUE(identical(first.colour, second.colour));
+    EXPECT_TRUE(identical(first.grad_x, second.grad_x));
+    EXPECT_TRUE(identical(first.weight, second.weight));
+    VotingProblem fresh = problem;
+    fresh.cache_key = 0;
+    ASSERT_TRUE(voter->vote(fresh, uncached, &error)) << error;
+    EXPECT_EQ(voter->last_new_tiles(), sources.size());
+    EXPECT_TRUE(identical(first.weight, uncached.weight));
+    EXPECT_TRUE(identical(first.colour, uncached.colour));
+    EXPECT_GT(cv::countNonZero(first.weight > 1e-3f), 1000);
+  });
+  EXPECT_TRUE(ran);
 }
 
 TEST(EglDiscVoter, NoDiscsVoteNothing) {
