@@ -2,6 +2,8 @@
 
 #include "render/gl_resources.h"
 
+#include "pipeline/texture/texel_raster.h"
+
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
@@ -201,11 +203,6 @@ float distance_to_origin(const Eigen::Vector2f& a, const Eigen::Vector2f& b,
 
 constexpr int kVotesWidth = 1024;    // texels per row of the per-vote texture
 constexpr int kRecordsWidth = 1024;  // texels per row of the face records (two per record)
-
-Eigen::Vector2f texel_of(const TexturedMesh& mesh, int uv_row, int width, int height) {
-  return {static_cast<float>(mesh.uv(uv_row, 0) * width),
-          static_cast<float>((1.0 - mesh.uv(uv_row, 1)) * height)};
-}
 
 // A float texture read by texelFetch only (nearest, no mipmaps: complete without filtering).
 void define_float_texture(GLuint texture, GLenum internal_format, GLenum format, int width,
@@ -501,21 +498,11 @@ bool EglDiscVoter::vote(const VotingProblem& problem, VoteResult& result, std::s
           for (int k = 0; k < 3; ++k)
             out.t[k] = texel_of(mesh, mesh.face_uv(face, k), W, H) - roi_origin;
           const Eigen::Vector2f &t0 = out.t[0], &t1 = out.t[1], &t2 = out.t[2];
-          const float det =
-              (t1.x() - t0.x()) * (t2.y() - t0.y()) - (t2.x() - t0.x()) * (t1.y() - t0.y());
-          if (std::abs(det) < 1e-12f) continue;
-          const int bx0 =
-              std::max(0, static_cast<int>(std::floor(std::min({t0.x(), t1.x(), t2.x()}) - 0.5f)));
-          const int bx1 =
-              std::min(roi.width - 1,
-                       static_cast<int>(std::ceil(std::max({t0.x(), t1.x(), t2.x()}) - 0.5f)));
-          const int by0 =
-              std::max(0, static_cast<int>(std::floor(std::min({t0.y(), t1.y(), t2.y()}) - 0.5f)));
-          const int by1 =
-              std::min(roi.height - 1,
-                       static_cast<int>(std::ceil(std::max({t0.y(), t1.y(), t2.y()}) - 0.5f)));
-          if (bx0 > bx1 || by0 > by1) continue;
-          out.box = cv::Rect(bx0, by0, bx1 - bx0 + 1, by1 - by0 + 1);
+          const TexelBounds bounds = texel_bounds(t0, t1, t2, 0, 0, roi.width, roi.height);
+          if (bounds.empty()) continue;
+          const float det = texel_triangle_det(t0, t1, t2);
+          out.box =
+              cv::Rect(bounds.x0, bounds.y0, bounds.x1 - bounds.x0 + 1, bounds.y1 - bounds.y0 + 1);
           // Record: GPC and roi texel of corner 0, then the GPC's derivatives along +x, +y.
           const Eigen::Vector2f dx =
               ((x1 - x0) * (t2.y() - t0.y()) - (x2 - x0) * (t1.y() - t0.y())) / det;
@@ -577,20 +564,13 @@ bool EglDiscVoter::vote(const VotingProblem& problem, VoteResult& result, std::s
             if ((cv::Rect(r.roi[0], r.roi[1], r.roi[2], r.roi[3]) & f.box) == f.box) rect = &r;
           }
           if (!rect) continue;  // not reached: every box lies in its cluster
-          const Eigen::Vector2f &a = f.t[0], &b = f.t[1], &c = f.t[2];
-          const float det = (b.x() - a.x()) * (c.y() - a.y()) - (c.x() - a.x()) * (b.y() - a.y());
-          for (int y = f.box.y; y < f.box.y + f.box.height; ++y)
-            for (int x = f.box.x; x < f.box.x + f.box.width; ++x) {
-              const float px = static_cast<float>(x) + 0.5f - a.x(),
-                          py = static_cast<float>(y) + 0.5f - a.y();
-              const float b1 = (px * (c.y() - a.y()) - py * (c.x() - a.x())) / det;
-              const float b2 = ((b.x() - a.x()) * py - (b.y() - a.y()) * px) / det;
-              const float b0 = 1.0f - b1 - b2;
-              if (b0 < -1e-6f || b1 < -1e-6f || b2 < -1e-6f) continue;
-              const size_t mx = static_cast<size_t>(rect->map[0] + x - rect->roi[0]),
-                           my = static_cast<size_t>(rect->map[1] + y - rect->roi[1]);
-              face_map[my * static_cast<size_t>(map_width) + mx] = f.record;
-            }
+          const TexelBounds box{f.box.x, f.box.y, f.box.x + f.box.width - 1,
+                                f.box.y + f.box.height - 1};
+          rasterise_texels(f.t[0], f.t[1], f.t[2], box, [&](int x, int y, float, float, float) {
+            const size_t mx = static_cast<size_t>(rect->map[0] + x - rect->roi[0]),
+                         my = static_cast<size_t>(rect->map[1] + y - rect->roi[1]);
+            face_map[my * static_cast<size_t>(map_width) + mx] = f.record;
+          });
         }
       }
     }

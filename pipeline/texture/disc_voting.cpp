@@ -2,51 +2,13 @@
 
 #include "pipeline/texture/disc_features.h"
 #include "pipeline/texture/parallel_ranges.h"
+#include "pipeline/texture/texel_raster.h"
 
 #include <algorithm>
 #include <atomic>
 #include <cmath>
 
 namespace cs {
-
-namespace {
-
-// Calls fn(x, y, b0, b1, b2) for texel centres (x + 0.5, y + 0.5) inside the triangle a, b, c
-// (continuous texel coordinates), clipped to [x_lo, x_hi) x [y_lo, y_hi). A bounding-box scan:
-// the triangles are a few texels across, where per-row span set-up costs more than it saves.
-template <typename Fn>
-void rasterise(const Eigen::Vector2f& a, const Eigen::Vector2f& b, const Eigen::Vector2f& c,
-               int x_lo, int y_lo, int x_hi, int y_hi, Fn&& fn) {
-  const float det = (b.x() - a.x()) * (c.y() - a.y()) - (c.x() - a.x()) * (b.y() - a.y());
-  if (std::abs(det) < 1e-12f) return;
-  const int x0 =
-      std::max(x_lo, static_cast<int>(std::floor(std::min({a.x(), b.x(), c.x()}) - 0.5f)));
-  const int x1 =
-      std::min(x_hi - 1, static_cast<int>(std::ceil(std::max({a.x(), b.x(), c.x()}) - 0.5f)));
-  const int y0 =
-      std::max(y_lo, static_cast<int>(std::floor(std::min({a.y(), b.y(), c.y()}) - 0.5f)));
-  const int y1 =
-      std::min(y_hi - 1, static_cast<int>(std::ceil(std::max({a.y(), b.y(), c.y()}) - 0.5f)));
-  if (x0 > x1 || y0 > y1) return;
-  for (int y = y0; y <= y1; ++y) {
-    for (int x = x0; x <= x1; ++x) {
-      const float px = static_cast<float>(x) + 0.5f - a.x(),
-                  py = static_cast<float>(y) + 0.5f - a.y();
-      const float b1 = (px * (c.y() - a.y()) - py * (c.x() - a.x())) / det;
-      const float b2 = ((b.x() - a.x()) * py - (b.y() - a.y()) * px) / det;
-      const float b0 = 1.0f - b1 - b2;
-      if (b0 < -1e-6f || b1 < -1e-6f || b2 < -1e-6f) continue;
-      fn(x, y, b0, b1, b2);
-    }
-  }
-}
-
-Eigen::Vector2f texel_of(const TexturedMesh& mesh, int uv_row, int width, int height) {
-  return {static_cast<float>(mesh.uv(uv_row, 0) * width),
-          static_cast<float>((1.0 - mesh.uv(uv_row, 1)) * height)};
-}
-
-}  // namespace
 
 std::uint64_t new_voting_cache_key() {
   static std::atomic<std::uint64_t> next{1};
@@ -158,16 +120,17 @@ bool CpuDiscVoter::vote(const VotingProblem& problem, VoteResult& result, std::s
       const Eigen::Vector2f t0 = texel_of(mesh, mesh.face_uv(face, 0), W, H);
       const Eigen::Vector2f t1 = texel_of(mesh, mesh.face_uv(face, 1), W, H);
       const Eigen::Vector2f t2 = texel_of(mesh, mesh.face_uv(face, 2), W, H);
-      rasterise(p0, p1, p2, 0, 0, size, size, [&](int x, int y, float b0, float b1, float b2) {
-        const float lx = origin + (static_cast<float>(x) + 0.5f) * h;
-        const float ly = origin + (static_cast<float>(y) + 0.5f) * h;
-        const float r2 = lx * lx + ly * ly;
-        if (r2 > reach2) return;  // never read: outside the disc
-        const Eigen::Vector2f t = b0 * t0 + b1 * t1 + b2 * t2;
-        const Eigen::Vector3f c = bilinear_lab(problem.lab, t.x(), t.y());
-        const float w = std::exp(-r2 * inv_two_sigma2);
-        out.pixels.at<cv::Vec4f>(y, x) = cv::Vec4f(c[0] * w, c[1] * w, c[2] * w, w);
-      });
+      rasterise_texels(
+          p0, p1, p2, 0, 0, size, size, [&](int x, int y, float b0, float b1, float b2) {
+            const float lx = origin + (static_cast<float>(x) + 0.5f) * h;
+            const float ly = origin + (static_cast<float>(y) + 0.5f) * h;
+            const float r2 = lx * lx + ly * ly;
+            if (r2 > reach2) return;  // never read: outside the disc
+            const Eigen::Vector2f t = b0 * t0 + b1 * t1 + b2 * t2;
+            const Eigen::Vector3f c = bilinear_lab(problem.lab, t.x(), t.y());
+            const float w = std::exp(-r2 * inv_two_sigma2);
+            out.pixels.at<cv::Vec4f>(y, x) = cv::Vec4f(c[0] * w, c[1] * w, c[2] * w, w);
+          });
     }
   };
   // Maps a disc's intermediate image onto the target texels of rows [y_lo, y_hi) through D(p)'s
@@ -227,31 +190,31 @@ bool CpuDiscVoter::vote(const VotingProblem& problem, VoteResult& result, std::s
           ((x1 - x0) * (t2.y() - t0.y()) - (x2 - x0) * (t1.y() - t0.y())) / det;
       const Eigen::Vector2f dy =
           ((x2 - x0) * (t1.x() - t0.x()) - (x1 - x0) * (t2.x() - t0.x())) / det;
-      rasterise(t0, t1, t2, 0, y_lo, roi.width, y_hi,
-                [&](int x, int y, float b0, float b1, float b2) {
-                  const Eigen::Vector2f local = b0 * x0 + b1 * x1 + b2 * x2;
-                  if (local.squaredNorm() > radius * radius) return;
-                  Eigen::Vector3f c, cx, cy;
-                  float w, wx, wy;
-                  sample(local, c, w);
-                  if (w < 1e-6f) return;
-                  sample(local + dx, cx, wx);
-                  sample(local + dy, cy, wy);
-                  const Eigen::Vector3f colour = c / w;
-                  const Eigen::Vector3f gx =
-                      wx > 1e-6f ? Eigen::Vector3f(cx / wx - colour) : Eigen::Vector3f::Zero();
-                  const Eigen::Vector3f gy =
-                      wy > 1e-6f ? Eigen::Vector3f(cy / wy - colour) : Eigen::Vector3f::Zero();
-                  cv::Vec3f& sc = sum_c.at<cv::Vec3f>(y, x);
-                  cv::Vec3f& sx = sum_gx.at<cv::Vec3f>(y, x);
-                  cv::Vec3f& sy = sum_gy.at<cv::Vec3f>(y, x);
-                  for (int k = 0; k < 3; ++k) {
-                    sc[k] += c[k];
-                    sx[k] += w * gx[k];
-                    sy[k] += w * gy[k];
-                  }
-                  sum_w.at<float>(y, x) += w;
-                });
+      rasterise_texels(
+          t0, t1, t2, 0, y_lo, roi.width, y_hi, [&](int x, int y, float b0, float b1, float b2) {
+            const Eigen::Vector2f local = b0 * x0 + b1 * x1 + b2 * x2;
+            if (local.squaredNorm() > radius * radius) return;
+            Eigen::Vector3f c, cx, cy;
+            float w, wx, wy;
+            sample(local, c, w);
+            if (w < 1e-6f) return;
+            sample(local + dx, cx, wx);
+            sample(local + dy, cy, wy);
+            const Eigen::Vector3f colour = c / w;
+            const Eigen::Vector3f gx =
+                wx > 1e-6f ? Eigen::Vector3f(cx / wx - colour) : Eigen::Vector3f::Zero();
+            const Eigen::Vector3f gy =
+                wy > 1e-6f ? Eigen::Vector3f(cy / wy - colour) : Eigen::Vector3f::Zero();
+            cv::Vec3f& sc = sum_c.at<cv::Vec3f>(y, x);
+            cv::Vec3f& sx = sum_gx.at<cv::Vec3f>(y, x);
+            cv::Vec3f& sy = sum_gy.at<cv::Vec3f>(y, x);
+            for (int k = 0; k < 3; ++k) {
+              sc[k] += c[k];
+              sx[k] += w * gx[k];
+              sy[k] += w * gy[k];
+            }
+            sum_w.at<float>(y, x) += w;
+          });
     }
   };
   // Each band of rows renders the intermediate image of every disc that votes in it and adds
