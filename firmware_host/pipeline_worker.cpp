@@ -518,6 +518,24 @@ BuildResult run_build(const BuildRequest& req) {
 
 namespace cs::kiosk {
 
+namespace {
+
+// DIR/NAME parsed as JSON (discarded when it is not JSON); nullopt and "no NAME in DIR" when the
+// file cannot be opened.
+std::optional<nlohmann::json> read_json_in(const std::string& out_dir, const char* name,
+                                           std::string* error) {
+  std::ifstream in(out_dir + "/" + name);
+  if (!in) {
+    if (error) *error = std::string("no ") + name + " in " + out_dir;
+    return std::nullopt;
+  }
+  std::stringstream text;
+  text << in.rdbuf();
+  return nlohmann::json::parse(text.str(), nullptr, false);
+}
+
+}  // namespace
+
 std::optional<FilamentSliceRequest> filament_slice_request(const KioskConfig& config) {
   if (config.printer_driver != "marlin") return std::nullopt;
   FilamentSliceRequest r;
@@ -534,14 +552,9 @@ std::string print_document(const KioskConfig& config, const std::string& out_dir
 
 std::optional<FilamentPreviewInfo> read_filament_preview_info(const std::string& out_dir,
                                                               std::string* error) {
-  std::ifstream in(out_dir + "/filament_preview.json");
-  if (!in) {
-    if (error) *error = "no filament_preview.json in " + out_dir;
-    return std::nullopt;
-  }
-  std::stringstream text;
-  text << in.rdbuf();
-  const nlohmann::json j = nlohmann::json::parse(text.str(), nullptr, false);
+  const std::optional<nlohmann::json> read = read_json_in(out_dir, "filament_preview.json", error);
+  if (!read) return std::nullopt;
+  const nlohmann::json& j = *read;
   auto malformed = [&] {
     if (error) *error = out_dir + "/filament_preview.json is malformed";
     return std::nullopt;
@@ -573,14 +586,9 @@ std::optional<FilamentPreviewInfo> read_filament_preview_info(const std::string&
 }
 
 std::optional<SliceEstimate> read_slice_estimate(const std::string& out_dir, std::string* error) {
-  std::ifstream in(out_dir + "/slice.json");
-  if (!in) {
-    if (error) *error = "no slice.json in " + out_dir;
-    return std::nullopt;
-  }
-  std::stringstream text;
-  text << in.rdbuf();
-  const nlohmann::json j = nlohmann::json::parse(text.str(), nullptr, false);
+  const std::optional<nlohmann::json> read = read_json_in(out_dir, "slice.json", error);
+  if (!read) return std::nullopt;
+  const nlohmann::json& j = *read;
   auto number = [&](const char* key) {
     return j.contains(key) && j[key].is_number() ? j[key].get<double>() : -1.0;
   };
