@@ -232,6 +232,16 @@ int run_build(int argc, char** argv) {
     InpaintResult inpainted = inpaint_surface(assembled.textured, inpaint_options, voter.get());
     creature = std::move(inpainted.mesh);
     inpainted_fraction = inpainted.stats.inpainted_fraction;
+    const InpaintStats& st = inpainted.stats;
+    report.inpaint = ReportInpaint{st.voter,
+                                   st.target_texels,
+                                   st.scales,
+                                   st.iterations,
+                                   st.parameterization_s * 1e3,
+                                   st.discs_s * 1e3,
+                                   st.search_s * 1e3,
+                                   st.vote_s * 1e3,
+                                   st.poisson_s * 1e3};
     report.warnings.insert(report.warnings.end(), inpainted.warnings.begin(),
                            inpainted.warnings.end());
   } else {

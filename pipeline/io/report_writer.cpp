@@ -56,6 +56,19 @@ std::string report_json(const BuildReport& r) {
   } else {
     j["texture"] = nullptr;
   }
+  if (r.inpaint) {
+    const ReportInpaint& in = *r.inpaint;
+    j["inpaint"] = {{"voter", in.voter},
+                    {"target_texels", in.target_texels},
+                    {"scales", in.scales},
+                    {"iterations", in.iterations},
+                    {"phases_ms",
+                     {{"parameterization", rounded(in.parameterization_ms, 0.01)},
+                      {"discs", rounded(in.discs_ms, 0.01)},
+                      {"search", rounded(in.search_ms, 0.01)},
+                      {"vote", rounded(in.vote_ms, 0.01)},
+                      {"poisson", rounded(in.poisson_ms, 0.01)}}}};
+  }
   for (const auto& [stage, ms] : r.timings_ms) j["timings_ms"][stage] = rounded(ms, 0.01);
   j["warnings"] = r.warnings;
   return j.dump(2) + "\n";

@@ -37,11 +37,19 @@ struct ReportTexture {
   double ill_textured_fraction = 0;  // share of the surface area seen neither directly nor mirrored
 };
 
+// How inpainting went (paper 5.1): the voting backend, the work and each phase's time.
+struct ReportInpaint {
+  std::string voter;  // "egl", "cpu", or empty when nothing was voted (Poisson fill only)
+  int target_texels = 0, scales = 0, iterations = 0;
+  double parameterization_ms = 0, discs_ms = 0, search_ms = 0, vote_ms = 0, poisson_ms = 0;
+};
+
 struct BuildReport {
   MeshChecks mesh;  // measured on the written creature.obj
   int objects = 0;  // `o` records in creature.obj
   std::vector<ReportPart> parts;
   std::optional<ReportTexture> texture;                    // null while no texture is written
+  std::optional<ReportInpaint> inpaint;                    // absent with --no-inpaint
   std::vector<std::pair<std::string, double>> timings_ms;  // in stage order, "total" last
   std::vector<std::string> warnings;
 };

@@ -98,8 +98,22 @@ TEST_F(BuildCli, BundledExampleWritesEveryOutputAndAMeasuredReport) {
   }
   for (const char* stage : {"load", "model", "texture", "assemble", "export", "total"})
     EXPECT_TRUE(report["timings_ms"].contains(stage)) << stage;
-  const std::vector<std::string> rules = {"root", "intersects parent", "biased (near twin)",
-                                          "biased (far twin)", "central", "no crossing with parent"};
+  // Inpainting says how it voted and what each phase took, within the stage's own time.
+  ASSERT_TRUE(report.contains("inpaint"));
+  const auto& inpaint = report["inpaint"];
+  EXPECT_TRUE(inpaint["voter"] == "egl" || inpaint["voter"] == "cpu") << inpaint["voter"];
+  EXPECT_GT(inpaint["target_texels"].get<int>(), 0);
+  EXPECT_GE(inpaint["iterations"].get<int>(), inpaint["scales"].get<int>());
+  double phases = 0;
+  for (const auto& [phase, ms] : inpaint["phases_ms"].items()) {
+    EXPECT_GE(ms.get<double>(), 0.0) << phase;
+    phases += ms.get<double>();
+  }
+  EXPECT_GT(phases, 0.0);
+  EXPECT_LE(phases, report["timings_ms"]["inpaint"].get<double>() + 1.0);
+  const std::vector<std::string> rules = {
+      "root",    "intersects parent",      "biased (near twin)", "biased (far twin)",
+      "central", "no crossing with parent"};
   for (const auto& part : report["parts"])
     EXPECT_NE(std::find(rules.begin(), rules.end(), part["placement"]["rule"].get<std::string>()),
               rules.end());
