@@ -224,7 +224,7 @@ int paint_model(const BuildRequest& req, std::FILE* log, const std::function<voi
 // warning, and the build goes on to the slicer.
 bool run_paint_stage(const BuildRequest& req, BuildResult* result) {
   const std::string log_path = req.out_dir + "/paint.log";
-  std::FILE* log = std::fopen(log_path.c_str(), "w");
+  std::FILE* log = std::fopen(log_path.c_str(), "we");  // not inherited by the preview helper
   if (!log) {
     result->outcome = BuildResult::kFailed;
     result->message = "cannot write " + log_path;
@@ -243,7 +243,8 @@ bool run_paint_stage(const BuildRequest& req, BuildResult* result) {
     ::setpgid(0, 0);
     ::close(painted_pipe[0]);
     const rlim_t as = fr.paint_address_space_bytes;
-    // CPU of all threads (llvmpipe rasterises on several) over the paint and preview limits.
+    // The paint child's own CPU over the paint and preview limits; the preview helper is a new
+    // process with a CPU count of its own, bounded by the parent's preview deadline.
     const rlim_t cpu = static_cast<rlim_t>(
         (fr.paint_timeout.count() + (fr.render_preview ? fr.preview_timeout.count() : 0)) / 1000 +
         1);
@@ -258,7 +259,8 @@ bool run_paint_stage(const BuildRequest& req, BuildResult* result) {
       code = paint_model(req, log, [&] {
         painted = true;
         const char byte = 'p';
-        (void)!::write(painted_pipe[1], &byte, 1);
+        while (::write(painted_pipe[1], &byte, 1) < 0 && errno == EINTR) {
+        }
       });
     } catch (const std::bad_alloc&) {
       std::fprintf(log, "%sout of memory (address space limit)\n",
@@ -313,6 +315,9 @@ bool run_paint_stage(const BuildRequest& req, BuildResult* result) {
   ::kill(-pid, SIGKILL);  // leftovers of the group, if any
   check_painted();
   ::close(painted_pipe[0]);
+  // kPreviewFailed is only returned after painted.3mf is written, whether or not the byte came.
+  if (waited == Waited::kExited && WIFEXITED(status) && WEXITSTATUS(status) == kPreviewFailed)
+    painted = true;
   if (waited == Waited::kExited && WIFEXITED(status) && WEXITSTATUS(status) == kPainted)
     return true;
   if (painted) {
@@ -534,6 +539,12 @@ std::optional<nlohmann::json> read_json_in(const std::string& out_dir, const cha
   return nlohmann::json::parse(text.str(), nullptr, false);
 }
 
+// j[key] when it is a string, else `fallback` (nlohmann's value() throws on another type).
+std::string json_string_or(const nlohmann::json& j, const char* key, const char* fallback) {
+  return j.is_object() && j.contains(key) && j[key].is_string() ? j[key].get<std::string>()
+                                                                : std::string(fallback);
+}
+
 }  // namespace
 
 std::optional<FilamentSliceRequest> filament_slice_request(const KioskConfig& config) {
@@ -560,14 +571,20 @@ std::optional<FilamentPreviewInfo> read_filament_preview_info(const std::string&
     return std::nullopt;
   };
   if (j.is_discarded() || !j.is_object() ||
-      j.value("format", "") != "creatureshop.filament_preview" || !j.contains("filaments") ||
-      !j["filaments"].is_array() || !j.contains("panel_px") || !j["panel_px"].is_number_integer() ||
-      !j.contains("panel_top") || !j["panel_top"].is_number_integer())
+      json_string_or(j, "format", "") != "creatureshop.filament_preview" ||
+      !j.contains("filaments") || !j["filaments"].is_array() || !j.contains("panel_px") ||
+      !j["panel_px"].is_number_integer() || !j.contains("panel_top") ||
+      !j["panel_top"].is_number_integer())
     return malformed();
   FilamentPreviewInfo info;
-  info.panel_px = j["panel_px"].get<int>();
-  info.panel_top = j["panel_top"].get<int>();
-  info.background = parse_hex_srgb(j.value("background", "f5f5f5"));
+  const std::int64_t panel_px = j["panel_px"].get<std::int64_t>(),
+                     panel_top = j["panel_top"].get<std::int64_t>();
+  constexpr std::int64_t kMaxPanelPx = 16384;  // larger than any image the helper writes
+  if (panel_px <= 0 || panel_px > kMaxPanelPx || panel_top < 0 || panel_top > kMaxPanelPx)
+    return malformed();
+  info.panel_px = static_cast<int>(panel_px);
+  info.panel_top = static_cast<int>(panel_top);
+  info.background = parse_hex_srgb(json_string_or(j, "background", "f5f5f5"));
   for (const nlohmann::json& f : j["filaments"]) {
     if (!f.is_object() || !f.contains("name") || !f["name"].is_string() || !f.contains("srgb") ||
         !f["srgb"].is_string() || f["srgb"].get<std::string>().size() != 6)
@@ -580,8 +597,7 @@ std::optional<FilamentPreviewInfo> read_filament_preview_info(const std::string&
                        : 0.0;
     info.used.push_back(s);
   }
-  if (info.panel_px <= 0 || info.panel_top < 0 || info.used.empty() || info.used.size() > 5)
-    return malformed();
+  if (info.used.empty() || info.used.size() > 5) return malformed();
   return info;
 }
 
@@ -592,9 +608,10 @@ std::optional<SliceEstimate> read_slice_estimate(const std::string& out_dir, std
   auto number = [&](const char* key) {
     return j.contains(key) && j[key].is_number() ? j[key].get<double>() : -1.0;
   };
-  if (j.is_discarded() || !j.is_object() || j.value("format", "") != "creatureshop.slice" ||
-      number("estimated_print_s") < 0 || number("filament_g") < 0 || number("filament_mm") < 0 ||
-      j.value("gcode", "creature.gcode").find('/') != std::string::npos) {
+  if (j.is_discarded() || !j.is_object() ||
+      json_string_or(j, "format", "") != "creatureshop.slice" || number("estimated_print_s") < 0 ||
+      number("filament_g") < 0 || number("filament_mm") < 0 ||
+      json_string_or(j, "gcode", "creature.gcode").find('/') != std::string::npos) {
     if (error) *error = out_dir + "/slice.json is malformed";
     return std::nullopt;
   }
@@ -603,7 +620,7 @@ std::optional<SliceEstimate> read_slice_estimate(const std::string& out_dir, std
   e.filament_g = number("filament_g");
   e.filament_mm = number("filament_mm");
   e.tool_changes = static_cast<int>(std::max(0.0, number("tool_changes")));
-  e.gcode_path = out_dir + "/" + j.value("gcode", "creature.gcode");
+  e.gcode_path = out_dir + "/" + json_string_or(j, "gcode", "creature.gcode");
   return e;
 }
 

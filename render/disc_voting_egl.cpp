@@ -694,7 +694,7 @@ bool EglDiscVoter::vote(const VotingProblem& problem, VoteResult& result, std::s
       const int height = std::min(side_limit, (rows_needed + rows_needed / 4 + 1) * tile);
       GlTexture grown = make_texture();
       define_float_texture(grown.get(), GL_RGBA32F, GL_RGBA, tile_w, height, nullptr);
-      if (s.tile_image_height > 0 && kept_slots > 0 && rounds.size() == 1) {
+      if (s.tile_image_height > 0 && kept_slots > 0) {
         const int kept_h = static_cast<int>((kept_slots + tiles_x - 1) / tiles_x) * tile;
         glBindFramebuffer(GL_DRAW_FRAMEBUFFER, s.copy_fbo.get());
         glFramebufferTexture2D(GL_DRAW_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D,
@@ -774,6 +774,7 @@ bool EglDiscVoter::vote(const VotingProblem& problem, VoteResult& result, std::s
           if (distance_to_origin(src.coords[f[0]], src.coords[f[1]], src.coords[f[2]]) > reach)
             continue;
           const int face = src.face_ids[fi];
+          if (target_faces[static_cast<size_t>(face)]) continue;  // source texels only, as the CPU
           for (int k = 0; k < 3; ++k) {
             const int uv_row = mesh.face_uv(face, k);
             const auto next = static_cast<std::uint32_t>(tile_vertex_data.size());

@@ -58,8 +58,8 @@ class EglDiscVoter final : public DiscVoter {
   bool vote(const VotingProblem& problem, VoteResult& result, std::string* error) override;
 
   const EglContext& context() const;
-  // Draw calls issued by the last vote() (two per round when the votes' target discs come in
-  // the order of the first vote under the key).
+  // Draw calls issued by the last vote() (three per round when the votes' target discs come in
+  // the order of the first vote under the key: new tiles zeroed, new tiles drawn, votes added).
   int last_draw_calls() const;
   // Intermediate images the last vote() drew (the others were kept from earlier votes).
   size_t last_new_tiles() const;

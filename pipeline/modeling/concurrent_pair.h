@@ -14,7 +14,6 @@
 #include <atomic>
 #include <cstdio>
 #include <exception>
-#include <system_error>
 #include <thread>
 
 namespace cs {
@@ -60,7 +59,7 @@ void run_concurrently(Concurrency mode, First&& first, Second&& second) {
   std::thread worker;
   try {
     worker = std::thread(run_second);
-  } catch (const std::system_error&) {  // no thread available: run it here
+  } catch (...) {  // no thread available (system_error, or bad_alloc under RLIMIT_AS): run it here
   }
   std::exception_ptr first_error;
   try {

@@ -89,7 +89,7 @@ Eigen::MatrixX3d initial_inflation(const SymmetricPartMesh& topology, double pla
 // or not finite). Why: E_c and E_e both take their targets from the current shape, so the
 // optimisation keeps the depth of the shape it starts from, whatever alpha_c = k #E / #B is; the
 // paper's weight alone moves the depth by only +-4 % over k = 0.25 .. 4 (docs/modeling.md).
-double thickness_depth_scale(double k, double exponent = 0.5);
+double thickness_depth_scale(double k, double exponent = 0.65);
 
 class PartModeler {
  public:

@@ -117,6 +117,9 @@ bool CpuDiscVoter::vote(const VotingProblem& problem, VoteResult& result, std::s
         if ((gx * gx + gy * gy) * h * h > (reach + h) * (reach + h)) continue;
       }
       const int face = src.face_ids[fi];
+      // A source disc's outer ring may hold target faces, whose texels change between votes:
+      // the intermediate image carries source texels only, so it can be kept (cache_key).
+      if ((*problem.target_faces)[static_cast<size_t>(face)]) continue;
       const Eigen::Vector2f t0 = texel_of(mesh, mesh.face_uv(face, 0), W, H);
       const Eigen::Vector2f t1 = texel_of(mesh, mesh.face_uv(face, 1), W, H);
       const Eigen::Vector2f t2 = texel_of(mesh, mesh.face_uv(face, 2), W, H);

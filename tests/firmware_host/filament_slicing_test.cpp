@@ -414,6 +414,30 @@ TEST(FilamentPreviewInfo, AMissingOrMalformedFileIsAReason) {
   EXPECT_EQ(info->used[0].srgb, (std::array<std::uint8_t, 3>{0xc0, 0x28, 0x2d}));
   EXPECT_EQ(info->background, (std::array<std::uint8_t, 3>{0xce, 0xde, 0xf0}));
   EXPECT_DOUBLE_EQ(info->used[0].area_share, 0.25);
+  // Fields of the wrong type or size are a reason too, never an exception (the UI thread reads
+  // this file).
+  for (const char* bad : {
+           R"({"format": 7, "panel_px": 480, "panel_top": 30,
+               "filaments": [{"name": "red", "srgb": "c0282d"}]})",
+           R"({"format": "creatureshop.filament_preview", "panel_px": 2147483647,
+               "panel_top": 30, "filaments": [{"name": "red", "srgb": "c0282d"}]})",
+           R"({"format": "creatureshop.filament_preview", "panel_px": 4294967776,
+               "panel_top": 30, "filaments": [{"name": "red", "srgb": "c0282d"}]})"}) {
+    std::ofstream(dir + "/filament_preview.json") << bad;
+    std::optional<FilamentPreviewInfo> refused;
+    error.clear();
+    EXPECT_NO_THROW(refused = read_filament_preview_info(dir, &error)) << bad;
+    EXPECT_FALSE(refused) << bad;
+    EXPECT_NE(error.find("malformed"), std::string::npos) << bad;
+  }
+  // A background that is not a string falls back to the default panel colour.
+  std::ofstream(dir + "/filament_preview.json") << R"({"format": "creatureshop.filament_preview",
+      "panel_px": 480, "panel_top": 30, "background": [1, 2],
+      "filaments": [{"name": "red", "srgb": "c0282d"}]})";
+  std::optional<FilamentPreviewInfo> fallback;
+  EXPECT_NO_THROW(fallback = read_filament_preview_info(dir, &error));
+  ASSERT_TRUE(fallback) << error;
+  EXPECT_EQ(fallback->background, (std::array<std::uint8_t, 3>{0xf5, 0xf5, 0xf5}));
   cs::testing::remove_tree(dir);
 }
 

@@ -5,6 +5,7 @@
 
 #include "pipeline/export/mesh_renderer.h"
 #include "pipeline/texture/inpaint_surface.h"
+#include "pipeline/texture/texel_raster.h"
 #include "render/gles_mesh_renderer.h"
 #include "tests/pipeline/texture/inpaint_test_util.h"
 #include "tests/render/test_meshes.h"
@@ -322,6 +323,64 @@ TEST(EglDiscVoter, KeepsTilesUnderACacheKeyAndVotesTheSame) {
     EXPECT_TRUE(identical(first.weight, uncached.weight));
     EXPECT_TRUE(identical(first.colour, uncached.colour));
     EXPECT_GT(cv::countNonZero(first.weight > 1e-3f), 1000);
+  });
+  EXPECT_TRUE(ran);
+}
+
+// Target texels change after every vote; tiles kept under a key must not carry them. The first
+// problem's source discs hold target faces in their outer rings, so a tile that drew them would
+// vote the old colours after the change.
+TEST(EglDiscVoter, KeptTilesIgnoreTargetTexelsThatChangeBetweenVotes) {
+  REQUIRE_EGL_VOTER();
+  std::string error;
+  auto voter = EglDiscVoter::create(error);
+  ASSERT_TRUE(voter) << error;
+  bool ran = false;
+  with_first_problem([&](const VotingProblem& problem) {
+    ran = true;
+    ASSERT_NE(problem.cache_key, 0u);
+    const std::vector<std::uint8_t>& target = *problem.target_faces;
+    size_t rims_with_target_faces = 0;
+    std::set<const GeodesicDisc*> seen;
+    for (const VoteDisc& vd : problem.discs) {
+      if (!seen.insert(vd.source).second) continue;
+      for (int face : vd.source->face_ids)
+        if (face >= 0 && target[static_cast<size_t>(face)]) {
+          ++rims_with_target_faces;
+          break;
+        }
+    }
+    ASSERT_GT(rims_with_target_faces, 0u) << "the check needs source discs next to the hole";
+    VoteResult before, after, reference;
+    ASSERT_TRUE(voter->vote(problem, before, &error)) << error;
+    // Every texel of a target face turns a loud magenta, as a vote would rewrite it.
+    cv::Mat changed = problem.lab.clone();
+    const TexturedMesh& mesh = *problem.mesh;
+    for (int f = 0; f < mesh.face_uv.rows(); ++f) {
+      if (!target[static_cast<size_t>(f)]) continue;
+      Eigen::Vector2f t[3];
+      for (int k = 0; k < 3; ++k)
+        t[k] = texel_of(mesh, mesh.face_uv(f, k), changed.cols, changed.rows);
+      rasterise_texels(t[0], t[1], t[2], 0, 0, changed.cols, changed.rows,
+                       [&](int x, int y, float, float, float) {
+                         changed.at<cv::Vec3f>(y, x) = cv::Vec3f(60, 90, -60);
+                       });
+    }
+    VotingProblem next = problem;
+    next.lab = changed;
+    ASSERT_TRUE(voter->vote(next, after, &error)) << error;
+    EXPECT_EQ(voter->last_new_tiles(), 0u);
+    // The same votes as before, and as the CPU reference on the changed atlas.
+    EXPECT_TRUE(identical(before.colour, after.colour));
+    EXPECT_TRUE(identical(before.weight, after.weight));
+    CpuDiscVoter cpu(1);
+    ASSERT_TRUE(cpu.vote(next, reference, &error)) << error;
+    cv::Mat diff;
+    cv::absdiff(after.colour, reference.colour, diff);
+    double worst = 0;
+    cv::minMaxLoc(diff.reshape(1), nullptr, &worst);
+    EXPECT_LT(worst, 0.02) << "L*a*b* units";
+    std::printf("largest colour difference to the CPU after the change: %.3g\n", worst);
   });
   EXPECT_TRUE(ran);
 }

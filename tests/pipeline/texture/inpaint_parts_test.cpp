@@ -150,6 +150,22 @@ double vote_error(const TexturedMesh& baked, int p, int q, int* rotation_out) {
   return n ? sum / n : 1e9;
 }
 
+// The mesh twice, as two unconnected copies on the same texels: a disc of the second copy is the
+// first copy's disc as a source outside the target (a source disc never holds target faces).
+TexturedMesh two_copies(const TexturedMesh& m) {
+  TexturedMesh two = m;
+  const auto nv = m.mesh.V.rows(), nf = m.mesh.F.rows();
+  two.mesh.V.resize(2 * nv, 3);
+  two.mesh.V << m.mesh.V, m.mesh.V;
+  two.mesh.F.resize(2 * nf, 3);
+  two.mesh.F << m.mesh.F, (m.mesh.F.array() + static_cast<int>(nv)).matrix();
+  two.face_uv.resize(2 * nf, 3);
+  two.face_uv << m.face_uv, m.face_uv;
+  if (!m.ill_textured.empty())
+    two.ill_textured.insert(two.ill_textured.end(), m.ill_textured.begin(), m.ill_textured.end());
+  return two;
+}
+
 TEST(CpuDiscVoting, ReproducesTheTextureThroughARotatedMatch) {
   // Stripes across z: every disc on the equator looks the same up to a rotation.
   const TriMesh sphere = icosphere(4, 100);
@@ -167,7 +183,8 @@ TEST(CpuDiscVoting, ReproducesTheTextureThroughARotatedMatch) {
   }
   ASSERT_GE(p, 0);
   ASSERT_NE(p, q);
-  EXPECT_LT(vote_error(baked, p, p, nullptr), 2.0);  // the disc onto itself: bilinear error only
+  // The disc onto itself (from the second copy): bilinear error only.
+  EXPECT_LT(vote_error(two_copies(baked), p, p + static_cast<int>(sphere.V.rows()), nullptr), 2.0);
   // Through another disc: the rotation the feature distance picks must be the one whose vote
   // reproduces the texture best (a sign or mirror slip in voting picks a wrong one), and clearly
   // so. The residual is the 2 pi / 16 quantisation of the angle.
