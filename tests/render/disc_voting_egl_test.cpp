@@ -295,10 +295,8 @@ TEST(EglDiscVoter, CoexistsWithTheMeshRendererInOneProcess) {
   });
 }
 
-// Under one cache key the second vote draws no tile and votes the same; with key 0 every distinct
-// source disc is drawn again, with the same result.
-TEST(EglDiscVoter, KeepsTilesUnderACacheKeyAndVotesTheSame) {
-  REQUIRE_EGL_VOTER();
+// Runs fn on the first voting problem (which has a cache key) with a voter of its own.
+void with_keyed_problem(const std::function<void(EglDiscVoter&, const VotingProblem&)>& fn) {
   std::string error;
   auto voter = EglDiscVoter::create(error);
   ASSERT_TRUE(voter) << error;
@@ -306,25 +304,35 @@ TEST(EglDiscVoter, KeepsTilesUnderACacheKeyAndVotesTheSame) {
   with_first_problem([&](const VotingProblem& problem) {
     ran = true;
     ASSERT_NE(problem.cache_key, 0u);
+    fn(*voter, problem);
+  });
+  EXPECT_TRUE(ran);
+}
+
+// Under one cache key the second vote draws no tile and votes the same; with key 0 every distinct
+// source disc is drawn again, with the same result.
+TEST(EglDiscVoter, KeepsTilesUnderACacheKeyAndVotesTheSame) {
+  REQUIRE_EGL_VOTER();
+  with_keyed_problem([&](EglDiscVoter& voter, const VotingProblem& problem) {
+    std::string error;
     std::set<const GeodesicDisc*> sources;
     for (const VoteDisc& vd : problem.discs) sources.insert(vd.source);
     VoteResult first, second, uncached;
-    ASSERT_TRUE(voter->vote(problem, first, &error)) << error;
-    EXPECT_EQ(voter->last_new_tiles(), sources.size());
-    ASSERT_TRUE(voter->vote(problem, second, &error)) << error;
-    EXPECT_EQ(voter->last_new_tiles(), 0u);
+    ASSERT_TRUE(voter.vote(problem, first, &error)) << error;
+    EXPECT_EQ(voter.last_new_tiles(), sources.size());
+    ASSERT_TRUE(voter.vote(problem, second, &error)) << error;
+    EXPECT_EQ(voter.last_new_tiles(), 0u);
     EXPECT_TRUE(identical(first.colour, second.colour));
     EXPECT_TRUE(identical(first.grad_x, second.grad_x));
     EXPECT_TRUE(identical(first.weight, second.weight));
     VotingProblem fresh = problem;
     fresh.cache_key = 0;
-    ASSERT_TRUE(voter->vote(fresh, uncached, &error)) << error;
-    EXPECT_EQ(voter->last_new_tiles(), sources.size());
+    ASSERT_TRUE(voter.vote(fresh, uncached, &error)) << error;
+    EXPECT_EQ(voter.last_new_tiles(), sources.size());
     EXPECT_TRUE(identical(first.weight, uncached.weight));
     EXPECT_TRUE(identical(first.colour, uncached.colour));
     EXPECT_GT(cv::countNonZero(first.weight > 1e-3f), 1000);
   });
-  EXPECT_TRUE(ran);
 }
 
 // Target texels change after every vote; tiles kept under a key must not carry them. The first
@@ -332,13 +340,8 @@ TEST(EglDiscVoter, KeepsTilesUnderACacheKeyAndVotesTheSame) {
 // vote the old colours after the change.
 TEST(EglDiscVoter, KeptTilesIgnoreTargetTexelsThatChangeBetweenVotes) {
   REQUIRE_EGL_VOTER();
-  std::string error;
-  auto voter = EglDiscVoter::create(error);
-  ASSERT_TRUE(voter) << error;
-  bool ran = false;
-  with_first_problem([&](const VotingProblem& problem) {
-    ran = true;
-    ASSERT_NE(problem.cache_key, 0u);
+  with_keyed_problem([&](EglDiscVoter& voter, const VotingProblem& problem) {
+    std::string error;
     const std::vector<std::uint8_t>& target = *problem.target_faces;
     size_t rims_with_target_faces = 0;
     std::set<const GeodesicDisc*> seen;
@@ -352,7 +355,7 @@ TEST(EglDiscVoter, KeptTilesIgnoreTargetTexelsThatChangeBetweenVotes) {
     }
     ASSERT_GT(rims_with_target_faces, 0u) << "the check needs source discs next to the hole";
     VoteResult before, after, reference;
-    ASSERT_TRUE(voter->vote(problem, before, &error)) << error;
+    ASSERT_TRUE(voter.vote(problem, before, &error)) << error;
     // Every texel of a target face turns a loud magenta, as a vote would rewrite it.
     cv::Mat changed = problem.lab.clone();
     const TexturedMesh& mesh = *problem.mesh;
@@ -368,8 +371,8 @@ TEST(EglDiscVoter, KeptTilesIgnoreTargetTexelsThatChangeBetweenVotes) {
     }
     VotingProblem next = problem;
     next.lab = changed;
-    ASSERT_TRUE(voter->vote(next, after, &error)) << error;
-    EXPECT_EQ(voter->last_new_tiles(), 0u);
+    ASSERT_TRUE(voter.vote(next, after, &error)) << error;
+    EXPECT_EQ(voter.last_new_tiles(), 0u);
     // The same votes as before, and as the CPU reference on the changed atlas.
     EXPECT_TRUE(identical(before.colour, after.colour));
     EXPECT_TRUE(identical(before.weight, after.weight));
@@ -382,7 +385,6 @@ TEST(EglDiscVoter, KeptTilesIgnoreTargetTexelsThatChangeBetweenVotes) {
     EXPECT_LT(worst, 0.02) << "L*a*b* units";
     std::printf("largest colour difference to the CPU after the change: %.3g\n", worst);
   });
-  EXPECT_TRUE(ran);
 }
 
 TEST(EglDiscVoter, NoDiscsVoteNothing) {
