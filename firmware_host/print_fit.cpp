@@ -1,6 +1,6 @@
 #include "firmware_host/print_fit.h"
 
-#include <Model/COM/NMR_DLLInterfaces.h>
+#include "pipeline/export/lib3mf_handle.h"
 
 #include <algorithm>
 #include <cmath>
@@ -11,15 +11,6 @@
 namespace cs::kiosk {
 
 namespace {
-struct Handle {
-  NMR::PLib3MFBase* ptr = nullptr;
-  Handle() = default;
-  Handle(const Handle&) = delete;
-  Handle& operator=(const Handle&) = delete;
-  ~Handle() {
-    if (ptr != nullptr) NMR::lib3mf_release(ptr);
-  }
-};
 
 std::string mm(double v) {
   char b[32];
@@ -34,29 +25,30 @@ std::optional<ModelExtent> read_model_extent(const std::string& model_3mf, std::
     return std::nullopt;
   };
   try {
-    Handle model, reader, meshes;
-    if (NMR::lib3mf_createmodel(&model.ptr) != 0) return fail("lib3mf cannot create a model");
-    if (NMR::lib3mf_model_queryreader(model.ptr, "3mf", &reader.ptr) != 0)
+    Lib3mfHandle model, reader, meshes;
+    if (NMR::lib3mf_createmodel(model.out()) != 0) return fail("lib3mf cannot create a model");
+    if (NMR::lib3mf_model_queryreader(model.get(), "3mf", reader.out()) != 0)
       return fail("lib3mf has no 3mf reader");
-    if (NMR::lib3mf_reader_readfromfileutf8(reader.ptr, model_3mf.c_str()) != 0)
+    if (NMR::lib3mf_reader_readfromfileutf8(reader.get(), model_3mf.c_str()) != 0)
       return fail("not a readable 3MF file");
     DWORD unit = 0;
-    if (NMR::lib3mf_model_getunit(model.ptr, &unit) != 0 || unit != NMR::MODELUNIT_MILLIMETER)
+    if (NMR::lib3mf_model_getunit(model.get(), &unit) != 0 || unit != NMR::MODELUNIT_MILLIMETER)
       return fail("the model is not in millimetres");
-    if (NMR::lib3mf_model_getmeshobjects(model.ptr, &meshes.ptr) != 0)
+    if (NMR::lib3mf_model_getmeshobjects(model.get(), meshes.out()) != 0)
       return fail("no mesh objects");
     std::array<double, 3> lo, hi;
     lo.fill(std::numeric_limits<double>::infinity());
     hi.fill(-std::numeric_limits<double>::infinity());
     BOOL has = false;
     std::size_t count = 0;
-    while (NMR::lib3mf_resourceiterator_movenext(meshes.ptr, &has) == 0 && has) {
-      Handle mesh;
-      if (NMR::lib3mf_resourceiterator_getcurrent(meshes.ptr, &mesh.ptr) != 0) continue;
+    while (NMR::lib3mf_resourceiterator_movenext(meshes.get(), &has) == 0 && has) {
+      Lib3mfHandle mesh;
+      if (NMR::lib3mf_resourceiterator_getcurrent(meshes.get(), mesh.out()) != 0) continue;
       DWORD nv = 0;
-      if (NMR::lib3mf_meshobject_getvertexcount(mesh.ptr, &nv) != 0 || nv == 0) continue;
+      if (NMR::lib3mf_meshobject_getvertexcount(mesh.get(), &nv) != 0 || nv == 0) continue;
       std::vector<NMR::MODELMESHVERTEX> vertices(nv);
-      if (NMR::lib3mf_meshobject_getvertices(mesh.ptr, vertices.data(), nv, nullptr) != 0) continue;
+      if (NMR::lib3mf_meshobject_getvertices(mesh.get(), vertices.data(), nv, nullptr) != 0)
+        continue;
       for (const auto& v : vertices)
         for (int k = 0; k < 3; ++k) {
           lo[k] = std::min(lo[k], static_cast<double>(v.m_fPosition[k]));

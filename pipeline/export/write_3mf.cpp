@@ -1,5 +1,6 @@
 #include "pipeline/export/write_3mf.h"
 
+#include "pipeline/export/lib3mf_handle.h"
 #include "pipeline/export/textured_mesh_checks.h"
 #include "pipeline/io/atomic_file.h"
 
@@ -14,22 +15,6 @@ namespace {
 constexpr const char* kTexturePath = "/3D/Textures/creature_texture.png";
 constexpr const char* kTextureRelationship =
     "http://schemas.microsoft.com/3dmanufacturing/2013/01/3dtexture";
-
-// Owns one lib3mf object handle.
-class Handle {
- public:
-  Handle() = default;
-  Handle(const Handle&) = delete;
-  Handle& operator=(const Handle&) = delete;
-  ~Handle() {
-    if (ptr_ != nullptr) NMR::lib3mf_release(ptr_);
-  }
-  NMR::PLib3MFBase* get() const { return ptr_; }
-  NMR::PLib3MFBase** out() { return &ptr_; }
-
- private:
-  NMR::PLib3MFBase* ptr_ = nullptr;
-};
 
 // "step: lib3mf message (code)" for a failed call on `instance`.
 std::string lib3mf_error(const char* step, NMR::PLib3MFBase* instance, int result) {
@@ -61,7 +46,7 @@ std::string write_3mf(const TexturedMesh& mesh, const Write3mfOptions& options,
     return name + ": PNG encoding failed: " + e.what();
   }
 
-  Handle model;
+  Lib3mfHandle model;
   int r = NMR::lib3mf_createmodel(model.out());
   if (r != 0) return name + ": " + lib3mf_error("creating the model", nullptr, r);
   const auto fail = [&](const char* step, NMR::PLib3MFBase* on, int code) {
@@ -70,14 +55,14 @@ std::string write_3mf(const TexturedMesh& mesh, const Write3mfOptions& options,
   if ((r = NMR::lib3mf_model_setunit(model.get(), NMR::MODELUNIT_MILLIMETER)) != 0)
     return fail("setting the unit", model.get(), r);
 
-  Handle attachment;
+  Lib3mfHandle attachment;
   if ((r = NMR::lib3mf_model_addattachmentutf8(model.get(), const_cast<char*>(kTexturePath),
                                                const_cast<char*>(kTextureRelationship),
                                                attachment.out())) != 0)
     return fail("adding the texture attachment", model.get(), r);
   if ((r = NMR::lib3mf_attachment_readfrombuffer(attachment.get(), png.data(), png.size())) != 0)
     return fail("storing the texture", attachment.get(), r);
-  Handle texture;
+  Lib3mfHandle texture;
   if ((r = NMR::lib3mf_model_addtexture2dfromattachment(model.get(), attachment.get(),
                                                         texture.out())) != 0)
     return fail("adding the texture2d", model.get(), r);
@@ -87,7 +72,7 @@ std::string write_3mf(const TexturedMesh& mesh, const Write3mfOptions& options,
   if ((r = NMR::lib3mf_resource_getresourceid(texture.get(), &texture_id)) != 0)
     return fail("reading the texture id", texture.get(), r);
 
-  Handle object;
+  Lib3mfHandle object;
   if ((r = NMR::lib3mf_model_addmeshobject(model.get(), object.out())) != 0)
     return fail("adding the mesh object", model.get(), r);
   if ((r = NMR::lib3mf_object_setnameutf8(object.get(), options.object_name.c_str())) != 0)
@@ -114,13 +99,13 @@ std::string write_3mf(const TexturedMesh& mesh, const Write3mfOptions& options,
                                               static_cast<DWORD>(vertices.size()), triangles.data(),
                                               static_cast<DWORD>(triangles.size()))) != 0)
     return fail("setting the geometry", object.get(), r);
-  Handle properties;
+  Lib3mfHandle properties;
   if ((r = NMR::lib3mf_meshobject_createpropertyhandler(object.get(), properties.out())) != 0)
     return fail("creating the property handler", object.get(), r);
   if ((r = NMR::lib3mf_propertyhandler_settexturearray(properties.get(), tex_coords.data())) != 0)
     return fail("setting the texture coordinates", properties.get(), r);
   // lib3mf requires an object-level default whenever triangles carry properties.
-  Handle default_property;
+  Lib3mfHandle default_property;
   if ((r = NMR::lib3mf_object_createdefaultpropertyhandler(object.get(), default_property.out())) !=
       0)
     return fail("creating the default property", object.get(), r);
@@ -129,12 +114,12 @@ std::string write_3mf(const TexturedMesh& mesh, const Write3mfOptions& options,
                                                          static_cast<float>(mesh.uv(0, 1)))) != 0)
     return fail("setting the default property", default_property.get(), r);
 
-  Handle build_item;
+  Lib3mfHandle build_item;
   if ((r = NMR::lib3mf_model_addbuilditem(model.get(), object.get(), nullptr, build_item.out())) !=
       0)
     return fail("adding the build item", model.get(), r);
 
-  Handle writer;
+  Lib3mfHandle writer;
   if ((r = NMR::lib3mf_model_querywriter(model.get(), "3mf", writer.out())) != 0)
     return fail("creating the writer", model.get(), r);
   // lib3mf writes the package once, straight to a temporary beside the target.

@@ -1,9 +1,9 @@
 #include "pipeline/export/write_3mf.h"
 
 #include "export_test_util.h"
+#include "pipeline/export/lib3mf_handle.h"
 #include "textured_test_mesh.h"
 
-#include <Model/COM/NMR_DLLInterfaces.h>
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
 
@@ -15,16 +15,6 @@ namespace cs {
 namespace {
 
 namespace fs = std::filesystem;
-
-struct Handle {
-  NMR::PLib3MFBase* ptr = nullptr;
-  Handle() = default;
-  Handle(const Handle&) = delete;
-  Handle& operator=(const Handle&) = delete;
-  ~Handle() {
-    if (ptr != nullptr) NMR::lib3mf_release(ptr);
-  }
-};
 
 // What lib3mf reads back from a package.
 struct Read3mf {
@@ -41,48 +31,49 @@ struct Read3mf {
 
 Read3mf read_3mf(const fs::path& file) {
   Read3mf out;
-  Handle model, reader;
-  EXPECT_EQ(NMR::lib3mf_createmodel(&model.ptr), 0);
-  EXPECT_EQ(NMR::lib3mf_model_queryreader(model.ptr, "3mf", &reader.ptr), 0);
-  EXPECT_EQ(NMR::lib3mf_reader_readfromfileutf8(reader.ptr, file.c_str()), 0);
-  EXPECT_EQ(NMR::lib3mf_model_getunit(model.ptr, &out.unit), 0);
-  Handle meshes;
-  EXPECT_EQ(NMR::lib3mf_model_getmeshobjects(model.ptr, &meshes.ptr), 0);
+  Lib3mfHandle model, reader;
+  EXPECT_EQ(NMR::lib3mf_createmodel(model.out()), 0);
+  EXPECT_EQ(NMR::lib3mf_model_queryreader(model.get(), "3mf", reader.out()), 0);
+  EXPECT_EQ(NMR::lib3mf_reader_readfromfileutf8(reader.get(), file.c_str()), 0);
+  EXPECT_EQ(NMR::lib3mf_model_getunit(model.get(), &out.unit), 0);
+  Lib3mfHandle meshes;
+  EXPECT_EQ(NMR::lib3mf_model_getmeshobjects(model.get(), meshes.out()), 0);
   BOOL has = false;
-  while (NMR::lib3mf_resourceiterator_movenext(meshes.ptr, &has) == 0 && has) {
+  while (NMR::lib3mf_resourceiterator_movenext(meshes.get(), &has) == 0 && has) {
     ++out.mesh_objects;
-    Handle mesh;
-    EXPECT_EQ(NMR::lib3mf_resourceiterator_getcurrent(meshes.ptr, &mesh.ptr), 0);
+    Lib3mfHandle mesh;
+    EXPECT_EQ(NMR::lib3mf_resourceiterator_getcurrent(meshes.get(), mesh.out()), 0);
     DWORD nv = 0, nt = 0;
-    NMR::lib3mf_meshobject_getvertexcount(mesh.ptr, &nv);
-    NMR::lib3mf_meshobject_gettrianglecount(mesh.ptr, &nt);
+    NMR::lib3mf_meshobject_getvertexcount(mesh.get(), &nv);
+    NMR::lib3mf_meshobject_gettrianglecount(mesh.get(), &nt);
     out.vertices.resize(nv);
     out.triangles.resize(nt);
     out.tex_coords.resize(nt);
     out.property_types.resize(nt);
-    EXPECT_EQ(NMR::lib3mf_meshobject_getvertices(mesh.ptr, out.vertices.data(), nv, nullptr), 0);
+    EXPECT_EQ(NMR::lib3mf_meshobject_getvertices(mesh.get(), out.vertices.data(), nv, nullptr), 0);
     EXPECT_EQ(
-        NMR::lib3mf_meshobject_gettriangleindices(mesh.ptr, out.triangles.data(), nt, nullptr), 0);
-    Handle properties;
-    EXPECT_EQ(NMR::lib3mf_meshobject_createpropertyhandler(mesh.ptr, &properties.ptr), 0);
-    EXPECT_EQ(NMR::lib3mf_propertyhandler_gettexturearray(properties.ptr, out.tex_coords.data()),
+        NMR::lib3mf_meshobject_gettriangleindices(mesh.get(), out.triangles.data(), nt, nullptr),
+        0);
+    Lib3mfHandle properties;
+    EXPECT_EQ(NMR::lib3mf_meshobject_createpropertyhandler(mesh.get(), properties.out()), 0);
+    EXPECT_EQ(NMR::lib3mf_propertyhandler_gettexturearray(properties.get(), out.tex_coords.data()),
               0);
     for (DWORD t = 0; t < nt; ++t)
-      NMR::lib3mf_propertyhandler_getpropertytype(properties.ptr, t, &out.property_types[t]);
+      NMR::lib3mf_propertyhandler_getpropertytype(properties.get(), t, &out.property_types[t]);
   }
-  Handle textures;
-  EXPECT_EQ(NMR::lib3mf_model_get2dtextures(model.ptr, &textures.ptr), 0);
-  while (NMR::lib3mf_resourceiterator_movenext(textures.ptr, &has) == 0 && has) {
+  Lib3mfHandle textures;
+  EXPECT_EQ(NMR::lib3mf_model_get2dtextures(model.get(), textures.out()), 0);
+  while (NMR::lib3mf_resourceiterator_movenext(textures.get(), &has) == 0 && has) {
     ++out.textures;
-    Handle texture, attachment;
-    EXPECT_EQ(NMR::lib3mf_resourceiterator_getcurrent(textures.ptr, &texture.ptr), 0);
-    NMR::lib3mf_resource_getresourceid(texture.ptr, &out.texture_id);
-    EXPECT_EQ(NMR::lib3mf_texture2d_getattachment(texture.ptr, &attachment.ptr), 0);
+    Lib3mfHandle texture, attachment;
+    EXPECT_EQ(NMR::lib3mf_resourceiterator_getcurrent(textures.get(), texture.out()), 0);
+    NMR::lib3mf_resource_getresourceid(texture.get(), &out.texture_id);
+    EXPECT_EQ(NMR::lib3mf_texture2d_getattachment(texture.get(), attachment.out()), 0);
     ULONG64 size = 0;
-    EXPECT_EQ(NMR::lib3mf_attachment_getstreamsize(attachment.ptr, &size), 0);
+    EXPECT_EQ(NMR::lib3mf_attachment_getstreamsize(attachment.get(), &size), 0);
     out.texture_bytes.resize(size);
-    EXPECT_EQ(NMR::lib3mf_attachment_writetobuffer(attachment.ptr, out.texture_bytes.data(), size),
-              0);
+    EXPECT_EQ(
+        NMR::lib3mf_attachment_writetobuffer(attachment.get(), out.texture_bytes.data(), size), 0);
   }
   return out;
 }
