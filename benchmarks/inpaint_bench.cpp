@@ -72,22 +72,18 @@ BENCHMARK(BM_InpaintCharacter)
     ->Unit(benchmark::kSecond)
     ->Iterations(1);  // repetitions from --benchmark_repetitions (issue #4's figures: 5)
 
-// The EGL voter for the binary, or null (the benchmarks that need it then skip with the reason).
-cs::render::EglDiscVoter* egl_voter(std::string& error) {
+// The EGL voter for the binary, or null after marking `state` skipped with the reason.
+cs::render::EglDiscVoter* egl_voter_or_skip(benchmark::State& state) {
   static std::string why;
   static std::unique_ptr<cs::render::EglDiscVoter> voter = cs::render::EglDiscVoter::create(why);
-  error = why;
+  if (!voter) state.SkipWithError(why.c_str());
   return voter.get();
 }
 
 // The same run with the default voting, on GLES 3 through EGL (llvmpipe here).
 void BM_InpaintCharacterEgl(benchmark::State& state) {
-  std::string error;
-  cs::render::EglDiscVoter* egl = egl_voter(error);
-  if (!egl) {
-    state.SkipWithError(error.c_str());
-    return;
-  }
+  cs::render::EglDiscVoter* egl = egl_voter_or_skip(state);
+  if (!egl) return;
   const TexturedMesh& holed = character();
   InpaintOptions options = character_options();
   InpaintStats last;
@@ -149,12 +145,8 @@ class TimingVoter final : public DiscVoter {
 // The vote phase of the run, EGL and CPU: seconds per run (all its votes) as counters, wall
 // and process CPU time.
 void BM_VotePhaseEglVsCpu(benchmark::State& state) {
-  std::string error;
-  cs::render::EglDiscVoter* egl = egl_voter(error);
-  if (!egl) {
-    state.SkipWithError(error.c_str());
-    return;
-  }
+  cs::render::EglDiscVoter* egl = egl_voter_or_skip(state);
+  if (!egl) return;
   const TexturedMesh& holed = character();
   InpaintOptions options = character_options();
   double egl_s = 0, cpu_s = 0, egl_cpu_s = 0, cpu_cpu_s = 0;
