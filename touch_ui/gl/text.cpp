@@ -160,24 +160,29 @@ const GlyphAtlas::Glyph& GlyphAtlas::glyph(char32_t cp, int size_px) {
   return glyphs_.emplace(key, g).first->second;
 }
 
-float GlyphAtlas::measure(std::string_view utf8, float size_px) {
-  const int size = std::max(1, static_cast<int>(std::lround(size_px)));
+template <typename Fn>
+float GlyphAtlas::walk_line(std::string_view utf8, int size_px, float x, Fn&& fn) {
   auto* face = static_cast<FT_Face>(face_);
-  float x = 0;
   uint32_t previous = 0;
   for (char32_t cp : decode_utf8(utf8)) {
-    const Glyph& g = glyph(cp, size);
+    const Glyph& g = glyph(cp, size_px);
     if (previous != 0 && FT_HAS_KERNING(face)) {
-      set_size(size);
+      set_size(size_px);
       FT_Vector k;
       if (FT_Get_Kerning(face, previous, g.index, FT_KERNING_DEFAULT, &k) == 0) {
         x += static_cast<float>(k.x) / 64.0f;
       }
     }
+    fn(g, x);
     x += g.advance;
     previous = g.index;
   }
   return x;
+}
+
+float GlyphAtlas::measure(std::string_view utf8, float size_px) {
+  const int size = std::max(1, static_cast<int>(std::lround(size_px)));
+  return walk_line(utf8, size, 0.0f, [](const Glyph&, float) {});
 }
 
 float GlyphAtlas::draw(Painter& painter, std::string_view utf8, Vec2 anchor, float size_px,
@@ -195,25 +200,13 @@ float GlyphAtlas::draw(Painter& painter, std::string_view utf8, Vec2 anchor, flo
   x = std::round(x);
   baseline = std::round(baseline);
   painter.set_atlas(texture_.get());
-  auto* face = static_cast<FT_Face>(face_);
-  uint32_t previous = 0;
-  for (char32_t cp : decode_utf8(utf8)) {
-    const Glyph& g = glyph(cp, size);
-    if (previous != 0 && FT_HAS_KERNING(face)) {
-      set_size(size);
-      FT_Vector k;
-      if (FT_Get_Kerning(face, previous, g.index, FT_KERNING_DEFAULT, &k) == 0) {
-        x += static_cast<float>(k.x) / 64.0f;
-      }
-    }
-    if (g.width > 0) {
-      const Rect r{std::round(x) + static_cast<float>(g.left), baseline - static_cast<float>(g.top),
-                   static_cast<float>(g.width), static_cast<float>(g.height)};
-      painter.glyph_quad(r, g.u0, g.v0, g.u1, g.v1, color);
-    }
-    x += g.advance;
-    previous = g.index;
-  }
+  walk_line(utf8, size, x, [&](const Glyph& g, float pen_x) {
+    if (g.width <= 0) return;
+    const Rect r{std::round(pen_x) + static_cast<float>(g.left),
+                 baseline - static_cast<float>(g.top), static_cast<float>(g.width),
+                 static_cast<float>(g.height)};
+    painter.glyph_quad(r, g.u0, g.v0, g.u1, g.v1, color);
+  });
   return width;
 }
 

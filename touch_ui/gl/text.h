@@ -64,6 +64,10 @@ class GlyphAtlas {
     uint32_t index = 0;  // FreeType glyph index, for kerning
   };
   const Glyph& glyph(char32_t codepoint, int size_px);
+  // Walks one line from pen position x, kerning included: fn(glyph, pen_x) per glyph. Returns the
+  // pen position after the last glyph.
+  template <typename Fn>
+  float walk_line(std::string_view utf8, int size_px, float x, Fn&& fn);
   void set_size(int size_px);
   struct Metrics {
     float ascender = 0, descender = 0;
