@@ -46,13 +46,7 @@ class KioskDaemon : public ::testing::Test {
     // model: it writes the cube as <out>/creature.3mf, atomically, in milliseconds. The
     // end-to-end test runs the real CLI instead.
     stand_in_ = work_ + "/creatureshop-stand-in";
-    std::ofstream(stand_in_)
-        << "#!/bin/sh\nwhile [ $# -gt 0 ]; do [ \"$1\" = --out ] && out=\"$2\"; "
-           "shift; done\nmkdir -p \"$out\" && cp '"
-        << cs::testing::kiosk_data("cube.3mf")
-        << "' \"$out/.c.tmp\" && mv \"$out/.c.tmp\" "
-           "\"$out/creature.3mf\"\n";
-    fs::permissions(stand_in_, fs::perms::owner_all);
+    cs::testing::write_stand_in_build(stand_in_);
     write_conf("print.daily_cap = 0\nprint.minutes_per_job = 90\n");
   }
   // kiosk.conf with `lines`; the pipeline is the stand-in unless `lines` names another.
@@ -70,8 +64,7 @@ class KioskDaemon : public ::testing::Test {
     std::string command = "/bin/true";
     if (!script_body.empty()) {
       command = work_ + "/job.sh";
-      std::ofstream(command) << "#!/bin/sh\n" << script_body << "\n";
-      fs::permissions(command, fs::perms::owner_all);
+      cs::testing::write_shell_script(command, script_body);
     }
     peer_ = std::make_unique<cs::testing::IppTestPrinter>(command);
     ASSERT_TRUE(peer_->running()) << peer_->error();
@@ -607,8 +600,7 @@ TEST_F(KioskDaemon, DailyCapRefusesTheSecondPrintAndStaffApprovalHoldsJobs) {
 TEST_F(KioskDaemon, APipelineCrashEndsTheSessionNotTheDaemon) {
   start_printer();
   const std::string pipeline = work_ + "/creatureshop";
-  std::ofstream(pipeline) << "#!/bin/sh\nkill -SEGV $$\n";
-  fs::permissions(pipeline, fs::perms::owner_all);
+  cs::testing::write_shell_script(pipeline, "kill -SEGV $$");
   // After the failed build the child is back on annotate; the idle timeout ends the session.
   write_conf("print.daily_cap = 0\ntimeouts.idle_s = 5\npipeline.command = " + pipeline + "\n");
   auto args = simulate_args(2);

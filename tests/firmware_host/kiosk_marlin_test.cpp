@@ -69,11 +69,7 @@ TEST(KioskMarlin, ASessionPrintsItsGcodeOnTheSimulatedMarlinPrinterWithTheSlicer
   ASSERT_TRUE(cs::testing::write_test_drawing(work + "/drawing.png", 600, 424));
   std::ofstream(work + "/annotations.json") << "{}";  // copied as it is: the stand-in ignores it
   const std::string stand_in = work + "/creatureshop";
-  std::ofstream(stand_in) << "#!/bin/sh\nwhile [ $# -gt 0 ]; do [ \"$1\" = --out ] && "
-                             "out=\"$2\"; shift; done\nmkdir -p \"$out\" && cp "
-                          << work << "/model/* \"$out/\" && cp '"
-                          << cs::testing::kiosk_data("cube.3mf") << "' \"$out/creature.3mf\"\n";
-  fs::permissions(stand_in, fs::perms::owner_all);
+  cs::testing::write_stand_in_build(stand_in, work + "/model/*");
 
   printer::MarlinSimulator marlin;
   ASSERT_GT(marlin.port(), 0);

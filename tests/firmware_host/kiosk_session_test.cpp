@@ -61,10 +61,7 @@ class KioskSession : public ::testing::Test {
     work_ = cs::testing::make_temp_dir("kiosk-session");
     ASSERT_TRUE(cs::testing::write_test_drawing(work_ + "/drawing.png", 600, 424));
     const std::string stand_in = work_ + "/stand-in";
-    std::ofstream(stand_in) << "#!/bin/sh\nwhile [ $# -gt 0 ]; do [ \"$1\" = --out ] && "
-                               "out=\"$2\"; shift; done\nmkdir -p \"$out\" && cp '"
-                            << cs::testing::kiosk_data("cube.3mf") << "' \"$out/creature.3mf\"\n";
-    fs::permissions(stand_in, fs::perms::owner_all);
+    cs::testing::write_stand_in_build(stand_in);
     config_.state_dir = work_ + "/state";
     config_.pipeline_command = stand_in;
     config_.printer_backend = "fake";  // no printer behind it: jobs wait, queued

@@ -8,6 +8,8 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <filesystem>
+#include <fstream>
 #include <thread>
 
 #include "tests/printer_link/ipp_test_printer.h"
@@ -80,6 +82,20 @@ RunResult run_process(const std::vector<std::string>& args, int timeout_s,
 std::string kiosk_binary() { return std::string(CS_BINARY_DIR) + "/bin/creatureshop-kiosk"; }
 std::string cli_binary() { return std::string(CS_BINARY_DIR) + "/bin/creatureshop"; }
 std::string source_path(const std::string& rel) { return std::string(CS_SOURCE_DIR) + "/" + rel; }
+void write_shell_script(const std::string& path, const std::string& body) {
+  std::ofstream(path) << "#!/bin/sh\n" << body << "\n";
+  std::filesystem::permissions(path, std::filesystem::perms::owner_all);
+}
+
+void write_stand_in_build(const std::string& path, const std::string& extra_files) {
+  std::string body =
+      "while [ $# -gt 0 ]; do [ \"$1\" = --out ] && out=\"$2\"; shift; done\nmkdir -p \"$out\" && ";
+  if (!extra_files.empty()) body += "cp " + extra_files + " \"$out/\" && ";
+  body += "cp '" + kiosk_data("cube.3mf") +
+          "' \"$out/.c.tmp\" && mv \"$out/.c.tmp\" \"$out/creature.3mf\"";
+  write_shell_script(path, body);
+}
+
 std::string kiosk_data(const std::string& name) {
   return std::string(CS_SOURCE_DIR) + "/tests/data/kiosk/" + name;
 }

@@ -21,6 +21,13 @@ RunResult run_process(const std::vector<std::string>& args, int timeout_s,
 int start_process(const std::vector<std::string>& args, const std::string& log,
                   const std::vector<std::string>& extra_env = {});
 
+// An executable /bin/sh script at `path` with `body` after the #! line.
+void write_shell_script(const std::string& path, const std::string& body);
+// A stand-in `creatureshop build` at `path`: it finds --out and writes the test cube there as
+// creature.3mf (atomically, by a rename), after copying `extra_files` (a shell glob) into --out
+// if given. The daemon tests need a model in milliseconds, not a real build.
+void write_stand_in_build(const std::string& path, const std::string& extra_files = "");
+
 std::string kiosk_binary();                       // CS_BINARY_DIR/bin/creatureshop-kiosk
 std::string cli_binary();                         // CS_BINARY_DIR/bin/creatureshop
 std::string source_path(const std::string& rel);  // CS_SOURCE_DIR/REL
