@@ -266,6 +266,25 @@ class LibusbUmockdev : public ::testing::Test {
     return std::string("/sys") + path;
   }
 
+  // Sends `request` over bulk OUT and checks the emulated printer got it byte for byte, then
+  // has the printer answer `reply` and checks bulk IN (read in `read_size` bytes) returns it.
+  void round_trip(UsbDevice& device, const std::string& request, const std::string& reply,
+                  size_t read_size) {
+    std::vector<uint8_t> out(request.begin(), request.end());
+    UsbTransfer t = device.bulk_write(out, 1000ms);
+    EXPECT_EQ(t.status, UsbStatus::kOk);
+    EXPECT_EQ(t.transferred, out.size());
+    {
+      std::lock_guard lock(printer_.mutex);
+      EXPECT_EQ(printer_.received, out);
+      printer_.to_host.assign(reply.begin(), reply.end());
+    }
+    std::vector<uint8_t> in(read_size);
+    t = device.bulk_read(in, 1000ms);
+    EXPECT_EQ(t.status, UsbStatus::kOk);
+    EXPECT_EQ(std::string(in.begin(), in.begin() + t.transferred), reply);
+  }
+
   UMockdevTestbed* testbed_ = nullptr;
   UMockdevIoctlBase* handler_ = nullptr;
   EmulatedPrinter printer_;
@@ -289,21 +308,8 @@ TEST_F(LibusbUmockdev, EnumeratesClaimsAndTransfers) {
   ASSERT_NE(device, nullptr) << to_string(status);
   EXPECT_GE(printer_.claims.load(), 1);
 
-  const std::string request = "POST /ipp/print HTTP/1.1\r\nHost: localhost\r\n\r\n";
-  std::vector<uint8_t> out(request.begin(), request.end());
-  UsbTransfer t = device->bulk_write(out, 1000ms);
-  EXPECT_EQ(t.status, UsbStatus::kOk);
-  EXPECT_EQ(t.transferred, out.size());
-  {
-    std::lock_guard lock(printer_.mutex);
-    EXPECT_EQ(printer_.received, out);
-    const std::string reply = "HTTP/1.1 200 OK\r\n\r\n";
-    printer_.to_host.assign(reply.begin(), reply.end());
-  }
-  std::vector<uint8_t> in(512);
-  t = device->bulk_read(in, 1000ms);
-  EXPECT_EQ(t.status, UsbStatus::kOk);
-  EXPECT_EQ(std::string(in.begin(), in.begin() + t.transferred), "HTTP/1.1 200 OK\r\n\r\n");
+  round_trip(*device, "POST /ipp/print HTTP/1.1\r\nHost: localhost\r\n\r\n",
+             "HTTP/1.1 200 OK\r\n\r\n", 512);
 }
 
 TEST_F(LibusbUmockdev, ReadTimeoutReportsZeroTransferred) {
@@ -459,21 +465,7 @@ TEST_F(LibusbUmockdev, CdcAcmPortIsFoundClaimedAndTakesTheLineCoding) {
       EXPECT_EQ(state.value, 3);       // DTR | RTS
       EXPECT_TRUE(state.data.empty());
     }
-    const std::string m110 = numbered_line(0, "M110 N0") + "\n";
-    std::vector<uint8_t> out(m110.begin(), m110.end());
-    UsbTransfer t = device->bulk_write(out, 1000ms);
-    EXPECT_EQ(t.status, UsbStatus::kOk);
-    EXPECT_EQ(t.transferred, out.size());
-    {
-      std::lock_guard lock(printer_.mutex);
-      EXPECT_EQ(printer_.received, out);
-      const std::string reply = "start\nok\n";
-      printer_.to_host.assign(reply.begin(), reply.end());
-    }
-    std::vector<uint8_t> in(64);
-    t = device->bulk_read(in, 1000ms);
-    EXPECT_EQ(t.status, UsbStatus::kOk);
-    EXPECT_EQ(std::string(in.begin(), in.begin() + t.transferred), "start\nok\n");
+    round_trip(*device, numbered_line(0, "M110 N0") + "\n", "start\nok\n", 64);
   }
   std::lock_guard lock(printer_.mutex);
   std::vector<unsigned> released = printer_.released;
