@@ -244,6 +244,13 @@ struct QueueRig {
   std::string gcode;
 };
 
+// The filament driver on `backend` with the fast stream options of these tests.
+auto fast_filament_driver(std::shared_ptr<UsbBackend> backend) {
+  FilamentDriverOptions options;
+  options.stream = fast_options();
+  return make_filament_driver(std::move(backend), options);
+}
+
 JobState run_spooler(PrintSpooler& spooler, JobQueue& queue, int64_t id,
                      std::function<void()> midway = {}) {
   for (int i = 0; i < 20000; ++i) {
@@ -265,9 +272,7 @@ TEST(FilamentDriver, JobEndsDoneThroughSpooler) {
   QueueRig q;
   ASSERT_TRUE(q.queue);
   Rig rig;
-  FilamentDriverOptions options;
-  options.stream = fast_options();
-  auto driver = make_filament_driver(rig.backend, options);
+  auto driver = fast_filament_driver(rig.backend);
   PrintSpooler spooler(*q.queue, *driver);
   const QueueResult r = q.queue->enqueue("s1", "CLAIM-1", q.gcode);
   ASSERT_FALSE(r) << r.message;
@@ -283,9 +288,7 @@ TEST(FilamentDriver, LostLinkMidPrintIsInterrupted) {
   MarlinSimulatorOptions sim;
   sim.drop_link_at_line = 300;
   Rig rig(sim);
-  FilamentDriverOptions options;
-  options.stream = fast_options();
-  auto driver = make_filament_driver(rig.backend, options);
+  auto driver = fast_filament_driver(rig.backend);
   PrintSpooler spooler(*q.queue, *driver);
   const QueueResult r = q.queue->enqueue("s1", "CLAIM-2", q.gcode);
   EXPECT_EQ(run_spooler(spooler, *q.queue, r.job_id), JobState::kInterrupted);
@@ -301,9 +304,7 @@ TEST(FilamentDriver, LostLinkMidPrintIsInterrupted) {
 TEST(FilamentDriver, StaffCancelRunsCancelSequence) {
   QueueRig q;
   Rig rig;
-  FilamentDriverOptions options;
-  options.stream = fast_options();
-  auto driver = make_filament_driver(rig.backend, options);
+  auto driver = fast_filament_driver(rig.backend);
   PrintSpooler spooler(*q.queue, *driver);
   const QueueResult r = q.queue->enqueue("s1", "CLAIM-3", q.gcode);
   const JobState end = run_spooler(spooler, *q.queue, r.job_id, [&] {
@@ -312,15 +313,13 @@ TEST(FilamentDriver, StaffCancelRunsCancelSequence) {
   });
   EXPECT_EQ(end, JobState::kCancelled);
   const auto executed = rig.sim.executed();
-  ASSERT_GE(executed.size(), options.stream.cancel_sequence.size());
-  EXPECT_EQ(executed.back(), options.stream.cancel_sequence.back());
+  ASSERT_GE(executed.size(), fast_options().cancel_sequence.size());
+  EXPECT_EQ(executed.back(), fast_options().cancel_sequence.back());
 }
 
 TEST(FilamentDriver, NoPrinterLeavesJobQueued) {
   QueueRig q;
-  FilamentDriverOptions options;
-  options.stream = fast_options();
-  auto driver = make_filament_driver(std::make_shared<FakeUsbBackend>(), options);
+  auto driver = fast_filament_driver(std::make_shared<FakeUsbBackend>());
   PrintSpooler spooler(*q.queue, *driver);
   const QueueResult r = q.queue->enqueue("s1", "CLAIM-4", q.gcode);
   EXPECT_EQ(spooler.step(), PrintSpooler::Step::kWaitingForPrinter);
@@ -344,9 +343,7 @@ TEST(FilamentDriver, FindsTheCdcAcmPortOfASerialBoard) {
   EXPECT_EQ(ids[0].control_interface, 0);
   EXPECT_EQ(ids[0].interface.number, 1);
   EXPECT_EQ(cdc_acm_port_of(ids[0]).control_interface, 0);
-  FilamentDriverOptions options;
-  options.stream = fast_options();
-  auto driver = make_filament_driver(rig.backend, options);
+  auto driver = fast_filament_driver(rig.backend);
   PrintSpooler spooler(*q.queue, *driver);
   const QueueResult r = q.queue->enqueue("s1", "CLAIM-1", q.gcode);
   ASSERT_FALSE(r) << r.message;
