@@ -81,3 +81,8 @@ endif()
 if(TARGET cs_touch_ui_core AND TARGET cs_touch_ui_test_util)
   cs_add_benchmark(touch_ui_core_bench SOURCES touch_ui_core_bench.cpp LIBS cs_touch_ui_test_util)
 endif()
+
+# The printable toy (issue #15): make_printable on real examples and a 20k-vertex creature.
+if(TARGET cs_pipeline AND TARGET cs_creature_ground_truth)
+  cs_add_benchmark(print_bench SOURCES print_bench.cpp LIBS cs_pipeline cs_creature_ground_truth)
+endif()

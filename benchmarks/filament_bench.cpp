@@ -119,7 +119,8 @@ void BM_Slice20k(benchmark::State& state) {
 }
 BENCHMARK(BM_Slice20k)->Unit(benchmark::kSecond)->UseRealTime()->Iterations(1);
 
-// The worker's paint stage on the 20k toy (fork, read creature.obj + texture, quantise, paint,
+// The worker's paint stage on the 20k toy (fork, read creature_print.obj + texture: the toy in
+// printer millimetres, as the build writes it; quantise, paint,
 // painted.3mf), without (0) and with (1) the filament preview (the helper process: EGL on
 // llvmpipe here, two 480 px panels, PNG). run_build around it: a stand-in `creatureshop` that
 // copies the toy in and a stand-in slicer that exits at once (a few ms each, in both).
@@ -132,7 +133,10 @@ void BM_PaintStage20k(benchmark::State& state) {
     std::ofstream(dir / "slicer") << "#!/bin/sh\nexit 1\n";
     for (const char* f : {"creatureshop", "slicer"})
       std::filesystem::permissions(dir / f, std::filesystem::perms::owner_all);
-    return cs::write_textured_obj(toy(), {}, (dir / "model/creature.obj").string()).empty();
+    cs::TexturedMesh printable = toy();  // the build's printable toy: mm, z up, on the plate
+    printable.mesh = cs::to_print_frame(toy().mesh, transform());
+    return cs::write_textured_obj(printable, {}, (dir / "model/creature_print.obj").string())
+        .empty();
   }();
   if (!written) {
     state.SkipWithError("cannot write the toy");

@@ -14,6 +14,7 @@
 #include "pipeline/assembly/position_parts.h"
 #include "pipeline/build_creature.h"
 #include "pipeline/export/preview_image.h"
+#include "pipeline/export/print_transform.h"
 #include "pipeline/export/write_3mf.h"
 #include "pipeline/export/write_glb.h"
 #include "pipeline/export/write_textured_obj.h"
@@ -22,6 +23,7 @@
 #include "pipeline/io/obj_io.h"
 #include "pipeline/io/report_writer.h"
 #include "pipeline/mesh/mesh_checks.h"
+#include "pipeline/print/make_printable.h"
 #include "pipeline/texture/inpaint_surface.h"
 #include "render/disc_voting_egl.h"
 #include "render/gles_mesh_renderer.h"
@@ -35,6 +37,9 @@ using Clock = std::chrono::steady_clock;
 struct BuildArgs {
   fs::path image, annotations, out;
   double print_height_mm = 80.0;
+  PrinterProfile printer = PrinterProfile::kFdm;
+  fs::path icc_profile;
+  std::optional<double> colour_boost;
   int texture_size = 2048;
   bool inpaint = true;
   int threads = 1;
@@ -85,9 +90,27 @@ std::vector<std::string> parse_args(int argc, char** argv, BuildArgs& a) {
       if (const char* v = value()) a.out = v;
     } else if (opt == "--print-height-mm") {
       if (const char* v = value()) {
-        if (!parse_number(v, a.print_height_mm) || a.print_height_mm < 5 ||
-            a.print_height_mm > 1000)
-          problems.push_back("--print-height-mm must be a number from 5 to 1000");
+        // At least 60 mm: no toy then fits the small-parts cylinder (57.1 mm deep) whole.
+        if (!parse_number(v, a.print_height_mm) || a.print_height_mm < 60 ||
+            a.print_height_mm > 100)
+          problems.push_back("--print-height-mm must be a number from 60 to 100");
+      }
+    } else if (opt == "--printer") {
+      if (const char* v = value()) {
+        if (const auto p = parse_printer_profile(v))
+          a.printer = *p;
+        else
+          problems.push_back("--printer must be fdm, polyjet or binder-jet");
+      }
+    } else if (opt == "--icc-profile") {
+      if (const char* v = value()) a.icc_profile = v;
+    } else if (opt == "--colour-boost") {
+      if (const char* v = value()) {
+        double b = 0;
+        if (!parse_number(v, b) || b < 0 || b > 1)
+          problems.push_back("--colour-boost must be a number from 0 to 1");
+        else
+          a.colour_boost = b;
       }
     } else if (opt == "--texture-size") {
       if (const char* v = value()) {
@@ -117,6 +140,46 @@ std::vector<std::string> parse_args(int argc, char** argv, BuildArgs& a) {
   if (a.annotations.empty()) problems.push_back("--annotations ANNOTATIONS.json is required");
   if (a.out.empty()) problems.push_back("--out DIR is required");
   return problems;
+}
+
+// The printable toy (issue #15) from the finished creature: what every printed and shown file
+// but creature.obj is made of.
+PrintableToy printable_toy(const BuildArgs& args, const Annotations& annotations,
+                           const std::vector<int>& face_part, const TexturedMesh& creature) {
+  MakePrintableOptions o;
+  o.printer = args.printer;
+  o.print_height_mm = args.print_height_mm;
+  o.icc_profile = args.icc_profile;
+  o.colour_boost = args.colour_boost;
+  std::vector<PrintablePart> parts;
+  for (const PartAnnotation& p : annotations.parts) parts.push_back({p.name, p.parent});
+  const bool labelled = static_cast<Eigen::Index>(face_part.size()) == creature.mesh.F.rows();
+  return make_printable(creature, labelled ? face_part : std::vector<int>{}, parts, o);
+}
+
+// The printer frame (z up, mm) turned back to a drawing-like view frame (Y up, Z toward the
+// viewer), for the preview's "printed toy" panel.
+TexturedMesh in_view_frame(const TexturedMesh& toy) {
+  TexturedMesh view = toy;
+  view.mesh.V = toy.mesh.V * drawing_to_print_rotation();
+  return view;
+}
+
+// preview.png: the creature's views, then the printed toy on its base.
+PreviewResult preview_with_toy(MeshRenderer& renderer, const TexturedMesh& creature,
+                               const TexturedMesh& toy) {
+  PreviewResult preview = compose_preview(renderer, creature);
+  if (!preview.ok()) return preview;
+  PreviewOptions toy_options;
+  PreviewView printed;
+  printed.label = "Printed toy";
+  printed.orbit.yaw_degrees = 30;
+  printed.orbit.pitch_degrees = 20;
+  toy_options.views = {printed};
+  const PreviewResult toy_panel = compose_preview(renderer, in_view_frame(toy), toy_options);
+  if (!toy_panel.ok() || toy_panel.image.rows != preview.image.rows) return preview;
+  cv::hconcat(preview.image, toy_panel.image, preview.image);
+  return preview;
 }
 
 }  // namespace
@@ -253,6 +316,24 @@ int run_build(int argc, char** argv) {
   report.texture = ReportTexture{creature.texture.cols, creature.texture.rows,
                                  assembled.atlas.density, inpainted_fraction, ill_fraction};
 
+  // Stage: print: stood on its own ground, flat base, walls, plinth, printer colour.
+  t = Clock::now();
+  const PrintableToy printable = printable_toy(args, annotations, assembled.face_part, creature);
+  if (!printable.ok()) {
+    std::fprintf(stderr, "creatureshop build: stage print failed: %s\n", printable.error.c_str());
+    return 1;
+  }
+  report.print = printable.report;
+  report.warnings.insert(report.warnings.end(), printable.warnings.begin(),
+                         printable.warnings.end());
+  const MeshChecks toy_checks = check_mesh(printable.toy.mesh);
+  if (!toy_checks.closed || !toy_checks.manifold || toy_checks.self_intersections > 0)
+    report.warnings.push_back(
+        "print: the printable toy is not a clean solid (closed " +
+        std::to_string(toy_checks.closed) + ", manifold " + std::to_string(toy_checks.manifold) +
+        ", " + std::to_string(toy_checks.self_intersections) + " intersecting face pairs)");
+  const double print_ms = ms_since(t);
+
   // Stage: export. Each file is written under a temporary name and renamed into place; the
   // report is renamed last, so its presence means the run succeeded.
   t = Clock::now();
@@ -274,13 +355,13 @@ int run_build(int argc, char** argv) {
   if (!written.error.empty()) return fail_export(written.error);
   report.mesh = check_mesh(written.mesh);
   report.objects = written.objects;
-  Write3mfOptions print_options;
-  print_options.print.print_height_mm = args.print_height_mm;
-  if (std::string err = write_3mf(creature, print_options, args.out / "creature.3mf"); !err.empty())
+  if (std::string err = write_textured_obj(printable.toy, {false, "creature_print"},
+                                           args.out / "creature_print.obj");
+      !err.empty())
     return fail_export(err);
-  WriteGlbOptions glb_options;
-  glb_options.print = print_options.print;
-  if (std::string err = write_glb(creature, glb_options, args.out / "creature.glb"); !err.empty())
+  if (std::string err = write_3mf(printable.toy, {}, args.out / "creature.3mf"); !err.empty())
+    return fail_export(err);
+  if (std::string err = write_glb(printable.toy, {}, args.out / "creature.glb"); !err.empty())
     return fail_export(err);
   const double export_ms = ms_since(t);
 
@@ -291,7 +372,7 @@ int run_build(int argc, char** argv) {
   if (!renderer.renderer) {
     report.warnings.push_back("preview.png not written: no EGL device: " + renderer.error);
   } else {
-    const PreviewResult preview = compose_preview(*renderer.renderer, creature);
+    const PreviewResult preview = preview_with_toy(*renderer.renderer, creature, printable.toy);
     std::string err =
         preview.ok() ? write_preview_png(args.out / "preview.png", preview.image) : preview.error;
     if (!err.empty()) report.warnings.push_back("preview.png not written: " + err);
@@ -303,6 +384,7 @@ int run_build(int argc, char** argv) {
                        {"texture", assembled.texture_ms},
                        {"assemble", assemble_ms - assembled.texture_ms},
                        {"inpaint", inpaint_ms},
+                       {"print", print_ms},
                        {"export", export_ms},
                        {"preview", preview_ms},
                        {"total", ms_since(t_total)}};

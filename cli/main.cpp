@@ -9,7 +9,8 @@ void print_usage() {
   std::fputs(
       "usage: creatureshop build --image DRAWING.png --annotations ANNOTATIONS.json --out DIR\n"
       "                          [--print-height-mm 80] [--texture-size 2048] [--no-inpaint]\n"
-      "                          [--threads N] [--quiet]\n"
+      "                          [--printer fdm|polyjet|binder-jet] [--icc-profile FILE]\n"
+      "                          [--colour-boost 0..1] [--threads N] [--quiet]\n"
       "       creatureshop capture --photo PHOTO.(jpg|png) --out DRAWING.png\n"
       "       creatureshop suggest --image DRAWING.png --out ANNOTATIONS.json\n",
       stderr);

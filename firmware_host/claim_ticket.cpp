@@ -167,6 +167,7 @@ bool write_claim_ticket(const std::string& dir, const ClaimTicket& t, const std:
                       {"job_id", t.job_id},
                       {"ready_at", t.ready_at},
                       {"jobs_ahead", t.jobs_ahead},
+                      {"age_warning", kAgeWarning},
                       {"qr", "ticket_qr.png"},
                       {"thumbnail", "thumbnail.png"}};
   if (t.print_time_s > 0) j["estimated_print_s"] = t.print_time_s;

@@ -23,6 +23,10 @@ int write_qr_png(const std::string& text, const std::string& path, int scale, st
 bool write_thumbnail_png(const std::string& drawing, const std::string& path, int max_edge,
                          std::string* error);
 
+// The printed figure's label (a toy with small parts, EN 71-1 / 16 CFR 1501: not for children
+// under 36 months): on every claim ticket, in ticket.json's "age_warning" and on its screen.
+inline constexpr char kAgeWarning[] = "Not for children under 3";
+
 struct ClaimTicket {
   std::string code;
   int64_t job_id = 0;
@@ -46,7 +50,7 @@ int64_t expected_ready_time(int64_t now, const std::vector<printer::Job>& ahead,
 bool make_claim_ticket(const printer::JobQueue& queue, int64_t job_id, int64_t now,
                        int minutes_per_job, ClaimTicket* ticket);
 
-// Writes ticket.json, ticket_qr.png and thumbnail.png into `dir`.
+// Writes ticket.json (with kAgeWarning), ticket_qr.png and thumbnail.png into `dir`.
 bool write_claim_ticket(const std::string& dir, const ClaimTicket& ticket,
                         const std::string& drawing, std::string* error);
 

@@ -236,6 +236,15 @@ SessionOutcome Kiosk::queue_print(SessionMachine& machine, SessionRecord& record
     }
     error.clear();
   }
+  // What the build found about the toy, for the staff screen and the print ticket (a plinth:
+  // no printer-made base under it).
+  if (auto toy = read_toy_checks(dir + "/build", &error)) {
+    if (printer::QueueResult e = queue_->set_toy_checks(r.job_id, *toy))
+      log_line("job " + std::to_string(r.job_id) + ": toy checks not stored: " + e.message);
+  } else {
+    log_line("job " + std::to_string(r.job_id) + ": " + error);
+  }
+  error.clear();
   ClaimTicket ticket{record.claim_code, r.job_id, 0, queue_->jobs_ahead_of(r.job_id)};
   if (!make_claim_ticket(*queue_, r.job_id, now_s(), config_.print_minutes_per_job, &ticket))
     ticket.ready_at =
@@ -270,6 +279,7 @@ bool Kiosk::run_worker(const SessionRecord& record, double height_mm, std::strin
   req.annotations = dir + "/annotations.json";
   req.out_dir = dir + "/build";
   req.print_height_mm = height_mm;
+  req.print = print_profile_request(config_);  // --printer (and its colour settings)
   req.threads = config_.pipeline_threads;
   req.timeout = std::chrono::seconds(config_.build_timeout_s);
   req.log_path = dir + "/build.log";
@@ -657,6 +667,7 @@ SessionView Kiosk::view_of(const SessionRecord* record, SessionState state) cons
       if (j.reprint_of) line += " (reprint of " + std::to_string(j.reprint_of) + ")";
       if (!j.message.empty()) line += " - " + j.message;
       v.staff_jobs.push_back(line);
+      v.staff_job_toys.push_back(j.toy);
       fs::path preview;
       if (config_.printer_driver == "marlin" && !j.model_path.empty()) {
         const fs::path build = fs::path(j.model_path).parent_path();

@@ -151,8 +151,8 @@ std::vector<std::string> parse_kiosk_config(const std::string& text, const std::
          c->printer_build_volume_mm[2] = z;
          return true;
        }},
-      {"print.height_mm", real(&c->print_height_mm, 10, 300)},
-      {"print.min_height_mm", real(&c->print_min_height_mm, 1, 300)},
+      {"print.height_mm", real(&c->print_height_mm, 60, 100)},
+      {"print.min_height_mm", real(&c->print_min_height_mm, 60, 100)},
       {"print.daily_cap", integer(&c->print_daily_cap, 0, 100000)},
       {"print.staff_approval",
        [c](const std::string& v) { return parse_bool(v, &c->print_staff_approval); }},
@@ -162,6 +162,27 @@ std::vector<std::string> parse_kiosk_config(const std::string& text, const std::
       {"print.slicer", string(&c->print_slicer)},
       {"print.slicer_profile", string(&c->print_slicer_profile)},
       {"timeouts.slice_s", integer(&c->slice_timeout_s, 5, 86400)},
+      // Empty: back to the default (the profile of printer.driver, the profile's boost).
+      {"print.profile",
+       [c](const std::string& v) {
+         const std::optional<PrinterProfile> p = parse_printer_profile(v);
+         if (!v.empty() && !p) return false;
+         c->print_profile = p;
+         return true;
+       }},
+      {"print.icc_profile",
+       [c](const std::string& v) {
+         if (!v.empty() && v.front() != '/') return false;  // an absolute path, as the daemon's
+         c->print_icc_profile = v;                          // working directory is not fixed
+         return true;
+       }},
+      {"print.colour_boost",
+       [c](const std::string& v) {
+         double boost = 0;
+         if (!v.empty() && !parse_double(v, 0, 1, &boost)) return false;
+         c->print_colour_boost = v.empty() ? std::nullopt : std::optional<double>(boost);
+         return true;
+       }},
       {"staff.pin_hash",
        [c](const std::string& v) {
          if (!v.empty() && v.rfind("sha256:", 0) != 0) return false;
@@ -204,6 +225,11 @@ std::vector<std::string> parse_kiosk_config(const std::string& text, const std::
       problems.push_back(where + "bad value for `" + key + "`, keeping the default");
   }
   return problems;
+}
+
+PrinterProfile printer_profile(const KioskConfig& config) {
+  if (config.print_profile) return *config.print_profile;
+  return config.printer_driver == "marlin" ? PrinterProfile::kFdm : PrinterProfile::kPolyjet;
 }
 
 std::vector<std::string> load_kiosk_config(const std::string& path, KioskConfig* config) {

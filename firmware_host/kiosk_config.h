@@ -5,8 +5,11 @@
 
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
+
+#include "pipeline/print/printer_profile.h"
 
 namespace cs::kiosk {
 
@@ -33,7 +36,8 @@ struct KioskConfig {
   // X, Y, Z in mm; used when the printer does not report printer-volume-supported. 0 = none.
   double printer_build_volume_mm[3] = {0, 0, 0};
   double print_height_mm = 80;
-  double print_min_height_mm = 30;  // scaled down to fit below this: refused
+  // 60 to 100 mm: at 60 mm or more no toy fits the small-parts cylinder (57.1 mm deep) whole.
+  double print_min_height_mm = 60;  // scaled down to fit below this: refused
   int print_daily_cap = 40;
   bool print_staff_approval = false;
   int print_minutes_per_job = 120;
@@ -43,6 +47,14 @@ struct KioskConfig {
   std::string print_slicer_profile =
       "/usr/share/creatureshop/profiles/creatureshop_marlin_mmu5.ini";
   int slice_timeout_s = 600;
+  // The printer technology the toy is made printable for (`creatureshop build --printer`: wall
+  // minimums, colour). Unset: printer_profile() picks it from printer.driver.
+  std::optional<PrinterProfile> print_profile;
+  // Full-colour profiles (polyjet, binder-jet) only: the printer's ICC profile for the texture's
+  // soft-proof (--icc-profile; "" = the build's own default) and the saturation/lightness boost
+  // (--colour-boost, 0..1; unset = the profile's default).
+  std::string print_icc_profile;
+  std::optional<double> print_colour_boost;
   std::string staff_pin_hash;  // sha256:SALT_HEX:HASH_HEX
   int retention_hours = 72;
   std::string pipeline_command = "/usr/bin/creatureshop";
@@ -56,6 +68,10 @@ struct KioskConfig {
   std::string ui_input = "libinput";  // "libinput" or "script" (needs --touch-script)
   std::string state_dir = "/var/lib/creatureshop";
 };
+
+// print.profile, or when it is unset the profile of printer.driver: fdm for a filament printer
+// (marlin), polyjet for an IPP (full-colour) printer.
+PrinterProfile printer_profile(const KioskConfig& config);
 
 // Parses `text` (named `file` in messages) over `config`; returns the problems found.
 std::vector<std::string> parse_kiosk_config(const std::string& text, const std::string& file,

@@ -7,6 +7,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -20,7 +21,6 @@
 #include <vector>
 
 #include "firmware_host/session_store.h"
-#include "pipeline/export/print_transform.h"
 #include "pipeline/io/atomic_file.h"
 #include "pipeline/io/obj_io.h"
 #include "pipeline/print/filament_preview.h"
@@ -160,6 +160,32 @@ std::string run_preview_helper(const BuildRequest& req, const std::vector<Filame
   return "the preview process ended with status " + std::to_string(status);
 }
 
+// The printable toy of a build folder (creature_print.obj + creature_print_texture.png), checked
+// to be in printer millimetres on the plate; nullopt and why not.
+std::optional<TexturedMesh> read_printable_toy(const std::string& out_dir, std::string* why) {
+  const ObjReadResult obj = read_obj(out_dir + "/creature_print.obj");
+  if (!obj.error.empty())
+    return *why = "cannot read creature_print.obj: " + obj.error, std::nullopt;
+  if (obj.mesh.F.rows() == 0 || obj.face_uv.rows() != obj.mesh.F.rows())
+    return *why = "creature_print.obj has no faces or no texture coordinates", std::nullopt;
+  // cli.md: the lowest point on z = 0; no taller than print.height_mm can be (300 mm).
+  const double z_min = obj.mesh.V.col(2).minCoeff(), z_max = obj.mesh.V.col(2).maxCoeff();
+  if (!obj.mesh.V.allFinite() || std::abs(z_min) > 0.5 || z_max <= 0 || z_max > 300) {
+    char line[160];
+    std::snprintf(line, sizeof line,
+                  "creature_print.obj is not a toy on the plate (z from %.1f to %.1f mm)", z_min,
+                  z_max);
+    return *why = line, std::nullopt;
+  }
+  TexturedMesh mesh;
+  mesh.mesh = obj.mesh;
+  mesh.uv = obj.uv;
+  mesh.face_uv = obj.face_uv;
+  mesh.texture = cv::imread(out_dir + "/creature_print_texture.png", cv::IMREAD_COLOR);
+  if (mesh.texture.empty()) return *why = "cannot read creature_print_texture.png", std::nullopt;
+  return mesh;
+}
+
 // The paint stage, run in the forked child: painted.3mf (then `painted` is called), then the
 // filament preview. Exit codes above.
 int paint_model(const BuildRequest& req, std::FILE* log, const std::function<void()>& painted) {
@@ -169,32 +195,25 @@ int paint_model(const BuildRequest& req, std::FILE* log, const std::function<voi
   };
   const auto start = std::chrono::steady_clock::now();
   const FilamentSliceRequest& fr = *req.filament;
-  const ObjReadResult obj = read_obj(req.out_dir + "/creature.obj");
-  if (!obj.error.empty()) return say("cannot read creature.obj: " + obj.error), kBadModel;
-  if (obj.mesh.F.rows() == 0 || obj.face_uv.rows() != obj.mesh.F.rows())
-    return say("creature.obj has no faces or no texture coordinates"), kBadModel;
-  TexturedMesh mesh;
-  mesh.mesh = obj.mesh;
-  mesh.uv = obj.uv;
-  mesh.face_uv = obj.face_uv;
-  mesh.texture = cv::imread(req.out_dir + "/creature_texture.png", cv::IMREAD_COLOR);
-  if (mesh.texture.empty()) return say("cannot read creature_texture.png"), kBadModel;
-  const PrintTransform transform = print_transform(mesh.mesh.V, {req.print_height_mm, {125, 105}});
-  if (!transform.ok()) return say("print transform: " + transform.error), kBadModel;
+  // The printable toy as built: printer millimetres, z up, on the plate; used as it is.
+  std::string why;
+  const std::optional<TexturedMesh> toy = read_printable_toy(req.out_dir, &why);
+  if (!toy) return say(why), kBadModel;
+  const TexturedMesh& mesh = *toy;
   std::vector<Filament> filaments;
   for (const FilamentColour& f : fr.filaments) filaments.push_back({f.name, f.srgb});
   FilamentQuantisationOptions q;
-  q.mm_per_unit = transform.scale;
+  q.mm_per_unit = 1.0;
   q.min_region_area_mm2 = fr.min_region_area_mm2;
   q.min_region_width_mm = fr.min_region_width_mm;
   const FilamentQuantisation quantised = quantise_to_filaments(mesh, filaments, q);
   if (!quantised.error.empty())
     return say("quantisation: " + quantised.error), kQuantisationRefused;
   MmuPaintingOptions p;
-  p.mm_per_unit = transform.scale;
+  p.mm_per_unit = 1.0;
   const MmuPainting painting = paint_filaments(mesh, filaments, quantised, p);
-  const std::string error = write_mmu_3mf(req.out_dir + "/painted.3mf",
-                                          to_print_frame(mesh.mesh, transform), painting.face_code);
+  const std::string error =
+      write_mmu_3mf(req.out_dir + "/painted.3mf", mesh.mesh, painting.face_code);
   if (!error.empty()) return say("painted 3MF: " + error), kWriteFailed;
   for (const FilamentRegion& r : quantised.regions) {
     char line[160];
@@ -210,7 +229,7 @@ int paint_model(const BuildRequest& req, std::FILE* log, const std::function<voi
   say(line);
   painted();
   if (!fr.render_preview) return kPainted;
-  // The preview shows the model as the kiosk's screen does: the drawing frame, unscaled.
+  // The preview shows the printable toy as the kiosk's screen does (print_view.h).
   const std::string preview_error = run_preview_helper(req, filaments, quantised, painting, log);
   if (preview_error == kHelperSaidWhy) return kPreviewFailed;
   if (!preview_error.empty())
@@ -437,17 +456,32 @@ const char* to_string(BuildResult::Outcome outcome) {
   return "unknown";
 }
 
-BuildResult run_build(const BuildRequest& req) {
-  BuildResult result;
-  std::error_code ec;
-  std::filesystem::create_directories(req.out_dir, ec);
+std::vector<std::string> build_arguments(const BuildRequest& req) {
   char height[32];
   std::snprintf(height, sizeof height, "%g", req.print_height_mm);
   std::vector<std::string> args = {req.command, "build",         "--image",
                                    req.drawing, "--annotations", req.annotations,
                                    "--out",     req.out_dir,     "--print-height-mm",
-                                   height,      "--threads",     std::to_string(req.threads),
-                                   "--quiet"};
+                                   height,      "--printer",     cs::to_string(req.print.printer)};
+  // The ICC step is for full-colour printers; FDM keeps the filament matching.
+  if (printer_rules(req.print.printer).full_colour) {
+    if (!req.print.icc_profile.empty())
+      args.insert(args.end(), {"--icc-profile", req.print.icc_profile});
+    if (req.print.colour_boost) {
+      char boost[32];
+      std::snprintf(boost, sizeof boost, "%g", *req.print.colour_boost);
+      args.insert(args.end(), {"--colour-boost", boost});
+    }
+  }
+  args.insert(args.end(), {"--threads", std::to_string(req.threads), "--quiet"});
+  return args;
+}
+
+BuildResult run_build(const BuildRequest& req) {
+  BuildResult result;
+  std::error_code ec;
+  std::filesystem::create_directories(req.out_dir, ec);
+  std::vector<std::string> args = build_arguments(req);
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
@@ -545,7 +579,27 @@ std::string json_string_or(const nlohmann::json& j, const char* key, const char*
                                                                 : std::string(fallback);
 }
 
+// A JSON list of part names (non-empty, one line each) into `names`; false if it is not one.
+bool part_names(const nlohmann::json& list, std::vector<std::string>* names) {
+  if (!list.is_array()) return false;
+  for (const nlohmann::json& part : list) {
+    if (!part.is_string() || part.get<std::string>().empty() ||
+        part.get<std::string>().find('\n') != std::string::npos)
+      return false;
+    names->push_back(part.get<std::string>());
+  }
+  return true;
+}
+
 }  // namespace
+
+PrintProfileRequest print_profile_request(const KioskConfig& config) {
+  PrintProfileRequest r;
+  r.printer = printer_profile(config);
+  r.icc_profile = config.print_icc_profile;
+  r.colour_boost = config.print_colour_boost;
+  return r;
+}
 
 std::optional<FilamentSliceRequest> filament_slice_request(const KioskConfig& config) {
   if (config.printer_driver != "marlin") return std::nullopt;
@@ -599,6 +653,35 @@ std::optional<FilamentPreviewInfo> read_filament_preview_info(const std::string&
   }
   if (info.used.empty() || info.used.size() > 5) return malformed();
   return info;
+}
+
+std::optional<printer::ToyChecks> read_toy_checks(const std::string& out_dir, std::string* error) {
+  const std::optional<nlohmann::json> read = read_json_in(out_dir, "report.json", error);
+  if (!read) return std::nullopt;
+  const nlohmann::json& j = *read;
+  auto malformed = [&](const char* what) {
+    if (error) *error = out_dir + "/report.json: " + what;
+    return std::nullopt;
+  };
+  if (j.is_discarded() || !j.is_object()) return malformed("not JSON");
+  if (!j.contains("print") || !j["print"].is_object()) return malformed("no print block");
+  const nlohmann::json& print = j["print"];
+  printer::ToyChecks toy;
+  if (!print.contains("tipping_angle_deg") || !print["tipping_angle_deg"].is_number())
+    return malformed("print.tipping_angle_deg is not a number");
+  toy.tipping_angle_deg = print["tipping_angle_deg"].get<double>();
+  if (!std::isfinite(toy.tipping_angle_deg) || toy.tipping_angle_deg < 0 ||
+      toy.tipping_angle_deg > 90)
+    return malformed("print.tipping_angle_deg is out of range");
+  if (print.contains("small_parts") && !part_names(print["small_parts"], &toy.small_parts))
+    return malformed("print.small_parts is not a list of part names");
+  if (print.contains("base")) {
+    const nlohmann::json& base = print["base"];
+    if (!base.is_object() || (base.contains("plinth") && !base["plinth"].is_boolean()))
+      return malformed("print.base.plinth is not true or false");
+    toy.plinth = base.value("plinth", false);
+  }
+  return toy;
 }
 
 std::optional<SliceEstimate> read_slice_estimate(const std::string& out_dir, std::string* error) {

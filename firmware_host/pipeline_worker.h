@@ -2,10 +2,14 @@
 // process group, so that a pipeline crash, hang or runaway allocation cannot take the
 // kiosk down: the daemon only sees an outcome.
 //
+// The build is made printable for BuildRequest::print (--printer, and for a full-colour
+// profile --icc-profile and --colour-boost when configured).
+//
 // For a filament printer (printer.driver = marlin, BuildRequest::filament set) a built model
 // then goes through two more child processes, each under a time limit and rlimits:
-//   paint  (forked): creature.obj + creature_texture.png -> quantised to the loaded
-//          filaments, painted, written as painted.3mf in print millimetres (paint.log);
+//   paint  (forked): the printable toy, creature_print.obj + creature_print_texture.png (in
+//          printer millimetres, z up, as built: no transform here) -> quantised to the loaded
+//          filaments, painted, written as painted.3mf (paint.log);
 //          then the filament preview, filament_preview.png + .json (the toy in full colour
 //          next to the same view in the filament colours, EGL MeshRenderer, rendered by the
 //          creatureshop-filament-preview helper the child starts: a fork of a process that
@@ -26,6 +30,7 @@
 #include <vector>
 
 #include "firmware_host/kiosk_config.h"
+#include "printer_link/job_queue.h"
 
 namespace cs::kiosk {
 
@@ -57,10 +62,19 @@ struct SliceEstimate {
   std::string gcode_path;  // out_dir/creature.gcode: the print job's document
 };
 
+// What the toy is made printable for: `creatureshop build --printer` and, for a full-colour
+// profile (printer_rules(printer).full_colour), --icc-profile and --colour-boost when set.
+struct PrintProfileRequest {
+  PrinterProfile printer = PrinterProfile::kFdm;  // the CLI's own default
+  std::string icc_profile;                        // "" = not passed
+  std::optional<double> colour_boost;             // 0..1; unset = not passed
+};
+
 struct BuildRequest {
   std::string command;  // path of the `creatureshop` executable
   std::string drawing, annotations, out_dir;
   double print_height_mm = 80;
+  PrintProfileRequest print;
   int threads = 2;
   std::chrono::milliseconds timeout{300000};
   std::string log_path;           // the worker's stdout and stderr
@@ -81,6 +95,12 @@ struct BuildResult {
 const char* to_string(BuildResult::Outcome outcome);
 
 BuildResult run_build(const BuildRequest& request);
+
+// The print profile of the kiosk's configuration (print.profile or the driver's, print.icc_profile,
+// print.colour_boost).
+PrintProfileRequest print_profile_request(const KioskConfig& config);
+// The `creatureshop build` command line of a request (argv[0] = request.command).
+std::vector<std::string> build_arguments(const BuildRequest& request);
 
 // The filament request of a kiosk configured for a filament printer (printer.driver =
 // marlin): filaments, slicer, profile and timeouts.slice_s; nullopt for other drivers.
@@ -103,6 +123,11 @@ struct FilamentPreviewInfo {
 };
 std::optional<FilamentPreviewInfo> read_filament_preview_info(const std::string& out_dir,
                                                               std::string* error);
+
+// report.json's `print` block of a build folder (shared/contracts/cli.md): what the staff
+// screen and the print ticket need to know about the printable toy. nullopt and a reason when
+// report.json is missing or has no well-formed print block.
+std::optional<printer::ToyChecks> read_toy_checks(const std::string& out_dir, std::string* error);
 
 // slice.json of a build folder (written by run_build after slicing); nullopt and a reason
 // when it is missing or malformed.

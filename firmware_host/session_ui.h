@@ -16,6 +16,7 @@
 #include "pipeline/io/annotations.h"
 
 #include "firmware_host/session_state.h"
+#include "printer_link/job_queue.h"
 
 namespace cs::kiosk {
 
@@ -58,6 +59,9 @@ struct SessionView {
   std::vector<std::string> staff_jobs;  // staff: one line per job, newest first
   // staff, filament printer: per job line, its build's filament_preview.png ("" for none)
   std::vector<std::filesystem::path> staff_job_previews;
+  // staff: per job line, what its build found about the toy (tipping angle, small parts;
+  // unknown for a build without them)
+  std::vector<printer::ToyChecks> staff_job_toys;
 };
 
 struct StaffCommand {

@@ -9,6 +9,7 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(LIB3MF REQUIRED IMPORTED_TARGET lib3MF>=1.8)
 find_package(draco 1.5 REQUIRED)
 pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET libzip)  # print/mmu_3mf_writer
+pkg_check_modules(LCMS2 REQUIRED IMPORTED_TARGET lcms2)  # print/soft_proof
 
 # Every stage is a .cpp beside its header; stage folders are listed here.
 file(GLOB CS_PIPELINE_SOURCES CONFIGURE_DEPENDS
@@ -32,7 +33,7 @@ target_include_directories(cs_pipeline SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(cs_pipeline
   PUBLIC cs_annotations Eigen3::Eigen ${OpenCV_LIBS}
   PRIVATE CGAL::CGAL nlohmann_json::nlohmann_json Threads::Threads cs_warnings
-          PkgConfig::LIB3MF draco::draco PkgConfig::LIBZIP)
+          PkgConfig::LIB3MF draco::draco PkgConfig::LIBZIP PkgConfig::LCMS2)
 # CGAL's sparse solvers (smooth_shape, fairing) run on Eigen.
 target_compile_definitions(cs_pipeline PRIVATE CGAL_EIGEN3_ENABLED)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/capture/CMakeLists.txt)

@@ -212,6 +212,8 @@ bool contains(const std::vector<std::string>& v, const std::string& s) {
   return std::find(v.begin(), v.end(), s) != v.end();
 }
 
+const std::string kNoBase = "none";  // print-base for a toy on its own plinth
+
 class IppDriver final : public PrinterDriver {
  public:
   IppDriver(std::shared_ptr<IppTransport> transport, IppDriverOptions options)
@@ -348,10 +350,9 @@ class IppDriver final : public PrinterDriver {
     if (ticket.print_quality > 0 && c.accepts("print-quality") &&
         std::find(q.begin(), q.end(), ticket.print_quality) != q.end())
       ippAddInteger(request, IPP_TAG_JOB, IPP_TAG_ENUM, "print-quality", ticket.print_quality);
-    if (!ticket.print_base.empty() && c.accepts("print-base") &&
-        contains(c.print_base_supported, ticket.print_base))
-      ippAddString(request, IPP_TAG_JOB, IPP_TAG_KEYWORD, "print-base", nullptr,
-                   ticket.print_base.c_str());
+    const std::string& base = ticket.toy_has_plinth ? kNoBase : ticket.print_base;
+    if (!base.empty() && c.accepts("print-base") && contains(c.print_base_supported, base))
+      ippAddString(request, IPP_TAG_JOB, IPP_TAG_KEYWORD, "print-base", nullptr, base.c_str());
     if (!ticket.print_supports.empty() && c.accepts("print-supports") &&
         contains(c.print_supports_supported, ticket.print_supports))
       ippAddString(request, IPP_TAG_JOB, IPP_TAG_KEYWORD, "print-supports", nullptr,

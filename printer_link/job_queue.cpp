@@ -107,7 +107,25 @@ class Stmt {
 
 constexpr const char* kJobColumns =
     "id, session, claim_code, model_path, sha256, state, printer_job_id, message, created, "
-    "updated, approved, reprint_of, cancel_requested, estimated_print_s, filament_g, filament_mm";
+    "updated, approved, reprint_of, cancel_requested, estimated_print_s, filament_g, filament_mm, "
+    "tipping_angle_deg, small_parts, plinth";
+
+// small_parts is stored one name per line.
+std::string join_lines(const std::vector<std::string>& names) {
+  std::string out;
+  for (const std::string& n : names) out += (out.empty() ? "" : "\n") + n;
+  return out;
+}
+
+std::vector<std::string> split_lines(const std::string& text) {
+  std::vector<std::string> out;
+  for (std::size_t at = 0; at < text.size();) {
+    const std::size_t end = std::min(text.find('\n', at), text.size());
+    if (end > at) out.push_back(text.substr(at, end - at));
+    at = end + 1;
+  }
+  return out;
+}
 
 Job read_job(const Stmt& s) {
   Job j;
@@ -127,6 +145,9 @@ Job read_job(const Stmt& s) {
   j.estimated_print_s = s.real(13);
   j.filament_g = s.real(14);
   j.filament_mm = s.real(15);
+  j.toy.tipping_angle_deg = s.real(16);
+  j.toy.small_parts = split_lines(s.text(17));
+  j.toy.plinth = s.integer(18) != 0;
   return j;
 }
 
@@ -177,10 +198,10 @@ int log_event(sqlite3* db, int64_t job, const char* from, const char* to,
   return s.step();
 }
 
-// Databases from before staff cancel (user_version 0) and before the slicer's estimates
-// (user_version 1) get the missing columns, all in one transaction, so that a crash halfway
-// leaves the old schema, never half a new one.
-constexpr int kSchemaVersion = 2;
+// Databases from before staff cancel (user_version 0), before the slicer's estimates
+// (user_version 1) and before the toy checks (user_version 2) get the missing columns, all in
+// one transaction, so that a crash halfway leaves the old schema, never half a new one.
+constexpr int kSchemaVersion = 3;
 bool upgrade_schema(sqlite3* db) {
   {
     Stmt version(db, "PRAGMA user_version");
@@ -197,7 +218,10 @@ bool upgrade_schema(sqlite3* db) {
       {"cancel_requested", "INTEGER NOT NULL DEFAULT 0"},
       {"estimated_print_s", "REAL NOT NULL DEFAULT 0"},
       {"filament_g", "REAL NOT NULL DEFAULT 0"},
-      {"filament_mm", "REAL NOT NULL DEFAULT 0"}};
+      {"filament_mm", "REAL NOT NULL DEFAULT 0"},
+      {"tipping_angle_deg", "REAL NOT NULL DEFAULT -1"},
+      {"small_parts", "TEXT NOT NULL DEFAULT ''"},
+      {"plinth", "INTEGER NOT NULL DEFAULT 0"}};
   for (const auto& [name, type] : wanted) {
     if (std::find(have.begin(), have.end(), name) != have.end()) continue;
     const std::string sql = std::string("ALTER TABLE jobs ADD COLUMN ") + name + " " + type;
@@ -235,7 +259,8 @@ std::unique_ptr<JobQueue> JobQueue::open(const std::string& db_path, std::string
       " approved INTEGER NOT NULL DEFAULT 1, reprint_of INTEGER NOT NULL DEFAULT 0,"
       " cancel_requested INTEGER NOT NULL DEFAULT 0,"
       " estimated_print_s REAL NOT NULL DEFAULT 0, filament_g REAL NOT NULL DEFAULT 0,"
-      " filament_mm REAL NOT NULL DEFAULT 0);"
+      " filament_mm REAL NOT NULL DEFAULT 0, tipping_angle_deg REAL NOT NULL DEFAULT -1,"
+      " small_parts TEXT NOT NULL DEFAULT '', plinth INTEGER NOT NULL DEFAULT 0);"
       "CREATE UNIQUE INDEX IF NOT EXISTS jobs_dedupe ON jobs(session, sha256)"
       " WHERE reprint_of = 0;"
       "CREATE TABLE IF NOT EXISTS job_events("
@@ -367,6 +392,28 @@ QueueResult JobQueue::set_estimates(int64_t id, double print_s, double filament_
   return {QueueResult::kOk, "", id};
 }
 
+QueueResult JobQueue::set_toy_checks(int64_t id, const ToyChecks& toy) {
+  if (!std::isfinite(toy.tipping_angle_deg) || toy.tipping_angle_deg > 90)
+    return {QueueResult::kBadInput, "the tipping angle must be finite, at most 90 degrees", id};
+  for (const std::string& name : toy.small_parts)
+    if (name.empty() || name.find('\n') != std::string::npos)
+      return {QueueResult::kBadInput, "small part names must be one non-empty line each", id};
+  Transaction tx(db_);
+  if (!tx.begun()) return exec_error("begin");
+  Stmt update(db_,
+              "UPDATE jobs SET tipping_angle_deg = ?, small_parts = ?, plinth = ?, updated = ? "
+              "WHERE id = ?");
+  update.bind_real(1, toy.tipping_angle_deg < 0 ? -1.0 : toy.tipping_angle_deg)
+      .bind(2, join_lines(toy.small_parts))
+      .bind(3, int64_t{toy.plinth})
+      .bind(4, now())
+      .bind(5, id);
+  if (update.step() != SQLITE_DONE) return exec_error("set toy checks");
+  if (sqlite3_changes(db_) != 1) return {QueueResult::kNotFound, "no such job", id};
+  if (tx.commit() != SQLITE_OK) return exec_error("commit");
+  return {QueueResult::kOk, "", id};
+}
+
 QueueResult JobQueue::reprint(int64_t id) {
   auto job = get(id);
   if (!job) return {QueueResult::kNotFound, "no such job", id};
@@ -379,8 +426,9 @@ QueueResult JobQueue::reprint(int64_t id) {
   if (!tx.begun()) return exec_error("begin");
   Stmt insert(db_,
               "INSERT INTO jobs(session, claim_code, model_path, sha256, state, created, "
-              "updated, approved, reprint_of, estimated_print_s, filament_g, filament_mm) "
-              "VALUES(?, ?, ?, ?, 'queued', ?, ?, 1, ?, ?, ?, ?)");
+              "updated, approved, reprint_of, estimated_print_s, filament_g, filament_mm, "
+              "tipping_angle_deg, small_parts, plinth) "
+              "VALUES(?, ?, ?, ?, 'queued', ?, ?, 1, ?, ?, ?, ?, ?, ?, ?)");
   const int64_t t = now();
   insert.bind(1, job->session)
       .bind(2, job->claim_code)
@@ -391,7 +439,10 @@ QueueResult JobQueue::reprint(int64_t id) {
       .bind(7, id)
       .bind_real(8, job->estimated_print_s)  // the same model: the same estimates
       .bind_real(9, job->filament_g)
-      .bind_real(10, job->filament_mm);
+      .bind_real(10, job->filament_mm)
+      .bind_real(11, job->toy.tipping_angle_deg)  // and the same toy
+      .bind(12, join_lines(job->toy.small_parts))
+      .bind(13, int64_t{job->toy.plinth});
   if (insert.step() != SQLITE_DONE) return exec_error("insert reprint");
   const int64_t new_id = sqlite3_last_insert_rowid(db_);
   if (log_event(db_, new_id, "", "queued", "staff reprint of job " + std::to_string(id)) !=

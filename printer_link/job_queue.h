@@ -40,6 +40,15 @@ std::optional<JobState> parse_job_state(const std::string& name);
 bool job_transition_allowed(JobState from, JobState to);
 bool job_state_final(JobState state);  // done, failed, cancelled
 
+// What the build found about the printable toy (report.json's `print` block, cli.md): shown on
+// the staff screen; a toy on its own plinth is printed without a printer-made base.
+struct ToyChecks {
+  double tipping_angle_deg = -1;         // the smallest tilt that tips it over; < 0: unknown
+  std::vector<std::string> small_parts;  // appendages that could break off and be swallowed
+  bool plinth = false;                   // stands on a plinth the build added
+  bool known() const { return tipping_angle_deg >= 0 || !small_parts.empty() || plinth; }
+};
+
 struct Job {
   int64_t id = 0;
   std::string session;
@@ -56,6 +65,7 @@ struct Job {
   // The slicer's estimates for a sliced (filament) job; 0 when unknown (IPP jobs).
   double estimated_print_s = 0;
   double filament_g = 0, filament_mm = 0;  // all extruders together
+  ToyChecks toy;                           // unknown for a build without them (set_toy_checks)
 };
 
 struct QueueResult {
@@ -88,6 +98,9 @@ class JobQueue {
   QueueResult approve(int64_t id);
   // Stores the slicer's estimates with the job (seconds, grams, millimetres; >= 0, finite).
   QueueResult set_estimates(int64_t id, double print_s, double filament_g, double filament_mm);
+  // Stores the build's checks of the toy with the job (tipping angle finite and at most 90 or
+  // negative for unknown; part names non-empty, one line each). A reprint keeps them.
+  QueueResult set_toy_checks(int64_t id, const ToyChecks& toy);
   // Staff: a new queued job for the same model (after failed, cancelled, interrupted, done).
   QueueResult reprint(int64_t id);
   // Staff cancel, safe from any process: a queued or interrupted job is cancelled at once; a
@@ -110,8 +123,9 @@ class JobQueue {
   // (cancelled, if staff had asked for that).
   // sent/printing jobs keep their state (the printer job id is known: tracking resumes).
   //
-  // Schema: PRAGMA user_version 2. open() upgrades older databases (no cancel_requested,
-  // no estimate columns) in one transaction: either every column is added or none.
+  // Schema: PRAGMA user_version 3. open() upgrades older databases (no cancel_requested,
+  // no estimate columns, no toy checks) in one transaction: either every column is added or
+  // none.
   int recover_after_restart();
 
  private:

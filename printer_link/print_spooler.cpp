@@ -81,6 +81,7 @@ PrintSpooler::Step PrintSpooler::send(const Job& job) {
   JobTicket ticket;  // the 3D job template keeps the kiosk's defaults (printer_driver.h)
   ticket.job_name = job.claim_code;
   ticket.document_path = job.model_path;
+  ticket.toy_has_plinth = job.toy.plinth;  // its own base: no brim under it
   err = driver_.validate(ticket);
   if (err.code == DriverError::kNoPrinter || err.code == DriverError::kTransport ||
       err.code == DriverError::kNotReady) {

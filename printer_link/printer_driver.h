@@ -93,8 +93,11 @@ struct JobTicket {
   std::string user = "creatureshop";
   // PWG 5100.21 job template. Each is sent only when the printer lists it in
   // job-creation-attributes-supported and supports the value; 0 or "" leaves it out.
-  int print_quality = 4;                    // normal
-  std::string print_base = "brim";          // a small figure stands better on a brim
+  int print_quality = 4;            // normal
+  std::string print_base = "brim";  // a small figure stands better on a brim
+  // The toy stands on a plinth of its own (report.json print.base.plinth): print-base is then
+  // `none`, whatever print_base says (a brim or raft under a plinth only has to be cut off).
+  bool toy_has_plinth = false;
   std::string print_supports = "standard";  // arms, ears and tails overhang
   std::string material_key;                 // "": the first of materials-col-ready
   int platform_temperature_c = 0;           // 0: the printer's default

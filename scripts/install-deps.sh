@@ -12,6 +12,7 @@ packages=(
   libcgal-dev libboost-dev libgmp-dev libmpfr-dev libeigen3-dev libsuitesparse-dev libglm-dev
   libopencv-dev libopencv-contrib-dev nlohmann-json3-dev libpng-dev
   libdraco-dev lib3mf-dev libzip-dev
+  liblcms2-dev libgs-common  # soft proof: LittleCMS 2, Ghostscript's generic CMYK (SWOP) ICC profile
   # rendering: EGL + GLES 3 on Mesa (llvmpipe headless, KMS/GBM on the kiosk)
   libegl-dev libgles-dev libegl1-mesa-dev libgbm-dev libdrm-dev libegl-mesa0 libgl1-mesa-dri
   libfreetype-dev fonts-dejavu-core libinput-dev libudev-dev

@@ -1,5 +1,7 @@
 #include "pipeline/export/print_transform.h"
 
+#include <Eigen/Geometry>
+
 #include <cmath>
 
 namespace cs {
@@ -12,19 +14,32 @@ Eigen::Matrix3d drawing_to_print_rotation() {
   return r;
 }
 
+Eigen::Matrix3d print_rotation(const Eigen::Vector3d& up) {
+  const Eigen::Vector3d z = up.normalized();
+  Eigen::Vector3d toward_viewer = Eigen::Vector3d::UnitZ() - z.z() * z;
+  if (toward_viewer.norm() < 1e-6) return drawing_to_print_rotation();
+  const Eigen::Vector3d y = -toward_viewer.normalized();
+  const Eigen::Vector3d x = y.cross(z);
+  Eigen::Matrix3d r;
+  r.row(0) = x;
+  r.row(1) = y;
+  r.row(2) = z;
+  return r;
+}
+
 Eigen::Vector3d PrintTransform::apply(const Eigen::Vector3d& drawing_point) const {
-  return scale * (drawing_to_print_rotation() * drawing_point) + translation;
+  return scale * (rotation * drawing_point) + translation;
 }
 
 Eigen::MatrixX3d PrintTransform::apply(const Eigen::MatrixX3d& drawing_points) const {
-  Eigen::MatrixX3d out = (scale * drawing_points * drawing_to_print_rotation().transpose());
+  Eigen::MatrixX3d out = (scale * drawing_points * rotation.transpose());
   out.rowwise() += translation.transpose();
   return out;
 }
 
 Eigen::Matrix4d PrintTransform::matrix() const {
   Eigen::Matrix4d m = Eigen::Matrix4d::Identity();
-  m.topLeftCorner<3, 3>() = scale * drawing_to_print_rotation();
+  m.topLeftCorner<3, 3>() = scale * rotation;
   m.topRightCorner<3, 1>() = translation;
   return m;
 }
@@ -47,19 +62,24 @@ PrintTransform print_transform(const Eigen::MatrixX3d& V, const PrintTransformOp
     result.error = "print transform: the plate centre must be finite";
     return result;
   }
-  const Eigen::RowVector3d lo = V.colwise().minCoeff();
-  const Eigen::RowVector3d hi = V.colwise().maxCoeff();
-  const double height_px = hi.y() - lo.y();
-  if (!(height_px > 0.0)) {
+  if (!options.up.allFinite() || options.up.norm() == 0.0) {
+    result.error = "print transform: the up direction must be a finite, non-zero vector";
+    return result;
+  }
+  result.rotation = print_rotation(options.up);
+  const Eigen::MatrixX3d R = V * result.rotation.transpose();
+  const Eigen::RowVector3d lo = R.colwise().minCoeff();
+  const Eigen::RowVector3d hi = R.colwise().maxCoeff();
+  const double height = hi.z() - lo.z();
+  if (!(height > 0.0)) {
     result.error = "print transform: the mesh has no height (all vertices share one Y)";
     return result;
   }
-  result.scale = options.print_height_mm / height_px;
+  result.scale = options.print_height_mm / height;
   const double s = result.scale;
-  // Printer x = s X + t_x, y = -s Z + t_y, z = s Y + t_z.
   result.translation.x() = options.plate_centre_mm.x() - s * 0.5 * (lo.x() + hi.x());
-  result.translation.y() = options.plate_centre_mm.y() + s * 0.5 * (lo.z() + hi.z());
-  result.translation.z() = -s * lo.y();
+  result.translation.y() = options.plate_centre_mm.y() - s * 0.5 * (lo.y() + hi.y());
+  result.translation.z() = -s * lo.z();
   return result;
 }
 

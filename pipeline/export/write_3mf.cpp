@@ -35,9 +35,8 @@ std::string write_3mf(const TexturedMesh& mesh, const Write3mfOptions& options,
                       const std::filesystem::path& path) {
   const std::string name = path.string();
   if (std::string err = check_textured_mesh(mesh, name); !err.empty()) return err;
-  const PrintTransform transform = print_transform(mesh.mesh.V, options.print);
-  if (!transform.ok()) return name + ": " + transform.error;
-  const Eigen::MatrixX3d print_V = transform.apply(mesh.mesh.V);
+  if (!mesh.mesh.V.allFinite()) return name + ": the toy has non-finite vertex coordinates";
+  const Eigen::MatrixX3d& print_V = mesh.mesh.V;
 
   std::vector<unsigned char> png;
   try {

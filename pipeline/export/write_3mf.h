@@ -1,10 +1,10 @@
-// The print file: a 3MF package (lib3mf 1.8) in millimetres, the solid mapped into the printer's
-// frame by print_transform (shared/contracts/cli.md), textured through the 3MF Materials and
-// Properties extension: one texture2d (the PNG atlas) and per-triangle tex2coord properties.
+// The print file: a 3MF package (lib3mf 1.8) in millimetres holding the printable toy
+// (pipeline/print/make_printable.h, already in the printer's frame), textured through the 3MF
+// Materials and Properties extension: one texture2d (the PNG atlas) and per-triangle tex2coord
+// properties.
 #pragma once
 
 #include "pipeline/core/textured_mesh.h"
-#include "pipeline/export/print_transform.h"
 
 #include <filesystem>
 #include <string>
@@ -12,16 +12,14 @@
 namespace cs {
 
 struct Write3mfOptions {
-  PrintTransformOptions print;           // height and plate centre
   std::string object_name = "creature";  // the mesh object's name in the package
 };
 
-// Writes `path` (e.g. DIR/creature.3mf). `mesh` is in the drawing frame (pixels); the file's
-// vertices are print_transform(mesh.mesh.V, options.print).apply(V) as 32-bit floats, with one
-// build item (identity transform). Texture coordinates are mesh.uv unchanged (3MF, like OBJ,
-// puts (0,0) at the bottom-left of the image). Written to a temporary name and renamed.
-// Returns an empty string on success, else what failed.
-std::string write_3mf(const TexturedMesh& mesh, const Write3mfOptions& options,
+// Writes `path` (e.g. DIR/creature.3mf). `toy` is in the printer's frame (millimetres, z up);
+// the file's vertices are its V as 32-bit floats, with one build item (identity transform). Texture
+// coordinates are mesh.uv unchanged (3MF, like OBJ, puts (0,0) at the bottom-left of the image).
+// Written to a temporary name and renamed. Returns an empty string on success, else what failed.
+std::string write_3mf(const TexturedMesh& toy, const Write3mfOptions& options,
                       const std::filesystem::path& path);
 
 }  // namespace cs

@@ -14,13 +14,13 @@
 
 namespace cs {
 
-Eigen::MatrixX3d glb_positions(const PrintTransform& transform,
-                               const PrintTransformOptions& options, const Eigen::MatrixX3d& V) {
-  const Eigen::MatrixX3d P = transform.apply(V);
+Eigen::MatrixX3d glb_positions(const Eigen::MatrixX3d& P) {
   Eigen::MatrixX3d G(P.rows(), 3);
-  G.col(0) = (P.col(0).array() - options.plate_centre_mm.x()) / 1000.0;
-  G.col(1) = P.col(2) / 1000.0;
-  G.col(2) = -(P.col(1).array() - options.plate_centre_mm.y()) / 1000.0;
+  if (P.rows() == 0) return G;
+  const Eigen::RowVector3d lo = P.colwise().minCoeff(), hi = P.colwise().maxCoeff();
+  G.col(0) = (P.col(0).array() - 0.5 * (lo.x() + hi.x())) / 1000.0;
+  G.col(1) = (P.col(2).array() - lo.z()) / 1000.0;
+  G.col(2) = -(P.col(1).array() - 0.5 * (lo.y() + hi.y())) / 1000.0;
   return G;
 }
 
@@ -32,9 +32,8 @@ std::string write_glb(const TexturedMesh& mesh, const WriteGlbOptions& options,
       options.tex_coord_bits > 30 || options.compression_level < 0 ||
       options.compression_level > 10)
     return name + ": Draco quantisation bits must be 1..30 and the level 0..10";
-  const PrintTransform transform = print_transform(mesh.mesh.V, options.print);
-  if (!transform.ok()) return name + ": " + transform.error;
-  const Eigen::MatrixX3d G = glb_positions(transform, options.print, mesh.mesh.V);
+  if (!mesh.mesh.V.allFinite()) return name + ": the toy has non-finite vertex coordinates";
+  const Eigen::MatrixX3d G = glb_positions(mesh.mesh.V);
 
   const int num_faces = mesh.num_faces();
   draco::TriangleSoupMeshBuilder builder;

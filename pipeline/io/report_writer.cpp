@@ -69,6 +69,26 @@ std::string report_json(const BuildReport& r) {
                       {"vote", rounded(in.vote_ms, 0.01)},
                       {"poisson", rounded(in.poisson_ms, 0.01)}}}};
   }
+  if (r.print) {
+    const ReportPrint& p = *r.print;
+    j["print"] = {
+        {"printer", p.printer},
+        {"up", {rounded(p.up[0], 1e-6), rounded(p.up[1], 1e-6), rounded(p.up[2], 1e-6)}},
+        {"height_mm", rounded(p.height_mm, 1e-3)},
+        {"base",
+         {{"cut_mm", rounded(p.cut_mm, 1e-3)},
+          {"contact_area_mm2", rounded(p.contact_area_mm2, 0.01)},
+          {"plinth", p.plinth}}},
+        {"rest_tilt_deg", rounded(p.rest_tilt_deg, 0.01)},
+        {"tipping_angle_deg", rounded(p.tipping_angle_deg, 0.01)},
+        {"min_wall_mm",
+         {{"before", rounded(p.min_wall_before_mm, 1e-3)},
+          {"after", rounded(p.min_wall_after_mm, 1e-3)}}},
+        {"thickened_area_share", rounded(p.thickened_area_share, 1e-4)},
+        {"small_parts", p.small_parts},
+        {"colour",
+         {{"profile", p.colour_profile}, {"mean_dE_to_gamut", rounded(p.mean_dE_to_gamut, 0.01)}}}};
+  }
   for (const auto& [stage, ms] : r.timings_ms) j["timings_ms"][stage] = rounded(ms, 0.01);
   j["warnings"] = r.warnings;
   return j.dump(2) + "\n";

@@ -4,6 +4,7 @@
 #include "pipeline/core/plane.h"
 #include "pipeline/mesh/mesh_checks.h"
 
+#include <array>
 #include <optional>
 #include <string>
 #include <utility>
@@ -44,12 +45,27 @@ struct ReportInpaint {
   double parameterization_ms = 0, discs_ms = 0, search_ms = 0, vote_ms = 0, poisson_ms = 0;
 };
 
+// The printable toy (report.json `print`, contract cli.md; pipeline/print/make_printable.h).
+struct ReportPrint {
+  std::string printer = "fdm";
+  std::array<double, 3> up{0, 1, 0};  // the creature's up, unit, drawing frame: the printer's z
+  double height_mm = 0;
+  double cut_mm = 0, contact_area_mm2 = 0;
+  bool plinth = false;
+  double rest_tilt_deg = 0, tipping_angle_deg = 0;
+  double min_wall_before_mm = 0, min_wall_after_mm = 0, thickened_area_share = 0;
+  std::vector<std::string> small_parts;  // appendages that could break off and be swallowed
+  std::string colour_profile = "none";
+  double mean_dE_to_gamut = 0;
+};
+
 struct BuildReport {
   MeshChecks mesh;  // measured on the written creature.obj
   int objects = 0;  // `o` records in creature.obj
   std::vector<ReportPart> parts;
   std::optional<ReportTexture> texture;                    // null while no texture is written
   std::optional<ReportInpaint> inpaint;                    // absent with --no-inpaint
+  std::optional<ReportPrint> print;                        // the printable toy
   std::vector<std::pair<std::string, double>> timings_ms;  // in stage order, "total" last
   std::vector<std::string> warnings;
 };

@@ -73,5 +73,4 @@ cv::Mat lab_texture_of(const cv::Mat& bgr_texture);
 Eigen::Vector3d sample_face_lab(const TexturedMesh& mesh, const cv::Mat& lab_texture, int face,
                                 double b1, double b2);
 
-
 }  // namespace cs

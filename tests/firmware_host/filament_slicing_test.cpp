@@ -2,26 +2,32 @@
 // loaded filaments and sliced with PrusaSlicer and the shipped profile; the slicer's
 // estimates go to slice.json, the job queue and the claim ticket. A hanging or failing slicer
 // ends the build with a message, never a hang. The stand-in `creatureshop` copies a generated
-// textured toy (tests/pipeline/print/generated_toy.h) into the build folder. The real-slicer
+// textured toy (tests/pipeline/print/generated_toy.h), as the build's printable toy
+// creature_print.obj (printable_toy.h: printer millimetres, 20 mm, on the plate), into the
+// build folder. The real-slicer
 // test skips when prusa-slicer is not installed (scripts/install-deps.sh installs it).
 #include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <sstream>
 #include <thread>
 
 #include "firmware_host/claim_ticket.h"
 #include "firmware_host/kiosk_config.h"
 #include "firmware_host/pipeline_worker.h"
+#include "firmware_host/print_fit.h"
 #include "pipeline/export/write_textured_obj.h"
 #include "printer_link/job_queue.h"
 #include "render/gles_mesh_renderer.h"
+#include "tests/firmware_host/printable_toy.h"
 #include "tests/pipeline/print/generated_toy.h"
 #include "tests/printer_link/ipp_test_printer.h"
 
@@ -112,9 +118,11 @@ class FilamentWorker : public ::testing::Test {
   void SetUp() override {
     dir_ = cs::testing::make_temp_dir("filament_worker");
     fs::create_directories(dir_ + "/model");
-    const cs::TexturedMesh toy = cs::testing::make_toy_cube(8, 64);
-    ASSERT_EQ(cs::write_textured_obj(toy, {}, dir_ + "/model/creature.obj"), "");
-    ASSERT_TRUE(fs::exists(dir_ + "/model/creature_texture.png"));
+    write_toy(cs::testing::toy_on_the_plate(cs::testing::make_toy_cube(8, 64), 20));
+  }
+  void write_toy(const cs::TexturedMesh& printable) {
+    ASSERT_EQ(cs::write_textured_obj(printable, {}, dir_ + "/model/creature_print.obj"), "");
+    ASSERT_TRUE(fs::exists(dir_ + "/model/creature_print_texture.png"));
   }
   void TearDown() override { cs::testing::remove_tree(dir_); }
 
@@ -198,7 +206,7 @@ TEST_F(FilamentWorker, ASlicedJobHasItsEstimatesInTheQueueAndOnTheTicket) {
   EXPECT_EQ(ticket.print_time_s, static_cast<int64_t>(std::ceil(est.print_time_s)));
   EXPECT_EQ(ticket.ready_at, now + 120 * 60 + ticket.print_time_s);  // not 2 x 120 min
   EXPECT_NE(ticket.ready_at, expected_ready_time(now, 1, 120));
-  ASSERT_TRUE(write_claim_ticket(dir_, ticket, dir_ + "/model/creature_texture.png", &error))
+  ASSERT_TRUE(write_claim_ticket(dir_, ticket, dir_ + "/model/creature_print_texture.png", &error))
       << error;
   const auto json = nlohmann::json::parse(cs::testing::read_file(dir_ + "/ticket.json"));
   EXPECT_EQ(json["ready_at"].get<int64_t>(), ticket.ready_at);
@@ -236,15 +244,59 @@ TEST_F(FilamentWorker, AFailingSlicerOrABadModelIsAClearError) {
   EXPECT_NE(res.outcome, BuildResult::kBuilt);
   EXPECT_EQ(res.stage, "slice");
 
-  // The build wrote no textured OBJ: the paint stage says so, the slicer never runs.
+  // The build wrote no printable toy: the paint stage says so, the slicer never runs.
   BuildRequest r = request("touch " + dir_ + "/slicer_ran\nexit 1");
-  fs::remove(dir_ + "/model/creature.obj");
+  fs::remove(dir_ + "/model/creature_print.obj");
   fs::remove_all(r.out_dir);  // as the kiosk does before every build
   res = run_build(r);
   EXPECT_EQ(res.outcome, BuildResult::kFailed);
   EXPECT_EQ(res.stage, "paint");
-  EXPECT_NE(res.message.find("cannot read creature.obj"), std::string::npos) << res.message;
+  EXPECT_NE(res.message.find("cannot read creature_print.obj"), std::string::npos) << res.message;
   EXPECT_FALSE(fs::exists(dir_ + "/slicer_ran"));
+
+  // creature.obj (the drawing frame, pixels) is not what is printed: without the printable
+  // toy the stage fails even when it is there.
+  ASSERT_EQ(
+      cs::write_textured_obj(cs::testing::make_toy_cube(8, 64), {}, dir_ + "/model/creature.obj"),
+      "");
+  fs::remove_all(r.out_dir);
+  res = run_build(r);
+  EXPECT_EQ(res.stage, "paint");
+  EXPECT_NE(res.message.find("cannot read creature_print.obj"), std::string::npos) << res.message;
+
+  // A printable toy that is not on the plate (its lowest point 10 mm up) is refused.
+  cs::TexturedMesh floating = cs::testing::toy_on_the_plate(cs::testing::make_toy_cube(8, 64), 20);
+  floating.mesh.V.col(2).array() += 10;
+  write_toy(floating);
+  fs::remove_all(r.out_dir);
+  res = run_build(r);
+  EXPECT_EQ(res.outcome, BuildResult::kFailed);
+  EXPECT_EQ(res.stage, "paint");
+  EXPECT_NE(res.message.find("not a toy on the plate"), std::string::npos) << res.message;
+  EXPECT_FALSE(fs::exists(dir_ + "/slicer_ran"));
+}
+
+// painted.3mf is the printable toy as the build made it: no print transform in the worker, so
+// a toy built 24 mm high stays 24 mm whatever BuildRequest::print_height_mm says (20 here).
+TEST_F(FilamentWorker, ThePaintedModelIsThePrintableToyAsItIs) {
+  write_toy(cs::testing::toy_on_the_plate(cs::testing::make_toy_cube(8, 64), 24));
+  BuildRequest r = request("exit 1");
+  r.filament->render_preview = false;
+  const BuildResult res = run_build(r);
+  EXPECT_EQ(res.stage, "slice") << res.message;
+  std::string error;
+  const auto extent = read_model_extent(r.out_dir + "/painted.3mf", &error);
+  ASSERT_TRUE(extent) << error;
+  for (int axis = 0; axis < 3; ++axis) EXPECT_NEAR(extent->size_mm[axis], 24.0, 1e-3) << axis;
+  // Millimetres as they are: the regions' areas are those of a 24 mm cube (6 x 576 mm2).
+  const std::string paint_log = cs::testing::read_file(r.out_dir + "/paint.log");
+  std::istringstream lines(paint_log);
+  double area = 0;
+  for (std::string line; std::getline(lines, line);) {
+    double mm2 = 0;
+    if (std::sscanf(line.c_str(), "region T%*d: %*d faces, %lf mm2", &mm2) == 1) area += mm2;
+  }
+  EXPECT_NEAR(area, 6 * 24.0 * 24.0, 1.0) << paint_log;
 }
 
 TEST_F(FilamentWorker, AModelTooLargeForThePaintLimitFailsCleanly) {

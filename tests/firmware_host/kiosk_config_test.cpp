@@ -37,7 +37,7 @@ TEST(KioskConfig, CameraUiAndBuildVolumeKeys) {
   auto problems = parse_kiosk_config(
       "camera.backend = file\ncamera.device = /srv/photos\n"
       "camera.calibration = /etc/cs/cam.yaml\nui.backend = script\n"
-      "printer.build_volume_mm = 220, 220.5,250\nprint.min_height_mm = 25\n",
+      "printer.build_volume_mm = 220, 220.5,250\nprint.min_height_mm = 65\n",
       "kiosk.conf", &c);
   EXPECT_TRUE(problems.empty()) << problems.front();
   EXPECT_EQ(c.camera_backend, "file");
@@ -47,7 +47,7 @@ TEST(KioskConfig, CameraUiAndBuildVolumeKeys) {
   EXPECT_DOUBLE_EQ(c.printer_build_volume_mm[0], 220);
   EXPECT_DOUBLE_EQ(c.printer_build_volume_mm[1], 220.5);
   EXPECT_DOUBLE_EQ(c.printer_build_volume_mm[2], 250);
-  EXPECT_DOUBLE_EQ(c.print_min_height_mm, 25);
+  EXPECT_DOUBLE_EQ(c.print_min_height_mm, 65);
   KioskConfig d;
   problems = parse_kiosk_config(
       "printer.build_volume_mm = 220,220\nprinter.build_volume_mm = 1,2,3,4\n"
@@ -56,7 +56,7 @@ TEST(KioskConfig, CameraUiAndBuildVolumeKeys) {
   EXPECT_EQ(problems.size(), 5u);
   EXPECT_EQ(d.printer_build_volume_mm[0], 0);  // unknown: nothing is checked
   EXPECT_EQ(d.ui_backend, "touch");
-  EXPECT_DOUBLE_EQ(d.print_min_height_mm, 30);
+  EXPECT_DOUBLE_EQ(d.print_min_height_mm, 60);
 }
 
 // ui.backend = touch: the touch UI's display and input backends by name (touch_ui/gl's
@@ -75,6 +75,49 @@ TEST(KioskConfig, TouchUiBackendKeys) {
   EXPECT_EQ(problems[0].rfind("kiosk.conf:1: ", 0), 0u) << problems[0];
   EXPECT_EQ(c.ui_display, "offscreen");  // kept
   EXPECT_EQ(c.ui_input, "script");
+}
+
+// The printer profile the toy is made printable for (--printer), and the full-colour keys; an
+// unset profile is the driver's: fdm for a filament printer, polyjet for IPP.
+TEST(KioskConfig, PrintProfileKeys) {
+  KioskConfig c;
+  EXPECT_FALSE(c.print_profile.has_value());
+  EXPECT_EQ(printer_profile(c), cs::PrinterProfile::kPolyjet);  // printer.driver = ipp
+  c.printer_driver = "marlin";
+  EXPECT_EQ(printer_profile(c), cs::PrinterProfile::kFdm);
+  auto problems = parse_kiosk_config(
+      "print.profile = binder-jet\nprint.icc_profile = /etc/creatureshop/sandstone.icc\n"
+      "print.colour_boost = 0.3\n",
+      "kiosk.conf", &c);
+  EXPECT_TRUE(problems.empty()) << problems.front();
+  ASSERT_TRUE(c.print_profile.has_value());
+  EXPECT_EQ(*c.print_profile, cs::PrinterProfile::kBinderJet);
+  EXPECT_EQ(printer_profile(c), cs::PrinterProfile::kBinderJet);  // over the driver's
+  EXPECT_EQ(c.print_icc_profile, "/etc/creatureshop/sandstone.icc");
+  ASSERT_TRUE(c.print_colour_boost.has_value());
+  EXPECT_DOUBLE_EQ(*c.print_colour_boost, 0.3);
+  EXPECT_TRUE(parse_kiosk_config("print.profile = fdm\nprint.colour_boost = 0\n", "k", &c).empty());
+  EXPECT_EQ(printer_profile(c), cs::PrinterProfile::kFdm);
+  EXPECT_DOUBLE_EQ(c.print_colour_boost.value_or(-1), 0.0);
+
+  // Bad values keep what was there; empty values go back to the defaults.
+  problems = parse_kiosk_config(
+      "print.profile = resin\nprint.profile = fdm polyjet\nprint.icc_profile = sandstone.icc\n"
+      "print.colour_boost = 1.5\nprint.colour_boost = -0.1\nprint.colour_boost = lots\n",
+      "k.conf", &c);
+  ASSERT_EQ(problems.size(), 6u);
+  EXPECT_EQ(problems[0], "k.conf:1: bad value for `print.profile`, keeping the default");
+  EXPECT_EQ(problems[2], "k.conf:3: bad value for `print.icc_profile`, keeping the default");
+  EXPECT_EQ(*c.print_profile, cs::PrinterProfile::kFdm);
+  EXPECT_EQ(c.print_icc_profile, "/etc/creatureshop/sandstone.icc");
+  EXPECT_DOUBLE_EQ(c.print_colour_boost.value_or(-1), 0.0);
+  problems = parse_kiosk_config("print.profile =\nprint.icc_profile =\nprint.colour_boost =\n",
+                                "k.conf", &c);
+  EXPECT_TRUE(problems.empty()) << problems.front();
+  EXPECT_FALSE(c.print_profile.has_value());
+  EXPECT_EQ(printer_profile(c), cs::PrinterProfile::kFdm);  // marlin's
+  EXPECT_EQ(c.print_icc_profile, "");
+  EXPECT_FALSE(c.print_colour_boost.has_value());
 }
 
 TEST(KioskConfig, BadLinesAreReportedAndDefaultsKept) {

@@ -434,7 +434,7 @@ TEST_F(KioskBuildVolume, AModelThatFitsOnlyBelowTheMinimumHeightIsRefused) {
   ASSERT_TRUE(peer_->running()) << peer_->error();
   // The fallback is larger: the printer's own figure wins.
   write_conf(
-      "print.daily_cap = 0\nprint.min_height_mm = 30\nprinter.build_volume_mm = 500,500,500\n");
+      "print.daily_cap = 0\nprint.min_height_mm = 60\nprinter.build_volume_mm = 500,500,500\n");
   auto run = cs::testing::run_process(
       with_script(simulate_args(1), work_,
                   "0 press touch\n0 wait capture\n10 press shutter\n10 wait annotate\n"
@@ -453,7 +453,7 @@ TEST_F(KioskBuildVolume, AModelThatFitsOnlyBelowTheMinimumHeightIsRefused) {
   EXPECT_EQ(read_file(work_ + "/heights.log"), "80\n");  // no second build below the minimum
   const std::string status = r["status"];
   EXPECT_NE(status.find("model 120.0 x 40.0 x 80.0 mm at 80.0 mm fits the build volume 30.0 x "
-                        "30.0 x 30.0 mm only at 20.0 mm, below print.min_height_mm 30.0"),
+                        "30.0 x 30.0 mm only at 20.0 mm, below print.min_height_mm 60.0"),
             std::string::npos)
       << status;
   EXPECT_TRUE(peer_->documents().empty());

@@ -1,6 +1,7 @@
 // The daemon's filament printer seam (printer.driver = marlin): a whole session in the Kiosk
 // whose worker paints and slices the built model (the real PrusaSlicer with the shipped
-// profile; the stand-in `creatureshop` copies a generated textured toy), queues the G-code
+// profile; the stand-in `creatureshop` copies a generated textured toy as the printable toy
+// creature_print.obj), queues the G-code
 // rather than the 3MF, stores the slicer's estimates with the job, times the ticket with them
 // and streams the job through the filament driver, over the fake USB backend configured from
 // printer.fake_options, to the simulated Marlin printer, where it ends `done`. Skips when
@@ -22,6 +23,7 @@
 #include "printer_link/marlin_protocol.h"
 #include "printer_link/marlin_simulator.h"
 #include "tests/firmware_host/kiosk_test_util.h"
+#include "tests/firmware_host/printable_toy.h"
 #include "tests/pipeline/print/generated_toy.h"
 #include "tests/printer_link/ipp_test_printer.h"
 
@@ -63,8 +65,10 @@ TEST(KioskMarlin, ASessionPrintsItsGcodeOnTheSimulatedMarlinPrinterWithTheSlicer
   if (::access("/usr/bin/prusa-slicer", X_OK) != 0) GTEST_SKIP() << "prusa-slicer not installed";
   const std::string work = cs::testing::make_temp_dir("kiosk-marlin");
   fs::create_directories(work + "/model");
+  // The build's printable toy (printer millimetres, 20 mm = print.height_mm, on the plate).
   ASSERT_EQ(
-      cs::write_textured_obj(cs::testing::make_toy_cube(8, 64), {}, work + "/model/creature.obj"),
+      cs::write_textured_obj(cs::testing::toy_on_the_plate(cs::testing::make_toy_cube(8, 64), 20),
+                             {}, work + "/model/creature_print.obj"),
       "");
   ASSERT_TRUE(cs::testing::write_test_drawing(work + "/drawing.png", 600, 424));
   std::ofstream(work + "/annotations.json") << "{}";  // copied as it is: the stand-in ignores it

@@ -161,11 +161,62 @@ TEST_F(KioskSession, TheStaffScreenListsTheJobsNewestFirst) {
   EXPECT_EQ(staff.shown[1].first, SessionState::kStaff);
   const std::string code = out.claim_code;
   EXPECT_EQ(staff.views[1].staff_jobs, (std::vector<std::string>{"1 " + code + " queued"}));
+  ASSERT_EQ(staff.views[1].staff_job_toys.size(), 1u);
+  EXPECT_FALSE(staff.views[1].staff_job_toys[0].known());  // the stand-in wrote no report.json
   EXPECT_EQ(staff.shown[2].first, SessionState::kStaff);
   // Reprinting a job that is still queued is refused by the queue's rules; the line says so.
   EXPECT_EQ(staff.shown[2].second, "job 1: job is still active; cancel it first");
   EXPECT_EQ(staff.views[2].staff_jobs, staff.views[1].staff_jobs);  // nothing changed
   EXPECT_EQ(staff.shown.back().first, SessionState::kAttract);
+}
+
+// The build is made for the configured printer profile, and what it found about the toy
+// (report.json's print block) is stored with the job and handed to the staff screen.
+TEST_F(KioskSession, TheToysChecksGoWithTheJobToTheStaffScreen) {
+  fs::create_directories(work_ + "/model");
+  std::ofstream(work_ + "/model/report.json") << R"({"format": "creatureshop.report", "version": 1,
+      "print": {"printer": "binder-jet", "up": [0, 1, 0], "height_mm": 80.0,
+                "base": {"cut_mm": 0.8, "contact_area_mm2": 910.0, "plinth": true},
+                "rest_tilt_deg": 0.4, "tipping_angle_deg": 12.5, "small_parts": ["ear_left"]}})";
+  cs::testing::write_stand_in_build(work_ + "/stand-in", work_ + "/model/*");
+  cs::testing::write_shell_script(
+      work_ + "/recording",
+      "echo \"$@\" > '" + work_ + "/args'\nexec '" + work_ + "/stand-in' \"$@\"");
+  config_.pipeline_command = work_ + "/recording";
+  config_.print_profile = PrinterProfile::kBinderJet;
+  config_.print_colour_boost = 0.2;
+  config_.staff_pin_hash = hash_staff_pin("4711");
+  Kiosk kiosk(config_);
+  std::string error;
+  ASSERT_TRUE(kiosk.start(&error)) << error;
+  FakeUi child;
+  child.annotations = rectangle(600, 424);
+  child.actions = {UiAction::kTouch, UiAction::kShutter, UiAction::kMakeIt, UiAction::kPrint,
+                   UiAction::kDone};
+  const SessionOutcome out = kiosk.run_session(child, {work_ + "/drawing.png", ""});
+  ASSERT_TRUE(out.queued) << out.message;
+  EXPECT_NE(
+      cs::testing::read_file(work_ + "/args").find(" --printer binder-jet --colour-boost 0.2 "),
+      std::string::npos)
+      << cs::testing::read_file(work_ + "/args");
+  const auto job = kiosk.job(out.job_id);
+  ASSERT_TRUE(job);
+  EXPECT_DOUBLE_EQ(job->toy.tipping_angle_deg, 12.5);
+  EXPECT_EQ(job->toy.small_parts, (std::vector<std::string>{"ear_left"}));
+  EXPECT_TRUE(job->toy.plinth);
+  FakeUi staff;
+  staff.pin = "4711";
+  staff.actions = {UiAction::kStaffPin, UiAction::kStaffCommand};
+  staff.commands = {{StaffCommand::Verb::kExit, 0}};
+  kiosk.run_session(staff, {work_ + "/drawing.png", ""});
+  kiosk.stop();
+  ASSERT_GE(staff.views.size(), 2u);
+  ASSERT_EQ(staff.shown[1].first, SessionState::kStaff);
+  ASSERT_EQ(staff.views[1].staff_job_toys.size(), 1u);
+  const printer::ToyChecks& shown = staff.views[1].staff_job_toys[0];
+  EXPECT_DOUBLE_EQ(shown.tipping_angle_deg, 12.5);
+  EXPECT_EQ(shown.small_parts, (std::vector<std::string>{"ear_left"}));
+  EXPECT_TRUE(shown.plinth);
 }
 
 }  // namespace

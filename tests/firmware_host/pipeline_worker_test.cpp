@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 #include <signal.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <thread>
@@ -49,6 +50,88 @@ TEST_F(WorkerTest, SuccessNeedsTheModelAndGetsTheContractArguments) {
             std::string::npos)
       << log;
   EXPECT_GE(waits, 0);
+}
+
+// --printer from the kiosk's print profile (print.profile, else the driver's); the ICC profile
+// and the colour boost only for a full-colour printer, and only when configured.
+TEST_F(WorkerTest, ThePrinterProfileGoesToTheBuild) {
+  KioskConfig config;  // printer.driver = ipp, no print.profile: polyjet
+  BuildRequest r = request("echo \"$@\" >&2\necho solid > \"$7/creature.3mf\"\nexit 0");
+  r.print = print_profile_request(config);
+  EXPECT_EQ(r.print.printer, cs::PrinterProfile::kPolyjet);
+  r.print_height_mm = 65;
+  r.threads = 3;
+  ASSERT_EQ(run_build(r).outcome, BuildResult::kBuilt);
+  std::string log = cs::testing::read_file(r.log_path);
+  EXPECT_NE(log.find(" --print-height-mm 65 --printer polyjet --threads 3 --quiet"),
+            std::string::npos)
+      << log;
+
+  config.print_icc_profile = "/etc/creatureshop/sandstone.icc";
+  config.print_colour_boost = 0.3;
+  config.print_profile = cs::PrinterProfile::kBinderJet;
+  r.print = print_profile_request(config);
+  ASSERT_EQ(run_build(r).outcome, BuildResult::kBuilt);
+  log = cs::testing::read_file(r.log_path);
+  EXPECT_NE(log.find(" --printer binder-jet --icc-profile /etc/creatureshop/sandstone.icc "
+                     "--colour-boost 0.3 --threads 3"),
+            std::string::npos)
+      << log;
+
+  // FDM (a filament printer's default): filament matching, no ICC step.
+  config.print_profile.reset();
+  config.printer_driver = "marlin";
+  r.print = print_profile_request(config);
+  const std::vector<std::string> args = build_arguments(r);
+  ASSERT_GE(args.size(), 2u);
+  EXPECT_EQ(args[0], r.command);
+  EXPECT_EQ(args[1], "build");
+  EXPECT_EQ(args[7], r.out_dir);  // $7 stays --out's value (the stand-ins rely on it)
+  const auto printer = std::find(args.begin(), args.end(), "--printer");
+  ASSERT_NE(printer, args.end());
+  ASSERT_NE(printer + 1, args.end());
+  EXPECT_EQ(printer[1], "fdm");
+  EXPECT_EQ(std::find(args.begin(), args.end(), "--icc-profile"), args.end());
+  EXPECT_EQ(std::find(args.begin(), args.end(), "--colour-boost"), args.end());
+}
+
+// report.json's print block (cli.md) as the job stores it; a build without one has none.
+TEST_F(WorkerTest, TheToyChecksAreReadFromTheReportsPrintBlock) {
+  std::string error;
+  EXPECT_FALSE(read_toy_checks(dir_, &error));
+  EXPECT_NE(error.find("no report.json"), std::string::npos) << error;
+  auto report = [&](const std::string& text) {
+    std::ofstream(dir_ + "/report.json") << text;
+    error.clear();
+    return read_toy_checks(dir_, &error);
+  };
+  const auto toy = report(R"({"format": "creatureshop.report", "version": 1,
+    "print": {"printer": "fdm", "up": [0, 1, 0], "height_mm": 80.0,
+              "base": {"cut_mm": 1.2, "contact_area_mm2": 640.0, "plinth": true},
+              "rest_tilt_deg": 0.0, "tipping_angle_deg": 14.2,
+              "min_wall_mm": {"before": 0.9, "after": 1.2}, "thickened_area_share": 0.03,
+              "small_parts": ["ear_left", "tail"],
+              "colour": {"profile": "none", "mean_dE_to_gamut": 0}}})");
+  ASSERT_TRUE(toy) << error;
+  EXPECT_DOUBLE_EQ(toy->tipping_angle_deg, 14.2);
+  EXPECT_EQ(toy->small_parts, (std::vector<std::string>{"ear_left", "tail"}));
+  EXPECT_TRUE(toy->plinth);
+  const auto plain = report(R"({"print": {"tipping_angle_deg": 22, "small_parts": [],
+                                         "base": {"plinth": false}}})");
+  ASSERT_TRUE(plain) << error;
+  EXPECT_DOUBLE_EQ(plain->tipping_angle_deg, 22);
+  EXPECT_TRUE(plain->small_parts.empty());
+  EXPECT_FALSE(plain->plinth);
+  // Malformed: no print block, or one whose figures do not mean what the contract says.
+  for (const char* bad :
+       {R"({"mesh": {}})", "not json", R"({"print": {"small_parts": []}})",
+        R"({"print": {"tipping_angle_deg": "14"}})", R"({"print": {"tipping_angle_deg": -3}})",
+        R"({"print": {"tipping_angle_deg": 14, "small_parts": "ear_left"}})",
+        R"({"print": {"tipping_angle_deg": 14, "small_parts": [""]}})",
+        R"({"print": {"tipping_angle_deg": 14, "base": {"plinth": "yes"}}})"}) {
+    EXPECT_FALSE(report(bad)) << bad;
+    EXPECT_NE(error.find("report.json"), std::string::npos) << bad << ": " << error;
+  }
 }
 
 TEST_F(WorkerTest, ExitStatusesMapToOutcomes) {

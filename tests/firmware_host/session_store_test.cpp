@@ -118,7 +118,7 @@ TEST(ClaimTicket, QrPngHoldsExactlyTheEncodedModules) {
   cs::testing::remove_tree(dir);
 }
 
-TEST(ClaimTicket, TicketHasThumbnailQrAndReadyTime) {
+TEST(ClaimTicket, TicketHasThumbnailQrReadyTimeAndTheAgeLabel) {
   const std::string dir = cs::testing::make_temp_dir("ticket");
   ASSERT_TRUE(cs::testing::write_test_drawing(dir + "/drawing.png", 1754, 1240));
   ClaimTicket t{"K7Q-4MT", 12, 1'800'000'000, 3};
@@ -133,6 +133,8 @@ TEST(ClaimTicket, TicketHasThumbnailQrAndReadyTime) {
   const std::string json = cs::testing::read_file(dir + "/ticket.json");
   EXPECT_NE(json.find("\"claim_code\": \"K7Q-4MT\""), std::string::npos) << json;
   EXPECT_NE(json.find("\"ready_at\": 1800000000"), std::string::npos);
+  // The printed figure's label (a toy with small parts: not for children under 36 months).
+  EXPECT_NE(json.find("\"age_warning\": \"Not for children under 3\""), std::string::npos) << json;
   EXPECT_FALSE(write_claim_ticket(dir, t, dir + "/missing.png", &error));
   cs::testing::remove_tree(dir);
 }

@@ -279,6 +279,40 @@ TEST_F(IppOverUsb, ThreeDPrinterAttributesAreReadAndTheJobTemplateIsSent) {
   EXPECT_EQ(read_file(peer_->documents().at(0)), read_file(document_));
 }
 
+// print-base: the kiosk's brim under a toy that stands on its own feet, none under a toy that
+// the build gave a plinth (report.json print.base.plinth): a brim there only has to be cut off.
+TEST_F(IppOverUsb, AToyOnItsOwnPlinthIsPrintedWithoutAPrintBase) {
+  start("/bin/true", std::string(CS_SOURCE_DIR) + "/tests/data/printer_link/printer_3d.conf");
+  if (HasFatalFailure()) return;
+  PrinterStatus st;
+  ASSERT_FALSE(driver_->query(&st));
+  ASSERT_EQ(st.three_d.print_base_supported,
+            (std::vector<std::string>{"none", "brim", "raft", "skirt"}));
+  auto print_base_at_printer = [&](const JobTicket& t) -> std::string {
+    EXPECT_FALSE(driver_->validate(t));
+    int job_id = 0;
+    EXPECT_FALSE(driver_->submit(t, &job_id));
+    EXPECT_EQ(wait_final(job_id).phase, JobPhase::kCompleted);
+    ipp_t* job = job_attributes_at_printer(peer_->port(), job_id);
+    if (!job) return "(no job attributes)";
+    const char* base =
+        ippGetString(ippFindAttribute(job, "print-base", IPP_TAG_KEYWORD), 0, nullptr);
+    const std::string out = base ? base : "(not sent)";
+    ippDelete(job);
+    return out;
+  };
+  JobTicket stands = ticket();
+  EXPECT_EQ(stands.print_base, "brim");  // the kiosk's default
+  EXPECT_FALSE(stands.toy_has_plinth);
+  EXPECT_EQ(print_base_at_printer(stands), "brim");
+  JobTicket plinth = ticket();
+  plinth.toy_has_plinth = true;
+  EXPECT_EQ(print_base_at_printer(plinth), "none");
+  plinth.print_base = "raft";  // whatever the kiosk would have chosen
+  EXPECT_EQ(print_base_at_printer(plinth), "none");
+  EXPECT_EQ(peer_->documents().size(), 3u);
+}
+
 // A printer without PWG 5100.21 attributes (plain ippeveprinter) gets none of them.
 TEST_F(IppOverUsb, PlainPrinterGetsNo3dJobTemplate) {
   PrinterStatus st;

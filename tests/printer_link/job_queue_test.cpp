@@ -349,6 +349,57 @@ TEST_F(JobQueueTest, SlicerEstimatesAreStoredAndCopiedToAReprint) {
   EXPECT_EQ(queue_->jobs_ahead_of(later), 1);
 }
 
+// The build's checks of the toy (report.json's print block) go with the job, and with a reprint
+// of it; a job without them says unknown.
+TEST_F(JobQueueTest, ToyChecksAreStoredAndCopiedToAReprint) {
+  const int64_t id = job_in(JobState::kQueued, "s1");
+  EXPECT_FALSE(queue_->get(id)->toy.known());
+  EXPECT_LT(queue_->get(id)->toy.tipping_angle_deg, 0);
+  ToyChecks toy;
+  toy.tipping_angle_deg = 14.2;
+  toy.small_parts = {"ear_left", "tail"};
+  toy.plinth = true;
+  ASSERT_FALSE(queue_->set_toy_checks(id, toy));
+  Job job = *queue_->get(id);
+  EXPECT_TRUE(job.toy.known());
+  EXPECT_DOUBLE_EQ(job.toy.tipping_angle_deg, 14.2);
+  EXPECT_EQ(job.toy.small_parts, (std::vector<std::string>{"ear_left", "tail"}));
+  EXPECT_TRUE(job.toy.plinth);
+  // Refused: nothing changes.
+  ToyChecks bad = toy;
+  bad.tipping_angle_deg = std::nan("");
+  EXPECT_EQ(queue_->set_toy_checks(id, bad).code, QueueResult::kBadInput);
+  bad.tipping_angle_deg = 95;
+  EXPECT_EQ(queue_->set_toy_checks(id, bad).code, QueueResult::kBadInput);
+  bad = toy;
+  bad.small_parts = {"ear\nleft"};
+  EXPECT_EQ(queue_->set_toy_checks(id, bad).code, QueueResult::kBadInput);
+  bad.small_parts = {""};
+  EXPECT_EQ(queue_->set_toy_checks(id, bad).code, QueueResult::kBadInput);
+  EXPECT_EQ(queue_->set_toy_checks(9999, toy).code, QueueResult::kNotFound);
+  EXPECT_EQ(queue_->get(id)->toy.small_parts.size(), 2u);
+  // A toy that stands alone, with nothing small on it.
+  const int64_t other = job_in(JobState::kQueued, "s2");
+  ToyChecks sturdy;
+  sturdy.tipping_angle_deg = 0;  // a real figure, not unknown
+  ASSERT_FALSE(queue_->set_toy_checks(other, sturdy));
+  EXPECT_TRUE(queue_->get(other)->toy.known());
+  EXPECT_DOUBLE_EQ(queue_->get(other)->toy.tipping_angle_deg, 0);
+  EXPECT_TRUE(queue_->get(other)->toy.small_parts.empty());
+  EXPECT_FALSE(queue_->get(other)->toy.plinth);
+
+  ASSERT_FALSE(queue_->transition(id, JobState::kCancelled));
+  const QueueResult again = queue_->reprint(id);
+  ASSERT_FALSE(again) << again.message;
+  job = *queue_->get(again.job_id);
+  EXPECT_DOUBLE_EQ(job.toy.tipping_angle_deg, 14.2);
+  EXPECT_EQ(job.toy.small_parts, (std::vector<std::string>{"ear_left", "tail"}));
+  EXPECT_TRUE(job.toy.plinth);
+  // The list and the queries read them too.
+  EXPECT_TRUE(queue_->list().back().toy.plinth);
+  EXPECT_TRUE(queue_->next_to_send()->toy.known());
+}
+
 // A database as the first release wrote it (no cancel_requested, no estimates, user_version
 // 0) opens, keeps its jobs and gets the new columns.
 TEST(JobQueueSchema, AnOldDatabaseMigratesInPlace) {
@@ -386,13 +437,63 @@ TEST(JobQueueSchema, AnOldDatabaseMigratesInPlace) {
   EXPECT_EQ(jobs[0].estimated_print_s, 0);
   EXPECT_FALSE(queue->set_estimates(jobs[0].id, 600, 5, 1700));
   EXPECT_DOUBLE_EQ(queue->get(jobs[0].id)->estimated_print_s, 600);
+  EXPECT_FALSE(jobs[0].toy.known());
+  ToyChecks toy;
+  toy.tipping_angle_deg = 11;
+  toy.small_parts = {"antenna"};
+  EXPECT_FALSE(queue->set_toy_checks(jobs[0].id, toy));
   queue.reset();
-  EXPECT_EQ(pragma_int(db_path, "PRAGMA user_version"), 2);
+  EXPECT_EQ(pragma_int(db_path, "PRAGMA user_version"), 3);
   // Opening the migrated database again changes nothing.
   queue = JobQueue::open(db_path, &error);
   ASSERT_NE(queue, nullptr) << error;
   EXPECT_DOUBLE_EQ(queue->get(jobs[0].id)->filament_mm, 1700);
+  EXPECT_EQ(queue->get(jobs[0].id)->toy.small_parts, (std::vector<std::string>{"antenna"}));
   queue.reset();
+  cs::testing::remove_tree(dir);
+}
+
+// A database of the estimates release (user_version 2) gets the toy checks' columns, its jobs
+// unknown, and keeps its estimates.
+TEST(JobQueueSchema, AVersion2DatabaseGetsTheToyChecks) {
+  const std::string dir = cs::testing::make_temp_dir("queue_v2");
+  const std::string db_path = dir + "/jobs.sqlite";
+  {
+    sqlite3* db = nullptr;
+    ASSERT_EQ(sqlite3_open(db_path.c_str(), &db), SQLITE_OK);
+    const char* v2 =
+        "CREATE TABLE jobs(id INTEGER PRIMARY KEY AUTOINCREMENT,"
+        " session TEXT NOT NULL, claim_code TEXT NOT NULL, model_path TEXT NOT NULL,"
+        " sha256 TEXT NOT NULL, state TEXT NOT NULL,"
+        " printer_job_id INTEGER NOT NULL DEFAULT 0, message TEXT NOT NULL DEFAULT '',"
+        " created INTEGER NOT NULL, updated INTEGER NOT NULL,"
+        " approved INTEGER NOT NULL DEFAULT 1, reprint_of INTEGER NOT NULL DEFAULT 0,"
+        " cancel_requested INTEGER NOT NULL DEFAULT 0,"
+        " estimated_print_s REAL NOT NULL DEFAULT 0, filament_g REAL NOT NULL DEFAULT 0,"
+        " filament_mm REAL NOT NULL DEFAULT 0);"
+        "CREATE TABLE job_events(id INTEGER PRIMARY KEY, job INTEGER NOT NULL,"
+        " at INTEGER NOT NULL, from_state TEXT NOT NULL, to_state TEXT NOT NULL,"
+        " message TEXT NOT NULL);"
+        "INSERT INTO jobs(session, claim_code, model_path, sha256, state, created, updated,"
+        " estimated_print_s) VALUES('v2-session', 'K7Q-4M2', '/m.gcode', 'ab', 'queued', 100,"
+        " 200, 3600);"
+        "PRAGMA user_version=2;";
+    ASSERT_EQ(sqlite3_exec(db, v2, nullptr, nullptr, nullptr), SQLITE_OK);
+    sqlite3_close(db);
+  }
+  std::string error;
+  auto queue = JobQueue::open(db_path, &error);
+  ASSERT_NE(queue, nullptr) << error;
+  const auto jobs = queue->list();
+  ASSERT_EQ(jobs.size(), 1u);
+  EXPECT_DOUBLE_EQ(jobs[0].estimated_print_s, 3600);
+  EXPECT_FALSE(jobs[0].toy.known());
+  ToyChecks toy;
+  toy.plinth = true;
+  EXPECT_FALSE(queue->set_toy_checks(jobs[0].id, toy));
+  EXPECT_TRUE(queue->get(jobs[0].id)->toy.plinth);
+  queue.reset();
+  EXPECT_EQ(pragma_int(db_path, "PRAGMA user_version"), 3);
   cs::testing::remove_tree(dir);
 }
 

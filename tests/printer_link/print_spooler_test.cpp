@@ -1,6 +1,7 @@
 // The spooler drives queued jobs through the IPP driver over the fake USB device to a real
 // ippeveprinter, with faults: unplug before/during/after the send, busy and failing printer,
 // staff cancel, and SIGKILL of the sending process at every job state.
+#include <cups/cups.h>
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -58,15 +59,16 @@ class SpoolerTest : public ::testing::Test {
     peer_.reset();
     cs::testing::remove_tree(work_);
   }
-  // Starts the printer with a per-job command; "" = /bin/true, else a shell script body.
-  void start(const std::string& script_body = "") {
+  // Starts the printer with a per-job command; "" = /bin/true, else a shell script body;
+  // `attributes`: an ippeveprinter -a file (a PWG 5100.21 3D printer), "" = a plain one.
+  void start(const std::string& script_body = "", const std::string& attributes = "") {
     std::string command = "/bin/true";
     if (!script_body.empty()) {
       command = work_ + "/job.sh";
       std::ofstream(command) << "#!/bin/sh\n" << script_body << "\n";
       std::filesystem::permissions(command, std::filesystem::perms::owner_all);
     }
-    peer_ = std::make_unique<IppTestPrinterHolder::element_type>(command);
+    peer_ = std::make_unique<IppTestPrinterHolder::element_type>(command, attributes);
     ASSERT_TRUE(peer_->running()) << peer_->error();
     open_queue();
     link_ = make_link(peer_->port(), work_);
@@ -115,6 +117,49 @@ TEST_F(SpoolerTest, QueuedJobPrintsOnceByteIdentical) {
   ASSERT_EQ(peer_->documents().size(), 1u);
   EXPECT_EQ(complete_copies(), 1);
   EXPECT_GT(queue_->get(id)->printer_job_id, 0);
+}
+
+// print-base as the printer (ippeveprinter) recorded it for its job `job_id`, over plain TCP.
+std::string print_base_at_printer(int port, int job_id) {
+  http_t* http =
+      httpConnect2("127.0.0.1", port, nullptr, AF_UNSPEC, HTTP_ENCRYPTION_NEVER, 1, 5000, nullptr);
+  if (!http) return "(no connection)";
+  ipp_t* request = ippNewRequest(IPP_OP_GET_JOB_ATTRIBUTES);
+  char uri[256];
+  httpAssembleURI(HTTP_URI_CODING_ALL, uri, sizeof uri, "ipp", nullptr, "127.0.0.1", port,
+                  "/ipp/print");
+  ippAddString(request, IPP_TAG_OPERATION, IPP_TAG_URI, "printer-uri", nullptr, uri);
+  ippAddInteger(request, IPP_TAG_OPERATION, IPP_TAG_INTEGER, "job-id", job_id);
+  ippAddString(request, IPP_TAG_OPERATION, IPP_TAG_KEYWORD, "requested-attributes", nullptr, "all");
+  ipp_t* response = cupsDoRequest(http, request, "/ipp/print");
+  httpClose(http);
+  if (!response) return "(no job attributes)";
+  const char* base =
+      ippGetString(ippFindAttribute(response, "print-base", IPP_TAG_KEYWORD), 0, nullptr);
+  const std::string out = base ? base : "(not sent)";
+  ippDelete(response);
+  return out;
+}
+
+// The job's toy checks reach the print ticket: a toy that the build stood on a plinth is sent
+// with print-base none, one that stands on its own feet with the kiosk's brim.
+TEST_F(SpoolerTest, AJobWhoseToyHasAPlinthIsSentWithoutAPrintBase) {
+  start("", std::string(CS_SOURCE_DIR) + "/tests/data/printer_link/printer_3d.conf");
+  if (HasFatalFailure()) return;
+  const int64_t feet = enqueue("session-feet");
+  ToyChecks stands;
+  stands.tipping_angle_deg = 21;
+  ASSERT_FALSE(queue_->set_toy_checks(feet, stands));
+  EXPECT_EQ(run_until_settled(feet), JobState::kDone);
+  const int64_t plinth = enqueue("session-plinth");
+  ToyChecks on_plinth;
+  on_plinth.tipping_angle_deg = 12;
+  on_plinth.plinth = true;
+  ASSERT_FALSE(queue_->set_toy_checks(plinth, on_plinth));
+  EXPECT_EQ(run_until_settled(plinth), JobState::kDone);
+  EXPECT_EQ(print_base_at_printer(peer_->port(), queue_->get(feet)->printer_job_id), "brim");
+  EXPECT_EQ(print_base_at_printer(peer_->port(), queue_->get(plinth)->printer_job_id), "none");
+  EXPECT_EQ(complete_copies(), 2);
 }
 
 TEST_F(SpoolerTest, UnplugBeforeSendKeepsTheJobQueued) {

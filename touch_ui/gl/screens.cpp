@@ -7,6 +7,8 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "firmware_host/claim_ticket.h"
+
 namespace cs::touch_ui {
 namespace {
 
@@ -579,6 +581,8 @@ void Screens::draw_ticket(const FrameModel& m) {
       text_in({r.x, r.y + r.h * 0.5f, r.w * 0.6f, r.h * 0.16f}, "Ready at " + m.ready_time, 9,
               kOrange);
     }
+    // The printed figure's label, as on ticket.json.
+    text_in({r.x, r.y + r.h * 0.7f, r.w * 0.6f, r.h * 0.12f}, kiosk::kAgeWarning, 6, kSoftInk);
     // The drawing's thumbnail in the card's lower right corner.
     if (thumbnail_.texture) {
       const float side = r.h * 0.4f;
@@ -611,8 +615,15 @@ void Screens::draw_staff(const FrameModel& m) {
     if (e.kind == ui::ElementKind::kText) {
       const Rect r = to_rect(e.rect);
       p.rounded_rect(r, mm(2), row % 2 ? rgb(0xFBF7F0) : kPanel);
-      text_->draw(p, m.staff_jobs[static_cast<size_t>(row)], {r.x + mm(4), r.centre().y}, mm(5),
-                  kInk, HAlign::kLeft, VAlign::kMiddle);
+      const printer::ToyChecks* toy = static_cast<size_t>(row) < m.staff_job_toys.size() &&
+                                              m.staff_job_toys[static_cast<size_t>(row)].known()
+                                          ? &m.staff_job_toys[static_cast<size_t>(row)]
+                                          : nullptr;
+      // With the toy's checks the job line moves up and they go under it.
+      text_->draw(p, m.staff_jobs[static_cast<size_t>(row)],
+                  {r.x + mm(4), toy ? r.y + r.h * 0.36f : r.centre().y}, mm(5), kInk, HAlign::kLeft,
+                  VAlign::kMiddle);
+      if (toy) draw_toy_checks(*toy, {r.x + mm(4), r.y + r.h * 0.78f});
       // A filament job: what it prints, at the row's right end.
       if (static_cast<size_t>(row) < staff_previews_.size() &&
           staff_previews_[static_cast<size_t>(row)].texture) {
@@ -625,6 +636,31 @@ void Screens::draw_staff(const FrameModel& m) {
     }
   }
   draw_message(m.message, 0.86f * H);
+}
+
+// "tips at 14.2°, on a plinth" in soft ink (under the 10° the build aims for: in red), then
+// "small part: ear_left, tail" in red.
+void Screens::draw_toy_checks(const printer::ToyChecks& toy, Vec2 at) {
+  Painter& p = *painter_;
+  const float size = mm(3.5);
+  std::string stands;
+  if (toy.tipping_angle_deg >= 0) {
+    char angle[48];
+    std::snprintf(angle, sizeof angle, "tips at %.1f°", toy.tipping_angle_deg);
+    stands = angle;
+  }
+  if (toy.plinth) stands += stands.empty() ? "on a plinth" : ", on a plinth";
+  float x = at.x;
+  if (!stands.empty()) {
+    const bool tips_early = toy.tipping_angle_deg >= 0 && toy.tipping_angle_deg < 10;
+    x += text_->draw(p, stands, {x, at.y}, size, tips_early ? kRed : kSoftInk, HAlign::kLeft,
+                     VAlign::kMiddle) +
+         mm(3);
+  }
+  if (toy.small_parts.empty()) return;
+  std::string parts = "small part: ";
+  for (size_t i = 0; i < toy.small_parts.size(); ++i) parts += (i ? ", " : "") + toy.small_parts[i];
+  text_->draw(p, parts, {x, at.y}, size, kRed, HAlign::kLeft, VAlign::kMiddle);
 }
 
 void Screens::draw_pin_pad(const FrameModel& m) {

@@ -16,6 +16,7 @@
 
 #include "firmware_host/session_state.h"
 #include "pipeline/io/annotations.h"
+#include "printer_link/job_queue.h"
 #include "touch_ui/annotate_controller.h"
 #include "touch_ui/gl/icons.h"
 #include "touch_ui/gl/mesh_view.h"
@@ -50,6 +51,9 @@ struct FrameModel {
   std::vector<FilamentSwatch> filament_swatches;
   std::string claim_code, ready_time;  // ticket
   std::vector<std::string> staff_jobs;
+  // per staff job line, its toy's checks (SessionView::staff_job_toys): a tipping angle, a plinth
+  // or small parts put a second line under the job's
+  std::vector<printer::ToyChecks> staff_job_toys;
   std::optional<ui::ScreenLayout> pin_pad;        // the PIN pad over the screen
   std::optional<ui::ScreenLayout> print_confirm;  // "Print this one?" over the preview
   std::string pin_digits;
@@ -107,6 +111,7 @@ class Screens {
   void draw_print(const FrameModel& m);
   void draw_ticket(const FrameModel& m);
   void draw_staff(const FrameModel& m);
+  void draw_toy_checks(const printer::ToyChecks& toy, Vec2 at);
   void draw_pin_pad(const FrameModel& m);
   void draw_print_confirm(const FrameModel& m);
   void draw_countdown(int seconds);

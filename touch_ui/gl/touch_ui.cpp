@@ -8,6 +8,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "firmware_host/pipeline_worker.h"
+#include "firmware_host/print_view.h"
 #include "pipeline/io/obj_io.h"
 
 namespace cs::touch_ui {
@@ -36,16 +37,15 @@ int64_t job_id_of(const std::string& line) {
   return 0;
 }
 
-// build/creature.obj + creature_texture.png next to the model the daemon names.
-std::optional<TexturedMesh> load_preview_model(const std::filesystem::path& model) {
-  if (model.empty()) return std::nullopt;
-  const std::filesystem::path dir = model.parent_path();
-  const ObjReadResult obj = read_obj(dir / "creature.obj");
+// The OBJ `stem`.obj (+ `stem`_texture.png) in `dir`; untextured when the texture is missing.
+std::optional<TexturedMesh> load_textured_obj(const std::filesystem::path& dir,
+                                              const std::string& stem) {
+  const ObjReadResult obj = read_obj(dir / (stem + ".obj"));
   if (!obj.error.empty() || obj.mesh.F.rows() == 0) return std::nullopt;
   TexturedMesh out;
   out.mesh = obj.mesh;
   if (obj.face_uv.rows() == obj.mesh.F.rows()) {
-    cv::Mat texture = cv::imread((dir / "creature_texture.png").string(), cv::IMREAD_COLOR);
+    cv::Mat texture = cv::imread((dir / (stem + "_texture.png")).string(), cv::IMREAD_COLOR);
     if (!texture.empty()) {
       out.uv = obj.uv;
       out.face_uv = obj.face_uv;
@@ -53,6 +53,19 @@ std::optional<TexturedMesh> load_preview_model(const std::filesystem::path& mode
     }
   }
   return out;
+}
+
+// The preview shows what is printed: build/creature_print.obj (+ creature_print_texture.png),
+// the printable toy, turned from the printer frame into the view frame (print_view.h); a build
+// without it (an older CLI) shows build/creature.obj, the drawing frame, as it is.
+std::optional<TexturedMesh> load_preview_model(const std::filesystem::path& model) {
+  if (model.empty()) return std::nullopt;
+  const std::filesystem::path dir = model.parent_path();
+  if (std::optional<TexturedMesh> toy = load_textured_obj(dir, "creature_print")) {
+    toy->mesh.V = kiosk::printer_to_view_frame(toy->mesh.V);
+    return toy;
+  }
+  return load_textured_obj(dir, "creature");
 }
 
 // The filament panel of build/filament_preview.png and the filaments it uses (from
@@ -418,6 +431,7 @@ FrameModel TouchUi::frame_model(double now_s) {
     m.claim_code = view_.claim_code;
     m.ready_time = view_.ready_time;
     m.staff_jobs = view_.staff_jobs;
+    m.staff_job_toys = view_.staff_job_toys;
   }
   m.state = shown_;
   m.time_s = now_s;

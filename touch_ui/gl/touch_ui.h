@@ -81,7 +81,7 @@ class TouchUi final : public kiosk::SessionUi {
   cv::Mat last_frame();
   int64_t frames() const { return frames_.load(); }
   std::vector<double> input_latencies_ms();
-  // Replaces the preview's mesh directly (tests; set_view loads build/creature.obj).
+  // Replaces the preview's mesh directly (tests; set_view loads build/creature_print.obj).
   void set_preview_mesh(TexturedMesh mesh);
 
  private:

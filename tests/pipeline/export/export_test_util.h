@@ -3,6 +3,9 @@
 
 #include <unistd.h>
 
+#include "pipeline/core/textured_mesh.h"
+#include "pipeline/export/print_transform.h"
+
 #include <array>
 #include <cstdio>
 #include <filesystem>
@@ -12,6 +15,14 @@
 #include <string>
 
 namespace cs::testing {
+
+// A drawing-frame test mesh stood on the drawing's up in the printer frame (mm), `height_mm`
+// tall: what make_printable hands the exporters for a solid that needs no fixing.
+inline TexturedMesh in_print_frame(const TexturedMesh& m, double height_mm) {
+  TexturedMesh out = m;
+  out.mesh.V = print_transform(m.mesh.V, {height_mm, {125.0, 105.0}}).apply(m.mesh.V);
+  return out;
+}
 
 // A fresh, empty folder under the build tree, named for the test.
 inline std::filesystem::path fresh_output_dir(const std::string& name) {

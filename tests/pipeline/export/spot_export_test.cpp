@@ -33,12 +33,9 @@ TEST(SpotExport, AllThreeFilesPassTheirConsumers) {
 
   const fs::path dir = testing::fresh_output_dir("spot");
   ASSERT_EQ(write_textured_obj(m, {}, dir / "creature.obj"), "");
-  Write3mfOptions print;
-  print.print.print_height_mm = 50.0;
-  ASSERT_EQ(write_3mf(m, print, dir / "creature.3mf"), "");
-  WriteGlbOptions view;
-  view.print.print_height_mm = 50.0;
-  ASSERT_EQ(write_glb(m, view, dir / "creature.glb"), "");
+  const TexturedMesh toy = testing::in_print_frame(m, 50.0);
+  ASSERT_EQ(write_3mf(toy, {}, dir / "creature.3mf"), "");
+  ASSERT_EQ(write_glb(toy, {}, dir / "creature.glb"), "");
 
   const ObjReadResult back = read_obj(dir / "creature.obj");
   ASSERT_EQ(back.error, "");

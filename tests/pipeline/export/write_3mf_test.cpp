@@ -5,6 +5,8 @@
 #include "textured_test_mesh.h"
 
 #include <gtest/gtest.h>
+
+#include <limits>
 #include <opencv2/imgcodecs.hpp>
 
 #include <array>
@@ -79,11 +81,9 @@ Read3mf read_3mf(const fs::path& file) {
 }
 
 TEST(Write3mf, LibReadsBackMillimetresTransformUvsAndTheSameImage) {
-  const TexturedMesh m = testing::textured_ellipsoid();
+  const TexturedMesh m = testing::in_print_frame(testing::textured_ellipsoid(), 80.0);
   const fs::path dir = testing::fresh_output_dir("3mf_round_trip");
-  Write3mfOptions options;
-  options.print.print_height_mm = 80.0;
-  ASSERT_EQ(write_3mf(m, options, dir / "creature.3mf"), "");
+  ASSERT_EQ(write_3mf(m, {}, dir / "creature.3mf"), "");
   EXPECT_EQ(testing::count_files(dir), 1);
 
   const Read3mf r = read_3mf(dir / "creature.3mf");
@@ -91,7 +91,7 @@ TEST(Write3mf, LibReadsBackMillimetresTransformUvsAndTheSameImage) {
   EXPECT_EQ(r.mesh_objects, 1);
   ASSERT_EQ(r.vertices.size(), static_cast<size_t>(m.mesh.V.rows()));
   ASSERT_EQ(r.triangles.size(), static_cast<size_t>(m.num_faces()));
-  const Eigen::MatrixX3d P = print_transform(m.mesh.V, options.print).apply(m.mesh.V);
+  const Eigen::MatrixX3d& P = m.mesh.V;
   double max_pos_err = 0, max_uv_err = 0, min_z = 1e9, max_z = -1e9;
   for (size_t v = 0; v < r.vertices.size(); ++v) {
     for (int k = 0; k < 3; ++k)
@@ -132,11 +132,9 @@ TEST(Write3mf, LibReadsBackMillimetresTransformUvsAndTheSameImage) {
 TEST(Write3mf, PrusaSlicerSeesAManifoldSolidOfThePrintHeight) {
   const std::string slicer = CS_PRUSA_SLICER;
   ASSERT_FALSE(slicer.empty()) << "prusa-slicer not found (scripts/install-deps.sh installs it)";
-  const TexturedMesh m = testing::textured_ellipsoid();
+  const TexturedMesh m = testing::in_print_frame(testing::textured_ellipsoid(), 64.0);
   const fs::path dir = testing::fresh_output_dir("3mf_prusa");
-  Write3mfOptions options;
-  options.print.print_height_mm = 64.0;
-  ASSERT_EQ(write_3mf(m, options, dir / "creature.3mf"), "");
+  ASSERT_EQ(write_3mf(m, {}, dir / "creature.3mf"), "");
   const std::string info = testing::prusa_slicer_info(dir / "creature.3mf");
   EXPECT_NE(info.find("manifold = yes"), std::string::npos) << info;
   EXPECT_NEAR(testing::prusa_info_value(info, "size_z"), 64.0, 0.01) << info;
@@ -153,9 +151,9 @@ TEST(Write3mf, BadInputIsRefusedAndNothingIsWritten) {
   m.mesh.F(0, 0) = -1;
   EXPECT_NE(write_3mf(m, {}, dir / "creature.3mf").find("face index"), std::string::npos);
   m = testing::textured_ellipsoid();
-  Write3mfOptions options;
-  options.print.print_height_mm = 0;
-  EXPECT_NE(write_3mf(m, options, dir / "creature.3mf").find("print height"), std::string::npos);
+  m.mesh.V(3, 1) = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_NE(write_3mf(m, {}, dir / "creature.3mf").find("non-finite"), std::string::npos);
+  m = testing::textured_ellipsoid();
   EXPECT_EQ(testing::count_files(dir), 0);
   EXPECT_FALSE(write_3mf(m, {}, dir / "no" / "creature.3mf").empty());
   fs::remove_all(dir);

@@ -61,9 +61,8 @@ std::string buffer_view_bytes(const Glb& g, int view) {
 class WriteGlbTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    mesh_ = testing::textured_ellipsoid();
+    mesh_ = testing::in_print_frame(testing::textured_ellipsoid(), 80.0);
     dir_ = testing::fresh_output_dir("glb");
-    options_.print.print_height_mm = 80.0;
     ASSERT_EQ(write_glb(mesh_, options_, dir_ / "creature.glb"), "");
     glb_ = parse_glb(testing::read_bytes(dir_ / "creature.glb"));
     ASSERT_EQ(glb_.error, "");
@@ -139,8 +138,7 @@ TEST_F(WriteGlbTest, DracoDataDecodesToTheMeshWithinQuantisation) {
   ASSERT_NE(tex, nullptr);
 
   // Expected values in the glTF frame; glTF's v runs down the image.
-  const Eigen::MatrixX3d G =
-      glb_positions(print_transform(mesh_.mesh.V, options_.print), options_.print, mesh_.mesh.V);
+  const Eigen::MatrixX3d G = glb_positions(mesh_.mesh.V);
   const double extent = (G.colwise().maxCoeff() - G.colwise().minCoeff()).maxCoeff();
   // Draco's quantisation step over the largest extent; values land within half a step.
   const double pos_tol = extent / ((1 << options_.position_bits) - 1);

@@ -231,6 +231,34 @@ TEST_F(ScreensTest, Staff) {
   check("staff", m);
 }
 
+// Each job with its toy's checks (SessionView::staff_job_toys): the job line moves up and a
+// second line says how far it tilts before it tips, whether it has a plinth, and in red which
+// small parts could break off; a job without checks keeps its single line.
+TEST_F(ScreensTest, StaffWithToyChecks) {
+  FrameModel m = model(SessionState::kStaff);
+  m.staff_jobs = {"#14  K7Q-4M2  waiting for approval", "#13  P2X-9RT  printing",
+                  "#12  HH4-7QA  done"};
+  printer::ToyChecks pig, girl;
+  pig.tipping_angle_deg = 14.2;
+  pig.small_parts = {"ear_left", "tail"};
+  girl.tipping_angle_deg = 10.4;
+  girl.plinth = true;
+  m.staff_job_toys = {pig, girl, {}};
+  const cv::Mat frame = render(m);
+  // Red ink (kRed, BGR 5B 54 F2) on row 0's second line, none on row 2's (no checks).
+  auto red_pixels = [&](int row) {
+    const ui::Rect& r = m.layout.find("job_" + std::to_string(row))->rect;
+    const cv::Mat band = frame(cv::Rect(r.x, r.y + r.h / 2, r.w, r.h / 2));
+    cv::Mat red;
+    cv::inRange(band, cv::Scalar(60, 50, 200), cv::Scalar(120, 110, 255), red);
+    return cv::countNonZero(red);
+  };
+  EXPECT_GT(red_pixels(0), 50);
+  EXPECT_EQ(red_pixels(1), 0);  // stands, on a plinth, nothing small
+  EXPECT_EQ(red_pixels(2), 0);
+  check("staff_toy_checks", m);
+}
+
 // A filament printer's staff screen: each job's line ends in what it prints (its build's
 // filament panel), a job without one (IPP, not rendered) in nothing.
 TEST_F(ScreensTest, StaffWithFilamentPreviews) {

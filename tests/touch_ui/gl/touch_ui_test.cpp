@@ -487,6 +487,68 @@ TEST(TouchUiTest, ViewfinderFramesAndTheBuiltModelAreOnScreen) {
   EXPECT_LT(px[0], 40);
 }
 
+// The preview shows what is printed: build/creature_print.obj, the printable toy in printer
+// millimetres (z up from the plate), rather than creature.obj, standing upright. The toy is a
+// red square pyramid on the plate (base 40 x 40 mm at z = 0, apex 100 mm up); a green
+// creature.obj beside it must not be shown. Upright: taller than wide, wide at the bottom and
+// pointed at the top, whatever the turntable's angle.
+TEST(TouchUiTest, ThePreviewShowsThePrintableToyStandingUp) {
+  const auto dir = fresh_dir("printable_toy");
+  std::filesystem::create_directories(dir / "build");
+  TexturedMesh pyramid;
+  pyramid.mesh.V.resize(5, 3);
+  pyramid.mesh.V << 105, 85, 0, 145, 85, 0, 145, 125, 0, 105, 125, 0, 125, 105, 100;
+  pyramid.mesh.F.resize(6, 3);
+  pyramid.mesh.F << 0, 1, 4, 1, 2, 4, 2, 3, 4, 3, 0, 4, 0, 2, 1, 0, 3, 2;
+  pyramid.uv = Eigen::MatrixX2d::Constant(1, 2, 0.5);
+  pyramid.face_uv = Eigen::MatrixX3i::Zero(6, 3);
+  std::ofstream(dir / "build/creature_print.obj")
+      << textured_obj_text("creature_print", pyramid.mesh, pyramid.uv, pyramid.face_uv,
+                           "creature_print.mtl", "creature");
+  ASSERT_TRUE(cv::imwrite((dir / "build/creature_print_texture.png").string(),
+                          cv::Mat(8, 8, CV_8UC3, cv::Scalar(0, 0, 255))));
+  TexturedMesh blob = testing::textured_pig_blob();  // the drawing-frame model: green
+  blob.texture = cv::Mat(64, 64, CV_8UC3, cv::Scalar(0, 255, 0));
+  std::ofstream(dir / "build/creature.obj") << textured_obj_text(
+      "creature", blob.mesh, blob.uv, blob.face_uv, "creature.mtl", "creature");
+  ASSERT_TRUE(cv::imwrite((dir / "build/creature_texture.png").string(), blob.texture));
+
+  auto ui = TouchUi::create(options("0 wait ticket\n"));
+  ASSERT_TRUE(ui) << ui.error();
+  kiosk::SessionView view;
+  view.session_dir = dir;
+  view.model = dir / "build/creature.glb";
+  (*ui)->set_view(view);
+  (*ui)->show(SessionState::kPreview, "");
+  const ui::Element* tt = ui::screen_layout(SessionState::kPreview, config()).find("turntable");
+  ASSERT_NE(tt, nullptr);
+  const cv::Rect turntable(static_cast<int>(tt->rect.x), static_cast<int>(tt->rect.y),
+                           static_cast<int>(tt->rect.w), static_cast<int>(tt->rect.h));
+  for (int look = 0; look < 3; ++look) {  // a few turntable angles
+    ASSERT_TRUE((*ui)->wait_frames(look == 0 ? 2 : 15, 5000ms));
+    const cv::Mat frame = (*ui)->last_frame()(turntable);
+    int top = frame.rows, bottom = -1, left = frame.cols, right = -1, green = 0;
+    std::vector<int> row_width(static_cast<size_t>(frame.rows), 0);
+    for (int y = 0; y < frame.rows; ++y) {
+      for (int x = 0; x < frame.cols; ++x) {
+        const cv::Vec4b px = frame.at<cv::Vec4b>(y, x);
+        if (px[1] > 120 && px[2] < 60 && px[0] < 60) ++green;
+        if (!(px[2] > 50 && px[1] < 40 && px[0] < 40)) continue;  // shaded red: the toy
+        top = std::min(top, y), bottom = std::max(bottom, y);
+        left = std::min(left, x), right = std::max(right, x);
+        ++row_width[static_cast<size_t>(y)];
+      }
+    }
+    EXPECT_EQ(green, 0) << "creature.obj was shown, look " << look;
+    ASSERT_GT(bottom, top) << "no toy on the turntable, look " << look;
+    const int height = bottom - top + 1, width = right - left + 1;
+    EXPECT_GT(height, 1.1 * width) << "look " << look;  // lying down it would be a square
+    const int near_top = row_width[static_cast<size_t>(top + height / 5)];
+    const int near_bottom = row_width[static_cast<size_t>(bottom - height / 5)];
+    EXPECT_GT(near_bottom, 2 * near_top) << "look " << look;  // not upside down
+  }
+}
+
 // A filament printer's build: set_view names build/filament_preview.png (+ .json beside it),
 // and the preview shows its filament panel and a swatch per filament used, with the turntable
 // moved to the left half; without it (IPP) the screen is the plain preview again.
