@@ -78,25 +78,15 @@ void BM_MakePrintable(benchmark::State& state, const std::string& name) {
   state.counters["min_wall_mm"] = toy.report.min_wall_after_mm;
 }
 
-BENCHMARK_CAPTURE(BM_MakePrintable, generated_20k, std::string("generated"))
-    ->Unit(benchmark::kMillisecond)
-    ->Iterations(1)
-    ->Repetitions(5)
-    ->ReportAggregatesOnly(true);
-BENCHMARK_CAPTURE(BM_MakePrintable, pig, std::string("pig"))
-    ->Unit(benchmark::kMillisecond)
-    ->Iterations(1)
-    ->Repetitions(5)
-    ->ReportAggregatesOnly(true);
-BENCHMARK_CAPTURE(BM_MakePrintable, boy, std::string("boy"))
-    ->Unit(benchmark::kMillisecond)
-    ->Iterations(1)
-    ->Repetitions(5)
-    ->ReportAggregatesOnly(true);
-BENCHMARK_CAPTURE(BM_MakePrintable, candy_corn, std::string("candy_corn"))
-    ->Unit(benchmark::kMillisecond)
-    ->Iterations(1)
-    ->Repetitions(5)
-    ->ReportAggregatesOnly(true);
+const bool registered = [] {
+  for (const char* name : {"generated", "pig", "boy", "candy_corn"})
+    benchmark::RegisterBenchmark((std::string("BM_MakePrintable/") + name).c_str(),
+                                 [name](benchmark::State& state) { BM_MakePrintable(state, name); })
+        ->Unit(benchmark::kMillisecond)
+        ->Iterations(1)
+        ->Repetitions(5)
+        ->ReportAggregatesOnly(true);
+  return true;
+}();
 
 }  // namespace

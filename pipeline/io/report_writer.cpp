@@ -85,6 +85,7 @@ std::string report_json(const BuildReport& r) {
          {{"before", rounded(p.min_wall_before_mm, 1e-3)},
           {"after", rounded(p.min_wall_after_mm, 1e-3)}}},
         {"thickened_area_share", rounded(p.thickened_area_share, 1e-4)},
+        {"thin_area_mm2", rounded(p.thin_area_mm2, 0.01)},
         {"small_parts", p.small_parts},
         {"colour",
          {{"profile", p.colour_profile}, {"mean_dE_to_gamut", rounded(p.mean_dE_to_gamut, 0.01)}}}};

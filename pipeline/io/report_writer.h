@@ -54,6 +54,7 @@ struct ReportPrint {
   bool plinth = false;
   double rest_tilt_deg = 0, tipping_angle_deg = 0;
   double min_wall_before_mm = 0, min_wall_after_mm = 0, thickened_area_share = 0;
+  double thin_area_mm2 = 0;  // surface still thinner than the printer's minimum (tips, creases)
   std::vector<std::string> small_parts;  // appendages that could break off and be swallowed
   std::string colour_profile = "none";
   double mean_dE_to_gamut = 0;

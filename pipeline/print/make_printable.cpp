@@ -95,6 +95,17 @@ Eigen::VectorXd required_walls(const TriMesh& m, const std::vector<int>& face_pa
   return required;
 }
 
+// Area (mm^2) of the faces measured thinner than `wall` (faces without a measure left out).
+double thin_area(const TriMesh& m, const Eigen::VectorXd& thickness, double wall) {
+  double area = 0;
+  for (Eigen::Index f = 0; f < m.F.rows() && f < thickness.size(); ++f)
+    if (thickness(f) >= 0 && thickness(f) < wall) {
+      const Eigen::Vector3d a = m.V.row(m.F(f, 0)), b = m.V.row(m.F(f, 1)), c = m.V.row(m.F(f, 2));
+      area += 0.5 * (b - a).cross(c - a).norm();
+    }
+  return area;
+}
+
 // Moves the toy so that z_from lands on z_to, and scales it about the plate by s.
 void place(TexturedMesh& toy, double z_from, double z_to, double s, const Eigen::Vector2d& plate) {
   toy.mesh.V.col(2).array() += z_to - z_from;
@@ -170,6 +181,8 @@ std::string stand_and_thicken(const Attempt& a, double creature_height, Textured
   out.report.min_wall_before_mm = thick.min_before_mm;
   out.report.min_wall_after_mm = thick.min_after_mm;
   out.report.thickened_area_share = thick.thickened_area_share;
+  out.report.thin_area_mm2 =
+      thin_area(thick.mesh, thick.face_thickness_after_mm, a.rules.min_wall_mm);
   out.warnings.insert(out.warnings.end(), thick.warnings.begin(), thick.warnings.end());
   toy.mesh = thick.mesh;
   // A joint's thickness after: what was measured there, or what it was made to reach.

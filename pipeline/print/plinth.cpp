@@ -7,19 +7,26 @@
 
 #include <Eigen/Eigenvalues>
 
+#include <array>
 #include <cmath>
 
 namespace cs {
 namespace {
 
-std::vector<Eigen::Vector2d> oval(const Plinth& p, int segments) {
+// The oval's polygon, counter-clockwise, `inset` mm inside its semi-axes.
+std::vector<Eigen::Vector2d> oval(const Plinth& p, int segments, double inset = 0.0) {
   std::vector<Eigen::Vector2d> out;
   for (int k = 0; k < segments; ++k) {
     const double t = 2 * M_PI * k / segments;
-    out.push_back(p.centre + p.axes * Eigen::Vector2d(p.a * std::cos(t), p.b * std::sin(t)));
+    out.push_back(p.centre + p.axes * Eigen::Vector2d((p.a - inset) * std::cos(t),
+                                                      (p.b - inset) * std::sin(t)));
   }
   return out;
 }
+
+// The chamfer round the plinth's top and bottom edges: prints without an elephant's foot and
+// shades without a hard rim.
+double chamfer(const PlinthOptions& o) { return std::min(0.6, 0.25 * o.thickness_mm); }
 
 std::vector<Eigen::Vector2d> rim_points(const FlatBase& base) {
   std::vector<Eigen::Vector2d> out;
@@ -39,8 +46,8 @@ bool contains_with_margin(const Plinth& p, const std::vector<Eigen::Vector2d>& p
 
 // Tipping angle of toy + plinth: their joint centre of mass over the oval.
 double joint_tipping_deg(const Plinth& p, const SolidMass& toy, const PlinthOptions& o) {
-  const auto polygon = oval(p, o.segments);
-  const double plinth_volume = polygon_area(polygon) * o.thickness_mm;
+  const auto polygon = oval(p, o.segments, chamfer(o));  // the bottom that touches the plate
+  const double plinth_volume = polygon_area(oval(p, o.segments)) * o.thickness_mm;
   const Eigen::Vector3d plinth_centre(p.centre.x(), p.centre.y(), 0.5 * o.thickness_mm);
   const Eigen::Vector3d c =
       (toy.volume * toy.centre + plinth_volume * plinth_centre) / (toy.volume + plinth_volume);
@@ -70,7 +77,8 @@ Plinth size_plinth(const FlatBase& raised, const PlinthOptions& options) {
   const double r = std::tan(options.min_tipping_deg * M_PI / 180.0) * toy.centre.z();
   p.a = p.b = std::max(r, options.margin_mm);
   const auto rim = rim_points(raised);
-  for (int i = 0; i < 200 && !contains_with_margin(p, rim, options.margin_mm); ++i) {
+  for (int i = 0; i < 200 && !contains_with_margin(p, rim, options.margin_mm + chamfer(options));
+       ++i) {
     p.a *= 1.03;
     p.b *= 1.03;
   }
@@ -80,26 +88,30 @@ Plinth size_plinth(const FlatBase& raised, const PlinthOptions& options) {
     p.a *= 1.02;
     p.b *= 1.02;
   }
-  p.area_mm2 = M_PI * p.a * p.b;
+  p.area_mm2 = M_PI * (p.a - chamfer(options)) * (p.b - chamfer(options));
   return p;
 }
 
 std::string join_plinth(FlatBase& raised, const Plinth& plinth, const PlinthOptions& options) {
   TexturedMesh& m = raised.toy;
-  const auto ring = oval(plinth, options.segments);
   const int n = options.segments;
+  const double c = chamfer(options), t = options.thickness_mm;
+  // Rings from the top down: the top's edge, the side's top and bottom, the bottom's edge.
+  const std::array<std::pair<double, double>, 4> rings{
+      {{t, c}, {t - c, 0.0}, {c, 0.0}, {0.0, c}}};  // (z, inset)
   const Eigen::Index v0 = m.mesh.V.rows();
-  m.mesh.V.conservativeResize(v0 + 2 * n, 3);
-  for (int k = 0; k < n; ++k) {
-    m.mesh.V.row(v0 + k) << ring[static_cast<size_t>(k)].x(), ring[static_cast<size_t>(k)].y(),
-        options.thickness_mm;
-    m.mesh.V.row(v0 + n + k) << ring[static_cast<size_t>(k)].x(), ring[static_cast<size_t>(k)].y(),
-        0.0;
+  m.mesh.V.conservativeResize(v0 + 4 * n, 3);
+  for (int r = 0; r < 4; ++r) {
+    const auto ring = oval(plinth, n, rings[static_cast<size_t>(r)].second);
+    for (int k = 0; k < n; ++k)
+      m.mesh.V.row(v0 + r * n + k) << ring[static_cast<size_t>(k)].x(),
+          ring[static_cast<size_t>(k)].y(), rings[static_cast<size_t>(r)].first;
   }
-  // The top: the oval less the feet, sharing the feet's rim vertices.
-  std::vector<std::vector<Eigen::Vector2d>> loops{ring};
+  const auto vertex = [&](int r, int k) { return static_cast<int>(v0) + r * n + (k % n); };
+  // The top: the inset oval less the feet, sharing the feet's rim vertices.
+  std::vector<std::vector<Eigen::Vector2d>> loops{oval(plinth, n, c)};
   std::vector<int> ids;
-  for (int k = 0; k < n; ++k) ids.push_back(static_cast<int>(v0) + k);
+  for (int k = 0; k < n; ++k) ids.push_back(vertex(0, k));
   for (const auto& loop : raised.rim_loops) {
     loops.emplace_back();
     for (int v : loop) {
@@ -109,7 +121,7 @@ std::string join_plinth(FlatBase& raised, const Plinth& plinth, const PlinthOpti
   }
   const PlanarTriangulation top = triangulate_nested_loops(loops);
   if (!top.ok()) return "plinth: " + top.error;
-  const PlanarTriangulation bottom = triangulate_nested_loops({ring});
+  const PlanarTriangulation bottom = triangulate_nested_loops({oval(plinth, n, c)});
   if (!bottom.ok()) return "plinth: " + bottom.error;
   std::vector<Eigen::Vector3i> faces, corners;
   for (Eigen::Index i = 0; i < top.F.rows(); ++i) {
@@ -118,17 +130,18 @@ std::string join_plinth(FlatBase& raised, const Plinth& plinth, const PlinthOpti
     corners.emplace_back(Eigen::Vector3i::Constant(options.top_uv));
   }
   for (Eigen::Index i = 0; i < bottom.F.rows(); ++i) {  // facing down
-    const int o = static_cast<int>(v0) + n;
-    faces.emplace_back(o + bottom.F(i, 0), o + bottom.F(i, 2), o + bottom.F(i, 1));
+    faces.emplace_back(vertex(3, bottom.F(i, 0)), vertex(3, bottom.F(i, 2)),
+                       vertex(3, bottom.F(i, 1)));
     corners.emplace_back(Eigen::Vector3i::Constant(options.top_uv));
   }
-  for (int k = 0; k < n; ++k) {  // the side, outward
-    const int t0 = static_cast<int>(v0) + k, t1 = static_cast<int>(v0) + (k + 1) % n;
-    const int b0 = t0 + n, b1 = t1 + n;
-    faces.emplace_back(b0, b1, t1);
-    faces.emplace_back(b0, t1, t0);
-    corners.insert(corners.end(), 2, Eigen::Vector3i::Constant(options.side_uv));
-  }
+  for (int r = 0; r < 3; ++r)  // the chamfers and the side, outward
+    for (int k = 0; k < n; ++k) {
+      const int t0 = vertex(r, k), t1 = vertex(r, k + 1), b0 = vertex(r + 1, k),
+                b1 = vertex(r + 1, k + 1);
+      faces.emplace_back(b0, b1, t1);
+      faces.emplace_back(b0, t1, t0);
+      corners.insert(corners.end(), 2, Eigen::Vector3i::Constant(options.side_uv));
+    }
   const Eigen::Index f0 = m.mesh.F.rows(), added = static_cast<Eigen::Index>(faces.size());
   m.mesh.F.conservativeResize(f0 + added, 3);
   m.face_uv.conservativeResize(f0 + added, 3);

@@ -29,7 +29,7 @@ struct Plinth {
   Eigen::Matrix2d axes = Eigen::Matrix2d::Identity();  // unit axes as columns
   double a = 0, b = 0;                                 // semi-axes, mm
   double tipping_angle_deg = -90;                      // of the toy on the plinth
-  double area_mm2 = 0;
+  double area_mm2 = 0;                                 // its bottom, on the plate
 };
 
 // Mass of the toy, open at its rim, with the cut closed virtually at z = level.

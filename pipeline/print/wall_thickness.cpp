@@ -430,6 +430,7 @@ ThickenResult thicken_thin_walls(const TriMesh& mesh, const Eigen::VectorXd& req
     r.warnings.push_back("wall thickness: " + std::to_string((deficit.array() > 0).count()) +
                          " vertices are still thinner than required");
   r.min_after_mm = robust_min_thickness_mm(r.mesh, t);
+  r.face_thickness_after_mm = t;
 
   Eigen::MatrixX3d N;
   Eigen::VectorXd vertex_area;

@@ -50,6 +50,7 @@ double robust_min_thickness_mm(const TriMesh& mesh, const Eigen::VectorXd& face_
 struct ThickenResult {
   TriMesh mesh;                                // same F; V moved only where thin
   Eigen::VectorXd face_thickness_before_mm;    // #F, local_thickness_mm of the input
+  Eigen::VectorXd face_thickness_after_mm;     // #F, of `mesh` (re-measured where it moved)
   double min_before_mm = 0, min_after_mm = 0;  // robust_min_thickness_mm before and after
   double thickened_area_share = 0;             // share of surface area whose vertices moved
   double max_offset_mm = 0;                    // largest vertex displacement
