@@ -177,7 +177,10 @@ std::string stand_and_thicken(const Attempt& a, double creature_height, Textured
   const double wall = a.rules.min_wall_mm * a.options.wall_margin;
   const Eigen::VectorXd required = required_walls(toy.mesh, a.face_part, wall);
   const ThickenResult thick = thicken_thin_walls(toy.mesh, required, a.options.walls);
-  if (!thick.error.empty()) return "walls: " + thick.error;
+  if (!thick.error.empty()) {  // a valid creature still prints: unthickened, and said so
+    out.warnings.push_back("print: walls not checked or thickened: " + thick.error);
+    return {};
+  }
   out.report.min_wall_before_mm = thick.min_before_mm;
   out.report.min_wall_after_mm = thick.min_after_mm;
   out.report.thickened_area_share = thick.thickened_area_share;
@@ -237,6 +240,27 @@ std::string base_and_stand(const Attempt& a, const BasePlan& plan, TexturedMesh 
   out.toy = std::move(base.toy);
   out.face_part = std::move(base.face_part);
   return {};
+}
+
+// The last resort when no base can be made (cross-sections that touch themselves): the toy as
+// stood and thickened, on its lowest point, and the report and warnings say so.
+void stand_without_base(const Attempt& a, TexturedMesh toy, const std::string& why,
+                        PrintableToy& out) {
+  out.warnings.push_back("print: no flat base or plinth (" + why +
+                         "); the toy is printed on its lowest point");
+  place(toy, toy.mesh.V.col(2).minCoeff(), 0.0, 1.0, a.options.plate_centre_mm);
+  std::vector<Eigen::Vector2d> lowest;
+  for (Eigen::Index v = 0; v < toy.mesh.V.rows(); ++v)
+    if (toy.mesh.V(v, 2) <= 0.05) lowest.emplace_back(toy.mesh.V(v, 0), toy.mesh.V(v, 1));
+  const SolidMass mass = solid_mass(toy.mesh.V, toy.mesh.F);
+  out.report.tipping_angle_deg = tipping_angle_deg(convex_hull_2d(lowest), mass.centre, 0.0);
+  out.report.cut_mm = 0;
+  out.report.contact_area_mm2 = 0;
+  out.report.plinth = false;
+  out.face_part = a.face_part.size() == static_cast<size_t>(toy.mesh.F.rows())
+                      ? a.face_part
+                      : std::vector<int>(static_cast<size_t>(toy.mesh.F.rows()), -1);
+  out.toy = std::move(toy);
 }
 
 // Final uniform scale to the exact height (>= 1 by construction: walls only grow).
@@ -315,10 +339,8 @@ PrintableToy make_printable(const TexturedMesh& creature, const std::vector<int>
                   "on a plinth",
                   options.min_tipping_deg);
     out.warnings.push_back(why);
-    if (std::string err = base_and_stand(a, {max_cut / 3.0, true}, toy, out); !err.empty()) {
-      out.error = "make printable: " + err;
-      return out;
-    }
+    if (std::string err = base_and_stand(a, {max_cut / 3.0, true}, toy, out); !err.empty())
+      stand_without_base(a, std::move(toy), err, out);
   }
   scale_to_height(out, options);
   proof_colours(out, a);

@@ -9,6 +9,7 @@
 
 #include <array>
 #include <cmath>
+#include <optional>
 
 namespace cs {
 namespace {
@@ -35,13 +36,23 @@ std::vector<Eigen::Vector2d> rim_points(const FlatBase& base) {
   return out;
 }
 
-bool contains_with_margin(const Plinth& p, const std::vector<Eigen::Vector2d>& points, double m) {
+// The rim point farthest outside the oval shrunk by `m` (as |x|, |y| in the oval's frame, m
+// added), or none when every point is inside.
+std::optional<Eigen::Vector2d> farthest_outside(const Plinth& p,
+                                                const std::vector<Eigen::Vector2d>& points,
+                                                double m) {
+  std::optional<Eigen::Vector2d> worst;
+  double worst_value = 1.0;
   for (const auto& q : points) {
     const Eigen::Vector2d l = p.axes.transpose() * (q - p.centre);
     const double x = std::abs(l.x()) + m, y = std::abs(l.y()) + m;
-    if ((x * x) / (p.a * p.a) + (y * y) / (p.b * p.b) > 1.0) return false;
+    const double value = (x * x) / (p.a * p.a) + (y * y) / (p.b * p.b);
+    if (value > worst_value) {
+      worst_value = value;
+      worst = Eigen::Vector2d(x, y);
+    }
   }
-  return true;
+  return worst;
 }
 
 // Tipping angle of toy + plinth: their joint centre of mass over the oval.
@@ -74,19 +85,24 @@ Plinth size_plinth(const FlatBase& raised, const PlinthOptions& options) {
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> pca(xy.transpose() * xy);
   p.axes = pca.eigenvectors().rowwise().reverse();  // major axis first
   if (p.axes.determinant() < 0) p.axes.col(1) *= -1;
-  const double r = std::tan(options.min_tipping_deg * M_PI / 180.0) * toy.centre.z();
-  p.a = p.b = std::max(r, options.margin_mm);
+  // Grow one semi-axis at a time, so that the oval stays the smallest that holds the feet and
+  // then the one that stands it: a frontal figure gets depth, not more width.
+  p.a = p.b = options.margin_mm + chamfer(options);
   const auto rim = rim_points(raised);
-  for (int i = 0; i < 200 && !contains_with_margin(p, rim, options.margin_mm + chamfer(options));
-       ++i) {
-    p.a *= 1.03;
-    p.b *= 1.03;
+  const double m = options.margin_mm + chamfer(options);
+  for (int i = 0; i < 600; ++i) {
+    const std::optional<Eigen::Vector2d> out = farthest_outside(p, rim, m);
+    if (!out) break;
+    (out->x() / p.a >= out->y() / p.b ? p.a : p.b) *= 1.03;
   }
-  for (int i = 0; i < 200; ++i) {
+  for (int i = 0; i < 600; ++i) {
     p.tipping_angle_deg = joint_tipping_deg(p, toy, options);
     if (p.tipping_angle_deg >= options.min_tipping_deg) break;
-    p.a *= 1.02;
-    p.b *= 1.02;
+    Plinth wider = p, deeper = p;
+    wider.a *= 1.02;
+    deeper.b *= 1.02;
+    p = joint_tipping_deg(wider, toy, options) >= joint_tipping_deg(deeper, toy, options) ? wider
+                                                                                          : deeper;
   }
   p.area_mm2 = M_PI * (p.a - chamfer(options)) * (p.b - chamfer(options));
   return p;

@@ -35,6 +35,11 @@ constexpr int kMaxFlowSteps = 16;  // see offset_positions
 // An offset surface keeps its normals; the falloff tilts faces by atan(falloff_slope), 27 degrees
 // at 0.5. A face turned much further from the input is folding over (a concave junction).
 constexpr double kMaxTurn = 60.0 * M_PI / 180.0;
+// A face on a convex tip (an ear apex, a snout) turns with the apex that the offset rounds: the
+// faces beside a sharp tip end up facing along it. With 60 degrees there, the backoffs dropped
+// most of a tip's offset and left it thin (the binder-jet pig's ears and toes); a folding tip
+// still meets the self-intersection check. 160 degrees, not 180: a face that flips is a fold.
+constexpr double kMaxTipTurn = 160.0 * M_PI / 180.0;
 constexpr int kMaxDrops = 4;  // local drops of folding offsets, then the round goes
 
 size_t idx(Eigen::Index i) { return static_cast<size_t>(i); }
@@ -258,6 +263,25 @@ Region region_near(const TriMesh& mesh, const Eigen::VectorXd& o, double reach) 
   return r;
 }
 
+// Faces of the input whose three vertices lie above their neighbours along the vertex normal (a
+// positive discrete mean curvature): the convex surface of tips and limbs, not a crease.
+std::vector<char> convex_faces(const TriMesh& mesh, const std::vector<std::vector<int>>& nbrs) {
+  Eigen::MatrixX3d N;
+  Eigen::VectorXd area;
+  vertex_normals_and_areas(mesh.V, mesh.F, N, area);
+  std::vector<char> convex_vertex(idx(mesh.V.rows()));
+  for (Eigen::Index v = 0; v < mesh.V.rows(); ++v) {
+    double height = 0;
+    for (int u : nbrs[idx(v)]) height += (mesh.V.row(v) - mesh.V.row(u)).dot(N.row(v));
+    convex_vertex[idx(v)] = height > 0;
+  }
+  std::vector<char> out(idx(mesh.F.rows()));
+  for (Eigen::Index f = 0; f < mesh.F.rows(); ++f)
+    out[idx(f)] = convex_vertex[idx(mesh.F(f, 0))] && convex_vertex[idx(mesh.F(f, 1))] &&
+                  convex_vertex[idx(mesh.F(f, 2))];
+  return out;
+}
+
 // What the thickening rounds share: the halfedge copy of the mesh being moved, the input's
 // adjacency and face normals, the options and the warnings.
 struct Thickening {
@@ -265,6 +289,7 @@ struct Thickening {
   std::vector<std::vector<int>> nbrs;
   Eigen::MatrixX3d input_normals;
   Eigen::VectorXd face_required;  // the largest requirement of each face's vertices
+  std::vector<char> convex_face;  // see convex_faces: these may turn up to kMaxTipTurn
   WallThicknessOptions options;
   double reach = 0;  // see Region
   std::vector<std::string>& warnings;
@@ -294,7 +319,8 @@ std::vector<int> offending_vertices(const Thickening& th, const Eigen::MatrixX3i
   const Eigen::MatrixX3d after = face_normals(V, F);
   for (const SurfaceMesh::Face_index f : faces) {
     const Eigen::Index fi = static_cast<Eigen::Index>(f.idx());
-    if (th.input_normals.row(fi).dot(after.row(fi)) < std::cos(kMaxTurn)) add_face(fi);
+    const double limit = th.convex_face[idx(fi)] ? kMaxTipTurn : kMaxTurn;
+    if (th.input_normals.row(fi).dot(after.row(fi)) < std::cos(limit)) add_face(fi);
   }
   if (out.empty()) {
     std::vector<FacePair> pairs;
@@ -411,10 +437,13 @@ ThickenResult thicken_thin_walls(const TriMesh& mesh, const Eigen::VectorXd& req
     r.error = "wall thickness: the faces are not an oriented manifold surface";
     return r;
   }
+  std::vector<std::vector<int>> nbrs = vertex_neighbors(mesh.F, static_cast<int>(mesh.V.rows()));
+  std::vector<char> convex = convex_faces(mesh, nbrs);
   Thickening th{std::move(*sm),
-                vertex_neighbors(mesh.F, static_cast<int>(mesh.V.rows())),
+                std::move(nbrs),
                 face_normals(mesh.V, mesh.F),
                 face_required(mesh.F, required_mm),
+                std::move(convex),
                 options,
                 2.0 * (1.0 + kTargetMargin) * std::max(required_mm.maxCoeff(), 1e-3),
                 r.warnings};

@@ -72,8 +72,11 @@ struct ThickenResult {
 // (bit-identical). Where an offset folds faces over (> 60 degrees from the input) or makes the
 // surface self-intersect (CGAL), the offsets there are halved, up to 4 times, then dropped there
 // and two rings around, up to 4 times, and then the round is given up; each with a warning, as
-// are vertices left thin. Offsetting along normals cannot grow a concave crease (a stick meeting
-// a ball): the crease is where thin vertices are most likely left.
+// are vertices left thin. On the convex surface (faces whose vertices all have a positive discrete
+// mean curvature: ear apexes, snouts, toes) a face may turn up to 160 degrees, since rounding a
+// tip turns the faces beside it; self-intersection still guards it. Offsetting along normals cannot
+// grow a concave crease (a stick meeting a ball): the crease is where thin vertices are most likely
+// left.
 ThickenResult thicken_thin_walls(const TriMesh& mesh, const Eigen::VectorXd& required_mm,
                                  const WallThicknessOptions& options = {});
 

@@ -200,6 +200,19 @@ TEST(SmallParts, TheCylinderOf16Cfr1501) {
   EXPECT_FALSE(fits_small_parts_cylinder({35, 5, 35}));
 }
 
+TEST(MakePrintable, AMeshTheWallCheckCannotReadStillPrintsAndSaysSo) {
+  testing::EllipsoidSpec spec;
+  spec.radii = {100.0, 100.0, 100.0};
+  TexturedMesh m = testing::textured_ellipsoid(spec);
+  m.mesh.F.row(7) = m.mesh.F.row(7).reverse().eval();  // one face turned inside out
+  const PrintableToy toy = make_printable(m, {}, {}, {});
+  ASSERT_TRUE(toy.ok()) << toy.error;
+  bool said = false;
+  for (const auto& w : toy.warnings) said |= w.find("walls not checked") != std::string::npos;
+  EXPECT_TRUE(said);
+  EXPECT_NEAR(toy.toy.mesh.V.col(2).maxCoeff(), 80.0, 1e-6);
+}
+
 TEST(MakePrintable, RefusesAnEmptyCreature) { EXPECT_FALSE(make_printable({}, {}, {}, {}).ok()); }
 
 }  // namespace
