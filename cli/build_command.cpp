@@ -157,14 +157,6 @@ PrintableToy printable_toy(const BuildArgs& args, const Annotations& annotations
   return make_printable(creature, labelled ? face_part : std::vector<int>{}, parts, o);
 }
 
-// The printer frame (z up, mm) turned back to a drawing-like view frame (Y up, Z toward the
-// viewer), for the preview's "printed toy" panel.
-TexturedMesh in_view_frame(const TexturedMesh& toy) {
-  TexturedMesh view = toy;
-  view.mesh.V = toy.mesh.V * drawing_to_print_rotation();
-  return view;
-}
-
 // preview.png: the creature's views, then the printed toy on its base.
 PreviewResult preview_with_toy(MeshRenderer& renderer, const TexturedMesh& creature,
                                const TexturedMesh& toy) {
@@ -176,7 +168,9 @@ PreviewResult preview_with_toy(MeshRenderer& renderer, const TexturedMesh& creat
   printed.orbit.yaw_degrees = 30;
   printed.orbit.pitch_degrees = 20;
   toy_options.views = {printed};
-  const PreviewResult toy_panel = compose_preview(renderer, in_view_frame(toy), toy_options);
+  TexturedMesh standing = toy;
+  standing.mesh.V = print_to_view_frame(toy.mesh.V);
+  const PreviewResult toy_panel = compose_preview(renderer, standing, toy_options);
   if (!toy_panel.ok() || toy_panel.image.rows != preview.image.rows) return preview;
   cv::hconcat(preview.image, toy_panel.image, preview.image);
   return preview;

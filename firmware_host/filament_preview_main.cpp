@@ -8,9 +8,9 @@
 //
 // In:  stdin, one JSON object: {"out_dir": build folder with the printable toy
 //      creature_print.obj and creature_print_texture.png (the mesh that was painted, printer
-//      millimetres, z up; shown upright in the view frame of print_view.h), "panel_px": N,
-//      "filaments": [{"name", "srgb": "rrggbb", "area_mm2"}] (all loaded, T0 first), "codes": [one
-//      slic3rpe:mmu_segmentation per face]}.
+//      millimetres, z up; shown upright in the view frame of cs::print_to_view_frame), "panel_px":
+//      N, "filaments": [{"name", "srgb": "rrggbb", "area_mm2"}] (all loaded, T0 first), "codes":
+//      [one slic3rpe:mmu_segmentation per face]}.
 // Out: out_dir/filament_preview.json, then out_dir/filament_preview.png, each atomically;
 //      exit 0. Otherwise exit 1 and a last line "filament preview not rendered: why".
 //      stdout is paint.log.
@@ -29,9 +29,9 @@
 #include <string>
 #include <vector>
 
-#include "firmware_host/print_view.h"
+#include "pipeline/export/print_transform.h"
+#include "pipeline/export/write_textured_obj.h"
 #include "pipeline/io/atomic_file.h"
-#include "pipeline/io/obj_io.h"
 #include "pipeline/print/filament_preview.h"
 #include "render/gles_mesh_renderer.h"
 
@@ -92,16 +92,12 @@ std::string render(const nlohmann::json& in) {
     if (!c.is_string()) return "malformed painting code";
     painting.face_code.push_back(c.get<std::string>());
   }
-  const cs::ObjReadResult obj = cs::read_obj(out_dir + "/creature_print.obj");
-  if (!obj.error.empty()) return "cannot read creature_print.obj: " + obj.error;
-  cs::TexturedMesh mesh;
-  mesh.mesh = obj.mesh;
+  cs::TexturedObjReadResult obj = cs::read_textured_obj(out_dir + "/creature_print.obj");
+  if (!obj.ok()) return "cannot read creature_print.obj: " + obj.error;
+  if (obj.mesh.texture.empty()) return "cannot read creature_print_texture.png";
+  cs::TexturedMesh& mesh = obj.mesh;
   // The same faces in the same order (the painting's codes are per face), turned to stand up.
-  mesh.mesh.V = cs::kiosk::printer_to_view_frame(obj.mesh.V);
-  mesh.uv = obj.uv;
-  mesh.face_uv = obj.face_uv;
-  mesh.texture = cv::imread(out_dir + "/creature_print_texture.png", cv::IMREAD_COLOR);
-  if (mesh.texture.empty()) return "cannot read creature_print_texture.png";
+  mesh.mesh.V = cs::print_to_view_frame(mesh.mesh.V);
 
   std::string error;
   std::unique_ptr<cs::MeshRenderer> renderer = cs::render::make_gles_mesh_renderer(error);

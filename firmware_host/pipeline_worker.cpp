@@ -15,14 +15,13 @@
 #include <new>
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <sstream>
 #include <thread>
 #include <vector>
 
 #include "firmware_host/session_store.h"
+#include "pipeline/export/write_textured_obj.h"
 #include "pipeline/io/atomic_file.h"
-#include "pipeline/io/obj_io.h"
 #include "pipeline/print/filament_preview.h"
 #include "pipeline/print/filament_quantisation.h"
 #include "pipeline/print/mmu_3mf_writer.h"
@@ -163,27 +162,22 @@ std::string run_preview_helper(const BuildRequest& req, const std::vector<Filame
 // The printable toy of a build folder (creature_print.obj + creature_print_texture.png), checked
 // to be in printer millimetres on the plate; nullopt and why not.
 std::optional<TexturedMesh> read_printable_toy(const std::string& out_dir, std::string* why) {
-  const ObjReadResult obj = read_obj(out_dir + "/creature_print.obj");
-  if (!obj.error.empty())
-    return *why = "cannot read creature_print.obj: " + obj.error, std::nullopt;
-  if (obj.mesh.F.rows() == 0 || obj.face_uv.rows() != obj.mesh.F.rows())
-    return *why = "creature_print.obj has no faces or no texture coordinates", std::nullopt;
+  TexturedObjReadResult obj = read_textured_obj(out_dir + "/creature_print.obj");
+  if (!obj.ok()) return *why = "cannot read creature_print.obj: " + obj.error, std::nullopt;
+  const Eigen::MatrixX3d& V = obj.mesh.mesh.V;
   // cli.md: the lowest point on z = 0; no taller than print.height_mm can be (300 mm).
-  const double z_min = obj.mesh.V.col(2).minCoeff(), z_max = obj.mesh.V.col(2).maxCoeff();
-  if (!obj.mesh.V.allFinite() || std::abs(z_min) > 0.5 || z_max <= 0 || z_max > 300) {
+  const double z_min = V.col(2).minCoeff(), z_max = V.col(2).maxCoeff();
+  if (!V.allFinite() || std::abs(z_min) > 0.5 || z_max <= 0 || z_max > 300) {
     char line[160];
     std::snprintf(line, sizeof line,
                   "creature_print.obj is not a toy on the plate (z from %.1f to %.1f mm)", z_min,
                   z_max);
     return *why = line, std::nullopt;
   }
-  TexturedMesh mesh;
-  mesh.mesh = obj.mesh;
-  mesh.uv = obj.uv;
-  mesh.face_uv = obj.face_uv;
-  mesh.texture = cv::imread(out_dir + "/creature_print_texture.png", cv::IMREAD_COLOR);
-  if (mesh.texture.empty()) return *why = "cannot read creature_print_texture.png", std::nullopt;
-  return mesh;
+  if (obj.mesh.texture.empty())
+    return *why = "creature_print.obj has no texture coordinates or creature_print_texture.png",
+           std::nullopt;
+  return std::move(obj.mesh);
 }
 
 // The paint stage, run in the forked child: painted.3mf (then `painted` is called), then the
@@ -229,7 +223,7 @@ int paint_model(const BuildRequest& req, std::FILE* log, const std::function<voi
   say(line);
   painted();
   if (!fr.render_preview) return kPainted;
-  // The preview shows the printable toy as the kiosk's screen does (print_view.h).
+  // The preview shows the printable toy as the kiosk's screen does (cs::print_to_view_frame).
   const std::string preview_error = run_preview_helper(req, filaments, quantised, painting, log);
   if (preview_error == kHelperSaidWhy) return kPreviewFailed;
   if (!preview_error.empty())

@@ -103,6 +103,15 @@ std::optional<Eigen::Vector3d> front_surface_point(const TriMesh& mesh, const Ei
   return Eigen::Vector3d(q.x(), q.y(), depths.front());
 }
 
+Eigen::VectorXd face_areas(const Eigen::MatrixX3d& V, const Eigen::MatrixX3i& F) {
+  Eigen::VectorXd a(F.rows());
+  for (Eigen::Index f = 0; f < F.rows(); ++f) {
+    const Eigen::Vector3d p = V.row(F(f, 0)), q = V.row(F(f, 1)), r = V.row(F(f, 2));
+    a(f) = 0.5 * (q - p).cross(r - p).norm();
+  }
+  return a;
+}
+
 double mean_edge_length(const Eigen::MatrixX3d& V, const Eigen::MatrixX3i& F) {
   const Eigen::MatrixX2i E = mesh_edges(F);
   if (E.rows() == 0) return 0.0;

@@ -40,6 +40,9 @@ std::optional<Eigen::Vector3d> front_surface_point(const TriMesh& mesh, const Ei
 // shared edge or vertex) count once.
 std::vector<double> surface_depths_along_z(const TriMesh& mesh, const Eigen::Vector2d& xy);
 
+// Triangle areas, #F.
+Eigen::VectorXd face_areas(const Eigen::MatrixX3d& V, const Eigen::MatrixX3i& F);
+
 // Mean length of the unique edges.
 double mean_edge_length(const Eigen::MatrixX3d& V, const Eigen::MatrixX3i& F);
 

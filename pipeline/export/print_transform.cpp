@@ -27,6 +27,10 @@ Eigen::Matrix3d print_rotation(const Eigen::Vector3d& up) {
   return r;
 }
 
+Eigen::MatrixX3d print_to_view_frame(const Eigen::MatrixX3d& print_points) {
+  return print_points * drawing_to_print_rotation();  // R^-1 = R^T, applied to row vectors
+}
+
 Eigen::Vector3d PrintTransform::apply(const Eigen::Vector3d& drawing_point) const {
   return scale * (rotation * drawing_point) + translation;
 }

@@ -45,6 +45,12 @@ Eigen::Matrix3d drawing_to_print_rotation();
 // drawing's up onto z when `up` is along the view direction.
 Eigen::Matrix3d print_rotation(const Eigen::Vector3d& up);
 
+// Printer-frame positions (#V x 3, mm) turned into the drawing's view frame (X right, Y up, Z
+// toward the viewer): (X, Y, Z) = (x, z, -y), the inverse of drawing_to_print_rotation. The toy
+// stands upright with the plate's front toward the viewer; units stay millimetres. The frame
+// that the preview, the kiosk's screen and the filament preview show the printable toy in.
+Eigen::MatrixX3d print_to_view_frame(const Eigen::MatrixX3d& print_points);
+
 // R, s and t for the vertices V (#V x 3, drawing frame, pixels): s makes the extent along z equal
 // options.print_height_mm, t puts the lowest point on z = 0 and the x-y bounding-box centre on
 // options.plate_centre_mm. Fails (error set) for no vertices, non-finite coordinates, a

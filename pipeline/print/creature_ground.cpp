@@ -42,6 +42,26 @@ struct Candidate {
   int contacts = 0;
 };
 
+// The tipping angle (degrees) of `creature` stood on `up`, h = V * up its heights, with the
+// vertices within `depth` of the lowest point touching the plate; how many touch goes to
+// `contacts`.
+double tipping_on_ground_deg(const TriMesh& creature, const Eigen::Vector3d& centre,
+                             const Eigen::Vector3d& up, const Eigen::VectorXd& h, double depth,
+                             int& contacts) {
+  Eigen::Vector3d e1, e2;
+  complete_frame(up, e1, e2);
+  const double ground = h.minCoeff();
+  std::vector<Eigen::Vector2d> touching;
+  for (Eigen::Index i = 0; i < h.size(); ++i)
+    if (h(i) <= ground + depth) {
+      const Eigen::Vector3d p = creature.V.row(i);
+      touching.emplace_back(p.dot(e1), p.dot(e2));
+    }
+  contacts = static_cast<int>(touching.size());
+  const Eigen::Vector3d c(centre.dot(e1), centre.dot(e2), centre.dot(up));
+  return tipping_angle_deg(convex_hull_2d(touching), c, ground + depth);
+}
+
 Candidate best_of(const TriMesh& creature, const Eigen::Vector3d& centre,
                   const std::vector<Eigen::Vector3d>& dirs, double depth_share,
                   const CreatureGroundOptions& options) {
@@ -52,7 +72,7 @@ Candidate best_of(const TriMesh& creature, const Eigen::Vector3d& centre,
     const double depth = depth_share * (h.maxCoeff() - h.minCoeff());
     Candidate c;
     c.up = u;
-    c.tipping = ground_tipping_angle_deg(creature, centre, u, depth, &c.contacts);
+    c.tipping = tipping_on_ground_deg(creature, centre, u, h, depth, c.contacts);
     const double lean = std::acos(std::clamp(u.dot(drawing_up), -1.0, 1.0)) / kDeg;
     c.score = std::min(c.tipping, options.enough_tipping_deg) - options.upright_weight * lean;
     if (c.score > best.score) best = c;
@@ -61,23 +81,6 @@ Candidate best_of(const TriMesh& creature, const Eigen::Vector3d& centre,
 }
 
 }  // namespace
-
-double ground_tipping_angle_deg(const TriMesh& creature, const Eigen::Vector3d& centre,
-                                const Eigen::Vector3d& up, double depth, int* contacts) {
-  Eigen::Vector3d e1, e2;
-  complete_frame(up, e1, e2);
-  const Eigen::VectorXd h = creature.V * up;
-  const double ground = h.minCoeff();
-  std::vector<Eigen::Vector2d> touching;
-  for (Eigen::Index i = 0; i < h.size(); ++i)
-    if (h(i) <= ground + depth) {
-      const Eigen::Vector3d p = creature.V.row(i);
-      touching.emplace_back(p.dot(e1), p.dot(e2));
-    }
-  if (contacts) *contacts = static_cast<int>(touching.size());
-  const Eigen::Vector3d c(centre.dot(e1), centre.dot(e2), centre.dot(up));
-  return tipping_angle_deg(convex_hull_2d(touching), c, ground + depth);
-}
 
 CreatureGround find_creature_ground(const TriMesh& creature, const CreatureGroundOptions& options) {
   CreatureGround out;

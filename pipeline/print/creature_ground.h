@@ -35,9 +35,4 @@ struct CreatureGround {
 CreatureGround find_creature_ground(const TriMesh& creature,
                                     const CreatureGroundOptions& options = {});
 
-// The tipping angle (degrees) of `creature` stood on `up` with the vertices within `depth`
-// (mesh units) of the lowest point touching the plate, and how many vertices touch.
-double ground_tipping_angle_deg(const TriMesh& creature, const Eigen::Vector3d& centre,
-                                const Eigen::Vector3d& up, double depth, int* contacts = nullptr);
-
 }  // namespace cs

@@ -1,7 +1,7 @@
 #include "pipeline/print/flat_base.h"
 
+#include "pipeline/core/polygon.h"
 #include "pipeline/print/planar_cap.h"
-#include "pipeline/print/stability.h"
 
 #include <Eigen/Geometry>
 
@@ -150,16 +150,8 @@ class PlaneSplitter {
 
 // Closes the rim loops with flat caps facing down (-z).
 std::string add_caps(FlatBase& base, int cap_uv) {
-  std::vector<std::vector<Eigen::Vector2d>> points;
-  std::vector<int> ids;
-  for (const auto& loop : base.rim_loops) {
-    points.emplace_back();
-    for (int v : loop) {
-      points.back().emplace_back(base.toy.mesh.V(v, 0), base.toy.mesh.V(v, 1));
-      ids.push_back(v);
-    }
-  }
-  const PlanarTriangulation cap = triangulate_nested_loops(points);
+  const std::vector<int> ids = rim_vertices(base);
+  const PlanarTriangulation cap = triangulate_nested_loops(rim_polygons(base));
   if (!cap.ok()) return "flat base: " + cap.error;
   TexturedMesh& m = base.toy;
   const Eigen::Index f0 = m.mesh.F.rows(), n = cap.F.rows();
@@ -177,6 +169,21 @@ std::string add_caps(FlatBase& base, int cap_uv) {
 
 }  // namespace
 
+std::vector<std::vector<Eigen::Vector2d>> rim_polygons(const FlatBase& base) {
+  std::vector<std::vector<Eigen::Vector2d>> out;
+  for (const auto& loop : base.rim_loops) {
+    out.emplace_back();
+    for (int v : loop) out.back().emplace_back(base.toy.mesh.V(v, 0), base.toy.mesh.V(v, 1));
+  }
+  return out;
+}
+
+std::vector<int> rim_vertices(const FlatBase& base) {
+  std::vector<int> out;
+  for (const auto& loop : base.rim_loops) out.insert(out.end(), loop.begin(), loop.end());
+  return out;
+}
+
 FlatBase cut_flat_base(const TexturedMesh& toy, const std::vector<int>& face_part, double level,
                        const FlatBaseOptions& options) {
   FlatBase base;
@@ -191,16 +198,10 @@ FlatBase cut_flat_base(const TexturedMesh& toy, const std::vector<int>& face_par
         f, static_cast<size_t>(f) < face_part.size() ? face_part[static_cast<size_t>(f)] : -1,
         base.face_part);
   base.toy = splitter.finish(base.rim_loops, base.rim_uv);
-  for (const auto& loop : base.rim_loops) {
-    std::vector<Eigen::Vector2d> poly;
-    for (int v : loop) poly.emplace_back(base.toy.mesh.V(v, 0), base.toy.mesh.V(v, 1));
-    double twice = 0;
-    for (size_t i = 0; i < poly.size(); ++i)
-      twice += poly[i].x() * poly[(i + 1) % poly.size()].y() -
-               poly[(i + 1) % poly.size()].x() * poly[i].y();
-    base.contact_area += 0.5 * twice;
-    base.loop_areas.push_back(0.5 *
-                              twice);  // rims run counter-clockwise round material seen from above
+  // Rims run counter-clockwise round material seen from above, so holes subtract.
+  for (const auto& poly : rim_polygons(base)) {
+    base.loop_areas.push_back(polygon::signed_area(poly));
+    base.contact_area += base.loop_areas.back();
   }
   if (options.cap_uv >= 0)
     if (std::string err = add_caps(base, options.cap_uv); !err.empty()) base.error = err;

@@ -30,6 +30,12 @@ struct FlatBase {
   bool ok() const { return error.empty(); }
 };
 
+// The rim loops as polygons in the plate's plane (x, y), in the loops' order and orientation.
+std::vector<std::vector<Eigen::Vector2d>> rim_polygons(const FlatBase& base);
+
+// The rim loops' vertex rows one after the other: what indexes rim_polygons' points in order.
+std::vector<int> rim_vertices(const FlatBase& base);
+
 FlatBase cut_flat_base(const TexturedMesh& toy, const std::vector<int>& face_part, double level,
                        const FlatBaseOptions& options = {});
 

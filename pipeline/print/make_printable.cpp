@@ -14,6 +14,7 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <optional>
 
 namespace cs {
 namespace {
@@ -97,13 +98,11 @@ Eigen::VectorXd required_walls(const TriMesh& m, const std::vector<int>& face_pa
 
 // Area (mm^2) of the faces measured thinner than `wall` (faces without a measure left out).
 double thin_area(const TriMesh& m, const Eigen::VectorXd& thickness, double wall) {
-  double area = 0;
+  const Eigen::VectorXd area = face_areas(m.V, m.F);
+  double thin = 0;
   for (Eigen::Index f = 0; f < m.F.rows() && f < thickness.size(); ++f)
-    if (thickness(f) >= 0 && thickness(f) < wall) {
-      const Eigen::Vector3d a = m.V.row(m.F(f, 0)), b = m.V.row(m.F(f, 1)), c = m.V.row(m.F(f, 2));
-      area += 0.5 * (b - a).cross(c - a).norm();
-    }
-  return area;
+    if (thickness(f) >= 0 && thickness(f) < wall) thin += area(f);
+  return thin;
 }
 
 // Moves the toy so that z_from lands on z_to, and scales it about the plate by s.
@@ -199,19 +198,24 @@ double plinth_thickness(const Attempt& a) {
   return std::max(a.options.plinth_thickness_mm, 1.5 * a.rules.min_wall_mm * a.options.wall_margin);
 }
 
-// Cut flat, close the base (a cap, or the plinth), and measure how it stands.
-std::string base_and_stand(const Attempt& a, const BasePlan& plan, TexturedMesh toy,
-                           PrintableToy& out) {
-  const int patches = append_colour_patches(toy);
+// One way of standing the toy, and what decides between the ways.
+struct Stand {
+  PrintableToy toy;        // with its base; the report's base fields filled
+  size_t feet = 0;         // contacts of at least a 1 mm-radius disc's area
+  cv::Vec3b rim{0, 0, 0};  // the cut rim's mean colour, for the base's solid colours
+};
+
+// Cut `toy` (patches already appended) flat, close the base (a cap, or the plinth), and
+// measure how it stands.
+std::string base_and_stand(const Attempt& a, const BasePlan& plan, const TexturedMesh& toy,
+                           int patches, Stand& s) {
   const double level = toy.mesh.V.col(2).minCoeff() + plan.cut_mm;
   FlatBase base = cut_flat_base(toy, a.face_part, level, {plan.plinth ? -1 : patches + kCapPatch});
   if (!base.ok()) return base.error;
-  const cv::Vec3b rim = mean_colour_at(base.toy, base.rim_uv);
-  paint_patch(base.toy, kCapPatch, rim);
-  paint_patch(base.toy, kPlinthSidePatch, rim);
-  paint_patch(base.toy, kPlinthTopPatch, 0.35 * rim + 0.65 * cv::Vec3b(245, 245, 245));
+  s.rim = mean_colour_at(base.toy, base.rim_uv);
   const double t = plan.plinth ? plinth_thickness(a) : 0.0;
   place(base.toy, base.level, t, 1.0, a.options.plate_centre_mm);
+  ReportPrint& r = s.toy.report;
   if (plan.plinth) {
     PlinthOptions po;
     po.thickness_mm = t;
@@ -220,26 +224,29 @@ std::string base_and_stand(const Attempt& a, const BasePlan& plan, TexturedMesh 
     po.side_uv = patches + kPlinthSidePatch;
     const Plinth plinth = size_plinth(base, po);
     if (std::string err = join_plinth(base, plinth, po); !err.empty()) return err;
-    out.report.contact_area_mm2 = plinth.area_mm2;
+    r.contact_area_mm2 = plinth.area_mm2;
   } else {
-    out.report.contact_area_mm2 = base.contact_area;
+    r.contact_area_mm2 = base.contact_area;
   }
-  // Feet that stand on the plate: contacts of at least a 1 mm radius disc. A smaller one is a
-  // foot's tip barely clipped, and the rest of that foot hovers over the plate.
-  out.contacts = static_cast<size_t>(std::count_if(base.loop_areas.begin(), base.loop_areas.end(),
-                                                   [](double area) { return area >= M_PI; }));
-  std::vector<Eigen::Vector2d> bottom;
-  for (Eigen::Index v = 0; v < base.toy.mesh.V.rows(); ++v)
-    if (base.toy.mesh.V(v, 2) <= 1e-6)
-      bottom.emplace_back(base.toy.mesh.V(v, 0), base.toy.mesh.V(v, 1));
-  const SolidMass mass = solid_mass(base.toy.mesh.V, base.toy.mesh.F);
-  out.report.tipping_angle_deg = tipping_angle_deg(convex_hull_2d(bottom), mass.centre, 0.0);
-  out.report.rest_tilt_deg = 0.0;  // the flat base lies on the plate
-  out.report.cut_mm = plan.cut_mm;
-  out.report.plinth = plan.plinth;
-  out.toy = std::move(base.toy);
-  out.face_part = std::move(base.face_part);
+  // A smaller contact is a foot's tip barely clipped, the rest of that foot hovering over the
+  // plate.
+  s.feet = static_cast<size_t>(std::count_if(base.loop_areas.begin(), base.loop_areas.end(),
+                                             [](double area) { return area >= M_PI; }));
+  r.tipping_angle_deg = plate_tipping_angle_deg(base.toy.mesh, 1e-6);
+  r.rest_tilt_deg = 0.0;  // the flat base lies on the plate
+  r.cut_mm = plan.cut_mm;
+  r.plinth = plan.plinth;
+  s.toy.toy = std::move(base.toy);
+  s.toy.face_part = std::move(base.face_part);
   return {};
+}
+
+// The base's solid colours: the cap and the plinth's side in the rim's colour, the plinth's
+// top a pale tint of it.
+void paint_base(TexturedMesh& toy, const cv::Vec3b& rim) {
+  paint_patch(toy, kCapPatch, rim);
+  paint_patch(toy, kPlinthSidePatch, rim);
+  paint_patch(toy, kPlinthTopPatch, 0.35 * rim + 0.65 * cv::Vec3b(245, 245, 245));
 }
 
 // The last resort when no base can be made (cross-sections that touch themselves): the toy as
@@ -249,11 +256,7 @@ void stand_without_base(const Attempt& a, TexturedMesh toy, const std::string& w
   out.warnings.push_back("print: no flat base or plinth (" + why +
                          "); the toy is printed on its lowest point");
   place(toy, toy.mesh.V.col(2).minCoeff(), 0.0, 1.0, a.options.plate_centre_mm);
-  std::vector<Eigen::Vector2d> lowest;
-  for (Eigen::Index v = 0; v < toy.mesh.V.rows(); ++v)
-    if (toy.mesh.V(v, 2) <= 0.05) lowest.emplace_back(toy.mesh.V(v, 0), toy.mesh.V(v, 1));
-  const SolidMass mass = solid_mass(toy.mesh.V, toy.mesh.F);
-  out.report.tipping_angle_deg = tipping_angle_deg(convex_hull_2d(lowest), mass.centre, 0.0);
+  out.report.tipping_angle_deg = plate_tipping_angle_deg(toy.mesh, 0.05);
   out.report.cut_mm = 0;
   out.report.contact_area_mm2 = 0;
   out.report.plinth = false;
@@ -312,35 +315,39 @@ PrintableToy make_printable(const TexturedMesh& creature, const std::vector<int>
     out.error = "make printable: " + err;
     return out;
   }
-  // The shallowest cut that stands it; a plinth when even the deepest allowed does not.
+  // Every trial shares the one grown atlas; its solid colours are painted for the chosen one.
+  const int patches = append_colour_patches(toy);
   // The final rescale to the height grows the cut by H / (H - cut): cut so that it ends within
   // the allowed depth.
   const double allowed = options.max_cut_mm_at_80 * options.print_height_mm / 80.0;
   const double max_cut = allowed * options.print_height_mm / (options.print_height_mm + allowed);
   // Of the cuts that stand it, the shallowest that sets the most feet on the plate: a foot
   // left hovering a fraction of a millimetre above it would print on support.
-  bool stands = false;
-  size_t most_feet = 0;
+  std::optional<Stand> best;
   for (int step = 1; step <= 6; ++step) {
-    PrintableToy trial = out;
-    const std::string err = base_and_stand(a, {max_cut * step / 6.0, false}, toy, trial);
-    const size_t feet = trial.contacts;
-    if (err.empty() && trial.report.tipping_angle_deg >= options.min_tipping_deg &&
-        (!stands || feet > most_feet)) {
-      most_feet = feet;
-      stands = true;
-      out = std::move(trial);
-    }
+    Stand trial{out};
+    const std::string err = base_and_stand(a, {max_cut * step / 6.0, false}, toy, patches, trial);
+    if (err.empty() && trial.toy.report.tipping_angle_deg >= options.min_tipping_deg &&
+        (!best || trial.feet > best->feet))
+      best = std::move(trial);
   }
-  if (!stands) {
+  if (!best) {
     char why[160];
     std::snprintf(why, sizeof why,
                   "print: does not reach %.0f degrees before tipping on its own feet; standing it "
                   "on a plinth",
                   options.min_tipping_deg);
     out.warnings.push_back(why);
-    if (std::string err = base_and_stand(a, {max_cut / 3.0, true}, toy, out); !err.empty())
+    Stand on_plinth{out};
+    if (std::string err = base_and_stand(a, {max_cut / 3.0, true}, toy, patches, on_plinth);
+        err.empty())
+      best = std::move(on_plinth);
+    else
       stand_without_base(a, std::move(toy), err, out);
+  }
+  if (best) {
+    out = std::move(best->toy);
+    paint_base(out.toy, best->rim);
   }
   scale_to_height(out, options);
   proof_colours(out, a);

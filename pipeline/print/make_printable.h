@@ -55,7 +55,6 @@ struct PrintableToy {
   TexturedMesh toy;            // printer frame, millimetres
   std::vector<int> face_part;  // #F: part index, -1 flat-base cap, -2 plinth
   ReportPrint report;          // report.json's `print` block
-  size_t contacts = 0;         // feet the flat cut set on the plate (contacts of >= pi mm^2)
   std::vector<std::string> warnings;
   std::string error;  // empty on success
   bool ok() const { return error.empty(); }

@@ -1,5 +1,6 @@
 #include "pipeline/print/plinth.h"
 
+#include "pipeline/core/polygon.h"
 #include "pipeline/print/planar_cap.h"
 #include "pipeline/print/stability.h"
 
@@ -29,13 +30,6 @@ std::vector<Eigen::Vector2d> oval(const Plinth& p, int segments, double inset = 
 // shades without a hard rim.
 double chamfer(const PlinthOptions& o) { return std::min(0.6, 0.25 * o.thickness_mm); }
 
-std::vector<Eigen::Vector2d> rim_points(const FlatBase& base) {
-  std::vector<Eigen::Vector2d> out;
-  for (const auto& loop : base.rim_loops)
-    for (int v : loop) out.emplace_back(base.toy.mesh.V(v, 0), base.toy.mesh.V(v, 1));
-  return out;
-}
-
 // The rim point farthest outside the oval shrunk by `m` (as |x|, |y| in the oval's frame, m
 // added), or none when every point is inside.
 std::optional<Eigen::Vector2d> farthest_outside(const Plinth& p,
@@ -58,7 +52,7 @@ std::optional<Eigen::Vector2d> farthest_outside(const Plinth& p,
 // Tipping angle of toy + plinth: their joint centre of mass over the oval.
 double joint_tipping_deg(const Plinth& p, const SolidMass& toy, const PlinthOptions& o) {
   const auto polygon = oval(p, o.segments, chamfer(o));  // the bottom that touches the plate
-  const double plinth_volume = polygon_area(oval(p, o.segments)) * o.thickness_mm;
+  const double plinth_volume = std::abs(polygon::signed_area(oval(p, o.segments))) * o.thickness_mm;
   const Eigen::Vector3d plinth_centre(p.centre.x(), p.centre.y(), 0.5 * o.thickness_mm);
   const Eigen::Vector3d c =
       (toy.volume * toy.centre + plinth_volume * plinth_centre) / (toy.volume + plinth_volume);
@@ -88,7 +82,8 @@ Plinth size_plinth(const FlatBase& raised, const PlinthOptions& options) {
   // Grow one semi-axis at a time, so that the oval stays the smallest that holds the feet and
   // then the one that stands it: a frontal figure gets depth, not more width.
   p.a = p.b = options.margin_mm + chamfer(options);
-  const auto rim = rim_points(raised);
+  std::vector<Eigen::Vector2d> rim;
+  for (const auto& loop : rim_polygons(raised)) rim.insert(rim.end(), loop.begin(), loop.end());
   const double m = options.margin_mm + chamfer(options);
   for (int i = 0; i < 600; ++i) {
     const std::optional<Eigen::Vector2d> out = farthest_outside(p, rim, m);
@@ -128,13 +123,8 @@ std::string join_plinth(FlatBase& raised, const Plinth& plinth, const PlinthOpti
   std::vector<std::vector<Eigen::Vector2d>> loops{oval(plinth, n, c)};
   std::vector<int> ids;
   for (int k = 0; k < n; ++k) ids.push_back(vertex(0, k));
-  for (const auto& loop : raised.rim_loops) {
-    loops.emplace_back();
-    for (int v : loop) {
-      loops.back().emplace_back(m.mesh.V(v, 0), m.mesh.V(v, 1));
-      ids.push_back(v);
-    }
-  }
+  for (const auto& loop : rim_polygons(raised)) loops.push_back(loop);
+  for (int v : rim_vertices(raised)) ids.push_back(v);
   const PlanarTriangulation top = triangulate_nested_loops(loops);
   if (!top.ok()) return "plinth: " + top.error;
   const PlanarTriangulation bottom = triangulate_nested_loops({oval(plinth, n, c)});

@@ -1,5 +1,7 @@
 #include "pipeline/print/stability.h"
 
+#include "pipeline/core/polygon.h"
+
 #include <Eigen/Geometry>
 
 #include <opencv2/imgproc.hpp>
@@ -35,24 +37,8 @@ std::vector<Eigen::Vector2d> convex_hull_2d(const std::vector<Eigen::Vector2d>& 
   out.reserve(hull.size());
   for (int i : hull) out.push_back(points[static_cast<size_t>(i)]);
   // OpenCV's orientation flag is for image coordinates (y down): make it CCW with y up.
-  double twice_signed_area = 0;
-  for (size_t i = 0; i < out.size(); ++i) {
-    const auto& p = out[i];
-    const auto& q = out[(i + 1) % out.size()];
-    twice_signed_area += p.x() * q.y() - q.x() * p.y();
-  }
-  if (twice_signed_area < 0) std::reverse(out.begin(), out.end());
+  if (polygon::signed_area(out) < 0) std::reverse(out.begin(), out.end());
   return out;
-}
-
-double polygon_area(const std::vector<Eigen::Vector2d>& polygon) {
-  double a = 0;
-  for (size_t i = 0; i < polygon.size(); ++i) {
-    const auto& p = polygon[i];
-    const auto& q = polygon[(i + 1) % polygon.size()];
-    a += p.x() * q.y() - q.x() * p.y();
-  }
-  return 0.5 * std::abs(a);
 }
 
 double tipping_angle_deg(const std::vector<Eigen::Vector2d>& hull, const Eigen::Vector3d& centre,
@@ -71,6 +57,13 @@ double tipping_angle_deg(const std::vector<Eigen::Vector2d>& hull, const Eigen::
   }
   if (!std::isfinite(min_distance)) return -90.0;
   return std::atan2(min_distance, height) * 180.0 / M_PI;
+}
+
+double plate_tipping_angle_deg(const TriMesh& toy, double contact_tol) {
+  std::vector<Eigen::Vector2d> touching;
+  for (Eigen::Index v = 0; v < toy.V.rows(); ++v)
+    if (toy.V(v, 2) <= contact_tol) touching.emplace_back(toy.V(v, 0), toy.V(v, 1));
+  return tipping_angle_deg(convex_hull_2d(touching), solid_mass(toy.V, toy.F).centre, 0.0);
 }
 
 }  // namespace cs

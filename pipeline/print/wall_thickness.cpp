@@ -106,15 +106,6 @@ Eigen::VectorXd face_sdf(const SurfaceMesh& sm, const WallThicknessOptions& opti
   return t;
 }
 
-Eigen::VectorXd face_areas(const Eigen::MatrixX3d& V, const Eigen::MatrixX3i& F) {
-  Eigen::VectorXd a(F.rows());
-  for (Eigen::Index f = 0; f < F.rows(); ++f) {
-    const Eigen::Vector3d p = V.row(F(f, 0)), q = V.row(F(f, 1)), r = V.row(F(f, 2));
-    a(f) = 0.5 * (q - p).cross(r - p).norm();
-  }
-  return a;
-}
-
 // Area-weighted mean of the incident faces' thickness; +infinity where none has a value.
 Eigen::VectorXd vertex_thickness(const TriMesh& mesh, const Eigen::VectorXd& t) {
   const Eigen::VectorXd area = face_areas(mesh.V, mesh.F);

@@ -81,6 +81,15 @@ class KioskSession : public ::testing::Test {
     return a;
   }
 
+  // A child's whole session on `kiosk`: photo, the rectangle, Make it, Print, Done.
+  SessionOutcome child_session(Kiosk& kiosk) {
+    FakeUi child;
+    child.annotations = rectangle(600, 424);
+    child.actions = {UiAction::kTouch, UiAction::kShutter, UiAction::kMakeIt, UiAction::kPrint,
+                     UiAction::kDone};
+    return kiosk.run_session(child, {work_ + "/drawing.png", ""});
+  }
+
   std::string work_;
   KioskConfig config_;
 };
@@ -145,11 +154,7 @@ TEST_F(KioskSession, TheStaffScreenListsTheJobsNewestFirst) {
   Kiosk kiosk(config_);
   std::string error;
   ASSERT_TRUE(kiosk.start(&error)) << error;
-  FakeUi child;
-  child.annotations = rectangle(600, 424);
-  child.actions = {UiAction::kTouch, UiAction::kShutter, UiAction::kMakeIt, UiAction::kPrint,
-                   UiAction::kDone};
-  const SessionOutcome out = kiosk.run_session(child, {work_ + "/drawing.png", ""});
+  const SessionOutcome out = child_session(kiosk);
   ASSERT_TRUE(out.queued);  // no printer behind the fake backend: the job waits
   FakeUi staff;
   staff.pin = "4711";
@@ -189,11 +194,7 @@ TEST_F(KioskSession, TheToysChecksGoWithTheJobToTheStaffScreen) {
   Kiosk kiosk(config_);
   std::string error;
   ASSERT_TRUE(kiosk.start(&error)) << error;
-  FakeUi child;
-  child.annotations = rectangle(600, 424);
-  child.actions = {UiAction::kTouch, UiAction::kShutter, UiAction::kMakeIt, UiAction::kPrint,
-                   UiAction::kDone};
-  const SessionOutcome out = kiosk.run_session(child, {work_ + "/drawing.png", ""});
+  const SessionOutcome out = child_session(kiosk);
   ASSERT_TRUE(out.queued) << out.message;
   EXPECT_NE(
       cs::testing::read_file(work_ + "/args").find(" --printer binder-jet --colour-boost 0.2 "),

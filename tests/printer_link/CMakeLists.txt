@@ -1,7 +1,8 @@
 find_package(PkgConfig REQUIRED)
 add_library(cs_ipp_test_printer STATIC ipp_test_printer.cpp)
 target_include_directories(cs_ipp_test_printer PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(cs_ipp_test_printer PRIVATE cs_warnings)
+find_package(Cups REQUIRED)  # job_attributes_at_printer asks the peer over IPP
+target_link_libraries(cs_ipp_test_printer PUBLIC Cups::Cups PRIVATE cs_warnings)
 
 cs_add_test(printer_link_descriptor_test SOURCES usb_descriptor_test.cpp
             LIBS cs_printer_link cs_ipp_test_printer)

@@ -14,6 +14,7 @@
 
 using namespace cs::printer;
 using cs::testing::IppTestPrinter;
+using cs::testing::job_attributes_at_printer;
 using cs::testing::read_file;
 
 namespace {
@@ -210,23 +211,6 @@ TEST_F(IppOverUsb, BusyPrinterIsReportedBusy) {
   }
   EXPECT_TRUE(saw_busy);
   EXPECT_EQ(wait_final(job_id).phase, JobPhase::kCompleted);
-}
-
-// The job attributes the printer (ippeveprinter) recorded for job `job_id`, over plain TCP.
-ipp_t* job_attributes_at_printer(int port, int job_id) {
-  http_t* http =
-      httpConnect2("127.0.0.1", port, nullptr, AF_UNSPEC, HTTP_ENCRYPTION_NEVER, 1, 5000, nullptr);
-  if (!http) return nullptr;
-  ipp_t* request = ippNewRequest(IPP_OP_GET_JOB_ATTRIBUTES);
-  char uri[256];
-  httpAssembleURI(HTTP_URI_CODING_ALL, uri, sizeof uri, "ipp", nullptr, "127.0.0.1", port,
-                  "/ipp/print");
-  ippAddString(request, IPP_TAG_OPERATION, IPP_TAG_URI, "printer-uri", nullptr, uri);
-  ippAddInteger(request, IPP_TAG_OPERATION, IPP_TAG_INTEGER, "job-id", job_id);
-  ippAddString(request, IPP_TAG_OPERATION, IPP_TAG_KEYWORD, "requested-attributes", nullptr, "all");
-  ipp_t* response = cupsDoRequest(http, request, "/ipp/print");
-  httpClose(http);
-  return response;
 }
 
 // PWG 5100.21 against ippeveprinter describing a 3D printer (tests/data/printer_link): the

@@ -8,6 +8,8 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cups/cups.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cstdlib>
@@ -162,6 +164,22 @@ std::vector<std::string> IppTestPrinter::documents() const {
   std::vector<std::string> out;
   for (auto& [id, path] : found) out.push_back(path);
   return out;
+}
+
+ipp_t* job_attributes_at_printer(int port, int job_id) {
+  http_t* http =
+      httpConnect2("127.0.0.1", port, nullptr, AF_UNSPEC, HTTP_ENCRYPTION_NEVER, 1, 5000, nullptr);
+  if (!http) return nullptr;
+  ipp_t* request = ippNewRequest(IPP_OP_GET_JOB_ATTRIBUTES);
+  char uri[256];
+  httpAssembleURI(HTTP_URI_CODING_ALL, uri, sizeof uri, "ipp", nullptr, "127.0.0.1", port,
+                  "/ipp/print");
+  ippAddString(request, IPP_TAG_OPERATION, IPP_TAG_URI, "printer-uri", nullptr, uri);
+  ippAddInteger(request, IPP_TAG_OPERATION, IPP_TAG_INTEGER, "job-id", job_id);
+  ippAddString(request, IPP_TAG_OPERATION, IPP_TAG_KEYWORD, "requested-attributes", nullptr, "all");
+  ipp_t* response = cupsDoRequest(http, request, "/ipp/print");
+  httpClose(http);
+  return response;
 }
 
 }  // namespace cs::testing

@@ -4,6 +4,8 @@
 // can compare the received document byte for byte.
 #pragma once
 
+#include <cups/ipp.h>
+
 #include <sys/types.h>
 
 #include <string>
@@ -34,6 +36,10 @@ class IppTestPrinter {
   int port_ = 0;
   pid_t dbus_ = -1, printer_ = -1;
 };
+
+// The job attributes the printer (ippeveprinter) recorded for job `job_id`, over plain TCP;
+// null when it cannot be reached. The caller ippDelete()s the response.
+ipp_t* job_attributes_at_printer(int port, int job_id);
 
 std::string read_file(const std::string& path);
 std::string make_temp_dir(const std::string& tag);

@@ -121,18 +121,7 @@ TEST_F(SpoolerTest, QueuedJobPrintsOnceByteIdentical) {
 
 // print-base as the printer (ippeveprinter) recorded it for its job `job_id`, over plain TCP.
 std::string print_base_at_printer(int port, int job_id) {
-  http_t* http =
-      httpConnect2("127.0.0.1", port, nullptr, AF_UNSPEC, HTTP_ENCRYPTION_NEVER, 1, 5000, nullptr);
-  if (!http) return "(no connection)";
-  ipp_t* request = ippNewRequest(IPP_OP_GET_JOB_ATTRIBUTES);
-  char uri[256];
-  httpAssembleURI(HTTP_URI_CODING_ALL, uri, sizeof uri, "ipp", nullptr, "127.0.0.1", port,
-                  "/ipp/print");
-  ippAddString(request, IPP_TAG_OPERATION, IPP_TAG_URI, "printer-uri", nullptr, uri);
-  ippAddInteger(request, IPP_TAG_OPERATION, IPP_TAG_INTEGER, "job-id", job_id);
-  ippAddString(request, IPP_TAG_OPERATION, IPP_TAG_KEYWORD, "requested-attributes", nullptr, "all");
-  ipp_t* response = cupsDoRequest(http, request, "/ipp/print");
-  httpClose(http);
+  ipp_t* response = cs::testing::job_attributes_at_printer(port, job_id);
   if (!response) return "(no job attributes)";
   const char* base =
       ippGetString(ippFindAttribute(response, "print-base", IPP_TAG_KEYWORD), 0, nullptr);

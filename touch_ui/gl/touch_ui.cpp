@@ -8,8 +8,8 @@
 #include <opencv2/imgproc.hpp>
 
 #include "firmware_host/pipeline_worker.h"
-#include "firmware_host/print_view.h"
-#include "pipeline/io/obj_io.h"
+#include "pipeline/export/print_transform.h"
+#include "pipeline/export/write_textured_obj.h"
 
 namespace cs::touch_ui {
 namespace {
@@ -40,29 +40,19 @@ int64_t job_id_of(const std::string& line) {
 // The OBJ `stem`.obj (+ `stem`_texture.png) in `dir`; untextured when the texture is missing.
 std::optional<TexturedMesh> load_textured_obj(const std::filesystem::path& dir,
                                               const std::string& stem) {
-  const ObjReadResult obj = read_obj(dir / (stem + ".obj"));
-  if (!obj.error.empty() || obj.mesh.F.rows() == 0) return std::nullopt;
-  TexturedMesh out;
-  out.mesh = obj.mesh;
-  if (obj.face_uv.rows() == obj.mesh.F.rows()) {
-    cv::Mat texture = cv::imread((dir / (stem + "_texture.png")).string(), cv::IMREAD_COLOR);
-    if (!texture.empty()) {
-      out.uv = obj.uv;
-      out.face_uv = obj.face_uv;
-      out.texture = texture;
-    }
-  }
-  return out;
+  TexturedObjReadResult obj = read_textured_obj(dir / (stem + ".obj"));
+  if (!obj.ok()) return std::nullopt;
+  return std::move(obj.mesh);
 }
 
 // The preview shows what is printed: build/creature_print.obj (+ creature_print_texture.png),
-// the printable toy, turned from the printer frame into the view frame (print_view.h); a build
-// without it (an older CLI) shows build/creature.obj, the drawing frame, as it is.
+// the printable toy, turned from the printer frame into the view frame (print_to_view_frame); a
+// build without it (an older CLI) shows build/creature.obj, the drawing frame, as it is.
 std::optional<TexturedMesh> load_preview_model(const std::filesystem::path& model) {
   if (model.empty()) return std::nullopt;
   const std::filesystem::path dir = model.parent_path();
   if (std::optional<TexturedMesh> toy = load_textured_obj(dir, "creature_print")) {
-    toy->mesh.V = kiosk::printer_to_view_frame(toy->mesh.V);
+    toy->mesh.V = print_to_view_frame(toy->mesh.V);
     return toy;
   }
   return load_textured_obj(dir, "creature");
