@@ -7,6 +7,7 @@
 #include "pipeline/assemble_creature.h"
 #include "pipeline/build_creature.h"
 #include "pipeline/export/print_transform.h"
+#include "pipeline/export/write_textured_obj.h"
 #include "pipeline/mesh/mesh_checks.h"
 #include "pipeline/print/creature_ground.h"
 #include "pipeline/print/flat_base.h"
@@ -20,6 +21,7 @@
 #include <Eigen/Geometry>
 
 #include <cmath>
+#include <filesystem>
 
 namespace cs {
 namespace {
@@ -122,6 +124,37 @@ TEST(MakePrintable, TheQuadrupedIsAClosedSolidThatStandsWithoutAPlinth) {
   EXPECT_LE(angle_deg(Eigen::Vector3d(toy.report.up[0], toy.report.up[1], toy.report.up[2]),
                       feet_plane_normal(q)),
             2.0);
+}
+
+// Spot (Keenan Crane, CC0, shared/testdata/spot): a model nobody here shaped, posed as it would
+// be seen in drawings from the side and from above. Its true up is its own Y, turned by the pose.
+std::filesystem::path spot_obj() {
+  for (const std::filesystem::path& dir :
+       {std::filesystem::path(CS_SOURCE_DIR) / ".." / "shared" / "testdata",
+        std::filesystem::path("/work/shared/testdata")})
+    if (std::filesystem::exists(dir / "spot" / "spot.obj")) return dir / "spot" / "spot.obj";
+  return {};
+}
+
+TEST(MakePrintable, SpotPosedFromTheSideAndFromAboveStandsOnItsOwnFourFeet) {
+  const std::filesystem::path obj = spot_obj();
+  if (obj.empty()) GTEST_SKIP() << "shared/testdata/spot is not on this machine";
+  const TexturedObjReadResult spot = read_textured_obj(obj);
+  ASSERT_TRUE(spot.ok() && !spot.mesh.texture.empty()) << spot.error;
+  for (const double pitch : {0.0, 15.0, 30.0}) {
+    const Eigen::Matrix3d pose = (Eigen::AngleAxisd(pitch * M_PI / 180, Eigen::Vector3d::UnitX()) *
+                                  Eigen::AngleAxisd(40 * M_PI / 180, Eigen::Vector3d::UnitY()))
+                                     .toRotationMatrix();
+    TexturedMesh posed = spot.mesh;
+    posed.mesh.V = 300.0 * spot.mesh.mesh.V * pose.transpose();  // about 500 px tall
+    const PrintableToy toy = make_printable(posed, {}, {}, {});
+    ASSERT_TRUE(toy.ok()) << toy.error;
+    const Eigen::Vector3d up(toy.report.up[0], toy.report.up[1], toy.report.up[2]);
+    EXPECT_LE(angle_deg(up, pose * Eigen::Vector3d::UnitY()), 2.0) << "pitch " << pitch;
+    EXPECT_FALSE(toy.report.plinth) << "pitch " << pitch;
+    EXPECT_GE(toy.report.tipping_angle_deg, 10.0) << "pitch " << pitch;
+    expect_clean_solid(toy.toy.mesh);
+  }
 }
 
 TEST(FlatBase, CutsAnEllipsoidToItsAnalyticCrossSectionAndClosesIt) {
