@@ -1,5 +1,5 @@
-# Google Benchmark executables. Owners add theirs below with cs_add_benchmark, each guarded
-# so that a missing component does not break the configure.
+# Google Benchmark executables, one per component. They use the tests' fixtures (tests/), so
+# they are built with the tests.
 find_package(benchmark QUIET)
 if(NOT benchmark_FOUND)
   message(STATUS "benchmarks: Google Benchmark not found, skipped")
@@ -17,72 +17,48 @@ function(cs_add_benchmark name)
 endfunction()
 
 # printer_link (owner: printer/daemon issue); needs the test peer helper from tests/.
-if(TARGET cs_printer_link AND TARGET cs_ipp_test_printer)
-  cs_add_benchmark(printer_link_bench SOURCES printer_link_bench.cpp
-                   LIBS cs_printer_link cs_ipp_test_printer)
-endif()
+cs_add_benchmark(printer_link_bench SOURCES printer_link_bench.cpp
+                 LIBS cs_printer_sim cs_printer_link cs_ipp_test_printer)
 
 # Single-part modelling (issue: foundation and single-part modelling).
-if(TARGET cs_pipeline AND TARGET cs_modeling_ground_truth)
-  cs_add_benchmark(modeling_bench SOURCES modeling_bench.cpp
-                   LIBS cs_pipeline cs_modeling_ground_truth)
-endif()
+cs_add_benchmark(modeling_bench SOURCES modeling_bench.cpp
+                 LIBS cs_pipeline cs_modeling_ground_truth)
 
 # Texture transfer between mirror twins (issue #3, task twin).
-if(TARGET cs_pipeline AND TARGET cs_twin_fixtures)
-  cs_add_benchmark(twin_transfer_bench SOURCES twin_transfer_bench.cpp
-                   LIBS cs_pipeline cs_twin_fixtures)
-endif()
+cs_add_benchmark(twin_transfer_bench SOURCES twin_transfer_bench.cpp
+                 LIBS cs_pipeline cs_twin_fixtures)
 
 # Texturing (issue #3, texture part).
-if(TARGET cs_pipeline AND TARGET cs_texture_test_parts)
-  cs_add_benchmark(texture_bench SOURCES texture_bench.cpp LIBS cs_pipeline cs_texture_test_parts)
-endif()
+cs_add_benchmark(texture_bench SOURCES texture_bench.cpp LIBS cs_pipeline cs_texture_test_parts)
 
 # Whole build of the 7-part ground-truth creature, union alone, two-sphere reference (issue #3).
-if(TARGET cs_pipeline AND TARGET cs_creature_ground_truth)
-  cs_add_benchmark(creature_bench SOURCES creature_bench.cpp
-                   LIBS cs_pipeline cs_creature_ground_truth)
-endif()
+cs_add_benchmark(creature_bench SOURCES creature_bench.cpp
+                 LIBS cs_pipeline cs_creature_ground_truth)
 
 # Exporters (issue #3): OBJ + MTL + PNG, 3MF, GLB; the generated solid comes from the tests.
-if(TARGET cs_pipeline AND TARGET cs_export_test_mesh)
-  cs_add_benchmark(export_bench SOURCES export_bench.cpp LIBS cs_export_test_mesh cs_pipeline)
-endif()
+cs_add_benchmark(export_bench SOURCES export_bench.cpp LIBS cs_export_test_mesh cs_pipeline)
 
 # Offscreen rendering and preview.png (issue #3, render); the meshes come from the test helpers.
-if(TARGET cs_render AND TARGET cs_render_test_meshes)
-  cs_add_benchmark(render_bench SOURCES render_bench.cpp LIBS cs_render cs_render_test_meshes)
-endif()
+cs_add_benchmark(render_bench SOURCES render_bench.cpp LIBS cs_render cs_render_test_meshes)
 
 # Filament printing (issue #7): quantise + paint, slice, stream.
-if(TARGET cs_pipeline AND TARGET cs_printer_link)
-  find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc)
-  cs_add_benchmark(filament_bench
-                   SOURCES filament_bench.cpp ${PROJECT_SOURCE_DIR}/tests/pipeline/print/generated_toy.cpp
-                   LIBS cs_pipeline cs_printer_link cs_kiosk ${OpenCV_LIBS})
-  target_include_directories(filament_bench SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
-  add_dependencies(filament_bench creatureshop-filament-preview)  # BM_PaintStage20k/1
-endif()
+find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc)
+cs_add_benchmark(filament_bench
+                 SOURCES filament_bench.cpp ${PROJECT_SOURCE_DIR}/tests/pipeline/print/generated_toy.cpp
+                 LIBS cs_pipeline cs_printer_sim cs_printer_link cs_kiosk ${OpenCV_LIBS})
+target_include_directories(filament_bench SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+add_dependencies(filament_bench creatureshop-filament-preview)  # BM_PaintStage20k/1
 
 # Surface inpainting (issue #4); its generated character lives with the inpainting tests.
-if(TARGET cs_pipeline AND TARGET cs_inpaint_test_util)
-  cs_add_benchmark(inpaint_bench SOURCES inpaint_bench.cpp LIBS cs_inpaint_test_util cs_render)
-endif()
+cs_add_benchmark(inpaint_bench SOURCES inpaint_bench.cpp LIBS cs_inpaint_test_util cs_render)
 
 # Touch UI on llvmpipe (issue #5, uigl): touch-to-frame latency and the annotate frame rate.
-if(TARGET cs_touch_ui AND TARGET cs_touch_ui_fixtures)
-  cs_add_benchmark(touch_ui_bench SOURCES touch_ui_bench.cpp
-                   LIBS cs_touch_ui cs_touch_ui_fixtures)
-  target_include_directories(touch_ui_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests/touch_ui/gl)
-endif()
+cs_add_benchmark(touch_ui_bench SOURCES touch_ui_bench.cpp
+                 LIBS cs_touch_ui cs_touch_ui_fixtures)
+target_include_directories(touch_ui_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests/touch_ui/gl)
 
 # Touch UI core (issue #5, uilogic): annotate screen events, outline snapping, live model.
-if(TARGET cs_touch_ui_core AND TARGET cs_touch_ui_test_util)
-  cs_add_benchmark(touch_ui_core_bench SOURCES touch_ui_core_bench.cpp LIBS cs_touch_ui_test_util)
-endif()
+cs_add_benchmark(touch_ui_core_bench SOURCES touch_ui_core_bench.cpp LIBS cs_touch_ui_test_util)
 
 # The printable toy (issue #15): make_printable on real examples and a 20k-vertex creature.
-if(TARGET cs_pipeline AND TARGET cs_creature_ground_truth)
-  cs_add_benchmark(print_bench SOURCES print_bench.cpp LIBS cs_pipeline cs_creature_ground_truth)
-endif()
+cs_add_benchmark(print_bench SOURCES print_bench.cpp LIBS cs_pipeline cs_creature_ground_truth)

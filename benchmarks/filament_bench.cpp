@@ -16,9 +16,9 @@
 #include "pipeline/print/mmu_3mf_writer.h"
 #include "pipeline/print/mmu_painting.h"
 #include "pipeline/print/prusa_slicer.h"
-#include "printer_link/fake_usb_backend.h"
-#include "printer_link/marlin_simulator.h"
 #include "printer_link/marlin_streamer.h"
+#include "printer_link/sim/fake_usb_backend.h"
+#include "printer_link/sim/marlin_simulator.h"
 #include "tests/pipeline/print/generated_toy.h"
 
 namespace {
@@ -185,8 +185,7 @@ void BM_StreamSlicedJob(benchmark::State& state) {
     auto fake = std::make_shared<cs::printer::FakePrinter>("127.0.0.1", sim.port());
     cs::printer::FakeUsbBackend backend;
     backend.add_printer(fake);
-    cs::printer::UsbStatus status;
-    auto device = backend.open(backend.enumerate().at(0), &status);
+    auto device = backend.open(backend.enumerate().at(0)).value();
     cs::printer::MarlinStreamer streamer;
     const auto p = streamer.run(*device, program);
     if (p.state != cs::printer::StreamState::kDone) {

@@ -74,10 +74,12 @@ BENCHMARK(BM_InpaintCharacter)
 
 // The EGL voter for the binary, or null after marking `state` skipped with the reason.
 cs::render::EglDiscVoter* egl_voter_or_skip(benchmark::State& state) {
-  static std::string why;
-  static std::unique_ptr<cs::render::EglDiscVoter> voter = cs::render::EglDiscVoter::create(why);
-  if (!voter) state.SkipWithError(why.c_str());
-  return voter.get();
+  static auto voter = cs::render::EglDiscVoter::create();
+  if (!voter) {
+    state.SkipWithError(voter.error().message.c_str());
+    return nullptr;
+  }
+  return voter->get();
 }
 
 // The same run with the default voting, on GLES 3 through EGL (llvmpipe here).
@@ -110,15 +112,15 @@ class TimingVoter final : public DiscVoter {
  public:
   explicit TimingVoter(DiscVoter& egl) : egl_(egl) {}
   std::string name() const override { return "cpu"; }
-  bool vote(const VotingProblem& problem, VoteResult& result, std::string* error) override {
+  PipelineExpected<void> vote(const VotingProblem& problem, VoteResult& result) override {
     using Clock = std::chrono::steady_clock;
     const auto t0 = Clock::now();
     const double c0 = process_cpu_s();
     VoteResult gpu;
-    if (!egl_.vote(problem, gpu, error)) failed = true;
+    if (!egl_.vote(problem, gpu)) failed = true;
     const auto t1 = Clock::now();
     const double c1 = process_cpu_s();
-    const bool ok = cpu_.vote(problem, result, error);
+    PipelineExpected<void> ok = cpu_.vote(problem, result);
     const auto t2 = Clock::now();
     const double c2 = process_cpu_s();
     egl_s += std::chrono::duration<double>(t1 - t0).count();

@@ -9,9 +9,9 @@
 #include <random>
 #include <thread>
 
-#include "printer_link/fake_usb_backend.h"
 #include "printer_link/job_queue.h"
 #include "printer_link/printer_driver.h"
+#include "printer_link/sim/fake_usb_backend.h"
 #include "tests/printer_link/ipp_test_printer.h"
 
 using namespace cs::printer;
@@ -19,9 +19,8 @@ using namespace cs::printer;
 static void BM_ParseAndValidateDescriptor(benchmark::State& state) {
   const auto raw = ipp_usb_config_descriptor();
   for (auto _ : state) {
-    ConfigDescriptor config;
-    parse_config_descriptor(raw, &config, nullptr);
-    benchmark::DoNotOptimize(find_ipp_usb_interfaces(config, nullptr));
+    const auto config = parse_config_descriptor(raw);
+    benchmark::DoNotOptimize(find_ipp_usb_interfaces(*config, nullptr));
   }
 }
 BENCHMARK(BM_ParseAndValidateDescriptor);
@@ -29,13 +28,17 @@ BENCHMARK(BM_ParseAndValidateDescriptor);
 static void BM_QueueJobLifecycle(benchmark::State& state) {
   const std::string dir = cs::testing::make_temp_dir("bench-queue");
   std::ofstream(dir + "/m.3mf", std::ios::binary) << std::string(100000, 'm');
-  std::string error;
-  auto queue = JobQueue::open(dir + "/jobs.sqlite", &error);
+  auto opened = JobQueue::open(dir + "/jobs.sqlite");
+  if (!opened) {
+    state.SkipWithError(opened.error().message.c_str());
+    return;
+  }
+  std::unique_ptr<JobQueue> queue = std::move(opened).value();
   int64_t n = 0;
   for (auto _ : state) {
-    QueueResult r = queue->enqueue(std::to_string(n++), "AAA-AAA", dir + "/m.3mf");
+    const auto queued = queue->enqueue(std::to_string(n++), "AAA-AAA", dir + "/m.3mf");
     for (JobState s : {JobState::kSending, JobState::kSent, JobState::kPrinting, JobState::kDone})
-      queue->transition(r.job_id, s);
+      (void)queue->transition(queued.value_or(Enqueued{}).job_id, s);
   }
   state.SetLabel("enqueue (hash 100 kB) + 4 transitions");
   queue.reset();
@@ -65,17 +68,17 @@ static void BM_PrintJobOverFakeUsb(benchmark::State& state) {
   ticket.document_path = dir + "/creature.3mf";
   ticket.user = "bench";
   for (auto _ : state) {
-    int job = 0;
-    if (DriverError err = driver->submit(ticket, &job)) {
-      state.SkipWithError(("Print-Job failed: " + err.message).c_str());
+    const auto job = driver->submit(ticket);
+    if (!job) {
+      state.SkipWithError(("Print-Job failed: " + job.error().message).c_str());
       break;
     }
     // ippeveprinter takes one job at a time (server-error-busy otherwise): track it to the end.
-    PrinterJobStatus st;
-    do {
+    for (;;) {
       std::this_thread::sleep_for(std::chrono::milliseconds(2));
-    } while (!driver->job_status(job, &st) && st.phase != JobPhase::kCompleted &&
-             st.phase != JobPhase::kAborted);
+      const auto st = driver->job_status(*job);
+      if (!st || st->phase == JobPhase::kCompleted || st->phase == JobPhase::kAborted) break;
+    }
   }
   state.SetBytesProcessed(static_cast<int64_t>(state.iterations() * size));
   driver.reset();

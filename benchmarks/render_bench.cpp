@@ -15,10 +15,12 @@ using namespace cs;
 
 MeshRenderer* renderer() {
   static std::unique_ptr<MeshRenderer> instance = [] {
-    std::string error;
-    auto r = render::make_gles_mesh_renderer(error);
-    if (!r) std::fprintf(stderr, "no renderer: %s\n", error.c_str());
-    return r;
+    auto r = render::make_gles_mesh_renderer();
+    if (!r) {
+      std::fprintf(stderr, "no renderer: %s\n", r.error().message.c_str());
+      return std::unique_ptr<MeshRenderer>();
+    }
+    return std::move(*r);
   }();
   return instance.get();
 }
@@ -41,9 +43,11 @@ void BM_Render20kTriangles512(benchmark::State& state) {
   MeshRenderOptions options;
   options.shading = MeshShading::kHeadlight;
   for (auto _ : state) {
-    MeshRenderResult out = r->render(mesh, camera, options);
-    if (!out.ok()) state.SkipWithError(out.error.c_str());
-    benchmark::DoNotOptimize(out.image.data);
+    PipelineExpected<MeshRender> out = r->render(mesh, camera, options);
+    if (!out)
+      state.SkipWithError(out.error().message.c_str());
+    else
+      benchmark::DoNotOptimize(out->image.data);
   }
   state.counters["triangles"] = static_cast<double>(mesh.num_faces());
 }
@@ -57,9 +61,11 @@ void BM_Preview20kTriangles(benchmark::State& state) {
   }
   const TexturedMesh& mesh = sphere_20k();
   for (auto _ : state) {
-    PreviewResult preview = compose_preview(*r, mesh);
-    if (!preview.ok()) state.SkipWithError(preview.error.c_str());
-    benchmark::DoNotOptimize(preview.image.data);
+    PipelineExpected<cv::Mat> preview = compose_preview(*r, mesh);
+    if (!preview)
+      state.SkipWithError(preview.error().message.c_str());
+    else
+      benchmark::DoNotOptimize(preview->data);
   }
 }
 BENCHMARK(BM_Preview20kTriangles)->Unit(benchmark::kMillisecond)->UseRealTime();
@@ -75,9 +81,11 @@ void BM_PreviewSpot(benchmark::State& state) {
     return;
   }
   for (auto _ : state) {
-    PreviewResult preview = compose_preview(*r, mesh);
-    if (!preview.ok()) state.SkipWithError(preview.error.c_str());
-    benchmark::DoNotOptimize(preview.image.data);
+    PipelineExpected<cv::Mat> preview = compose_preview(*r, mesh);
+    if (!preview)
+      state.SkipWithError(preview.error().message.c_str());
+    else
+      benchmark::DoNotOptimize(preview->data);
   }
   state.counters["triangles"] = static_cast<double>(mesh.num_faces());
 }

@@ -49,8 +49,7 @@ std::unique_ptr<TouchUi> annotate_ui(const std::string& script, bool live_model,
                                      int samples) {
   TouchUiOptions o;
   o.display_options = {1920, 1080, samples};
-  std::string error;
-  o.input_options.script = *kiosk::parse_touch_script(script, "bench.touch", &error);
+  o.input_options.script = *kiosk::parse_touch_script(script, "bench.touch");
   o.live_model = live_model;
   o.max_fps = max_fps;
   auto ui = TouchUi::create(o);
@@ -134,12 +133,12 @@ BENCHMARK(BM_AnnotateFrameRate)
 void BM_DrawAnnotateFrame(benchmark::State& state) {
   auto display = create_display("offscreen", {1920, 1080, static_cast<int>(state.range(1))});
   if (!display) {
-    state.SkipWithError(display.error().c_str());
+    state.SkipWithError(display.error().message.c_str());
     return;
   }
   auto screens = Screens::create(ui::ScreenConfig{});
   if (!screens) {
-    state.SkipWithError(screens.error().c_str());
+    state.SkipWithError(screens.error().message.c_str());
     return;
   }
   const cv::Mat drawing = testing::pig_drawing();

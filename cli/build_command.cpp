@@ -158,10 +158,10 @@ PrintableToy printable_toy(const BuildArgs& args, const Annotations& annotations
 }
 
 // preview.png: the creature's views, then the printed toy on its base.
-PreviewResult preview_with_toy(MeshRenderer& renderer, const TexturedMesh& creature,
-                               const TexturedMesh& toy) {
-  PreviewResult preview = compose_preview(renderer, creature);
-  if (!preview.ok()) return preview;
+PipelineExpected<cv::Mat> preview_with_toy(MeshRenderer& renderer, const TexturedMesh& creature,
+                                           const TexturedMesh& toy) {
+  PipelineExpected<cv::Mat> preview = compose_preview(renderer, creature);
+  if (!preview) return preview;
   PreviewOptions toy_options;
   PreviewView printed;
   printed.label = "Printed toy";
@@ -170,50 +170,39 @@ PreviewResult preview_with_toy(MeshRenderer& renderer, const TexturedMesh& creat
   toy_options.views = {printed};
   TexturedMesh standing = toy;
   standing.mesh.V = print_to_view_frame(toy.mesh.V);
-  const PreviewResult toy_panel = compose_preview(renderer, standing, toy_options);
-  if (!toy_panel.ok() || toy_panel.image.rows != preview.image.rows) return preview;
-  cv::hconcat(preview.image, toy_panel.image, preview.image);
+  const PipelineExpected<cv::Mat> toy_panel = compose_preview(renderer, standing, toy_options);
+  if (!toy_panel || toy_panel->rows != preview->rows) return preview;
+  cv::hconcat(*preview, *toy_panel, *preview);
   return preview;
 }
 
-}  // namespace
+// The drawing and its annotations (stage load). Every problem with the input is reported before
+// anything is written: false once they are printed.
+struct BuildInputs {
+  DrawingImage image;
+  AnnotationLoadResult loaded;
+};
 
-int run_build(int argc, char** argv) {
-  const auto t_total = Clock::now();
-  BuildArgs args;
-  if (const auto problems = parse_args(argc, argv, args); !problems.empty()) {
-    for (const auto& p : problems) std::fprintf(stderr, "creatureshop build: %s\n", p.c_str());
-    return 2;
-  }
-
-  // Stage: load. Every problem with the input is reported before anything is written.
-  auto t = Clock::now();
+bool load_inputs(const BuildArgs& args, BuildInputs& in) {
   std::vector<std::string> input_problems;
-  const DrawingImage image = load_drawing(args.image);
+  in.image = load_drawing(args.image);
+  const DrawingImage& image = in.image;
   if (!image.ok()) input_problems.push_back(args.image.string() + ": " + image.error);
   AnnotationLoadOptions load_options;
   if (image.ok()) load_options.drawing_size = Eigen::Vector2i(image.pixels.cols, image.pixels.rows);
-  const AnnotationLoadResult loaded = load_annotations(args.annotations, load_options);
-  for (const auto& p : loaded.problems)
+  in.loaded = load_annotations(args.annotations, load_options);
+  for (const auto& p : in.loaded.problems)
     input_problems.push_back(format_problem(args.annotations.string(), p));
   if (!input_problems.empty()) {
     for (const auto& p : input_problems) std::fprintf(stderr, "%s\n", p.c_str());
-    return 2;
+    return false;
   }
-  const Annotations& annotations = *loaded.annotations;
-  const double load_ms = ms_since(t);
+  return true;
+}
 
-  // Stage: model.
-  t = Clock::now();
-  const CreatureBuild built = build_creature(annotations);
-  const double model_ms = ms_since(t);
-  if (!built.ok()) {
-    std::fprintf(stderr, "creatureshop build: stage %s failed: %s\n", built.failed_stage.c_str(),
-                 built.error.c_str());
-    return 1;
-  }
-
-  BuildReport report;
+// The report's entry of every modelled part; false (message printed) at the first part that
+// is not a valid solid.
+bool report_parts(const Annotations& annotations, const CreatureBuild& built, BuildReport& report) {
   for (size_t i = 0; i < built.parts.size(); ++i) {
     const PartResult& p = built.parts[i];
     const PartAnnotation& a = annotations.parts[i];
@@ -241,35 +230,19 @@ int run_build(int argc, char** argv) {
                    "smoother outline or a smaller thickness\n",
                    p.name.c_str(), rp.checks.closed, rp.checks.manifold,
                    rp.checks.self_intersections, rp.checks.volume);
-      return 1;
+      return false;
     }
     report.parts.push_back(rp);
   }
-  report.warnings = built.warnings;
+  return true;
+}
 
-  // Stage: texture and assemble (paper 4.3, 5.2).
-  t = Clock::now();
-  AssembleOptions assemble_options;
-  assemble_options.atlas.max_edge = args.texture_size;
-  // Inpainting packs its charts with gaps and keeps them at the drawing's density: room for
-  // about 4 x the ill-textured area keeps that density on the bundled example.
-  assemble_options.atlas.reserve_factor = 4.0;
-  const AssembledCreature assembled =
-      assemble_creature(annotations, image.pixels, built, assemble_options);
-  const double assemble_ms = ms_since(t);
-  if (!assembled.ok()) {
-    std::fprintf(stderr, "creatureshop build: stage assemble failed: %s\n",
-                 assembled.error.c_str());
-    return 1;
-  }
-  report.warnings.insert(report.warnings.end(), assembled.warnings.begin(),
-                         assembled.warnings.end());
-  const double ill_fraction = ill_textured_area_fraction(assembled.textured);
-
-  // Stage: inpaint (paper 5.1): the surface no view of the drawing shows.
-  t = Clock::now();
+// Stage inpaint (paper 5.1): the surface no view of the drawing shows, or (--no-inpaint) the
+// assembled creature as it is. Fills report.inpaint and adds the warnings.
+TexturedMesh inpaint_creature(const BuildArgs& args, const AssembledCreature& assembled,
+                              double ill_fraction, BuildReport& report,
+                              double& inpainted_fraction) {
   TexturedMesh creature;
-  double inpainted_fraction = 0.0;
   if (args.inpaint) {
     InpaintOptions inpaint_options;
     inpaint_options.free_rect = assembled.atlas.reserved;
@@ -278,10 +251,10 @@ int run_build(int argc, char** argv) {
     // runs on the CPU and the report says why. The voter's context goes before the preview's.
     std::unique_ptr<DiscVoter> voter;
     if (ill_fraction > 0) {
-      std::string egl_error;
-      voter = render::EglDiscVoter::create(egl_error);
-      if (!voter) {
-        report.warnings.push_back("inpainting: no EGL voting (" + egl_error +
+      if (auto egl = render::EglDiscVoter::create()) {
+        voter = std::move(*egl);
+      } else {
+        report.warnings.push_back("inpainting: no EGL voting (" + egl.error().message +
                                   "); voting on the CPU");
         voter = std::make_unique<CpuDiscVoter>(args.threads);
       }
@@ -306,6 +279,143 @@ int run_build(int argc, char** argv) {
     if (ill_fraction > 0)
       report.warnings.push_back("--no-inpaint: the unseen surface keeps its mirrored pixels");
   }
+  return creature;
+}
+
+// The printable toy's report and warnings, and a warning when the toy is not a clean solid.
+void report_printable(const PrintableToy& printable, BuildReport& report) {
+  report.print = printable.report;
+  report.warnings.insert(report.warnings.end(), printable.warnings.begin(),
+                         printable.warnings.end());
+  const MeshChecks toy_checks = check_mesh(printable.toy.mesh);
+  if (!toy_checks.closed || !toy_checks.manifold || toy_checks.self_intersections > 0)
+    report.warnings.push_back(
+        "print: the printable toy is not a clean solid (closed " +
+        std::to_string(toy_checks.closed) + ", manifold " + std::to_string(toy_checks.manifold) +
+        ", " + std::to_string(toy_checks.self_intersections) + " intersecting face pairs)");
+}
+
+int fail_export(const std::string& what) {
+  std::fprintf(stderr, "creatureshop build: stage export failed: %s\n", what.c_str());
+  return 1;
+}
+
+// Stage export: creature.obj (read back for the report's mesh checks), creature_print.obj,
+// creature.3mf and creature.glb. Each file is written under a temporary name and renamed into
+// place. Returns the exit status (0, or 1 with the message printed).
+int write_models(const BuildArgs& args, const TexturedMesh& creature, const TexturedMesh& toy,
+                 BuildReport& report) {
+  std::error_code ec;
+  fs::create_directories(args.out, ec);
+  if (ec) {
+    std::fprintf(stderr, "creatureshop build: stage export failed: %s: %s\n", args.out.c_str(),
+                 ec.message().c_str());
+    return 1;
+  }
+  const fs::path obj_path = args.out / "creature.obj";
+  if (std::string err = write_textured_obj(creature, {}, obj_path); !err.empty())
+    return fail_export(err);
+  const PipelineExpected<ObjMesh> written = read_obj(obj_path);
+  if (!written) return fail_export(written.error().message);
+  report.mesh = check_mesh(written->mesh);
+  report.objects = written->objects;
+  if (std::string err =
+          write_textured_obj(toy, {false, "creature_print"}, args.out / "creature_print.obj");
+      !err.empty())
+    return fail_export(err);
+  if (std::string err = write_3mf(toy, {}, args.out / "creature.3mf"); !err.empty())
+    return fail_export(err);
+  if (std::string err = write_glb(toy, {}, args.out / "creature.glb"); !err.empty())
+    return fail_export(err);
+  return 0;
+}
+
+// Stage preview: preview.png (offscreen EGL; without a device the build still succeeds, and the
+// report says so).
+void write_preview(const fs::path& out, const TexturedMesh& creature, const TexturedMesh& toy,
+                   BuildReport& report) {
+  render::register_mesh_renderers();
+  PipelineExpected<std::unique_ptr<MeshRenderer>> renderer = create_mesh_renderer("egl");
+  if (!renderer) {
+    report.warnings.push_back("preview.png not written: no EGL device: " +
+                              renderer.error().message);
+  } else {
+    const PipelineExpected<cv::Mat> preview = preview_with_toy(**renderer, creature, toy);
+    std::string err =
+        preview ? write_preview_png(out / "preview.png", *preview) : preview.error().message;
+    if (!err.empty()) report.warnings.push_back("preview.png not written: " + err);
+  }
+}
+
+// report.json, renamed into place last, so that its presence means the run succeeded. Returns
+// the exit status (0, or 1 with the message printed).
+int write_report(const fs::path& report_path, const BuildReport& report) {
+  const fs::path report_tmp = temporary_path_for(report_path);
+  std::string err = write_file_atomically(report_tmp, report_json(report));
+  if (err.empty()) err = commit_temporary(report_tmp, report_path);
+  if (!err.empty()) {
+    std::error_code ec;
+    fs::remove(report_tmp, ec);
+    return fail_export(err);
+  }
+  return 0;
+}
+
+}  // namespace
+
+int run_build(int argc, char** argv) {
+  const auto t_total = Clock::now();
+  BuildArgs args;
+  if (const auto problems = parse_args(argc, argv, args); !problems.empty()) {
+    for (const auto& p : problems) std::fprintf(stderr, "creatureshop build: %s\n", p.c_str());
+    return 2;
+  }
+
+  // Stage: load.
+  auto t = Clock::now();
+  BuildInputs inputs;
+  if (!load_inputs(args, inputs)) return 2;
+  const DrawingImage& image = inputs.image;
+  const Annotations& annotations = *inputs.loaded.annotations;
+  const double load_ms = ms_since(t);
+
+  // Stage: model.
+  t = Clock::now();
+  const CreatureBuild built = build_creature(annotations);
+  const double model_ms = ms_since(t);
+  if (!built.ok()) {
+    std::fprintf(stderr, "creatureshop build: stage %s failed: %s\n", built.failed_stage.c_str(),
+                 built.error.c_str());
+    return 1;
+  }
+  BuildReport report;
+  if (!report_parts(annotations, built, report)) return 1;
+  report.warnings = built.warnings;
+
+  // Stage: texture and assemble (paper 4.3, 5.2).
+  t = Clock::now();
+  AssembleOptions assemble_options;
+  assemble_options.atlas.max_edge = args.texture_size;
+  // Inpainting packs its charts with gaps and keeps them at the drawing's density: room for
+  // about 4 x the ill-textured area keeps that density on the bundled example.
+  assemble_options.atlas.reserve_factor = 4.0;
+  const AssembledCreature assembled =
+      assemble_creature(annotations, image.pixels, built, assemble_options);
+  const double assemble_ms = ms_since(t);
+  if (!assembled.ok()) {
+    std::fprintf(stderr, "creatureshop build: stage assemble failed: %s\n",
+                 assembled.error.c_str());
+    return 1;
+  }
+  report.warnings.insert(report.warnings.end(), assembled.warnings.begin(),
+                         assembled.warnings.end());
+  const double ill_fraction = ill_textured_area_fraction(assembled.textured);
+
+  // Stage: inpaint.
+  t = Clock::now();
+  double inpainted_fraction = 0.0;
+  const TexturedMesh creature =
+      inpaint_creature(args, assembled, ill_fraction, report, inpainted_fraction);
   const double inpaint_ms = ms_since(t);
   report.texture = ReportTexture{creature.texture.cols, creature.texture.rows,
                                  assembled.atlas.density, inpainted_fraction, ill_fraction};
@@ -317,60 +427,18 @@ int run_build(int argc, char** argv) {
     std::fprintf(stderr, "creatureshop build: stage print failed: %s\n", printable.error.c_str());
     return 1;
   }
-  report.print = printable.report;
-  report.warnings.insert(report.warnings.end(), printable.warnings.begin(),
-                         printable.warnings.end());
-  const MeshChecks toy_checks = check_mesh(printable.toy.mesh);
-  if (!toy_checks.closed || !toy_checks.manifold || toy_checks.self_intersections > 0)
-    report.warnings.push_back(
-        "print: the printable toy is not a clean solid (closed " +
-        std::to_string(toy_checks.closed) + ", manifold " + std::to_string(toy_checks.manifold) +
-        ", " + std::to_string(toy_checks.self_intersections) + " intersecting face pairs)");
+  report_printable(printable, report);
   const double print_ms = ms_since(t);
 
-  // Stage: export. Each file is written under a temporary name and renamed into place; the
-  // report is renamed last, so its presence means the run succeeded.
+  // Stage: export.
   t = Clock::now();
-  std::error_code ec;
-  fs::create_directories(args.out, ec);
-  if (ec) {
-    std::fprintf(stderr, "creatureshop build: stage export failed: %s: %s\n", args.out.c_str(),
-                 ec.message().c_str());
-    return 1;
-  }
-  const fs::path obj_path = args.out / "creature.obj", report_path = args.out / "report.json";
-  auto fail_export = [](const std::string& what) {
-    std::fprintf(stderr, "creatureshop build: stage export failed: %s\n", what.c_str());
-    return 1;
-  };
-  if (std::string err = write_textured_obj(creature, {}, obj_path); !err.empty())
-    return fail_export(err);
-  const ObjReadResult written = read_obj(obj_path);
-  if (!written.error.empty()) return fail_export(written.error);
-  report.mesh = check_mesh(written.mesh);
-  report.objects = written.objects;
-  if (std::string err = write_textured_obj(printable.toy, {false, "creature_print"},
-                                           args.out / "creature_print.obj");
-      !err.empty())
-    return fail_export(err);
-  if (std::string err = write_3mf(printable.toy, {}, args.out / "creature.3mf"); !err.empty())
-    return fail_export(err);
-  if (std::string err = write_glb(printable.toy, {}, args.out / "creature.glb"); !err.empty())
-    return fail_export(err);
+  if (const int status = write_models(args, creature, printable.toy, report); status != 0)
+    return status;
   const double export_ms = ms_since(t);
 
-  // Stage: preview (offscreen EGL; without a device the build still succeeds, and says so).
+  // Stage: preview.
   t = Clock::now();
-  render::register_mesh_renderers();
-  MeshRendererCreateResult renderer = create_mesh_renderer("egl");
-  if (!renderer.renderer) {
-    report.warnings.push_back("preview.png not written: no EGL device: " + renderer.error);
-  } else {
-    const PreviewResult preview = preview_with_toy(*renderer.renderer, creature, printable.toy);
-    std::string err =
-        preview.ok() ? write_preview_png(args.out / "preview.png", preview.image) : preview.error;
-    if (!err.empty()) report.warnings.push_back("preview.png not written: " + err);
-  }
+  write_preview(args.out, creature, printable.toy, report);
   const double preview_ms = ms_since(t);
 
   report.timings_ms = {{"load", load_ms},
@@ -382,13 +450,7 @@ int run_build(int argc, char** argv) {
                        {"export", export_ms},
                        {"preview", preview_ms},
                        {"total", ms_since(t_total)}};
-  const fs::path report_tmp = temporary_path_for(report_path);
-  std::string err = write_file_atomically(report_tmp, report_json(report));
-  if (err.empty()) err = commit_temporary(report_tmp, report_path);
-  if (!err.empty()) {
-    fs::remove(report_tmp, ec);
-    return fail_export(err);
-  }
+  if (const int status = write_report(args.out / "report.json", report); status != 0) return status;
   if (!args.quiet) {
     std::printf("creatureshop build: %zu part(s), %d vertices, %d faces, closed=%s -> %s\n",
                 built.parts.size(), report.mesh.vertices, report.mesh.faces,

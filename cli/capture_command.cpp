@@ -67,14 +67,14 @@ int capture_main(int argc, char** argv) {
     }
   }
 
-  const capture::ImageReadResult read = capture::read_image(*photo);
-  if (!read.ok()) {
+  const PipelineExpected<cv::Mat> read = capture::read_image(*photo);
+  if (!read) {
     std::fprintf(stderr, "%s\n%s: %s\n",
                  std::string(capture::refusal_message(capture::Refusal::kUnreadable)).c_str(),
-                 photo->c_str(), read.error.c_str());
+                 photo->c_str(), read.error().message.c_str());
     return 2;
   }
-  const capture::CaptureResult result = capture::capture_drawing(read.image, options);
+  const capture::CaptureResult result = capture::capture_drawing(*read, options);
   if (!result.internal_error.empty()) {
     std::fprintf(stderr, "creatureshop capture: %s\n", result.internal_error.c_str());
     return 1;

@@ -55,16 +55,16 @@ int suggest_main(int argc, char** argv) {
   }
   // Drawings up to 64 megapixels (the default limit): larger ones are refused rather than
   // risking the memory of the kiosk.
-  const capture::ImageReadResult read = capture::read_image(*image);
-  if (!read.ok()) {
-    std::fprintf(stderr, "%s: %s\n", image->c_str(), read.error.c_str());
+  const PipelineExpected<cv::Mat> read = capture::read_image(*image);
+  if (!read) {
+    std::fprintf(stderr, "%s: %s\n", image->c_str(), read.error().message.c_str());
     return 2;
   }
-  if (read.image.cols > 16384 || read.image.rows > 16384) {
+  if (read->cols > 16384 || read->rows > 16384) {
     std::fprintf(stderr, "%s: the drawing is larger than 16384 pixels on a side\n", image->c_str());
     return 2;
   }
-  const capture::Suggestion s = capture::suggest_annotations(read.image);
+  const capture::Suggestion s = capture::suggest_annotations(*read);
   if (!s.annotations) {
     std::fprintf(stderr, "%s\n%s: no character found on the paper\n",
                  std::string(capture::refusal_message(capture::Refusal::kBlank)).c_str(),
@@ -73,7 +73,7 @@ int suggest_main(int argc, char** argv) {
   }
   const std::string text = cs::write_annotations(*s.annotations);
   cs::AnnotationLoadOptions check;
-  check.drawing_size = Eigen::Vector2i(read.image.cols, read.image.rows);
+  check.drawing_size = Eigen::Vector2i(read->cols, read->rows);
   const auto loaded = cs::parse_annotations(text, check);
   if (!loaded.ok()) {
     std::fputs("creatureshop suggest: internal error: the suggestion does not pass the loader\n",

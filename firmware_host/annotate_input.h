@@ -6,7 +6,7 @@
 #include <memory>
 
 #include "firmware_host/kiosk_config.h"
-#include "firmware_host/touch_script.h"
+#include "session/touch_script.h"
 
 namespace cs::kiosk {
 

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "printer_link/job_queue.h"
+#include "session/session_ui.h"  // kAgeWarning
 
 namespace cs::kiosk {
 
@@ -22,10 +23,6 @@ int write_qr_png(const std::string& text, const std::string& path, int scale, st
 // Box-filtered thumbnail of a PNG drawing, longest edge `max_edge` pixels.
 bool write_thumbnail_png(const std::string& drawing, const std::string& path, int max_edge,
                          std::string* error);
-
-// The printed figure's label (a toy with small parts, EN 71-1 / 16 CFR 1501: not for children
-// under 36 months): on every claim ticket, in ticket.json's "age_warning" and on its screen.
-inline constexpr char kAgeWarning[] = "Not for children under 3";
 
 struct ClaimTicket {
   std::string code;

@@ -92,25 +92,26 @@ std::string render(const nlohmann::json& in) {
     if (!c.is_string()) return "malformed painting code";
     painting.face_code.push_back(c.get<std::string>());
   }
-  cs::TexturedObjReadResult obj = cs::read_textured_obj(out_dir + "/creature_print.obj");
-  if (!obj.ok()) return "cannot read creature_print.obj: " + obj.error;
-  if (obj.mesh.texture.empty()) return "cannot read creature_print_texture.png";
-  cs::TexturedMesh& mesh = obj.mesh;
+  cs::PipelineExpected<cs::TexturedMesh> obj =
+      cs::read_textured_obj(out_dir + "/creature_print.obj");
+  if (!obj) return "cannot read creature_print.obj: " + obj.error().message;
+  if (obj->texture.empty()) return "cannot read creature_print_texture.png";
+  cs::TexturedMesh& mesh = *obj;
   // The same faces in the same order (the painting's codes are per face), turned to stand up.
   mesh.mesh.V = cs::print_to_view_frame(mesh.mesh.V);
 
-  std::string error;
-  std::unique_ptr<cs::MeshRenderer> renderer = cs::render::make_gles_mesh_renderer(error);
-  if (!renderer) return "no EGL renderer: " + error;
+  auto created = cs::render::make_gles_mesh_renderer();
+  if (!created) return "no EGL renderer: " + created.error().message;
+  std::unique_ptr<cs::MeshRenderer> renderer = std::move(*created);
   cs::FilamentPreviewOptions options;
   options.panel_px = in.value("panel_px", options.panel_px);
   options.background = cs::filament_preview_background(filaments);
   const std::array<std::uint8_t, 3> background = {static_cast<std::uint8_t>(options.background[2]),
                                                   static_cast<std::uint8_t>(options.background[1]),
                                                   static_cast<std::uint8_t>(options.background[0])};
-  const cs::FilamentPreviewResult preview =
+  const cs::PipelineExpected<cs::FilamentPreviewImage> preview =
       cs::render_filament_preview(*renderer, mesh, painting, filaments, options);
-  if (!preview.ok()) return preview.error;
+  if (!preview) return preview.error().message;
   // EGL goes before anything is written: a driver that crashes on the way out then leaves no
   // files, never a preview that the worker reports as not rendered.
   const std::string backend(renderer->backend());
@@ -129,10 +130,10 @@ std::string render(const nlohmann::json& in) {
   const nlohmann::json info = {{"format", "creatureshop.filament_preview"},
                                {"version", 1},
                                {"image", "filament_preview.png"},
-                               {"width", preview.image.cols},
-                               {"height", preview.image.rows},
+                               {"width", preview->image.cols},
+                               {"height", preview->image.rows},
                                {"panel_px", options.panel_px},
-                               {"panel_top", preview.panel_top},
+                               {"panel_top", preview->panel_top},
                                {"background", hex_srgb(background)},
                                {"filaments", used}};
   if (std::string e =
@@ -140,7 +141,7 @@ std::string render(const nlohmann::json& in) {
       !e.empty())
     return e;
   std::vector<uchar> png;
-  if (!cv::imencode(".png", preview.image, png)) return "cannot encode the PNG";
+  if (!cv::imencode(".png", preview->image, png)) return "cannot encode the PNG";
   if (std::string e = cs::write_file_atomically(
           out_dir + "/filament_preview.png",
           std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
@@ -148,8 +149,9 @@ std::string render(const nlohmann::json& in) {
     return e;
   const double ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-  std::printf("filament preview: %d x %d, %zu of %zu filaments, %.0f ms (%s)\n", preview.image.cols,
-              preview.image.rows, used.size(), filaments.size(), ms, backend.c_str());
+  std::printf("filament preview: %d x %d, %zu of %zu filaments, %.0f ms (%s)\n",
+              preview->image.cols, preview->image.rows, used.size(), filaments.size(), ms,
+              backend.c_str());
   return {};
 }
 

@@ -57,7 +57,9 @@ struct KioskConfig {
   std::optional<double> print_colour_boost;
   std::string staff_pin_hash;  // sha256:SALT_HEX:HASH_HEX
   int retention_hours = 72;
-  std::string pipeline_command = "/usr/bin/creatureshop";
+  // "": the `creatureshop` beside the running kiosk (a build tree, /usr/bin), else
+  // /usr/bin/creatureshop.
+  std::string pipeline_command;
   int pipeline_threads = 2;
   std::string camera_backend = "libcamera";
   std::string camera_device;

@@ -31,6 +31,7 @@
 
 #include "firmware_host/kiosk_config.h"
 #include "printer_link/job_queue.h"
+#include "session/session_ui.h"
 
 namespace cs::kiosk {
 
@@ -123,6 +124,9 @@ struct FilamentPreviewInfo {
 };
 std::optional<FilamentPreviewInfo> read_filament_preview_info(const std::string& out_dir,
                                                               std::string* error);
+// The same as the preview screen's view of it: nullopt unless both filament_preview.png and a
+// well-formed filament_preview.json are there.
+std::optional<FilamentPreview> read_filament_preview(const std::string& out_dir);
 
 // report.json's `print` block of a build folder (shared/contracts/cli.md): what the staff
 // screen and the print ticket need to know about the printable toy. nullopt and a reason when

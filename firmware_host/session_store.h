@@ -8,7 +8,7 @@
 #include <set>
 #include <string>
 
-#include "firmware_host/session_state.h"
+#include "session/session_state.h"
 
 namespace cs::kiosk {
 

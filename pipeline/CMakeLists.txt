@@ -31,11 +31,9 @@ target_include_directories(cs_pipeline PUBLIC ${PROJECT_SOURCE_DIR})
 # OpenCV is public: cs::TexturedMesh holds its texture as a cv::Mat.
 target_include_directories(cs_pipeline SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(cs_pipeline
-  PUBLIC cs_annotations Eigen3::Eigen ${OpenCV_LIBS}
+  PUBLIC cs_annotations cs_common Eigen3::Eigen ${OpenCV_LIBS}
   PRIVATE CGAL::CGAL nlohmann_json::nlohmann_json Threads::Threads cs_warnings
           PkgConfig::LIB3MF draco::draco PkgConfig::LIBZIP PkgConfig::LCMS2)
 # CGAL's sparse solvers (smooth_shape, fairing) run on Eigen.
 target_compile_definitions(cs_pipeline PRIVATE CGAL_EIGEN3_ENABLED)
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/capture/CMakeLists.txt)
-  add_subdirectory(capture)
-endif()
+add_subdirectory(capture)

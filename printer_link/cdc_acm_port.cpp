@@ -133,15 +133,18 @@ std::array<uint8_t, 7> encode_line_coding(const LineCoding& c) {
           c.data_bits};
 }
 
-UsbStatus configure_cdc_acm(UsbDevice& device, const CdcAcmInterface& port,
-                            const LineCoding& coding, std::chrono::milliseconds timeout) {
+cs::Expected<void, UsbStatus> configure_cdc_acm(UsbDevice& device, const CdcAcmInterface& port,
+                                                const LineCoding& coding,
+                                                std::chrono::milliseconds timeout) {
   const auto bytes = encode_line_coding(coding);
   UsbStatus s = device.control_out(kCdcRequestType, kCdcSetLineCoding, 0, port.control_interface,
                                    bytes, timeout);
-  if (s != UsbStatus::kOk) return s;
+  if (s != UsbStatus::kOk) return cs::Unexpected(s);
   constexpr uint16_t kDtr = 1, kRts = 2;
-  return device.control_out(kCdcRequestType, kCdcSetControlLineState, kDtr | kRts,
-                            port.control_interface, {}, timeout);
+  s = device.control_out(kCdcRequestType, kCdcSetControlLineState, kDtr | kRts,
+                         port.control_interface, {}, timeout);
+  if (s != UsbStatus::kOk) return cs::Unexpected(s);
+  return {};
 }
 
 std::vector<uint8_t> cdc_acm_config_descriptor(uint16_t max_packet) {

@@ -52,10 +52,11 @@ constexpr uint8_t kCdcSetLineCoding = 0x20;
 constexpr uint8_t kCdcSetControlLineState = 0x22;
 
 // Sends SET_LINE_CODING, then SET_CONTROL_LINE_STATE with DTR and RTS (most Marlin boards
-// reboot on the DTR edge, so the host then waits for the firmware before streaming).
-UsbStatus configure_cdc_acm(UsbDevice& device, const CdcAcmInterface& port,
-                            const LineCoding& coding,
-                            std::chrono::milliseconds timeout = std::chrono::milliseconds(1000));
+// reboot on the DTR edge, so the host then waits for the firmware before streaming). The error
+// is the status of the request that failed (kInvalid: the device has no class requests).
+cs::Expected<void, UsbStatus> configure_cdc_acm(
+    UsbDevice& device, const CdcAcmInterface& port, const LineCoding& coding,
+    std::chrono::milliseconds timeout = std::chrono::milliseconds(1000));
 
 // A valid configuration descriptor of a CDC-ACM serial port (control interface 0 with
 // interrupt IN 0x83, data interface 1 with bulk 0x81 IN / 0x02 OUT), for tests and the fake.

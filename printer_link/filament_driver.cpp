@@ -34,58 +34,59 @@ class SerialFilamentDriver final : public FilamentDriver {
     }
   }
 
-  DriverError query(PrinterStatus* status) override {
-    *status = {};
+  cs::Expected<PrinterStatus, DriverError> query() override {
+    PrinterStatus status;
     std::lock_guard lock(mutex_);
     if (active_locked()) {
-      status->state = 4;
-      status->condition = PrinterCondition::kBusy;
-      status->staff_message = "printing";
-      status->accepting_jobs = false;
-      status->supports_3mf = true;
-      return {};
+      status.state = 4;
+      status.condition = PrinterCondition::kBusy;
+      status.staff_message = "printing";
+      status.accepting_jobs = false;
+      status.supports_3mf = true;
+      return status;
     }
-    if (!find_locked()) return {DriverError::kNoPrinter, "no USB serial printer found", 0};
-    status->state = 3;
-    status->condition = PrinterCondition::kReady;
-    status->accepting_jobs = true;
+    if (!find_locked()) return driver_error(DriverErrc::kNoPrinter, "no USB serial printer found");
+    status.state = 3;
+    status.condition = PrinterCondition::kReady;
+    status.accepting_jobs = true;
     // The spooler's gate for "takes the kiosk's print document": here the sliced G-code.
-    status->supports_3mf = true;
-    status->make_and_model = "Marlin (USB serial)";
-    return {};
+    status.supports_3mf = true;
+    status.make_and_model = "Marlin (USB serial)";
+    return status;
   }
 
-  DriverError validate(const JobTicket& ticket) override {
+  cs::Expected<void, DriverError> validate(const JobTicket& ticket) override {
     if (ends_with(ticket.document_path, ".3mf"))
-      return {DriverError::kUnsupported, "a serial printer needs sliced G-code, not a 3MF", 0};
-    std::string error;
-    auto program = load_gcode_file(ticket.document_path, &error);
-    if (!program) return {DriverError::kFile, error, 0};
+      return driver_error(DriverErrc::kUnsupported,
+                          "a serial printer needs sliced G-code, not a 3MF");
+    const auto program = load_gcode_file(ticket.document_path);
+    if (!program) return driver_error(DriverErrc::kFile, program.error());
     if (program->commands.empty())
-      return {DriverError::kUnsupported, "the G-code file has no commands", 0};
+      return driver_error(DriverErrc::kUnsupported, "the G-code file has no commands");
     return {};
   }
 
-  DriverError submit(const JobTicket& ticket, int* job_id) override {
-    std::string error;
-    auto program = load_gcode_file(ticket.document_path, &error);
-    if (!program) return {DriverError::kFile, error, 0};
+  cs::Expected<int, DriverError> submit(const JobTicket& ticket) override {
+    auto program = load_gcode_file(ticket.document_path);
+    if (!program) return driver_error(DriverErrc::kFile, program.error());
     std::unique_lock lock(mutex_);
-    if (active_locked()) return {DriverError::kNotReady, "the printer is busy with a job", 0};
+    if (active_locked())
+      return driver_error(DriverErrc::kNotReady, "the printer is busy with a job");
     auto id = find_locked();
-    if (!id) return {DriverError::kNoPrinter, "no USB serial printer found", 0};
-    UsbStatus status = UsbStatus::kOk;
-    std::unique_ptr<UsbDevice> device = backend_->open(*id, &status);
-    if (!device)
-      return {DriverError::kNoPrinter, std::string("cannot open printer: ") + to_string(status), 0};
+    if (!id) return driver_error(DriverErrc::kNoPrinter, "no USB serial printer found");
+    auto opened = backend_->open(*id);
+    if (!opened)
+      return driver_error(DriverErrc::kNoPrinter,
+                          std::string("cannot open printer: ") + to_string(opened.error()));
+    std::unique_ptr<UsbDevice> device = std::move(opened).value();
     // The id's interface is the CDC data interface and control_interface the one that takes
     // the class requests. Backends without class requests (the fake) answer kInvalid, which
     // is not an error here.
     const CdcAcmInterface port = cdc_acm_port_of(*id);
-    const UsbStatus coded = configure_cdc_acm(*device, port, options_.line_coding);
-    if (coded != UsbStatus::kOk && coded != UsbStatus::kInvalid)  // kInvalid: no class requests
-      return {DriverError::kNoPrinter, std::string("cannot set line coding: ") + to_string(coded),
-              0};
+    const auto coded = configure_cdc_acm(*device, port, options_.line_coding);
+    if (!coded && coded.error() != UsbStatus::kInvalid)  // kInvalid: no class requests
+      return driver_error(DriverErrc::kNoPrinter,
+                          std::string("cannot set line coding: ") + to_string(coded.error()));
     auto job = std::make_unique<Job>(options_.stream);
     job->device = std::move(device);
     job->program = std::move(*program);
@@ -102,77 +103,76 @@ class SerialFilamentDriver final : public FilamentDriver {
         raw->thread.join();
         std::lock_guard relock(mutex_);
         jobs_.erase(new_id);
-        return {DriverError::kNoPrinter, p.message, 0};
+        return driver_error(DriverErrc::kNoPrinter, p.message);
       }
       if (p.state != StreamState::kHandshake) break;
       std::this_thread::sleep_for(std::chrono::milliseconds(2));
     }
-    *job_id = new_id;
-    return {};
+    return new_id;
   }
 
-  DriverError job_status(int job_id, PrinterJobStatus* status) override {
+  cs::Expected<PrinterJobStatus, DriverError> job_status(int job_id) override {
     auto p = progress(job_id);
-    if (!p) return {DriverError::kRefused, "no such job at this printer", 0};
-    *status = {};
-    status->job_id = job_id;
-    status->message = std::to_string(p->acked_lines) + "/" + std::to_string(p->total_lines) +
-                      " lines" + (p->message.empty() ? "" : ": " + p->message);
+    if (!p) return driver_error(DriverErrc::kRefused, "no such job at this printer");
+    PrinterJobStatus status;
+    status.job_id = job_id;
+    status.message = std::to_string(p->acked_lines) + "/" + std::to_string(p->total_lines) +
+                     " lines" + (p->message.empty() ? "" : ": " + p->message);
     switch (p->state) {
       case StreamState::kHandshake:
       case StreamState::kStreaming:
       case StreamState::kCancelling:
-        status->phase = JobPhase::kProcessing;
-        return {};
+        status.phase = JobPhase::kProcessing;
+        return status;
       case StreamState::kPaused:
-        status->phase = JobPhase::kStopped;
-        return {};
+        status.phase = JobPhase::kStopped;
+        return status;
       case StreamState::kDone:
-        status->phase = JobPhase::kCompleted;
-        return {};
+        status.phase = JobPhase::kCompleted;
+        return status;
       case StreamState::kCancelled:
-        status->phase = JobPhase::kCanceled;
-        return {};
+        status.phase = JobPhase::kCanceled;
+        return status;
       case StreamState::kFailed:
-        status->phase = JobPhase::kAborted;
-        return {};
+        status.phase = JobPhase::kAborted;
+        return status;
       case StreamState::kInterrupted:
       case StreamState::kNoPrinter:
-        return {DriverError::kRefused, p->message, 0};
+        return driver_error(DriverErrc::kRefused, p->message);
     }
-    return {};
+    return status;
   }
 
-  DriverError cancel(int job_id) override {
+  cs::Expected<void, DriverError> cancel(int job_id) override {
     Job* job = find_job(job_id);
-    if (!job) return {DriverError::kRefused, "no such job at this printer", 0};
+    if (!job) return driver_error(DriverErrc::kRefused, "no such job at this printer");
     if (stream_state_final(job->streamer.progress().state))
-      return {DriverError::kRefused, "the job has already ended", 0};
+      return driver_error(DriverErrc::kRefused, "the job has already ended");
     job->streamer.cancel();
     const auto deadline = std::chrono::steady_clock::now() + options_.cancel_wait;
     while (!stream_state_final(job->streamer.progress().state)) {
       if (std::chrono::steady_clock::now() > deadline)
-        return {DriverError::kTransport, "the printer did not take the cancel sequence", 0};
+        return driver_error(DriverErrc::kTransport, "the printer did not take the cancel sequence");
       std::this_thread::sleep_for(std::chrono::milliseconds(2));
     }
     const StreamProgress p = job->streamer.progress();
     if (p.state == StreamState::kCancelled) return {};
-    return {DriverError::kTransport,
-            "cancel ended as " + std::string(to_string(p.state)) + ": " + p.message, 0};
+    return driver_error(DriverErrc::kTransport,
+                        "cancel ended as " + std::string(to_string(p.state)) + ": " + p.message);
   }
 
-  DriverError pause(int job_id) override {
+  cs::Expected<void, DriverError> pause(int job_id) override {
     Job* job = find_job(job_id);
     if (!job || stream_state_final(job->streamer.progress().state))
-      return {DriverError::kRefused, "no running job with this id", 0};
+      return driver_error(DriverErrc::kRefused, "no running job with this id");
     job->streamer.pause();
     return {};
   }
 
-  DriverError resume(int job_id) override {
+  cs::Expected<void, DriverError> resume(int job_id) override {
     Job* job = find_job(job_id);
     if (!job || stream_state_final(job->streamer.progress().state))
-      return {DriverError::kRefused, "no running job with this id", 0};
+      return driver_error(DriverErrc::kRefused, "no running job with this id");
     job->streamer.resume();
     return {};
   }

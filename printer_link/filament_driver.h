@@ -5,7 +5,7 @@
 //
 //   handshake/streaming/cancelling -> kProcessing     paused    -> kStopped
 //   done -> kCompleted   cancelled -> kCanceled       failed    -> kAborted (printer error)
-//   interrupted -> DriverError kRefused "link lost ..." : the spooler marks the job
+//   interrupted -> DriverErrc::kRefused "link lost ..." : the spooler marks the job
 //                  interrupted at once and it is never resumed automatically.
 //
 // A submit that reaches no printer (nothing opened or no handshake) returns kNoPrinter, so

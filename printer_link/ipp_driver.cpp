@@ -10,6 +10,7 @@
 #include <cstring>
 #include <fstream>
 #include <iterator>
+#include <optional>
 
 #include "printer_link/printer_driver.h"
 
@@ -214,12 +215,34 @@ bool contains(const std::vector<std::string>& v, const std::string& s) {
 
 const std::string kNoBase = "none";  // print-base for a toy on its own plinth
 
+// IPP job-state to the phase; nullopt when missing or unknown.
+std::optional<JobPhase> job_phase_of(int job_state) {
+  switch (job_state) {
+    case IPP_JSTATE_PENDING:
+      return JobPhase::kPending;
+    case IPP_JSTATE_HELD:
+      return JobPhase::kHeld;
+    case IPP_JSTATE_PROCESSING:
+      return JobPhase::kProcessing;
+    case IPP_JSTATE_STOPPED:
+      return JobPhase::kStopped;
+    case IPP_JSTATE_CANCELED:
+      return JobPhase::kCanceled;
+    case IPP_JSTATE_ABORTED:
+      return JobPhase::kAborted;
+    case IPP_JSTATE_COMPLETED:
+      return JobPhase::kCompleted;
+    default:
+      return std::nullopt;
+  }
+}
+
 class IppDriver final : public PrinterDriver {
  public:
   IppDriver(std::shared_ptr<IppTransport> transport, IppDriverOptions options)
       : transport_(std::move(transport)), options_(options) {}
 
-  DriverError query(PrinterStatus* status) override {
+  cs::Expected<PrinterStatus, DriverError> query() override {
     static const char* const kAttrs[] = {
         "printer-state", "printer-state-reasons", "printer-state-message",
         "document-format-supported", "printer-is-accepting-jobs", "printer-make-and-model",
@@ -230,107 +253,84 @@ class IppDriver final : public PrinterDriver {
     ipp_t* request = ippNewRequest(IPP_OP_GET_PRINTER_ATTRIBUTES);
     ippAddStrings(request, IPP_TAG_OPERATION, IPP_TAG_KEYWORD, "requested-attributes",
                   static_cast<int>(std::size(kAttrs)), nullptr, kAttrs);
-    ipp_t* response = nullptr;
-    DriverError err = exchange(request, -1, &response);
-    if (err) return err;
-    *status = {};
-    status->state = ippGetInteger(ippFindAttribute(response, "printer-state", IPP_TAG_ENUM), 0);
-    status->reasons = strings_of(response, "printer-state-reasons");
+    auto reply = exchange(request, -1);
+    if (!reply) return cs::Unexpected(reply.error());
+    ipp_t* response = *reply;
+    PrinterStatus status;
+    status.state = ippGetInteger(ippFindAttribute(response, "printer-state", IPP_TAG_ENUM), 0);
+    status.reasons = strings_of(response, "printer-state-reasons");
     auto msg = strings_of(response, "printer-state-message");
-    if (!msg.empty()) status->state_message = msg.front();
+    if (!msg.empty()) status.state_message = msg.front();
     auto model = strings_of(response, "printer-make-and-model");
-    if (!model.empty()) status->make_and_model = model.front();
-    status->accepting_jobs =
+    if (!model.empty()) status.make_and_model = model.front();
+    status.accepting_jobs =
         ippGetBoolean(ippFindAttribute(response, "printer-is-accepting-jobs", IPP_TAG_BOOLEAN), 0);
     auto formats = strings_of(response, "document-format-supported");
-    status->supports_3mf = std::find(formats.begin(), formats.end(), "model/3mf") != formats.end();
-    status->condition = classify_printer(status->state, status->reasons, &status->staff_message);
-    status->three_d = parse_3d_capabilities(response);
-    capabilities_ = status->three_d;
+    status.supports_3mf = std::find(formats.begin(), formats.end(), "model/3mf") != formats.end();
+    status.condition = classify_printer(status.state, status.reasons, &status.staff_message);
+    status.three_d = parse_3d_capabilities(response);
+    capabilities_ = status.three_d;
     ippDelete(response);
+    return status;
+  }
+
+  cs::Expected<void, DriverError> validate(const JobTicket& ticket) override {
+    ipp_t* request = ippNewRequest(IPP_OP_VALIDATE_JOB);
+    add_job_attributes(request, ticket);
+    auto reply = exchange(request, -1, &ticket);
+    if (!reply) return cs::Unexpected(reply.error());
+    ippDelete(*reply);
     return {};
   }
 
-  DriverError validate(const JobTicket& ticket) override {
-    ipp_t* request = ippNewRequest(IPP_OP_VALIDATE_JOB);
-    add_job_attributes(request, ticket);
-    ipp_t* response = nullptr;
-    DriverError err = exchange(request, -1, &response, &ticket);
-    ippDelete(response);
-    return err;
-  }
-
-  DriverError submit(const JobTicket& ticket, int* job_id) override {
+  cs::Expected<int, DriverError> submit(const JobTicket& ticket) override {
     const int fd = ::open(ticket.document_path.c_str(), O_RDONLY | O_CLOEXEC);
-    if (fd < 0) return {DriverError::kFile, "cannot open the model file", 0};
+    if (fd < 0) return driver_error(DriverErrc::kFile, "cannot open the model file");
     ipp_t* request = ippNewRequest(IPP_OP_PRINT_JOB);
     add_job_attributes(request, ticket);
     ippAddString(request, IPP_TAG_OPERATION, IPP_TAG_NAME, "document-name", nullptr,
                  "creature.3mf");
-    ipp_t* response = nullptr;
-    DriverError err = exchange(request, fd, &response, &ticket);
+    auto reply = exchange(request, fd, &ticket);
     ::close(fd);
-    if (!err) {
-      *job_id = ippGetInteger(ippFindAttribute(response, "job-id", IPP_TAG_INTEGER), 0);
-      if (*job_id <= 0) err = {DriverError::kRefused, "Print-Job response without a job-id", 0};
-    }
-    ippDelete(response);
-    return err;
+    if (!reply) return cs::Unexpected(reply.error());
+    const int job_id = ippGetInteger(ippFindAttribute(*reply, "job-id", IPP_TAG_INTEGER), 0);
+    ippDelete(*reply);
+    if (job_id <= 0)
+      return driver_error(DriverErrc::kRefused, "Print-Job response without a job-id");
+    return job_id;
   }
 
-  DriverError job_status(int job_id, PrinterJobStatus* status) override {
+  cs::Expected<PrinterJobStatus, DriverError> job_status(int job_id) override {
     static const char* const kAttrs[] = {"job-state", "job-state-reasons", "job-state-message"};
     ipp_t* request = ippNewRequest(IPP_OP_GET_JOB_ATTRIBUTES);
     ippAddInteger(request, IPP_TAG_OPERATION, IPP_TAG_INTEGER, "job-id", job_id);
     ippAddStrings(request, IPP_TAG_OPERATION, IPP_TAG_KEYWORD, "requested-attributes",
                   static_cast<int>(std::size(kAttrs)), nullptr, kAttrs);
-    ipp_t* response = nullptr;
-    DriverError err = exchange(request, -1, &response);
-    if (err) return err;
-    *status = {};
-    status->job_id = job_id;
-    const int state = ippGetInteger(ippFindAttribute(response, "job-state", IPP_TAG_ENUM), 0);
-    switch (state) {
-      case IPP_JSTATE_PENDING:
-        status->phase = JobPhase::kPending;
-        break;
-      case IPP_JSTATE_HELD:
-        status->phase = JobPhase::kHeld;
-        break;
-      case IPP_JSTATE_PROCESSING:
-        status->phase = JobPhase::kProcessing;
-        break;
-      case IPP_JSTATE_STOPPED:
-        status->phase = JobPhase::kStopped;
-        break;
-      case IPP_JSTATE_CANCELED:
-        status->phase = JobPhase::kCanceled;
-        break;
-      case IPP_JSTATE_ABORTED:
-        status->phase = JobPhase::kAborted;
-        break;
-      case IPP_JSTATE_COMPLETED:
-        status->phase = JobPhase::kCompleted;
-        break;
-      default:
-        err = {DriverError::kRefused, "job-state missing or unknown", 0};
-    }
-    status->reasons = strings_of(response, "job-state-reasons");
+    auto reply = exchange(request, -1);
+    if (!reply) return cs::Unexpected(reply.error());
+    ipp_t* response = *reply;
+    const std::optional<JobPhase> phase =
+        job_phase_of(ippGetInteger(ippFindAttribute(response, "job-state", IPP_TAG_ENUM), 0));
+    PrinterJobStatus status;
+    status.job_id = job_id;
+    status.phase = phase.value_or(JobPhase::kPending);
+    status.reasons = strings_of(response, "job-state-reasons");
     auto msg = strings_of(response, "job-state-message");
-    if (!msg.empty()) status->message = msg.front();
+    if (!msg.empty()) status.message = msg.front();
     ippDelete(response);
-    return err;
+    if (!phase) return driver_error(DriverErrc::kRefused, "job-state missing or unknown");
+    return status;
   }
 
   void abort_exchange() override { transport_->abort(); }
 
-  DriverError cancel(int job_id) override {
+  cs::Expected<void, DriverError> cancel(int job_id) override {
     ipp_t* request = ippNewRequest(IPP_OP_CANCEL_JOB);
     ippAddInteger(request, IPP_TAG_OPERATION, IPP_TAG_INTEGER, "job-id", job_id);
-    ipp_t* response = nullptr;
-    DriverError err = exchange(request, -1, &response);
-    ippDelete(response);
-    return err;
+    auto reply = exchange(request, -1);
+    if (!reply) return cs::Unexpected(reply.error());
+    ippDelete(*reply);
+    return {};
   }
 
  private:
@@ -385,15 +385,15 @@ class IppDriver final : public PrinterDriver {
   static int on_timeout(http_t*, void*) { return 0; }  // 0: give up instead of waiting more
 
   // Adds printer-uri and the user, connects, sends, and reads the response. Consumes
-  // `request`. On success `*response` is set and must be ippDelete'd.
-  DriverError exchange(ipp_t* request, int infile, ipp_t** response,
-                       const JobTicket* job_template = nullptr) {
-    IppTarget target;
-    DriverError err = transport_->acquire(&target);
-    if (err) {
+  // `request`. The response (never null) must be ippDelete'd.
+  cs::Expected<ipp_t*, DriverError> exchange(ipp_t* request, int infile,
+                                             const JobTicket* job_template = nullptr) {
+    auto acquired = transport_->acquire();
+    if (!acquired) {
       ippDelete(request);
-      return err;
+      return cs::Unexpected(acquired.error());
     }
+    const IppTarget& target = *acquired;
     const bool local = !target.host.empty() && target.host.front() == '/';
     char uri[1024];
     httpAssembleURI(HTTP_URI_CODING_ALL, uri, sizeof uri, "ipp", nullptr,
@@ -409,7 +409,8 @@ class IppDriver final : public PrinterDriver {
     if (!http) {
       ippDelete(request);
       transport_->exchange_failed();
-      return {DriverError::kNoPrinter, std::string("cannot connect: ") + cupsLastErrorString(), 0};
+      return driver_error(DriverErrc::kNoPrinter,
+                          std::string("cannot connect: ") + cupsLastErrorString());
     }
     httpSetTimeout(http, static_cast<double>(options_.io_timeout.count()) / 1000.0, on_timeout,
                    nullptr);
@@ -419,25 +420,24 @@ class IppDriver final : public PrinterDriver {
     if (!reply) {
       transport_->exchange_failed();
       const bool reached = transport_->last_exchange_reached_printer();
-      return {reached ? DriverError::kTransport : DriverError::kNoPrinter,
-              std::string(reached ? "no IPP response" : "printer gone before the request") + ": " +
-                  cupsLastErrorString(),
-              static_cast<int>(cupsLastError())};
+      return driver_error(
+          reached ? DriverErrc::kTransport : DriverErrc::kNoPrinter,
+          std::string(reached ? "no IPP response" : "printer gone before the request") + ": " +
+              cupsLastErrorString());
     }
     const int status = ippGetStatusCode(reply);
     if (status >= IPP_STATUS_ERROR_BAD_REQUEST) {
       const char* text = ippErrorString(static_cast<ipp_status_t>(status));
-      DriverError refused{
+      const DriverErrc code =
           status == IPP_STATUS_ERROR_BUSY || status == IPP_STATUS_ERROR_NOT_ACCEPTING_JOBS
-              ? DriverError::kNotReady
-          : status == IPP_STATUS_ERROR_DOCUMENT_FORMAT_NOT_SUPPORTED ? DriverError::kUnsupported
-                                                                     : DriverError::kRefused,
-          std::string("printer refused: ") + text, status};
+              ? DriverErrc::kNotReady
+          : status == IPP_STATUS_ERROR_DOCUMENT_FORMAT_NOT_SUPPORTED ? DriverErrc::kUnsupported
+                                                                     : DriverErrc::kRefused;
+      std::string message = std::string("printer refused: ") + text;
       ippDelete(reply);
-      return refused;
+      return driver_error(code, std::move(message));
     }
-    *response = reply;
-    return {};
+    return reply;
   }
 
   std::shared_ptr<IppTransport> transport_;
@@ -479,11 +479,11 @@ bool UsbPrinterPort::matches(const UsbDeviceId& device) const {
   return id == std::string(want) + ":" + device.serial;
 }
 
-DriverError UsbPrinterPort::acquire(IppTarget* target) {
+cs::Expected<IppTarget, DriverError> UsbPrinterPort::acquire() {
   std::lock_guard lock(bridge_mutex_);
   if (bridge_ && bridge_->failure() != UsbStatus::kOk) bridge_.reset();
   if (!bridge_) {
-    if (!backend_) return {DriverError::kNoPrinter, "no USB backend", 0};
+    if (!backend_) return driver_error(DriverErrc::kNoPrinter, "no USB backend");
     std::vector<UsbDeviceId> found = backend_->enumerate();
     auto it = std::find_if(found.begin(), found.end(), [&](const UsbDeviceId& id) {
       return id.kind == UsbInterfaceKind::kIppUsb && matches(id);
@@ -492,24 +492,19 @@ DriverError UsbPrinterPort::acquire(IppTarget* target) {
       std::string why = "no IPP-over-USB printer found";
       auto rejected = backend_->rejected();
       if (!rejected.empty()) why += " (refused: " + rejected.front() + ")";
-      return {DriverError::kNoPrinter, why, 0};
+      return driver_error(DriverErrc::kNoPrinter, why);
     }
-    UsbStatus status = UsbStatus::kOk;
-    std::unique_ptr<UsbDevice> device = backend_->open(*it, &status);
+    auto device = backend_->open(*it);
     if (!device)
-      return {DriverError::kNoPrinter, "cannot claim " + it->describe() + ": " + to_string(status),
-              0};
-    std::string error;
+      return driver_error(DriverErrc::kNoPrinter,
+                          "cannot claim " + it->describe() + ": " + to_string(device.error()));
     const std::string path = socket_dir_ + "/ipp-usb.sock";
-    bridge_ =
-        UsbHttpBridge::start(std::shared_ptr<UsbDevice>(std::move(device)), path, options_, &error);
-    if (!bridge_) return {DriverError::kNoPrinter, "bridge: " + error, 0};
+    auto bridge = UsbHttpBridge::start(std::move(device).value(), path, options_);
+    if (!bridge) return driver_error(DriverErrc::kNoPrinter, "bridge: " + bridge.error());
+    bridge_ = std::move(bridge).value();
     ++opens_;
   }
-  target->host = bridge_->socket_path();
-  target->port = 0;
-  target->resource = "/ipp/print";
-  return {};
+  return IppTarget{bridge_->socket_path(), 0, "/ipp/print"};
 }
 
 void UsbPrinterPort::exchange_failed() {

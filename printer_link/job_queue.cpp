@@ -151,14 +151,14 @@ Job read_job(const Stmt& s) {
   return j;
 }
 
-QueueResult::Code code_of(int rc) {
+QueueErrc code_of(int rc) {
   switch (rc & 0xff) {
     case SQLITE_FULL:
-      return QueueResult::kDiskFull;
+      return QueueErrc::kDiskFull;
     case SQLITE_CONSTRAINT:
-      return QueueResult::kDuplicate;
+      return QueueErrc::kDuplicate;
     default:
-      return QueueResult::kIo;
+      return QueueErrc::kIo;
   }
 }
 
@@ -234,16 +234,16 @@ bool upgrade_schema(sqlite3* db) {
 
 }  // namespace
 
-std::unique_ptr<JobQueue> JobQueue::open(const std::string& db_path, std::string* error,
-                                         Options options) {
+cs::Expected<std::unique_ptr<JobQueue>, QueueError> JobQueue::open(const std::string& db_path,
+                                                                   Options options) {
   sqlite3* db = nullptr;
   const int rc =
       sqlite3_open_v2(db_path.c_str(), &db,
                       SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_FULLMUTEX, nullptr);
-  auto fail = [&](const std::string& what) -> std::unique_ptr<JobQueue> {
-    if (error) *error = what + ": " + (db ? sqlite3_errmsg(db) : "out of memory");
+  auto fail = [&](const std::string& what) {
+    std::string message = what + ": " + (db ? sqlite3_errmsg(db) : "out of memory");
     sqlite3_close(db);
-    return nullptr;
+    return queue_error(QueueErrc::kIo, std::move(message));
   };
   if (rc != SQLITE_OK) return fail("open " + db_path);
   sqlite3_busy_timeout(db, 5000);
@@ -290,25 +290,25 @@ std::unique_ptr<JobQueue> JobQueue::open(const std::string& db_path, std::string
 
 JobQueue::~JobQueue() { sqlite3_close(db_); }
 
-QueueResult JobQueue::exec_error(const char* what) const {
+cs::Unexpected<QueueError> JobQueue::exec_error(const char* what) const {
   const int rc = sqlite3_extended_errcode(db_);
-  return {code_of(rc), std::string(what) + ": " + sqlite3_errmsg(db_), 0};
+  return queue_error(code_of(rc), std::string(what) + ": " + sqlite3_errmsg(db_));
 }
 
-QueueResult JobQueue::enqueue(const std::string& session, const std::string& claim_code,
-                              const std::string& model_path, bool approved) {
+cs::Expected<Enqueued, QueueError> JobQueue::enqueue(const std::string& session,
+                                                     const std::string& claim_code,
+                                                     const std::string& model_path, bool approved) {
   if (session.empty() || claim_code.empty())
-    return {QueueResult::kBadInput, "session and claim code are required", 0};
+    return queue_error(QueueErrc::kBadInput, "session and claim code are required");
   const std::string hash = sha256_file(model_path);
-  if (hash.empty()) return {QueueResult::kBadInput, "model file unreadable: " + model_path, 0};
+  if (hash.empty())
+    return queue_error(QueueErrc::kBadInput, "model file unreadable: " + model_path);
   Transaction tx(db_);
   if (!tx.begun()) return exec_error("begin");
   {
     Stmt find(db_, "SELECT id FROM jobs WHERE session = ? AND sha256 = ? AND reprint_of = 0");
     find.bind(1, session).bind(2, hash);
-    if (find.step() == SQLITE_ROW)
-      return {QueueResult::kDuplicate, "this model is already queued for the session",
-              find.integer(0)};
+    if (find.step() == SQLITE_ROW) return Enqueued{find.integer(0), true};
   }
   Stmt insert(db_,
               "INSERT INTO jobs(session, claim_code, model_path, sha256, state, created, "
@@ -325,23 +325,22 @@ QueueResult JobQueue::enqueue(const std::string& session, const std::string& cla
   const int64_t id = sqlite3_last_insert_rowid(db_);
   if (log_event(db_, id, "", "queued", "") != SQLITE_DONE) return exec_error("log event");
   if (tx.commit() != SQLITE_OK) return exec_error("commit");
-  return {QueueResult::kOk, "", id};
+  return Enqueued{id, false};
 }
 
-QueueResult JobQueue::transition(int64_t id, JobState to, const std::string& message,
-                                 int printer_job_id) {
+cs::Expected<void, QueueError> JobQueue::transition(int64_t id, JobState to,
+                                                    const std::string& message,
+                                                    int printer_job_id) {
   Transaction tx(db_);
   if (!tx.begun()) return exec_error("begin");
   Stmt get_state(db_, "SELECT state FROM jobs WHERE id = ?");
   get_state.bind(1, id);
-  if (get_state.step() != SQLITE_ROW) return {QueueResult::kNotFound, "no such job", id};
+  if (get_state.step() != SQLITE_ROW) return queue_error(QueueErrc::kNotFound, "no such job");
   const std::string from_name = get_state.text(0);
   const auto from = parse_job_state(from_name);
   if (!from || !job_transition_allowed(*from, to))
-    return {
-        QueueResult::kIllegal,
-        "job " + std::to_string(id) + ": " + from_name + " -> " + to_string(to) + " is not allowed",
-        id};
+    return queue_error(QueueErrc::kIllegal, "job " + std::to_string(id) + ": " + from_name +
+                                                " -> " + to_string(to) + " is not allowed");
   Stmt update(db_,
               "UPDATE jobs SET state = ?, message = ?, updated = ?,"
               " printer_job_id = CASE WHEN ? > 0 THEN ? ELSE printer_job_id END WHERE id = ?");
@@ -355,27 +354,28 @@ QueueResult JobQueue::transition(int64_t id, JobState to, const std::string& mes
   if (log_event(db_, id, from_name.c_str(), to_string(to), message) != SQLITE_DONE)
     return exec_error("log event");
   if (tx.commit() != SQLITE_OK) return exec_error("commit");
-  return {QueueResult::kOk, "", id};
+  return {};
 }
 
-QueueResult JobQueue::approve(int64_t id) {
+cs::Expected<void, QueueError> JobQueue::approve(int64_t id) {
   Transaction tx(db_);
   if (!tx.begun()) return exec_error("begin");
   Stmt update(db_, "UPDATE jobs SET approved = 1, updated = ? WHERE id = ? AND state = 'queued'");
   update.bind(1, now()).bind(2, id);
   if (update.step() != SQLITE_DONE) return exec_error("approve");
-  if (sqlite3_changes(db_) != 1) return {QueueResult::kNotFound, "no queued job with that id", id};
+  if (sqlite3_changes(db_) != 1)
+    return queue_error(QueueErrc::kNotFound, "no queued job with that id");
   if (log_event(db_, id, "queued", "queued", "approved by staff") != SQLITE_DONE)
     return exec_error("log event");
   if (tx.commit() != SQLITE_OK) return exec_error("commit");
-  return {QueueResult::kOk, "", id};
+  return {};
 }
 
-QueueResult JobQueue::set_estimates(int64_t id, double print_s, double filament_g,
-                                    double filament_mm) {
+cs::Expected<void, QueueError> JobQueue::set_estimates(int64_t id, double print_s,
+                                                       double filament_g, double filament_mm) {
   for (double v : {print_s, filament_g, filament_mm})
     if (!std::isfinite(v) || v < 0)
-      return {QueueResult::kBadInput, "estimates must be finite and not negative", id};
+      return queue_error(QueueErrc::kBadInput, "estimates must be finite and not negative");
   Transaction tx(db_);
   if (!tx.begun()) return exec_error("begin");
   Stmt update(db_,
@@ -387,17 +387,18 @@ QueueResult JobQueue::set_estimates(int64_t id, double print_s, double filament_
       .bind(4, now())
       .bind(5, id);
   if (update.step() != SQLITE_DONE) return exec_error("set estimates");
-  if (sqlite3_changes(db_) != 1) return {QueueResult::kNotFound, "no such job", id};
+  if (sqlite3_changes(db_) != 1) return queue_error(QueueErrc::kNotFound, "no such job");
   if (tx.commit() != SQLITE_OK) return exec_error("commit");
-  return {QueueResult::kOk, "", id};
+  return {};
 }
 
-QueueResult JobQueue::set_toy_checks(int64_t id, const ToyChecks& toy) {
+cs::Expected<void, QueueError> JobQueue::set_toy_checks(int64_t id, const ToyChecks& toy) {
   if (!std::isfinite(toy.tipping_angle_deg) || toy.tipping_angle_deg > 90)
-    return {QueueResult::kBadInput, "the tipping angle must be finite, at most 90 degrees", id};
+    return queue_error(QueueErrc::kBadInput,
+                       "the tipping angle must be finite, at most 90 degrees");
   for (const std::string& name : toy.small_parts)
     if (name.empty() || name.find('\n') != std::string::npos)
-      return {QueueResult::kBadInput, "small part names must be one non-empty line each", id};
+      return queue_error(QueueErrc::kBadInput, "small part names must be one non-empty line each");
   Transaction tx(db_);
   if (!tx.begun()) return exec_error("begin");
   Stmt update(db_,
@@ -409,19 +410,19 @@ QueueResult JobQueue::set_toy_checks(int64_t id, const ToyChecks& toy) {
       .bind(4, now())
       .bind(5, id);
   if (update.step() != SQLITE_DONE) return exec_error("set toy checks");
-  if (sqlite3_changes(db_) != 1) return {QueueResult::kNotFound, "no such job", id};
+  if (sqlite3_changes(db_) != 1) return queue_error(QueueErrc::kNotFound, "no such job");
   if (tx.commit() != SQLITE_OK) return exec_error("commit");
-  return {QueueResult::kOk, "", id};
+  return {};
 }
 
-QueueResult JobQueue::reprint(int64_t id) {
+cs::Expected<int64_t, QueueError> JobQueue::reprint(int64_t id) {
   auto job = get(id);
-  if (!job) return {QueueResult::kNotFound, "no such job", id};
+  if (!job) return queue_error(QueueErrc::kNotFound, "no such job");
   if (job->state != JobState::kFailed && job->state != JobState::kCancelled &&
       job->state != JobState::kInterrupted && job->state != JobState::kDone)
-    return {QueueResult::kIllegal, "job is still active; cancel it first", id};
+    return queue_error(QueueErrc::kIllegal, "job is still active; cancel it first");
   if (sha256_file(job->model_path) != job->sha256)
-    return {QueueResult::kBadInput, "the model file is gone or changed (retention?)", id};
+    return queue_error(QueueErrc::kBadInput, "the model file is gone or changed (retention?)");
   Transaction tx(db_);
   if (!tx.begun()) return exec_error("begin");
   Stmt insert(db_,
@@ -449,19 +450,19 @@ QueueResult JobQueue::reprint(int64_t id) {
       SQLITE_DONE)
     return exec_error("log event");
   if (tx.commit() != SQLITE_OK) return exec_error("commit");
-  return {QueueResult::kOk, "", new_id};
+  return new_id;
 }
 
-QueueResult JobQueue::request_cancel(int64_t id) {
+cs::Expected<void, QueueError> JobQueue::request_cancel(int64_t id) {
   // The printer thread may move the job on between the read and the write: retry then.
   for (int attempt = 0; attempt < 5; ++attempt) {
     auto job = get(id);
-    if (!job) return {QueueResult::kNotFound, "no such job", id};
+    if (!job) return queue_error(QueueErrc::kNotFound, "no such job");
     if (job_state_final(job->state))
-      return {QueueResult::kIllegal, std::string("job already ") + to_string(job->state), id};
+      return queue_error(QueueErrc::kIllegal, std::string("job already ") + to_string(job->state));
     if (job->state == JobState::kQueued || job->state == JobState::kInterrupted) {
-      QueueResult r = transition(id, JobState::kCancelled, "cancelled by staff");
-      if (r.code != QueueResult::kIllegal) return r;
+      auto cancelled = transition(id, JobState::kCancelled, "cancelled by staff");
+      if (cancelled || cancelled.error().code != QueueErrc::kIllegal) return cancelled;
       continue;
     }
     Transaction tx(db_);
@@ -475,9 +476,9 @@ QueueResult JobQueue::request_cancel(int64_t id) {
                   "cancel requested by staff") != SQLITE_DONE)
       return exec_error("log event");
     if (tx.commit() != SQLITE_OK) return exec_error("commit");
-    return {QueueResult::kOk, "cancel requested", id};
+    return {};
   }
-  return {QueueResult::kIo, "the job kept changing state; try again", id};
+  return queue_error(QueueErrc::kIo, "the job kept changing state; try again");
 }
 
 std::optional<Job> JobQueue::cancel_requested() const {
@@ -548,12 +549,12 @@ int JobQueue::recover_after_restart() {
   int changed = 0;
   for (const Job& job : list())
     if (job.state == JobState::kSending &&
-        !(job.cancel_requested
-              ? transition(job.id, JobState::kCancelled,
-                           "cancelled by staff; the daemon stopped while sending it")
-              : transition(job.id, JobState::kInterrupted,
-                           "daemon stopped while sending: check the printer, then reprint or "
-                           "dismiss")))
+        (job.cancel_requested
+             ? transition(job.id, JobState::kCancelled,
+                          "cancelled by staff; the daemon stopped while sending it")
+             : transition(job.id, JobState::kInterrupted,
+                          "daemon stopped while sending: check the printer, then reprint or "
+                          "dismiss")))
       ++changed;
   return changed;
 }

@@ -21,6 +21,8 @@
 #include <string>
 #include <vector>
 
+#include "common/expected.h"
+
 struct sqlite3;
 
 namespace cs::printer {
@@ -68,12 +70,26 @@ struct Job {
   ToyChecks toy;                           // unknown for a build without them (set_toy_checks)
 };
 
-struct QueueResult {
-  enum Code { kOk, kDuplicate, kIllegal, kNotFound, kDiskFull, kBadInput, kIo };
-  Code code = kOk;
-  std::string message;
+// Why a queue operation failed; success is the Expected's value.
+enum class QueueErrc {
+  kDuplicate,  // the database refused a second original job for the session's model
+  kIllegal,    // not an edge of the transition graph, or the job is in the wrong state
+  kNotFound,   // no such job
+  kDiskFull,   // SQLITE_FULL: the file system, or the page cap, is full
+  kBadInput,   // the arguments (or the model file) are not acceptable
+  kIo,         // any other database failure
+};
+using QueueError = cs::Error<QueueErrc>;
+// `return queue_error(code, message);` from a function returning any Expected<T, QueueError>.
+inline cs::Unexpected<QueueError> queue_error(QueueErrc code, std::string message) {
+  return cs::Unexpected(QueueError{code, std::move(message)});
+}
+
+// A queued job. `duplicate`: the session had already queued this model, and job_id is that
+// earlier job's (not an error: the child's print is in the queue).
+struct Enqueued {
   int64_t job_id = 0;
-  explicit operator bool() const { return code != kOk; }  // true on error
+  bool duplicate = false;
 };
 
 class JobQueue {
@@ -81,33 +97,38 @@ class JobQueue {
   struct Options {
     int64_t max_page_count = 0;  // caps the database size (pages of 4 KiB); 0 = no cap
   };
-  static std::unique_ptr<JobQueue> open(const std::string& db_path, std::string* error,
-                                        Options options);
-  static std::unique_ptr<JobQueue> open(const std::string& db_path, std::string* error) {
-    return open(db_path, error, Options{});
+  // The error (kIo) says which step failed and SQLite's reason.
+  static cs::Expected<std::unique_ptr<JobQueue>, QueueError> open(const std::string& db_path,
+                                                                  Options options);
+  static cs::Expected<std::unique_ptr<JobQueue>, QueueError> open(const std::string& db_path) {
+    return open(db_path, Options{});
   }
   ~JobQueue();
 
-  // Hashes the model and inserts a queued job. kDuplicate (with the existing job id) when
-  // the session already has an original job for the same model.
-  QueueResult enqueue(const std::string& session, const std::string& claim_code,
-                      const std::string& model_path, bool approved = true);
+  // Hashes the model and inserts a queued job. When the session already has an original job
+  // for the same model, that job's id with `duplicate` set.
+  cs::Expected<Enqueued, QueueError> enqueue(const std::string& session,
+                                             const std::string& claim_code,
+                                             const std::string& model_path, bool approved = true);
   // Guarded state change, one transaction. `printer_job_id` > 0 is stored with the change.
-  QueueResult transition(int64_t id, JobState to, const std::string& message = {},
-                         int printer_job_id = 0);
-  QueueResult approve(int64_t id);
+  cs::Expected<void, QueueError> transition(int64_t id, JobState to,
+                                            const std::string& message = {},
+                                            int printer_job_id = 0);
+  cs::Expected<void, QueueError> approve(int64_t id);
   // Stores the slicer's estimates with the job (seconds, grams, millimetres; >= 0, finite).
-  QueueResult set_estimates(int64_t id, double print_s, double filament_g, double filament_mm);
+  cs::Expected<void, QueueError> set_estimates(int64_t id, double print_s, double filament_g,
+                                               double filament_mm);
   // Stores the build's checks of the toy with the job (tipping angle finite and at most 90 or
   // negative for unknown; part names non-empty, one line each). A reprint keeps them.
-  QueueResult set_toy_checks(int64_t id, const ToyChecks& toy);
-  // Staff: a new queued job for the same model (after failed, cancelled, interrupted, done).
-  QueueResult reprint(int64_t id);
+  cs::Expected<void, QueueError> set_toy_checks(int64_t id, const ToyChecks& toy);
+  // Staff: a new queued job for the same model (after failed, cancelled, interrupted, done);
+  // the new job's id.
+  cs::Expected<int64_t, QueueError> reprint(int64_t id);
   // Staff cancel, safe from any process: a queued or interrupted job is cancelled at once; a
   // job at the printer (sending, sent, printing) is marked, and the process that holds the
   // printer cancels it there (pending USB transfers, then IPP Cancel-Job) and records it.
   // kIllegal for a job that already ended.
-  QueueResult request_cancel(int64_t id);
+  cs::Expected<void, QueueError> request_cancel(int64_t id);
   // The oldest job at the printer that staff asked to cancel.
   std::optional<Job> cancel_requested() const;
 
@@ -130,7 +151,7 @@ class JobQueue {
 
  private:
   explicit JobQueue(sqlite3* db) : db_(db) {}
-  QueueResult exec_error(const char* what) const;
+  cs::Unexpected<QueueError> exec_error(const char* what) const;  // SQLite's last error
   sqlite3* db_;
 };
 

@@ -10,8 +10,8 @@
 #include <optional>
 #include <set>
 
-#include "printer_link/builtin_backends.h"
 #include "printer_link/cdc_acm_port.h"
+#include "printer_link/internal/builtin_backends.h"
 
 namespace cs::printer {
 namespace {
@@ -202,7 +202,7 @@ class LibusbBackend final : public UsbBackend {
     return rejected_;
   }
 
-  std::unique_ptr<UsbDevice> open(const UsbDeviceId& id, UsbStatus* status) override {
+  cs::Expected<std::unique_ptr<UsbDevice>, UsbStatus> open(const UsbDeviceId& id) override {
     libusb_device** list = nullptr;
     const ssize_t n = libusb_get_device_list(ctx_, &list);
     libusb_device* match = nullptr;
@@ -211,7 +211,7 @@ class LibusbBackend final : public UsbBackend {
           libusb_get_device_address(list[i]) == id.address)
         match = list[i];
     std::unique_ptr<UsbDevice> result;
-    *status = UsbStatus::kNotFound;
+    UsbStatus status = UsbStatus::kNotFound;
     libusb_device_handle* handle = nullptr;
     if (match) {
       int rc = libusb_open(match, &handle);
@@ -240,10 +240,11 @@ class LibusbBackend final : public UsbBackend {
           handle = nullptr;
         }
       }
-      *status = map_status(rc);
+      status = map_status(rc);
     }
     if (handle) libusb_close(handle);
     if (list) libusb_free_device_list(list, 1);
+    if (!result) return cs::Unexpected(status);
     return result;
   }
 
@@ -269,9 +270,10 @@ class LibusbBackend final : public UsbBackend {
  private:
   // Checks the class-specific (functional) descriptors of a CDC communications interface:
   // each well formed, and a Union descriptor, if there is one, naming this control interface
-  // as master and `data_interface` among its subordinates.
-  static bool check_cdc_functional(const libusb_config_descriptor& cfg, uint8_t control,
-                                   uint8_t data_interface, std::string* why) {
+  // as master and `data_interface` among its subordinates. The error is what is wrong.
+  static cs::Expected<void, std::string> check_cdc_functional(const libusb_config_descriptor& cfg,
+                                                              uint8_t control,
+                                                              uint8_t data_interface) {
     for (int i = 0; i < cfg.bNumInterfaces; ++i) {
       const libusb_interface& intf = cfg.interface[i];
       if (intf.num_altsetting < 1 || intf.altsetting[0].bInterfaceNumber != control) continue;
@@ -280,31 +282,26 @@ class LibusbBackend final : public UsbBackend {
       int left = alt.extra_length;
       while (left > 0) {
         const int len = p[0];
-        if (len < 2 || len > left) {
-          *why = "interface " + std::to_string(control) +
-                 ": truncated class-specific descriptor (bLength " + std::to_string(len) + ")";
-          return false;
-        }
+        if (len < 2 || len > left)
+          return cs::Unexpected("interface " + std::to_string(control) +
+                                ": truncated class-specific descriptor (bLength " +
+                                std::to_string(len) + ")");
         constexpr uint8_t kCsInterface = 0x24, kUnion = 0x06;
         if (p[1] == kCsInterface && len >= 3 && p[2] == kUnion) {
-          if (len < 5 || p[3] != control) {
-            *why = "interface " + std::to_string(control) + ": Union descriptor does not name it";
-            return false;
-          }
-          if (std::find(p + 4, p + len, data_interface) == p + len) {
-            *why = "interface " + std::to_string(control) +
-                   ": Union descriptor does not include data interface " +
-                   std::to_string(data_interface);
-            return false;
-          }
+          if (len < 5 || p[3] != control)
+            return cs::Unexpected("interface " + std::to_string(control) +
+                                  ": Union descriptor does not name it");
+          if (std::find(p + 4, p + len, data_interface) == p + len)
+            return cs::Unexpected("interface " + std::to_string(control) +
+                                  ": Union descriptor does not include data interface " +
+                                  std::to_string(data_interface));
         }
         p += len;
         left -= len;
       }
-      return true;
+      return {};
     }
-    *why = "interface " + std::to_string(control) + ": not in the configuration";
-    return false;
+    return cs::Unexpected("interface " + std::to_string(control) + ": not in the configuration");
   }
 
   // Fills `id` if the device has a valid IPP-USB interface, or else a valid CDC-ACM pair.
@@ -338,12 +335,12 @@ class LibusbBackend final : public UsbBackend {
       }
       std::optional<CdcAcmInterface> port;
       for (const CdcAcmInterface& p : find_cdc_acm_interfaces(config, &why)) {
-        std::string bad;
-        if (check_cdc_functional(*cfg, p.control_interface, p.data_interface, &bad)) {
+        const auto checked = check_cdc_functional(*cfg, p.control_interface, p.data_interface);
+        if (checked) {
           port = p;
           break;
         }
-        why.push_back(bad);
+        why.push_back(checked.error());
       }
       libusb_free_config_descriptor(cfg);
       for (auto& w : why) rejected->push_back(id->describe() + ": " + w);

@@ -213,18 +213,12 @@ GcodeProgram parse_gcode(std::string_view text) {
   return program;
 }
 
-std::optional<GcodeProgram> load_gcode_file(const std::string& path, std::string* error) {
+cs::Expected<GcodeProgram, std::string> load_gcode_file(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    if (error) *error = "cannot open G-code file " + path;
-    return std::nullopt;
-  }
+  if (!in) return cs::Unexpected("cannot open G-code file " + path);
   std::ostringstream text;
   text << in.rdbuf();
-  if (in.bad()) {
-    if (error) *error = "cannot read G-code file " + path;
-    return std::nullopt;
-  }
+  if (in.bad()) return cs::Unexpected("cannot read G-code file " + path);
   return parse_gcode(text.str());
 }
 

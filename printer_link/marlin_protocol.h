@@ -10,6 +10,8 @@
 #include <string_view>
 #include <vector>
 
+#include "common/expected.h"
+
 namespace cs::printer {
 
 // Strips ';' comments, '(...)' comments and surrounding blanks; empty for a blank line.
@@ -63,6 +65,7 @@ struct GcodeProgram {
   std::vector<int> tools_used;
 };
 GcodeProgram parse_gcode(std::string_view text);
-std::optional<GcodeProgram> load_gcode_file(const std::string& path, std::string* error);
+// The error is why the file could not be read.
+cs::Expected<GcodeProgram, std::string> load_gcode_file(const std::string& path);
 
 }  // namespace cs::printer

@@ -78,6 +78,7 @@ class MarlinStreamer {
   StreamProgress progress() const;
 
  private:
+  class Run;  // the state of one run() and its steps (marlin_streamer.cpp)
   void set_state(StreamState state, const std::string& message = {});
   MarlinStreamOptions options_;
   std::atomic<bool> pause_requested_{false}, cancel_requested_{false};

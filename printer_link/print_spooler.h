@@ -23,7 +23,7 @@ class PrintSpooler {
   Step step();
   // Staff: cancel a job; a job at the printer is cancelled there first. (From another
   // process: JobQueue::request_cancel, which step() then carries out.)
-  QueueResult cancel(int64_t job_id);
+  cs::Expected<void, QueueError> cancel(int64_t job_id);
   // From another thread, while step() is sending `job_id`: if staff asked to cancel it,
   // abandons the send (the pending USB transfers are cancelled); step() records the cancel.
   // Needs its own queue connection (`queue`). Returns true if it aborted.
@@ -36,6 +36,9 @@ class PrintSpooler {
   Step track(const Job& job);
   Step send(const Job& job);
   Step cancel_at_printer(const Job& job);  // a job staff asked to cancel
+  // Moves the job on in the queue. A failed write leaves the job where it was, and the next
+  // step() takes it up from there.
+  void record(const Job& job, JobState to, const std::string& message, int printer_job_id = 0);
 
   JobQueue& queue_;
   PrinterDriver& driver_;

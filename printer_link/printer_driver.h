@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "common/expected.h"
 #include "printer_link/usb_backend.h"
 #include "printer_link/usb_http_bridge.h"
 
@@ -71,21 +72,20 @@ struct PrinterJobStatus {
   std::string message;
 };
 
-struct DriverError {
-  enum Code {
-    kOk,
-    kNoPrinter,    // nothing to talk to (unplugged, not found): nothing was sent
-    kTransport,    // the connection broke during an exchange: the printer may have data
-    kUnsupported,  // the printer does not take model/3mf
-    kNotReady,     // stopped or not accepting jobs (see the condition)
-    kRefused,      // the printer answered with an IPP error status
-    kFile,         // the model file could not be read
-  };
-  Code code = kOk;
-  std::string message;
-  int ipp_status = 0;
-  explicit operator bool() const { return code != kOk; }
+// Why a driver (or transport) call failed; success is the Expected's value.
+enum class DriverErrc {
+  kNoPrinter,    // nothing to talk to (unplugged, not found): nothing was sent
+  kTransport,    // the connection broke during an exchange: the printer may have data
+  kUnsupported,  // the printer does not take model/3mf
+  kNotReady,     // stopped or not accepting jobs (see the condition)
+  kRefused,      // the printer answered with an IPP error status
+  kFile,         // the model file could not be read
 };
+using DriverError = cs::Error<DriverErrc>;
+// `return driver_error(code, message);` from a function returning any Expected<T, DriverError>.
+inline cs::Unexpected<DriverError> driver_error(DriverErrc code, std::string message) {
+  return cs::Unexpected(DriverError{code, std::move(message)});
+}
 
 struct JobTicket {
   std::string job_name;       // claim code, never the child's name
@@ -106,19 +106,20 @@ struct JobTicket {
 class PrinterDriver {
  public:
   virtual ~PrinterDriver() = default;
-  virtual DriverError query(PrinterStatus* status) = 0;
+  virtual cs::Expected<PrinterStatus, DriverError> query() = 0;
   // Holds / continues a job at the printer; the queue keeps it `printing` meanwhile and
   // job_status reports kStopped. Drivers that cannot pause say kUnsupported.
-  virtual DriverError pause(int /*job_id*/) {
-    return {DriverError::kUnsupported, "this printer cannot pause", 0};
+  virtual cs::Expected<void, DriverError> pause(int /*job_id*/) {
+    return driver_error(DriverErrc::kUnsupported, "this printer cannot pause");
   }
-  virtual DriverError resume(int /*job_id*/) {
-    return {DriverError::kUnsupported, "this printer cannot resume", 0};
+  virtual cs::Expected<void, DriverError> resume(int /*job_id*/) {
+    return driver_error(DriverErrc::kUnsupported, "this printer cannot resume");
   }
-  virtual DriverError validate(const JobTicket& ticket) = 0;
-  virtual DriverError submit(const JobTicket& ticket, int* job_id) = 0;
-  virtual DriverError job_status(int job_id, PrinterJobStatus* status) = 0;
-  virtual DriverError cancel(int job_id) = 0;
+  virtual cs::Expected<void, DriverError> validate(const JobTicket& ticket) = 0;
+  // The printer's job id (> 0).
+  virtual cs::Expected<int, DriverError> submit(const JobTicket& ticket) = 0;
+  virtual cs::Expected<PrinterJobStatus, DriverError> job_status(int job_id) = 0;
+  virtual cs::Expected<void, DriverError> cancel(int job_id) = 0;
   // From another thread: abandons the exchange in progress (a Print-Job being sent), which
   // then fails with kTransport; on USB the pending transfers are cancelled. The default is
   // for drivers whose exchanges are short enough to wait for.
@@ -136,7 +137,7 @@ class IppTransport {
  public:
   virtual ~IppTransport() = default;
   // Makes the target available (for USB: finds, opens and bridges the printer).
-  virtual DriverError acquire(IppTarget* target) = 0;
+  virtual cs::Expected<IppTarget, DriverError> acquire() = 0;
   // The last exchange failed: a USB port checks whether the device is gone and drops it.
   virtual void exchange_failed() = 0;
   // After a failed exchange: could any byte of it have reached the printer? Transports that
@@ -149,10 +150,7 @@ class IppTransport {
 class TcpIppTransport final : public IppTransport {
  public:
   TcpIppTransport(std::string host, int port) : target_{std::move(host), port, "/ipp/print"} {}
-  DriverError acquire(IppTarget* target) override {
-    *target = target_;
-    return {};
-  }
+  cs::Expected<IppTarget, DriverError> acquire() override { return target_; }
   void exchange_failed() override {}
 
  private:
@@ -167,7 +165,7 @@ class UsbPrinterPort final : public IppTransport {
   UsbPrinterPort(std::shared_ptr<UsbBackend> backend, std::string socket_dir,
                  std::string usb_id = {}, UsbHttpBridge::Options options = {});
   ~UsbPrinterPort() override;
-  DriverError acquire(IppTarget* target) override;
+  cs::Expected<IppTarget, DriverError> acquire() override;
   void exchange_failed() override;
   bool last_exchange_reached_printer() const override { return last_reached_; }
   void abort() override;

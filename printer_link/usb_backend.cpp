@@ -4,7 +4,7 @@
 #include <map>
 #include <mutex>
 
-#include "printer_link/builtin_backends.h"
+#include "printer_link/internal/builtin_backends.h"
 
 namespace cs::printer {
 
@@ -42,21 +42,17 @@ std::string at(std::size_t offset, const std::string& what) {
 }
 }  // namespace
 
-bool parse_config_descriptor(std::span<const uint8_t> raw, ConfigDescriptor* out,
-                             std::string* error) {
-  *out = {};
-  auto fail = [&](std::string why) {
-    if (error) *error = std::move(why);
-    return false;
-  };
+cs::Expected<ConfigDescriptor, std::string> parse_config_descriptor(std::span<const uint8_t> raw) {
+  ConfigDescriptor out;
+  auto fail = [](std::string why) { return cs::Unexpected(std::move(why)); };
   if (raw.size() < 9) return fail(at(0, "shorter than a configuration descriptor"));
   if (raw[0] != 9 || raw[1] != kDtConfig) return fail(at(0, "not a configuration descriptor"));
   const std::size_t total = raw[2] | (raw[3] << 8);
   if (total < 9 || total > raw.size())
     return fail(at(2, "wTotalLength " + std::to_string(total) + " does not fit the " +
                           std::to_string(raw.size()) + " bytes read"));
-  out->declared_interfaces = raw[4];
-  out->value = raw[5];
+  out.declared_interfaces = raw[4];
+  out.value = raw[5];
   InterfaceDescriptor* current = nullptr;
   std::size_t pos = 9;
   while (pos < total) {
@@ -78,8 +74,8 @@ bool parse_config_descriptor(std::span<const uint8_t> raw, ConfigDescriptor* out
       intf.interface_subclass = raw[pos + 6];
       intf.interface_protocol = raw[pos + 7];
       if (intf.declared_endpoints > 30) return fail(at(pos, "more than 30 endpoints declared"));
-      out->interfaces.push_back(intf);
-      current = &out->interfaces.back();
+      out.interfaces.push_back(intf);
+      current = &out.interfaces.back();
     } else if (type == kDtEndpoint) {
       if (length < 7) return fail(at(pos, "endpoint descriptor too short"));
       if (!current) return fail(at(pos, "endpoint before any interface"));
@@ -97,8 +93,8 @@ bool parse_config_descriptor(std::span<const uint8_t> raw, ConfigDescriptor* out
   }
   if (current && current->endpoints.size() != current->declared_endpoints)
     return fail(at(pos, "last interface is missing endpoints"));
-  if (out->interfaces.empty()) return fail(at(9, "no interface descriptors"));
-  return true;
+  if (out.interfaces.empty()) return fail(at(9, "no interface descriptors"));
+  return out;
 }
 
 std::vector<IppUsbInterface> find_ipp_usb_interfaces(const ConfigDescriptor& config,
@@ -175,10 +171,7 @@ namespace {
 struct Registry {
   std::mutex mutex;
   std::map<std::string, UsbBackendFactory> factories;
-  Registry() {
-    factories["libusb"] = make_libusb_backend;
-    factories["fake"] = make_fake_backend;
-  }
+  Registry() { factories["libusb"] = make_libusb_backend; }
 };
 Registry& registry() {
   static Registry r;
@@ -191,16 +184,17 @@ bool register_usb_backend(const std::string& name, UsbBackendFactory factory) {
   return registry().factories.emplace(name, std::move(factory)).second;
 }
 
-std::unique_ptr<UsbBackend> create_usb_backend(const std::string& name,
-                                               const std::string& options) {
+cs::Expected<std::unique_ptr<UsbBackend>, std::string> create_usb_backend(
+    const std::string& name, const std::string& options) {
   UsbBackendFactory factory;
   {
     std::lock_guard lock(registry().mutex);
     auto it = registry().factories.find(name);
-    if (it == registry().factories.end()) return nullptr;
-    factory = it->second;
+    if (it != registry().factories.end()) factory = it->second;
   }
-  return factory(options);
+  std::unique_ptr<UsbBackend> backend = factory ? factory(options) : nullptr;
+  if (!backend) return cs::Unexpected("no USB backend " + name);
+  return backend;
 }
 
 std::vector<std::string> usb_backend_names() {

@@ -3,8 +3,8 @@
 //
 // A UsbBackend finds printer-class interfaces, and CDC-ACM control + data interface pairs, and
 // opens them; a UsbDevice is one claimed interface (CDC-ACM: the claimed pair) with its bulk
-// IN/OUT endpoint pair. Backends are registered by name ("libusb",
-// "fake"). Errors are returned as UsbStatus values, never thrown.
+// IN/OUT endpoint pair. Backends are registered by name ("libusb"; the simulation library
+// cs_printer_sim adds "fake"). Errors are returned as UsbStatus values, never thrown.
 #pragma once
 
 #include <chrono>
@@ -15,6 +15,8 @@
 #include <span>
 #include <string>
 #include <vector>
+
+#include "common/expected.h"
 
 namespace cs::printer {
 
@@ -58,9 +60,8 @@ struct ConfigDescriptor {
 
 // Parses a raw configuration descriptor (as read from the device or sysfs): checks every
 // bLength/bDescriptorType, wTotalLength and that nothing runs past the buffer.
-// Returns false and a reason in `error` on garbage.
-bool parse_config_descriptor(std::span<const uint8_t> raw, ConfigDescriptor* out,
-                             std::string* error);
+// The error on garbage is the reason, with the offset where it was found.
+cs::Expected<ConfigDescriptor, std::string> parse_config_descriptor(std::span<const uint8_t> raw);
 
 // One usable IPP-over-USB interface: class 7/1/4 with exactly one bulk IN and one bulk OUT.
 struct IppUsbInterface {
@@ -131,20 +132,23 @@ class UsbBackend {
   // Devices that looked like printers but were refused, with the reason.
   virtual std::vector<std::string> rejected() const = 0;
   // Opens the device and claims the interface (CDC-ACM: both), detaching a kernel driver
-  // (usblp, cdc_acm) if needed.
-  virtual std::unique_ptr<UsbDevice> open(const UsbDeviceId& id, UsbStatus* status) = 0;
+  // (usblp, cdc_acm) if needed. The device is never null; the error is why it did not open.
+  virtual cs::Expected<std::unique_ptr<UsbDevice>, UsbStatus> open(const UsbDeviceId& id) = 0;
   // Registers the callback; returns false if the backend cannot hotplug (then poll enumerate).
   virtual bool set_hotplug_callback(HotplugCallback callback) = 0;
   // Dispatches pending hotplug events; waits at most `timeout`.
   virtual void handle_events(std::chrono::milliseconds timeout) = 0;
 };
 
-// Registry of backends by name. "libusb" and "fake" are built in; `options` is backend
-// specific ("fake": "HOST:PORT" of the IPP peer it bridges to).
+// Registry of backends by name. "libusb" is built in; `options` is backend specific. The
+// simulated "fake" comes from register_simulated_backends() (printer_link/sim).
 using UsbBackendFactory = std::function<std::unique_ptr<UsbBackend>(const std::string& options)>;
+// A name is registered once: a second registration of it returns false and the first stays.
 bool register_usb_backend(const std::string& name, UsbBackendFactory factory);
-std::unique_ptr<UsbBackend> create_usb_backend(const std::string& name,
-                                               const std::string& options = {});
+// The backend, never null; the error "no USB backend NAME" when no backend has that name or
+// its factory made none (libusb could not start).
+cs::Expected<std::unique_ptr<UsbBackend>, std::string> create_usb_backend(
+    const std::string& name, const std::string& options = {});
 std::vector<std::string> usb_backend_names();
 
 // Writes all of `data`, in transfers of at most `timeout` each, until `deadline` passes.

@@ -12,26 +12,20 @@
 
 namespace cs::printer {
 
-std::unique_ptr<UsbHttpBridge> UsbHttpBridge::start(std::shared_ptr<UsbDevice> device,
-                                                    const std::string& socket_path,
-                                                    const Options& options, std::string* error) {
+cs::Expected<std::unique_ptr<UsbHttpBridge>, std::string> UsbHttpBridge::start(
+    std::shared_ptr<UsbDevice> device, const std::string& socket_path, const Options& options) {
   sockaddr_un addr{};
-  if (socket_path.size() >= sizeof addr.sun_path) {
-    if (error) *error = "socket path too long: " + socket_path;
-    return nullptr;
-  }
+  if (socket_path.size() >= sizeof addr.sun_path)
+    return cs::Unexpected("socket path too long: " + socket_path);
   addr.sun_family = AF_UNIX;
   std::memcpy(addr.sun_path, socket_path.c_str(), socket_path.size() + 1);
   const int fd = ::socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
-  if (fd < 0) {
-    if (error) *error = std::string("socket: ") + std::strerror(errno);
-    return nullptr;
-  }
+  if (fd < 0) return cs::Unexpected(std::string("socket: ") + std::strerror(errno));
   ::unlink(socket_path.c_str());
   if (::bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0 || ::listen(fd, 4) != 0) {
-    if (error) *error = "bind " + socket_path + ": " + std::strerror(errno);
+    std::string why = "bind " + socket_path + ": " + std::strerror(errno);
     ::close(fd);
-    return nullptr;
+    return cs::Unexpected(std::move(why));
   }
   const int wake = ::eventfd(0, EFD_CLOEXEC | EFD_NONBLOCK);
   return std::unique_ptr<UsbHttpBridge>(

@@ -10,6 +10,7 @@
 #include <string>
 #include <thread>
 
+#include "common/expected.h"
 #include "printer_link/usb_backend.h"
 
 namespace cs::printer {
@@ -27,10 +28,10 @@ class UsbHttpBridge {
     int stalls_cleared = 0, connections = 0;
   };
 
-  // Listens on `socket_path` (removed first if it exists). Null and `error` on failure.
-  static std::unique_ptr<UsbHttpBridge> start(std::shared_ptr<UsbDevice> device,
-                                              const std::string& socket_path,
-                                              const Options& options, std::string* error);
+  // Listens on `socket_path` (removed first if it exists). The bridge is never null; the
+  // error says why the socket could not be set up.
+  static cs::Expected<std::unique_ptr<UsbHttpBridge>, std::string> start(
+      std::shared_ptr<UsbDevice> device, const std::string& socket_path, const Options& options);
   ~UsbHttpBridge();
   UsbHttpBridge(const UsbHttpBridge&) = delete;
   UsbHttpBridge& operator=(const UsbHttpBridge&) = delete;

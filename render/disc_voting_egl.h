@@ -44,18 +44,18 @@ struct EglDiscVoterOptions {
 
 class EglDiscVoter final : public DiscVoter {
  public:
-  // Null with `error` set when there is no context, no float render targets or float blending, or
-  // a shader does not compile.
-  static std::unique_ptr<EglDiscVoter> create(std::string& error,
-                                              const EglDiscVoterOptions& options = {});
+  // An error (kUnavailable) when there is no context, no float render targets or float
+  // blending, or a shader does not compile.
+  static PipelineExpected<std::unique_ptr<EglDiscVoter>> create(
+      const EglDiscVoterOptions& options = {});
   ~EglDiscVoter() override;
   EglDiscVoter(const EglDiscVoter&) = delete;
   EglDiscVoter& operator=(const EglDiscVoter&) = delete;
 
   std::string name() const override { return "egl"; }
-  // Same contract as CpuDiscVoter::vote; false (with the reason) on an incomplete problem, a disc
-  // or roi larger than the context's textures, or a GL error.
-  bool vote(const VotingProblem& problem, VoteResult& result, std::string* error) override;
+  // Same contract as CpuDiscVoter::vote; an error on an incomplete problem (kInvalidInput), a
+  // disc or roi larger than the context's textures, or a GL error (kRender).
+  PipelineExpected<void> vote(const VotingProblem& problem, VoteResult& result) override;
 
   const EglContext& context() const;
   // Draw calls issued by the last vote() (three per round when the votes' target discs come in

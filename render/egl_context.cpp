@@ -105,11 +105,12 @@ class DisplayPlatform final : public EglPlatform {
 // eglInitialize on a platform display, with the version in the description.
 Expected<std::string> initialise(EGLDisplay display, const std::string& what) {
   if (display == EGL_NO_DISPLAY)
-    return Unexpected{"no " + what + " display (" + last_egl_error() + ")"};
+    return Unexpected(
+        Error{RenderErrc::kNoDevice, "no " + what + " display (" + last_egl_error() + ")"});
   EGLint major = 0, minor = 0;
   if (eglInitialize(display, &major, &minor) != EGL_TRUE) {
-    return Unexpected{"eglInitialize failed on the " + what + " display (" + last_egl_error() +
-                      ")"};
+    return Unexpected(Error{RenderErrc::kContext, "eglInitialize failed on the " + what +
+                                                      " display (" + last_egl_error() + ")"});
   }
   const char* vendor = eglQueryString(display, EGL_VENDOR);
   return what + ", EGL " + std::to_string(major) + "." + std::to_string(minor) + " (" +
@@ -118,12 +119,13 @@ Expected<std::string> initialise(EGLDisplay display, const std::string& what) {
 
 Expected<std::shared_ptr<EglPlatform>> make_surfaceless(const EglContextOptions&) {
   if (!extension_listed(client_extensions(), "EGL_MESA_platform_surfaceless")) {
-    return Unexpected{"EGL_MESA_platform_surfaceless is not offered"};
+    return Unexpected(
+        Error{RenderErrc::kUnsupported, "EGL_MESA_platform_surfaceless is not offered"});
   }
   EGLDisplay display =
       eglGetPlatformDisplay(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, nullptr);
   auto described = initialise(display, "surfaceless");
-  if (!described) return Unexpected{described.error()};
+  if (!described) return Unexpected(described.error());
   return std::shared_ptr<EglPlatform>(
       std::make_shared<DisplayPlatform>("surfaceless", display, *described));
 }
@@ -132,18 +134,20 @@ Expected<std::shared_ptr<EglPlatform>> make_device(const EglContextOptions&) {
   const char* client = client_extensions();
   if (!extension_listed(client, "EGL_EXT_platform_device") ||
       !extension_listed(client, "EGL_EXT_device_enumeration")) {
-    return Unexpected{"EGL_EXT_platform_device / EGL_EXT_device_enumeration are not offered"};
+    return Unexpected(
+        Error{RenderErrc::kUnsupported,
+              "EGL_EXT_platform_device / EGL_EXT_device_enumeration are not offered"});
   }
   auto query_devices =
       reinterpret_cast<PFNEGLQUERYDEVICESEXTPROC>(eglGetProcAddress("eglQueryDevicesEXT"));
   auto query_device_string = reinterpret_cast<PFNEGLQUERYDEVICESTRINGEXTPROC>(
       eglGetProcAddress("eglQueryDeviceStringEXT"));
   if (query_devices == nullptr || query_device_string == nullptr) {
-    return Unexpected{"eglQueryDevicesEXT is missing"};
+    return Unexpected(Error{RenderErrc::kUnsupported, "eglQueryDevicesEXT is missing"});
   }
   EGLint count = 0;
   if (query_devices(0, nullptr, &count) != EGL_TRUE || count <= 0) {
-    return Unexpected{"eglQueryDevicesEXT lists no device"};
+    return Unexpected(Error{RenderErrc::kNoDevice, "eglQueryDevicesEXT lists no device"});
   }
   std::vector<EGLDeviceEXT> devices(static_cast<size_t>(count));
   query_devices(count, devices.data(), &count);
@@ -178,9 +182,9 @@ Expected<std::shared_ptr<EglPlatform>> make_device(const EglContextOptions&) {
       return std::shared_ptr<EglPlatform>(
           std::make_shared<DisplayPlatform>("device", display, *described));
     }
-    errors += (errors.empty() ? "" : "; ") + described.error();
+    errors += (errors.empty() ? "" : "; ") + described.error().message;
   }
-  return Unexpected{errors};
+  return Unexpected(Error{RenderErrc::kNoDevice, errors});
 }
 
 std::string first_render_node() {
@@ -197,23 +201,24 @@ std::string first_render_node() {
 Expected<std::shared_ptr<EglPlatform>> make_gbm(const EglContextOptions& options) {
   if (!extension_listed(client_extensions(), "EGL_KHR_platform_gbm") &&
       !extension_listed(client_extensions(), "EGL_MESA_platform_gbm")) {
-    return Unexpected{"EGL_KHR_platform_gbm is not offered"};
+    return Unexpected(Error{RenderErrc::kUnsupported, "EGL_KHR_platform_gbm is not offered"});
   }
   const std::string node = options.drm_device.empty() ? first_render_node() : options.drm_device;
-  if (node.empty()) return Unexpected{"no DRM render node in /dev/dri"};
+  if (node.empty())
+    return Unexpected(Error{RenderErrc::kNoDevice, "no DRM render node in /dev/dri"});
   const int fd = ::open(node.c_str(), O_RDWR | O_CLOEXEC);
-  if (fd < 0) return Unexpected{"cannot open " + node};
+  if (fd < 0) return Unexpected(Error{RenderErrc::kNoDevice, "cannot open " + node});
   gbm_device* gbm = gbm_create_device(fd);
   if (gbm == nullptr) {
     ::close(fd);
-    return Unexpected{"gbm_create_device failed on " + node};
+    return Unexpected(Error{RenderErrc::kNoDevice, "gbm_create_device failed on " + node});
   }
   EGLDisplay display = eglGetPlatformDisplay(EGL_PLATFORM_GBM_KHR, gbm, nullptr);
   auto described = initialise(display, "gbm " + node);
   if (!described) {
     gbm_device_destroy(gbm);
     ::close(fd);
-    return Unexpected{described.error()};
+    return Unexpected(described.error());
   }
   return std::shared_ptr<EglPlatform>(
       std::make_shared<DisplayPlatform>("gbm", display, *described, gbm, fd));
@@ -250,12 +255,13 @@ Expected<std::shared_ptr<EglPlatform>> acquire_platform(const std::string& name,
   if (f == reg.factories.end()) {
     std::string known = "auto";
     for (const auto& entry : reg.factories) known += ", " + entry.first;
-    return Unexpected{"unknown EGL platform '" + name + "' (known: " + known + ")"};
+    return Unexpected(Error{RenderErrc::kUnknownBackend,
+                            "unknown EGL platform '" + name + "' (known: " + known + ")"});
   }
   auto platform = f->second(options);
   if (!platform) return platform;
   if (*platform == nullptr || (*platform)->display() == nullptr) {
-    return Unexpected{"the '" + name + "' platform gave no display"};
+    return Unexpected(Error{RenderErrc::kNoDevice, "the '" + name + "' platform gave no display"});
   }
   reg.live[key] = *platform;
   return platform;
@@ -267,12 +273,8 @@ bool register_egl_platform(const std::string& name, EglPlatformFactory factory) 
   if (name.empty() || name == "auto" || !factory) return false;
   Registry& reg = registry();
   std::lock_guard lock(reg.mutex);
-  for (auto& entry : reg.factories) {
-    if (entry.first == name) {
-      entry.second = std::move(factory);
-      return true;
-    }
-  }
+  for (const auto& entry : reg.factories)
+    if (entry.first == name) return false;  // the first stays
   reg.factories.emplace_back(name, std::move(factory));
   return true;
 }
@@ -293,10 +295,12 @@ Expected<EGLContext> create_context_on(const EglPlatform& platform,
   EGLDisplay display = platform.display();
   const char* display_ext = eglQueryString(display, EGL_EXTENSIONS);
   if (!extension_listed(display_ext, "EGL_KHR_surfaceless_context")) {
-    return Unexpected{"EGL_KHR_surfaceless_context is not offered"};
+    return Unexpected(
+        Error{RenderErrc::kUnsupported, "EGL_KHR_surfaceless_context is not offered"});
   }
   if (eglBindAPI(EGL_OPENGL_ES_API) != EGL_TRUE) {
-    return Unexpected{"eglBindAPI(GLES) failed (" + last_egl_error() + ")"};
+    return Unexpected(
+        Error{RenderErrc::kContext, "eglBindAPI(GLES) failed (" + last_egl_error() + ")"});
   }
   EGLConfig config = EGL_NO_CONFIG_KHR;
   if (!extension_listed(display_ext, "EGL_KHR_no_config_context") &&
@@ -306,20 +310,22 @@ Expected<EGLContext> create_context_on(const EglPlatform& platform,
                              EGL_NONE};
     EGLint found = 0;
     if (eglChooseConfig(display, wanted, &config, 1, &found) != EGL_TRUE || found < 1) {
-      return Unexpected{"no EGL config renders GLES 3"};
+      return Unexpected(Error{RenderErrc::kContext, "no EGL config renders GLES 3"});
     }
   }
   const EGLint attributes[] = {EGL_CONTEXT_MAJOR_VERSION, 3, EGL_CONTEXT_MINOR_VERSION,
                                std::max(options.gles_minor_version, 0), EGL_NONE};
   EGLContext context = eglCreateContext(display, config, EGL_NO_CONTEXT, attributes);
   if (context == EGL_NO_CONTEXT) {
-    return Unexpected{"eglCreateContext(GLES 3." + std::to_string(options.gles_minor_version) +
-                      ") failed (" + last_egl_error() + ")"};
+    return Unexpected(Error{RenderErrc::kContext, "eglCreateContext(GLES 3." +
+                                                      std::to_string(options.gles_minor_version) +
+                                                      ") failed (" + last_egl_error() + ")"});
   }
   if (eglMakeCurrent(display, EGL_NO_SURFACE, EGL_NO_SURFACE, context) != EGL_TRUE) {
     const std::string why = last_egl_error();
     eglDestroyContext(display, context);
-    return Unexpected{"eglMakeCurrent without a surface failed (" + why + ")"};
+    return Unexpected(
+        Error{RenderErrc::kContext, "eglMakeCurrent without a surface failed (" + why + ")"});
   }
   return context;
 }
@@ -337,22 +343,26 @@ Expected<std::unique_ptr<EglContext>> EglContext::create(const EglContextOptions
     if (const char* forced = std::getenv("CS_EGL_PLATFORM"); forced && *forced) requested = forced;
   }
   if (client_extensions() == nullptr) {
-    return Unexpected{
-        "EGL is unavailable: no EGL driver answers (is Mesa's libegl-mesa0 installed?)"};
+    return Unexpected(
+        Error{RenderErrc::kNoDevice,
+              "EGL is unavailable: no EGL driver answers (is Mesa's libegl-mesa0 installed?)"});
   }
   const std::vector<std::string> order =
       requested == "auto" ? egl_platforms() : std::vector<std::string>{requested};
 
   std::string errors;
+  RenderErrc code = RenderErrc::kNoDevice;  // one platform asked for: its own failure's code
   for (const std::string& name : order) {
     auto platform = acquire_platform(name, options);
     if (!platform) {
-      errors += (errors.empty() ? "" : "; ") + name + ": " + platform.error();
+      errors += (errors.empty() ? "" : "; ") + name + ": " + platform.error().message;
+      if (order.size() == 1) code = platform.error().code;
       continue;
     }
     auto context = create_context_on(**platform, options);
     if (!context) {
-      errors += (errors.empty() ? "" : "; ") + name + ": " + context.error();
+      errors += (errors.empty() ? "" : "; ") + name + ": " + context.error().message;
+      if (order.size() == 1) code = context.error().code;
       continue;
     }
     std::unique_ptr<EglContext> result(new EglContext);
@@ -378,12 +388,13 @@ Expected<std::unique_ptr<EglContext>> EglContext::create(const EglContextOptions
     glGetIntegerv(GL_MAX_TEXTURE_SIZE, &caps.max_texture_size);
     glGetIntegerv(GL_MAX_RENDERBUFFER_SIZE, &caps.max_renderbuffer_size);
     if (result->major_ < 3) {
-      return Unexpected{name + ": the context is GLES " + std::to_string(result->major_) + "." +
-                        std::to_string(result->minor_) + ", not 3.x"};
+      return Unexpected(Error{RenderErrc::kContext,
+                              name + ": the context is GLES " + std::to_string(result->major_) +
+                                  "." + std::to_string(result->minor_) + ", not 3.x"});
     }
     return result;
   }
-  return Unexpected{"no GLES 3 context: " + errors};
+  return Unexpected(Error{code, "no GLES 3 context: " + errors});
 }
 
 EglContext::~EglContext() {
@@ -397,7 +408,8 @@ EglContext::~EglContext() {
 
 Status EglContext::make_current() const {
   if (eglMakeCurrent(platform_->display(), EGL_NO_SURFACE, EGL_NO_SURFACE, context_) != EGL_TRUE) {
-    return Unexpected{"eglMakeCurrent failed (" + last_egl_error() + ")"};
+    return Unexpected(
+        Error{RenderErrc::kContext, "eglMakeCurrent failed (" + last_egl_error() + ")"});
   }
   return {};
 }

@@ -58,8 +58,8 @@ class EglPlatform {
 using EglPlatformFactory =
     std::function<Expected<std::shared_ptr<EglPlatform>>(const EglContextOptions&)>;
 
-// Registry of platforms. The three built-in ones are always registered; a later registration
-// under the same name replaces the earlier one. Returns false for an empty name or factory.
+// Registry of platforms. The three built-in ones are always registered. A name is registered
+// once: false for an empty name or factory, or a name already there (the first stays).
 bool register_egl_platform(const std::string& name, EglPlatformFactory factory);
 std::vector<std::string> egl_platforms();
 

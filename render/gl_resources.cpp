@@ -121,12 +121,15 @@ Status check_gl_errors(std::string_view where) {
     errors += (errors.empty() ? "" : ", ") + std::string(gl_error_name(code));
   }
   if (errors.empty()) return {};
-  return Unexpected{std::string(where) + ": " + errors};
+  return Unexpected(Error{RenderErrc::kGl, std::string(where) + ": " + errors});
 }
 
 Expected<GlShader> compile_shader(GLenum stage, std::string_view source) {
   GlShader shader(glCreateShader(stage));
-  if (!shader) return Unexpected{std::string("glCreateShader(") + stage_name(stage) + ") failed"};
+  if (!shader) {
+    return Unexpected(Error{RenderErrc::kShader,
+                            std::string("glCreateShader(") + stage_name(stage) + ") failed"});
+  }
   const GLchar* text = source.data();
   const GLint length = static_cast<GLint>(source.size());
   glShaderSource(shader.get(), 1, &text, &length);
@@ -134,43 +137,51 @@ Expected<GlShader> compile_shader(GLenum stage, std::string_view source) {
   GLint ok = GL_FALSE;
   glGetShaderiv(shader.get(), GL_COMPILE_STATUS, &ok);
   if (ok != GL_TRUE) {
-    return Unexpected{std::string(stage_name(stage)) + " shader does not compile:\n" +
-                      shader_log(shader.get()) + "\n" + numbered(source)};
+    return Unexpected(
+        Error{RenderErrc::kShader, std::string(stage_name(stage)) + " shader does not compile:\n" +
+                                       shader_log(shader.get()) + "\n" + numbered(source)});
   }
   return shader;
 }
 
 Expected<GlProgram> link_program(std::string_view vertex_source, std::string_view fragment_source) {
   auto vertex = compile_shader(GL_VERTEX_SHADER, vertex_source);
-  if (!vertex) return Unexpected{vertex.error()};
+  if (!vertex) return Unexpected(vertex.error());
   auto fragment = compile_shader(GL_FRAGMENT_SHADER, fragment_source);
-  if (!fragment) return Unexpected{fragment.error()};
+  if (!fragment) return Unexpected(fragment.error());
   GlProgram program(glCreateProgram());
-  if (!program) return Unexpected{"glCreateProgram failed"};
+  if (!program) return Unexpected(Error{RenderErrc::kShader, "glCreateProgram failed"});
   glAttachShader(program.get(), vertex->get());
   glAttachShader(program.get(), fragment->get());
   glLinkProgram(program.get());
   GLint ok = GL_FALSE;
   glGetProgramiv(program.get(), GL_LINK_STATUS, &ok);
-  if (ok != GL_TRUE) return Unexpected{"program does not link:\n" + program_log(program.get())};
+  if (ok != GL_TRUE) {
+    return Unexpected(
+        Error{RenderErrc::kShader, "program does not link:\n" + program_log(program.get())});
+  }
   glDetachShader(program.get(), vertex->get());
   glDetachShader(program.get(), fragment->get());
   return program;
 }
 
 Expected<GlTexture> upload_texture(const cv::Mat& image, const TextureOptions& options) {
-  if (image.empty() || image.dims != 2) return Unexpected{"upload_texture: empty image"};
+  if (image.empty() || image.dims != 2) {
+    return Unexpected(Error{RenderErrc::kInvalidArgument, "upload_texture: empty image"});
+  }
   const int channels = image.channels();
   const int depth = image.depth();
   if ((depth != CV_8U && depth != CV_32F) || (channels != 1 && channels != 3 && channels != 4)) {
-    return Unexpected{"upload_texture: wants 8-bit or float images with 1, 3 or 4 channels"};
+    return Unexpected(Error{RenderErrc::kUnsupported,
+                            "upload_texture: wants 8-bit or float images with 1, 3 or 4 channels"});
   }
   GLint max_size = 0;
   glGetIntegerv(GL_MAX_TEXTURE_SIZE, &max_size);
   if (image.cols > max_size || image.rows > max_size) {
-    return Unexpected{"upload_texture: " + std::to_string(image.cols) + " x " +
-                      std::to_string(image.rows) + " is larger than GL_MAX_TEXTURE_SIZE " +
-                      std::to_string(max_size)};
+    return Unexpected(Error{RenderErrc::kUnsupported,
+                            "upload_texture: " + std::to_string(image.cols) + " x " +
+                                std::to_string(image.rows) +
+                                " is larger than GL_MAX_TEXTURE_SIZE " + std::to_string(max_size)});
   }
   // 8-bit colour goes up as RGBA (what the GL stores anyway; uploads skip a conversion).
   const bool is_float = depth == CV_32F;
@@ -224,25 +235,29 @@ Expected<GlTexture> upload_texture(const cv::Mat& image, const TextureOptions& o
   glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, static_cast<GLint>(options.wrap));
   glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, static_cast<GLint>(options.wrap));
   glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
-  if (Status s = check_gl_errors("upload_texture"); !s) return Unexpected{s.error()};
+  if (Status s = check_gl_errors("upload_texture"); !s) return Unexpected(s.error());
   return texture;
 }
 
 Expected<Framebuffer> Framebuffer::create(const GlCapabilities& caps, const FramebufferSpec& spec) {
   if (spec.width <= 0 || spec.height <= 0) {
-    return Unexpected{"framebuffer: size " + std::to_string(spec.width) + " x " +
-                      std::to_string(spec.height) + " is empty"};
+    return Unexpected(
+        Error{RenderErrc::kInvalidArgument, "framebuffer: size " + std::to_string(spec.width) +
+                                                " x " + std::to_string(spec.height) + " is empty"});
   }
   if (spec.width > caps.max_renderbuffer_size || spec.height > caps.max_renderbuffer_size ||
       spec.width > caps.max_texture_size || spec.height > caps.max_texture_size) {
-    return Unexpected{"framebuffer: " + std::to_string(spec.width) + " x " +
-                      std::to_string(spec.height) + " is over the GL size limit"};
+    return Unexpected(Error{RenderErrc::kUnsupported, "framebuffer: " + std::to_string(spec.width) +
+                                                          " x " + std::to_string(spec.height) +
+                                                          " is over the GL size limit"});
   }
   if (spec.color == ColorFormat::kRGBA32F && !caps.color_buffer_float) {
-    return Unexpected{"framebuffer: RGBA32F targets need GL_EXT_color_buffer_float"};
+    return Unexpected(Error{RenderErrc::kUnsupported,
+                            "framebuffer: RGBA32F targets need GL_EXT_color_buffer_float"});
   }
   if (spec.color == ColorFormat::kRGBA16F && !caps.color_buffer_half_float) {
-    return Unexpected{"framebuffer: RGBA16F targets need GL_EXT_color_buffer_(half_)float"};
+    return Unexpected(Error{RenderErrc::kUnsupported,
+                            "framebuffer: RGBA16F targets need GL_EXT_color_buffer_(half_)float"});
   }
   const GLenum internal = internal_format(spec.color);
   const bool multisampled = spec.samples > 1;
@@ -250,8 +265,10 @@ Expected<Framebuffer> Framebuffer::create(const GlCapabilities& caps, const Fram
     GLint format_samples = 0;
     glGetInternalformativ(GL_RENDERBUFFER, internal, GL_SAMPLES, 1, &format_samples);
     if (spec.samples > caps.max_samples || spec.samples > format_samples) {
-      return Unexpected{"framebuffer: " + std::to_string(spec.samples) +
-                        " samples asked, this format allows " + std::to_string(format_samples)};
+      return Unexpected(
+          Error{RenderErrc::kUnsupported, "framebuffer: " + std::to_string(spec.samples) +
+                                              " samples asked, this format allows " +
+                                              std::to_string(format_samples)});
     }
   }
 
@@ -297,7 +314,8 @@ Expected<Framebuffer> Framebuffer::create(const GlCapabilities& caps, const Fram
   GLenum status = glCheckFramebufferStatus(GL_FRAMEBUFFER);
   if (status != GL_FRAMEBUFFER_COMPLETE) {
     glBindFramebuffer(GL_FRAMEBUFFER, 0);
-    return Unexpected{std::string("framebuffer: ") + framebuffer_status_name(status)};
+    return Unexpected(Error{RenderErrc::kResource,
+                            std::string("framebuffer: ") + framebuffer_status_name(status)});
   }
   if (multisampled) {
     glGenFramebuffers(1, &id);
@@ -308,11 +326,12 @@ Expected<Framebuffer> Framebuffer::create(const GlCapabilities& caps, const Fram
     status = glCheckFramebufferStatus(GL_FRAMEBUFFER);
     if (status != GL_FRAMEBUFFER_COMPLETE) {
       glBindFramebuffer(GL_FRAMEBUFFER, 0);
-      return Unexpected{std::string("framebuffer (resolve): ") + framebuffer_status_name(status)};
+      return Unexpected(Error{RenderErrc::kResource, std::string("framebuffer (resolve): ") +
+                                                         framebuffer_status_name(status)});
     }
   }
   glBindFramebuffer(GL_FRAMEBUFFER, fb.fbo_.get());
-  if (Status s = check_gl_errors("framebuffer"); !s) return Unexpected{s.error()};
+  if (Status s = check_gl_errors("framebuffer"); !s) return Unexpected(s.error());
   return fb;
 }
 
@@ -342,7 +361,7 @@ void Framebuffer::abandon() {
 }
 
 Expected<cv::Mat> Framebuffer::read_color() const {
-  if (Status s = resolve(); !s) return Unexpected{s.error()};
+  if (Status s = resolve(); !s) return Unexpected(s.error());
   glBindFramebuffer(GL_READ_FRAMEBUFFER, resolve_fbo_ ? resolve_fbo_.get() : fbo_.get());
   const bool is_float = spec_.color != ColorFormat::kRGBA8;
   cv::Mat rgba(spec_.height, spec_.width, is_float ? CV_32FC4 : CV_8UC4);
@@ -350,7 +369,7 @@ Expected<cv::Mat> Framebuffer::read_color() const {
   glReadPixels(0, 0, spec_.width, spec_.height, GL_RGBA, is_float ? GL_FLOAT : GL_UNSIGNED_BYTE,
                rgba.data);
   glBindFramebuffer(GL_FRAMEBUFFER, fbo_.get());
-  if (Status s = check_gl_errors("glReadPixels"); !s) return Unexpected{s.error()};
+  if (Status s = check_gl_errors("glReadPixels"); !s) return Unexpected(s.error());
   cv::Mat flipped, bgra;
   cv::flip(rgba, flipped, 0);
   cv::cvtColor(flipped, bgra, cv::COLOR_RGBA2BGRA);

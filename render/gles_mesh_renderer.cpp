@@ -67,22 +67,15 @@ struct Vertex {
 
 class GlesMeshRenderer final : public MeshRenderer {
  public:
-  static std::unique_ptr<MeshRenderer> create(std::string& error,
-                                              const EglContextOptions& options) {
+  static PipelineExpected<std::unique_ptr<MeshRenderer>> create(const EglContextOptions& options) {
     auto context = EglContext::create(options);
-    if (!context) {
-      error = context.error();
-      return nullptr;
-    }
+    if (!context) return pipeline_error(PipelineErrc::kUnavailable, context.error().message);
     auto program = link_program(kVertexShader, kFragmentShader);
-    if (!program) {
-      error = program.error();
-      return nullptr;
-    }
+    if (!program) return pipeline_error(PipelineErrc::kUnavailable, program.error().message);
     std::unique_ptr<GlesMeshRenderer> renderer(new GlesMeshRenderer);
     renderer->context_ = std::move(*context);
     renderer->program_ = std::move(*program);
-    return renderer;
+    return std::unique_ptr<MeshRenderer>(std::move(renderer));
   }
 
   ~GlesMeshRenderer() override {
@@ -99,16 +92,18 @@ class GlesMeshRenderer final : public MeshRenderer {
 
   std::string_view backend() const override { return "egl"; }
 
-  std::vector<MeshRenderResult> render(const TexturedMesh& mesh,
-                                       const std::vector<MeshCamera>& cameras,
-                                       const MeshRenderOptions& options) override {
-    std::vector<MeshRenderResult> results(cameras.size());
-    auto fail_all = [&](const std::string& why) {
-      for (MeshRenderResult& r : results) r.error = why;
-      return results;
+  std::vector<PipelineExpected<MeshRender>> render(const TexturedMesh& mesh,
+                                                   const std::vector<MeshCamera>& cameras,
+                                                   const MeshRenderOptions& options) override {
+    auto fail_all = [&](PipelineErrc code, const std::string& why) {
+      return std::vector<PipelineExpected<MeshRender>>(cameras.size(), pipeline_error(code, why));
     };
-    if (std::string why = check_renderable(mesh); !why.empty()) return fail_all(why);
-    if (Status s = context_->make_current(); !s) return fail_all(s.error());
+    if (std::string why = check_renderable(mesh); !why.empty()) {
+      return fail_all(PipelineErrc::kInvalidInput, why);
+    }
+    if (Status s = context_->make_current(); !s) {
+      return fail_all(PipelineErrc::kRender, s.error().message);
+    }
 
     const bool textured = !mesh.texture.empty();
     GlVertexArray vao = make_vertex_array();
@@ -118,12 +113,14 @@ class GlesMeshRenderer final : public MeshRenderer {
     std::optional<GlTexture> texture;
     if (textured) {
       auto uploaded = upload_texture(mesh.texture, {.linear_filter = true, .mipmaps = true});
-      if (!uploaded) return fail_all(uploaded.error());
+      if (!uploaded) return fail_all(PipelineErrc::kRender, uploaded.error().message);
       texture = std::move(*uploaded);
     }
 
-    for (size_t i = 0; i < cameras.size(); ++i) {
-      results[i] = render_view(mesh, cameras[i], options, textured, vao, index_count, texture);
+    std::vector<PipelineExpected<MeshRender>> results;
+    results.reserve(cameras.size());
+    for (const MeshCamera& camera : cameras) {
+      results.push_back(render_view(mesh, camera, options, textured, vao, index_count, texture));
     }
     glBindVertexArray(0);
     glBindTexture(GL_TEXTURE_2D, 0);
@@ -189,24 +186,24 @@ class GlesMeshRenderer final : public MeshRenderer {
     return static_cast<GLsizei>(indices.size());
   }
 
-  MeshRenderResult render_view(const TexturedMesh& mesh, const MeshCamera& camera,
-                               const MeshRenderOptions& options, bool textured,
-                               const GlVertexArray& vao, GLsizei index_count,
-                               const std::optional<GlTexture>& texture) {
-    MeshRenderResult result;
+  PipelineExpected<MeshRender> render_view(const TexturedMesh& mesh, const MeshCamera& camera,
+                                           const MeshRenderOptions& options, bool textured,
+                                           const GlVertexArray& vao, GLsizei index_count,
+                                           const std::optional<GlTexture>& texture) {
     const cv::Size size = camera.image_size;
     const int limit = std::min(context_->capabilities().max_renderbuffer_size,
                                context_->capabilities().max_texture_size);
     if (size.width <= 0 || size.height <= 0 || size.width > limit || size.height > limit) {
-      result.error = "output size " + std::to_string(size.width) + " x " +
-                     std::to_string(size.height) + " is outside 1.." + std::to_string(limit);
-      return result;
+      return pipeline_error(PipelineErrc::kInvalidInput,
+                            "output size " + std::to_string(size.width) + " x " +
+                                std::to_string(size.height) + " is outside 1.." +
+                                std::to_string(limit));
     }
     if (!camera.rotation.allFinite() || !camera.pivot.allFinite() ||
         !camera.pivot_pixel.allFinite() || !std::isfinite(camera.scale) || camera.scale <= 0 ||
         !std::isfinite(camera.perspective_distance) || camera.perspective_distance < 0) {
-      result.error = "the camera has non-finite or non-positive parameters";
-      return result;
+      return pipeline_error(PipelineErrc::kInvalidInput,
+                            "the camera has non-finite or non-positive parameters");
     }
     // Depth range of this view, padded so the extreme vertices are not clipped.
     double z0 = std::numeric_limits<double>::infinity(), z1 = -z0;
@@ -221,9 +218,10 @@ class GlesMeshRenderer final : public MeshRenderer {
     z1 += pad;
     const double d = camera.perspective_distance;
     if (d > 0 && d <= z1) {
-      result.error = "the perspective camera is inside the mesh (distance " + std::to_string(d) +
-                     " <= nearest depth " + std::to_string(z1) + ")";
-      return result;
+      return pipeline_error(PipelineErrc::kInvalidInput,
+                            "the perspective camera is inside the mesh (distance " +
+                                std::to_string(d) + " <= nearest depth " + std::to_string(z1) +
+                                ")");
     }
     auto w_at = [d](double z) { return d > 0 ? (d - z) / d : 1.0; };
     // Clip z = a q.z + b with z/w = -1 at the nearest depth z1 and +1 at the farthest z0.
@@ -237,10 +235,7 @@ class GlesMeshRenderer final : public MeshRenderer {
       framebuffer_.reset();
       auto fb = Framebuffer::create(context_->capabilities(),
                                     {size.width, size.height, ColorFormat::kRGBA8, true, samples});
-      if (!fb) {
-        result.error = fb.error();
-        return result;
-      }
+      if (!fb) return pipeline_error(PipelineErrc::kRender, fb.error().message);
       framebuffer_ = std::move(*fb);
     }
     framebuffer_->bind();
@@ -288,16 +283,13 @@ class GlesMeshRenderer final : public MeshRenderer {
     glDisable(GL_DEPTH_TEST);
 
     auto image = framebuffer_->read_color();
-    if (!image) {
-      result.error = image.error();
-      return result;
-    }
+    if (!image) return pipeline_error(PipelineErrc::kRender, image.error().message);
+    MeshRender result;
     result.image = std::move(*image);
     cv::extractChannel(result.image, result.mask, 3);
     cv::threshold(result.mask, result.mask, 127, 255, cv::THRESH_BINARY);
     if (Status s = check_gl_errors("mesh render"); !s) {
-      result = {};
-      result.error = s.error();
+      return pipeline_error(PipelineErrc::kRender, s.error().message);
     }
     return result;
   }
@@ -309,15 +301,13 @@ class GlesMeshRenderer final : public MeshRenderer {
 
 }  // namespace
 
-std::unique_ptr<MeshRenderer> make_gles_mesh_renderer(std::string& error,
-                                                      const EglContextOptions& context) {
-  return GlesMeshRenderer::create(error, context);
+PipelineExpected<std::unique_ptr<MeshRenderer>> make_gles_mesh_renderer(
+    const EglContextOptions& context) {
+  return GlesMeshRenderer::create(context);
 }
 
 void register_mesh_renderers() {
-  register_mesh_renderer("egl", [](std::string& error) {
-    return make_gles_mesh_renderer(error, EglContextOptions{});
-  });
+  register_mesh_renderer("egl", [] { return make_gles_mesh_renderer(EglContextOptions{}); });
 }
 
 }  // namespace cs::render

@@ -17,9 +17,9 @@
 
 namespace cs::render {
 
-// A renderer on its own context, or null with `error` set (no EGL, no GLES 3).
-std::unique_ptr<MeshRenderer> make_gles_mesh_renderer(std::string& error,
-                                                      const EglContextOptions& context = {});
+// A renderer on its own context, or why there is none (kUnavailable: no EGL, no GLES 3).
+PipelineExpected<std::unique_ptr<MeshRenderer>> make_gles_mesh_renderer(
+    const EglContextOptions& context = {});
 
 // Registers "egl" (make_gles_mesh_renderer with default options) with cs::create_mesh_renderer.
 // Call once at start-up from programs that render (the CLI, the kiosk, tests); idempotent.

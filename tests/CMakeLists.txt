@@ -23,8 +23,5 @@ foreach(file ${CS_TEST_DIRS})
   endif()
 endforeach()
 
-# Inpainting tests (issue #4) sit beside texturing's in tests/pipeline/texture but have their own
-# file, so the two owners do not share one CMakeLists.txt.
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/pipeline/texture/inpaint.cmake)
-  include(${CMAKE_CURRENT_SOURCE_DIR}/pipeline/texture/inpaint.cmake)
-endif()
+# Inpainting's tests sit beside texturing's in tests/pipeline/texture, in a file of their own.
+include(${CMAKE_CURRENT_SOURCE_DIR}/pipeline/texture/inpaint.cmake)

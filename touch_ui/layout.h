@@ -4,7 +4,7 @@
 // In: the screen configuration (and, for the annotate screen, the drawing's size and the part
 // list). Out: every element of a screen with an id, a rect (screen px, origin top left), a
 // short word label and an icon name for the painter (touch_ui/gl), and the action it reports.
-// The daemon's button regions (firmware_host/session_ui.h, screen_button_at) are where this
+// The daemon's button regions (session/session_ui.h, screen_button_at) are where this
 // layout puts those buttons, so a tap means the same to the daemon and to the screen. Every
 // touch target is at least `min_target_mm` in both dimensions (violations() lists any that
 // a too-small screen forces below it).
@@ -16,8 +16,8 @@
 #include <string>
 #include <vector>
 
-#include "firmware_host/session_state.h"
-#include "firmware_host/session_ui.h"
+#include "session/session_state.h"
+#include "session/session_ui.h"
 
 namespace cs::ui {
 

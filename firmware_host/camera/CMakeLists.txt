@@ -11,5 +11,5 @@ add_library(cs_camera STATIC
   libcamera_camera.cpp)
 target_include_directories(cs_camera PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(cs_camera SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
-target_link_libraries(cs_camera PUBLIC ${OpenCV_LIBS} Threads::Threads
+target_link_libraries(cs_camera PUBLIC cs_common ${OpenCV_LIBS} Threads::Threads
                       PRIVATE PkgConfig::LIBCAMERA cs_warnings)

@@ -9,8 +9,6 @@ namespace cs::camera {
 
 std::string_view errc_name(CameraErrc c) {
   switch (c) {
-    case CameraErrc::kOk:
-      return "ok";
     case CameraErrc::kNoDevice:
       return "no_device";
     case CameraErrc::kBusy:
@@ -66,47 +64,47 @@ void CameraSourceBase::mark_failed() {
 }
 
 namespace {
-Status bad_state(std::string_view call, CameraState s) {
-  return Status::error(
+Unexpected<Error> bad_state(std::string_view call, CameraState s) {
+  return Unexpected(Error{
       CameraErrc::kBadState,
-      std::string(call) + " is not allowed while the camera is " + std::string(state_name(s)));
+      std::string(call) + " is not allowed while the camera is " + std::string(state_name(s))});
 }
 }  // namespace
 
-Status CameraSourceBase::open() {
+Expected<void> CameraSourceBase::open() {
   std::lock_guard call(call_mutex_);
   if (state() != CameraState::kClosed) return bad_state("open", state());
-  Status s = do_open();
-  if (s.ok()) set_state(CameraState::kOpen);
-  return s;
+  Expected<void> opened = do_open();
+  if (opened) set_state(CameraState::kOpen);
+  return opened;
 }
 
-Status CameraSourceBase::start_viewfinder(FrameCallback on_frame) {
+Expected<void> CameraSourceBase::start_viewfinder(FrameCallback on_frame) {
   std::lock_guard call(call_mutex_);
   if (state() != CameraState::kOpen) return bad_state("start_viewfinder", state());
-  if (!on_frame) return Status::error(CameraErrc::kBadState, "start_viewfinder needs a callback");
-  Status s = do_start(std::move(on_frame));
-  if (s.ok()) set_state(CameraState::kStreaming);
-  return s;
+  if (!on_frame)
+    return Unexpected(Error{CameraErrc::kBadState, "start_viewfinder needs a callback"});
+  Expected<void> started = do_start(std::move(on_frame));
+  if (started) set_state(CameraState::kStreaming);
+  return started;
 }
 
-Status CameraSourceBase::stop_viewfinder() {
+Expected<void> CameraSourceBase::stop_viewfinder() {
   std::lock_guard call(call_mutex_);
   if (state() != CameraState::kStreaming) return bad_state("stop_viewfinder", state());
   do_stop();
   set_state(CameraState::kOpen);
-  return Status::success();
+  return {};
 }
 
-StillResult CameraSourceBase::capture_still() {
+Expected<Frame> CameraSourceBase::capture_still() {
   std::lock_guard call(call_mutex_);
   const CameraState s = state();
-  if (s != CameraState::kOpen && s != CameraState::kStreaming)
-    return {bad_state("capture_still", s), {}};
-  StillResult r = do_still(s == CameraState::kStreaming);
-  if (r.status.ok() && r.frame.image.empty())
-    r.status = Status::error(CameraErrc::kIo, "the camera returned an empty still");
-  return r;
+  if (s != CameraState::kOpen && s != CameraState::kStreaming) return bad_state("capture_still", s);
+  Expected<Frame> still = do_still(s == CameraState::kStreaming);
+  if (still && still->image.empty())
+    return Unexpected(Error{CameraErrc::kIo, "the camera returned an empty still"});
+  return still;
 }
 
 void CameraSourceBase::close() {
@@ -164,23 +162,24 @@ std::vector<std::string> camera_backends() {
   return names;
 }
 
-CreateResult create_camera(std::string_view backend, const CameraConfig& config) {
+Expected<std::unique_ptr<CameraSource>> create_camera(const std::string& backend,
+                                                      const CameraConfig& config) {
   auto& r = registry();
   BackendFactory factory;
   {
     std::lock_guard lock(r.mutex);
-    const auto it = r.factories.find(std::string(backend));
+    const auto it = r.factories.find(backend);
     if (it != r.factories.end()) factory = it->second;
   }
   if (!factory)
-    return {nullptr, Status::error(CameraErrc::kUnknownBackend,
-                                   "no camera backend named '" + std::string(backend) + "'")};
+    return Unexpected(
+        Error{CameraErrc::kUnknownBackend, "no camera backend named '" + backend + "'"});
   try {
     auto source = factory(config);
-    if (!source) return {nullptr, Status::error(CameraErrc::kOpenFailed, "backend made no camera")};
-    return {std::move(source), Status::success()};
+    if (!source) return Unexpected(Error{CameraErrc::kOpenFailed, "backend made no camera"});
+    return source;
   } catch (const std::exception& e) {
-    return {nullptr, Status::error(CameraErrc::kOpenFailed, e.what())};
+    return Unexpected(Error{CameraErrc::kOpenFailed, e.what()});
   }
 }
 

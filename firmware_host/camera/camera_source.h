@@ -4,7 +4,8 @@
 //   "libcamera" a CSI camera through libcamera 0.0.3.
 // A low-resolution viewfinder stream feeds the UI through a callback; a still is one
 // full-resolution frame, taken with exposure and white balance locked where the backend can.
-// Errors are returned as Status values: no exception leaves this component.
+// Errors are returned as cs::Expected (a value or an Error: code and message); no exception
+// leaves this component. See docs/architecture.md, "Errors".
 //
 // State machine (guarded in CameraSourceBase; anything else is refused with kBadState):
 //
@@ -27,10 +28,12 @@
 #include <string_view>
 #include <vector>
 
+#include "common/expected.h"
+
 namespace cs::camera {
 
+// Success is an Expected with a value; these are the ways a call fails.
 enum class CameraErrc {
-  kOk,
   kNoDevice,     // no camera (or frame folder) there
   kBusy,         // another process holds it
   kOpenFailed,   // it is there but cannot be opened
@@ -43,25 +46,16 @@ enum class CameraErrc {
   kUnknownBackend,
 };
 
-struct Status {
-  CameraErrc code = CameraErrc::kOk;
-  std::string message;
-  bool ok() const { return code == CameraErrc::kOk; }
-  static Status success() { return {}; }
-  static Status error(CameraErrc c, std::string m) { return {c, std::move(m)}; }
-};
-
 std::string_view errc_name(CameraErrc code);
+
+using Error = cs::Error<CameraErrc>;  // .code, .message
+template <class T>
+using Expected = cs::Expected<T, Error>;
 
 struct Frame {
   cv::Mat image;  // CV_8UC3 BGR
   std::uint64_t sequence = 0;
   std::chrono::steady_clock::time_point time;
-};
-
-struct StillResult {
-  Status status;
-  Frame frame;  // empty image unless status.ok()
 };
 
 struct CameraConfig {
@@ -83,11 +77,11 @@ class CameraSource {
   virtual ~CameraSource() = default;
   virtual std::string_view backend() const = 0;
   virtual CameraState state() const = 0;
-  virtual Status open() = 0;
+  virtual Expected<void> open() = 0;
   // on_frame runs on the backend's thread; it must return quickly.
-  virtual Status start_viewfinder(FrameCallback on_frame) = 0;
-  virtual Status stop_viewfinder() = 0;
-  virtual StillResult capture_still() = 0;
+  virtual Expected<void> start_viewfinder(FrameCallback on_frame) = 0;
+  virtual Expected<void> stop_viewfinder() = 0;
+  virtual Expected<Frame> capture_still() = 0;
   virtual void close() = 0;
 };
 
@@ -98,17 +92,17 @@ class CameraSourceBase : public CameraSource {
   explicit CameraSourceBase(CameraConfig config) : config_(std::move(config)) {}
   ~CameraSourceBase() override = default;
   CameraState state() const final;
-  Status open() final;
-  Status start_viewfinder(FrameCallback on_frame) final;
-  Status stop_viewfinder() final;
-  StillResult capture_still() final;
+  Expected<void> open() final;
+  Expected<void> start_viewfinder(FrameCallback on_frame) final;
+  Expected<void> stop_viewfinder() final;
+  Expected<Frame> capture_still() final;
   void close() final;
 
  protected:
-  virtual Status do_open() = 0;
-  virtual Status do_start(FrameCallback on_frame) = 0;
+  virtual Expected<void> do_open() = 0;
+  virtual Expected<void> do_start(FrameCallback on_frame) = 0;
   virtual void do_stop() = 0;
-  virtual StillResult do_still(bool streaming) = 0;
+  virtual Expected<Frame> do_still(bool streaming) = 0;
   virtual void do_close() = 0;
   // From any thread: the device is gone.
   void mark_failed();
@@ -127,15 +121,16 @@ cv::Mat fit_inside(const cv::Mat& image, cv::Size box);
 
 using BackendFactory = std::function<std::unique_ptr<CameraSource>(const CameraConfig&)>;
 
-// Registry of backends. The three built-in ones are always registered.
+// Registry of backends. The three built-in ones are always registered. A name is registered
+// once: registering it again (or an empty name, or no factory) is refused with false, and the
+// first factory stays.
 bool register_camera_backend(const std::string& name, BackendFactory factory);
 std::vector<std::string> camera_backends();
 
-struct CreateResult {
-  std::unique_ptr<CameraSource> source;
-  Status status;
-};
-CreateResult create_camera(std::string_view backend, const CameraConfig& config);
+// The named backend's camera, not yet open; kUnknownBackend for a name not registered,
+// kOpenFailed when the factory makes none or throws.
+Expected<std::unique_ptr<CameraSource>> create_camera(const std::string& backend,
+                                                      const CameraConfig& config);
 
 // Built-in backend factories (also reachable through create_camera).
 std::unique_ptr<CameraSource> make_file_camera(const CameraConfig& config);

@@ -42,27 +42,28 @@ class FileCamera final : public CameraSourceBase {
   std::string_view backend() const override { return "file"; }
 
  protected:
-  Status do_open() override {
+  Expected<void> do_open() override {
     std::error_code ec;
     const fs::path dir = config_.device;
     if (config_.device.empty() || !fs::is_directory(dir, ec))
-      return Status::error(CameraErrc::kNoDevice, "no frame folder at '" + config_.device + "'");
+      return Unexpected(
+          Error{CameraErrc::kNoDevice, "no frame folder at '" + config_.device + "'"});
     frames_.clear();
     for (const auto& e : fs::directory_iterator(dir, ec))
       if (e.is_regular_file(ec) && is_image(e.path())) frames_.push_back(e.path());
     std::sort(frames_.begin(), frames_.end());
     if (frames_.empty())
-      return Status::error(CameraErrc::kNoDevice,
-                           "no PNG or JPEG frames in '" + config_.device + "'");
+      return Unexpected(
+          Error{CameraErrc::kNoDevice, "no PNG or JPEG frames in '" + config_.device + "'"});
     current_ = 0;
     sequence_ = 0;
-    return Status::success();
+    return {};
   }
 
-  Status do_start(FrameCallback on_frame) override {
+  Expected<void> do_start(FrameCallback on_frame) override {
     stop_ = false;
     worker_ = std::thread([this, cb = std::move(on_frame)] { run(cb); });
-    return Status::success();
+    return {};
   }
 
   void do_stop() override {
@@ -74,15 +75,15 @@ class FileCamera final : public CameraSourceBase {
     if (worker_.joinable()) worker_.join();
   }
 
-  StillResult do_still(bool) override {
+  Expected<Frame> do_still(bool) override {
     fs::path p;
     {
       std::lock_guard lock(mutex_);
       p = frames_[current_];
     }
     cv::Mat img = decode(p);
-    if (img.empty()) return {Status::error(CameraErrc::kDecode, "cannot decode " + p.string()), {}};
-    return {Status::success(), Frame{img, ++sequence_, std::chrono::steady_clock::now()}};
+    if (img.empty()) return Unexpected(Error{CameraErrc::kDecode, "cannot decode " + p.string()});
+    return Frame{img, ++sequence_, std::chrono::steady_clock::now()};
   }
 
   void do_close() override { frames_.clear(); }

@@ -26,7 +26,7 @@ namespace {
 namespace lc = libcamera;
 
 // The process's single CameraManager, alive while any source uses it.
-std::shared_ptr<lc::CameraManager> shared_manager(Status* status) {
+Expected<std::shared_ptr<lc::CameraManager>> shared_manager() {
   static std::mutex mutex;
   static std::weak_ptr<lc::CameraManager> weak;
   std::lock_guard lock(mutex);
@@ -35,10 +35,9 @@ std::shared_ptr<lc::CameraManager> shared_manager(Status* status) {
   const int r = raw->start();
   if (r < 0) {
     delete raw;
-    *status = Status::error(CameraErrc::kOpenFailed, std::string("libcamera ") +
+    return Unexpected(Error{CameraErrc::kOpenFailed, std::string("libcamera ") +
                                                          lc::CameraManager::version() +
-                                                         " could not start: " + std::strerror(-r));
-    return nullptr;
+                                                         " could not start: " + std::strerror(-r)});
   }
   std::shared_ptr<lc::CameraManager> manager(raw, [](lc::CameraManager* m) {
     m->stop();
@@ -61,33 +60,34 @@ class LibcameraCamera final : public CameraSourceBase {
   std::string_view backend() const override { return "libcamera"; }
 
  protected:
-  Status do_open() override {
-    Status status;
-    manager_ = shared_manager(&status);
-    if (!manager_) return status;
+  Expected<void> do_open() override {
+    Expected<std::shared_ptr<lc::CameraManager>> manager = shared_manager();
+    if (!manager) return Unexpected(manager.error());
+    manager_ = std::move(*manager);
     const auto cameras = manager_->cameras();
     if (cameras.empty()) {
       manager_.reset();
-      return Status::error(CameraErrc::kNoDevice, std::string("no camera found by libcamera ") +
-                                                      lc::CameraManager::version());
+      return Unexpected(Error{CameraErrc::kNoDevice, std::string("no camera found by libcamera ") +
+                                                         lc::CameraManager::version()});
     }
     camera_ = config_.device.empty() ? cameras.front() : manager_->get(config_.device);
     if (!camera_) {
       manager_.reset();
-      return Status::error(CameraErrc::kNoDevice, "no libcamera camera '" + config_.device + "'");
+      return Unexpected(
+          Error{CameraErrc::kNoDevice, "no libcamera camera '" + config_.device + "'"});
     }
     if (camera_->acquire() < 0) {
       camera_.reset();
       manager_.reset();
-      return Status::error(CameraErrc::kBusy, "the camera is in use by another process");
+      return Unexpected(Error{CameraErrc::kBusy, "the camera is in use by another process"});
     }
     manager_->cameraRemoved.connect(this, &LibcameraCamera::on_removed);
     manager_->cameraAdded.connect(this, &LibcameraCamera::on_added);
     camera_->requestCompleted.connect(this, &LibcameraCamera::on_request);
-    return Status::success();
+    return {};
   }
 
-  Status do_start(FrameCallback on_frame) override {
+  Expected<void> do_start(FrameCallback on_frame) override {
     callback_ = std::move(on_frame);
     still_mode_ = false;
     lc::ControlList controls(lc::controls::controls);
@@ -98,7 +98,7 @@ class LibcameraCamera final : public CameraSourceBase {
 
   void do_stop() override { stop_stream(); }
 
-  StillResult do_still(bool streaming) override {
+  Expected<Frame> do_still(bool streaming) override {
     if (streaming) stop_stream();
     lc::ControlList controls(lc::controls::controls);
     controls.set(lc::controls::AeEnable, false);
@@ -115,19 +115,13 @@ class LibcameraCamera final : public CameraSourceBase {
       still_.reset();
     }
     still_mode_ = true;
-    StillResult r;
-    r.status = start_stream(lc::StreamRole::StillCapture, config_.still_size, controls);
-    if (r.status.ok()) {
-      std::unique_lock lock(still_mutex_);
-      if (!still_cv_.wait_for(lock, config_.still_timeout, [this] { return still_.has_value(); }))
-        r.status = Status::error(CameraErrc::kTimeout, "the camera sent no still");
-      else
-        r.frame = *still_;
-    }
+    const Expected<void> started =
+        start_stream(lc::StreamRole::StillCapture, config_.still_size, controls);
+    Expected<Frame> still = started ? wait_for_still() : Unexpected(started.error());
     stop_stream();
     still_mode_ = false;
-    if (streaming && !do_start(callback_).ok()) mark_failed();
-    return r;
+    if (streaming && !do_start(callback_)) mark_failed();
+    return still;
   }
 
   void do_close() override {
@@ -150,18 +144,27 @@ class LibcameraCamera final : public CameraSourceBase {
   }
   void on_added(std::shared_ptr<lc::Camera>) { ++cameras_added_; }
 
-  Status start_stream(lc::StreamRole role, cv::Size size, const lc::ControlList& controls) {
+  // The first frame of the still stream, or kTimeout after config_.still_timeout.
+  Expected<Frame> wait_for_still() {
+    std::unique_lock lock(still_mutex_);
+    if (!still_cv_.wait_for(lock, config_.still_timeout, [this] { return still_.has_value(); }))
+      return Unexpected(Error{CameraErrc::kTimeout, "the camera sent no still"});
+    return *still_;
+  }
+
+  Expected<void> start_stream(lc::StreamRole role, cv::Size size, const lc::ControlList& controls) {
     config_lc_ = camera_->generateConfiguration({role});
     if (!config_lc_ || config_lc_->empty())
-      return Status::error(CameraErrc::kUnsupported, "the camera has no configuration for this");
+      return Unexpected(
+          Error{CameraErrc::kUnsupported, "the camera has no configuration for this"});
     lc::StreamConfiguration& sc = config_lc_->at(0);
     if (size.area() > 0)
       sc.size = lc::Size(static_cast<unsigned>(size.width), static_cast<unsigned>(size.height));
     sc.pixelFormat = lc::formats::RGB888;  // bytes B, G, R: OpenCV's order
     if (config_lc_->validate() == lc::CameraConfiguration::Invalid)
-      return Status::error(CameraErrc::kUnsupported, "the camera rejects the configuration");
+      return Unexpected(Error{CameraErrc::kUnsupported, "the camera rejects the configuration"});
     if (camera_->configure(config_lc_.get()) < 0)
-      return Status::error(CameraErrc::kIo, "the camera could not be configured");
+      return Unexpected(Error{CameraErrc::kIo, "the camera could not be configured"});
     stream_ = sc.stream();
     format_ = sc.pixelFormat;
     size_ = cv::Size(static_cast<int>(sc.size.width), static_cast<int>(sc.size.height));
@@ -169,7 +172,7 @@ class LibcameraCamera final : public CameraSourceBase {
     allocator_ = std::make_unique<lc::FrameBufferAllocator>(camera_);
     if (allocator_->allocate(stream_) < 0) {
       allocator_.reset();
-      return Status::error(CameraErrc::kIo, "no frame buffers");
+      return Unexpected(Error{CameraErrc::kIo, "no frame buffers"});
     }
     for (const auto& buffer : allocator_->buffers(stream_)) {
       std::vector<Mapping> planes;
@@ -179,7 +182,7 @@ class LibcameraCamera final : public CameraSourceBase {
         m.base = ::mmap(nullptr, m.length, PROT_READ, MAP_SHARED, plane.fd.get(), 0);
         if (m.base == MAP_FAILED) {
           stop_stream();
-          return Status::error(CameraErrc::kIo, "frame buffer mmap failed");
+          return Unexpected(Error{CameraErrc::kIo, "frame buffer mmap failed"});
         }
         m.data = static_cast<const unsigned char*>(m.base) + plane.offset;
         planes.push_back(m);
@@ -188,17 +191,17 @@ class LibcameraCamera final : public CameraSourceBase {
       auto request = camera_->createRequest();
       if (!request || request->addBuffer(stream_, buffer.get()) < 0) {
         stop_stream();
-        return Status::error(CameraErrc::kIo, "cannot make a capture request");
+        return Unexpected(Error{CameraErrc::kIo, "cannot make a capture request"});
       }
       requests_.push_back(std::move(request));
     }
     if (camera_->start(&controls) < 0) {
       stop_stream();
-      return Status::error(CameraErrc::kIo, "the camera did not start");
+      return Unexpected(Error{CameraErrc::kIo, "the camera did not start"});
     }
     running_ = true;
     for (auto& request : requests_) camera_->queueRequest(request.get());
-    return Status::success();
+    return {};
   }
 
   void stop_stream() {

@@ -39,40 +39,40 @@ class V4l2Camera final : public CameraSourceBase {
   std::string_view backend() const override { return "v4l2"; }
 
  protected:
-  Status do_open() override {
+  Expected<void> do_open() override {
     const std::string dev = config_.device.empty() ? "/dev/video0" : config_.device;
     fd_ = ::open(dev.c_str(), O_RDWR | O_NONBLOCK | O_CLOEXEC);
     if (fd_ < 0) {
       const int e = errno;
       if (e == ENOENT || e == ENODEV || e == ENXIO)
-        return Status::error(CameraErrc::kNoDevice, "no camera at " + dev);
-      if (e == EBUSY) return Status::error(CameraErrc::kBusy, dev + " is in use");
-      return Status::error(CameraErrc::kOpenFailed, dev + ": " + std::strerror(e));
+        return Unexpected(Error{CameraErrc::kNoDevice, "no camera at " + dev});
+      if (e == EBUSY) return Unexpected(Error{CameraErrc::kBusy, dev + " is in use"});
+      return Unexpected(Error{CameraErrc::kOpenFailed, dev + ": " + std::strerror(e)});
     }
     v4l2_capability cap{};
     if (xioctl(fd_, VIDIOC_QUERYCAP, &cap) < 0) {
       const std::string why = errno_text("VIDIOC_QUERYCAP");
       close_fd();
-      return Status::error(CameraErrc::kUnsupported, dev + " is not a V4L2 device (" + why + ")");
+      return Unexpected(
+          Error{CameraErrc::kUnsupported, dev + " is not a V4L2 device (" + why + ")"});
     }
     const std::uint32_t caps =
         (cap.capabilities & V4L2_CAP_DEVICE_CAPS) ? cap.device_caps : cap.capabilities;
     if (!(caps & V4L2_CAP_VIDEO_CAPTURE) || !(caps & V4L2_CAP_STREAMING)) {
       close_fd();
-      return Status::error(CameraErrc::kUnsupported, dev + " cannot stream video capture");
+      return Unexpected(Error{CameraErrc::kUnsupported, dev + " cannot stream video capture"});
     }
-    return Status::success();
+    return {};
   }
 
-  Status do_start(FrameCallback on_frame) override {
+  Expected<void> do_start(FrameCallback on_frame) override {
     callback_ = std::move(on_frame);
-    Status s = configure(config_.viewfinder_size);
-    if (!s.ok()) return s;
-    s = stream_on();
-    if (!s.ok()) return s;
+    if (Expected<void> configured = configure(config_.viewfinder_size); !configured)
+      return configured;
+    if (Expected<void> streaming = stream_on(); !streaming) return streaming;
     stop_ = false;
     worker_ = std::thread([this] { run(); });
-    return Status::success();
+    return {};
   }
 
   void do_stop() override {
@@ -81,24 +81,25 @@ class V4l2Camera final : public CameraSourceBase {
     stream_off();
   }
 
-  StillResult do_still(bool streaming) override {
+  Expected<Frame> do_still(bool streaming) override {
     if (streaming) do_stop();
     set_auto(false);
-    StillResult r;
-    Status s = configure(config_.still_size.area() > 0 ? config_.still_size : largest_size());
-    if (s.ok()) s = stream_on();
-    if (s.ok()) {
+    Frame still;
+    Expected<void> s =
+        configure(config_.still_size.area() > 0 ? config_.still_size : largest_size());
+    if (s) s = stream_on();
+    if (s) {
       // The first frames after a mode switch are often dark or partial: skip two.
-      for (int i = 0; i < 3 && s.ok(); ++i) s = grab(r.frame, config_.still_timeout);
+      for (int i = 0; i < 3 && s; ++i) s = grab(still, config_.still_timeout);
       stream_off();
     }
-    r.status = s;
     set_auto(true);
     if (streaming) {
-      const Status again = do_start(callback_);
-      if (!again.ok() && r.status.ok()) mark_failed();
+      const Expected<void> again = do_start(callback_);
+      if (!again && s) mark_failed();
     }
-    return r;
+    if (!s) return Unexpected(s.error());
+    return still;
   }
 
   void do_close() override { close_fd(); }
@@ -142,7 +143,7 @@ class V4l2Camera final : public CameraSourceBase {
     return best.area() > 0 ? best : cv::Size(1920, 1080);
   }
 
-  Status configure(cv::Size size) {
+  Expected<void> configure(cv::Size size) {
     for (std::uint32_t fourcc : {V4L2_PIX_FMT_MJPEG, V4L2_PIX_FMT_YUYV}) {
       v4l2_format fmt{};
       fmt.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
@@ -151,25 +152,26 @@ class V4l2Camera final : public CameraSourceBase {
       fmt.fmt.pix.pixelformat = fourcc;
       fmt.fmt.pix.field = V4L2_FIELD_NONE;
       if (xioctl(fd_, VIDIOC_S_FMT, &fmt) < 0) {
-        if (errno == ENODEV) return Status::error(CameraErrc::kDisconnected, "camera unplugged");
+        if (errno == ENODEV)
+          return Unexpected(Error{CameraErrc::kDisconnected, "camera unplugged"});
         continue;
       }
       if (fmt.fmt.pix.pixelformat != fourcc) continue;
       format_ = fourcc;
       size_ = cv::Size(static_cast<int>(fmt.fmt.pix.width), static_cast<int>(fmt.fmt.pix.height));
       stride_ = static_cast<int>(fmt.fmt.pix.bytesperline);
-      return Status::success();
+      return {};
     }
-    return Status::error(CameraErrc::kUnsupported, "the camera offers neither MJPEG nor YUYV");
+    return Unexpected(Error{CameraErrc::kUnsupported, "the camera offers neither MJPEG nor YUYV"});
   }
 
-  Status stream_on() {
+  Expected<void> stream_on() {
     v4l2_requestbuffers req{};
     req.count = 4;
     req.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
     req.memory = V4L2_MEMORY_MMAP;
     if (xioctl(fd_, VIDIOC_REQBUFS, &req) < 0 || req.count < 2)
-      return Status::error(CameraErrc::kIo, errno_text("VIDIOC_REQBUFS"));
+      return Unexpected(Error{CameraErrc::kIo, errno_text("VIDIOC_REQBUFS")});
     buffers_.assign(req.count, {});
     for (std::uint32_t i = 0; i < req.count; ++i) {
       v4l2_buffer b{};
@@ -178,23 +180,23 @@ class V4l2Camera final : public CameraSourceBase {
       b.index = i;
       if (xioctl(fd_, VIDIOC_QUERYBUF, &b) < 0) {
         stream_off();
-        return Status::error(CameraErrc::kIo, errno_text("VIDIOC_QUERYBUF"));
+        return Unexpected(Error{CameraErrc::kIo, errno_text("VIDIOC_QUERYBUF")});
       }
       buffers_[i].length = b.length;
       buffers_[i].start =
           ::mmap(nullptr, b.length, PROT_READ | PROT_WRITE, MAP_SHARED, fd_, b.m.offset);
       if (buffers_[i].start == MAP_FAILED || xioctl(fd_, VIDIOC_QBUF, &b) < 0) {
         stream_off();
-        return Status::error(CameraErrc::kIo, errno_text("mmap/VIDIOC_QBUF"));
+        return Unexpected(Error{CameraErrc::kIo, errno_text("mmap/VIDIOC_QBUF")});
       }
     }
     v4l2_buf_type type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
     if (xioctl(fd_, VIDIOC_STREAMON, &type) < 0) {
       stream_off();
-      return Status::error(CameraErrc::kIo, errno_text("VIDIOC_STREAMON"));
+      return Unexpected(Error{CameraErrc::kIo, errno_text("VIDIOC_STREAMON")});
     }
     streaming_ = true;
-    return Status::success();
+    return {};
   }
 
   void stream_off() {
@@ -217,19 +219,19 @@ class V4l2Camera final : public CameraSourceBase {
   }
 
   // Waits for one frame, decodes it and gives the buffer back.
-  Status grab(Frame& out, std::chrono::milliseconds timeout) {
+  Expected<void> grab(Frame& out, std::chrono::milliseconds timeout) {
     pollfd p{fd_, POLLIN, 0};
     const int r = ::poll(&p, 1, static_cast<int>(timeout.count()));
-    if (r == 0) return Status::error(CameraErrc::kTimeout, "no frame from the camera");
+    if (r == 0) return Unexpected(Error{CameraErrc::kTimeout, "no frame from the camera"});
     if (r < 0 || (p.revents & (POLLERR | POLLHUP)))
-      return Status::error(CameraErrc::kDisconnected, "the camera stopped answering");
+      return Unexpected(Error{CameraErrc::kDisconnected, "the camera stopped answering"});
     v4l2_buffer b{};
     b.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
     b.memory = V4L2_MEMORY_MMAP;
     if (xioctl(fd_, VIDIOC_DQBUF, &b) < 0) {
-      if (errno == EAGAIN) return Status::error(CameraErrc::kTimeout, "no frame ready");
-      return Status::error(errno == ENODEV ? CameraErrc::kDisconnected : CameraErrc::kIo,
-                           errno_text("VIDIOC_DQBUF"));
+      if (errno == EAGAIN) return Unexpected(Error{CameraErrc::kTimeout, "no frame ready"});
+      return Unexpected(Error{errno == ENODEV ? CameraErrc::kDisconnected : CameraErrc::kIo,
+                              errno_text("VIDIOC_DQBUF")});
     }
     cv::Mat img;
     try {
@@ -247,20 +249,20 @@ class V4l2Camera final : public CameraSourceBase {
       img.release();
     }
     xioctl(fd_, VIDIOC_QBUF, &b);
-    if (img.empty()) return Status::error(CameraErrc::kDecode, "a frame could not be decoded");
+    if (img.empty()) return Unexpected(Error{CameraErrc::kDecode, "a frame could not be decoded"});
     out = Frame{img, ++sequence_, std::chrono::steady_clock::now()};
-    return Status::success();
+    return {};
   }
 
   void run() {
     while (!stop_) {
       Frame f;
-      const Status s = grab(f, std::chrono::milliseconds(200));
-      if (s.code == CameraErrc::kDisconnected) {
+      const Expected<void> grabbed = grab(f, std::chrono::milliseconds(200));
+      if (!grabbed && grabbed.error().code == CameraErrc::kDisconnected) {
         mark_failed();
         return;
       }
-      if (s.ok()) {
+      if (grabbed) {
         f.image = fit_inside(f.image, config_.viewfinder_size);
         callback_(f);
       }

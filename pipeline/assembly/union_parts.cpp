@@ -281,6 +281,263 @@ void harmonic_stitch(const TriMesh& mesh, const std::vector<std::uint8_t>& free_
     if (index[static_cast<size_t>(v)] >= 0) coords.row(v) = x.row(index[static_cast<size_t>(v)]);
 }
 
+using OriginMaps = std::map<const Mesh*, std::pair<FaceIntMap, FaceIntMap>>;
+using EdgeBoolMap = Mesh::Property_map<EdgeIndex, bool>;
+
+// Converts every part to a CGAL mesh whose faces remember their origin (part, face of that
+// part). False, with `out.error` set, at the first part that cannot be converted.
+bool import_parts(const std::vector<PartSurface>& parts, std::vector<ExactMesh>& meshes,
+                  OriginMaps& origin_maps, UnionResult& out) {
+  for (std::size_t i = 0; i < parts.size(); ++i) {
+    const Eigen::Index rows = parts[i].coords.rows();
+    if (rows != parts[i].mesh.V.rows() && rows != 3 * parts[i].mesh.F.rows()) {
+      out.error = "part \"" + parts[i].name + "\": texture coordinates do not match its mesh";
+      out.parts_involved = {parts[i].name};
+      return false;
+    }
+    if (!to_surface_mesh(parts[i].mesh, meshes[i].mesh)) {
+      out.error = "part \"" + parts[i].name + "\" is not a valid closed surface";
+      out.parts_involved = {parts[i].name};
+      return false;
+    }
+    meshes[i].attach();
+    int f = 0;
+    for (FaceIndex face : meshes[i].mesh.faces()) {
+      meshes[i].part[face] = static_cast<int>(i);
+      meshes[i].face[face] = f++;
+    }
+    origin_maps[&meshes[i].mesh] = {meshes[i].part, meshes[i].face};
+  }
+  return true;
+}
+
+// Unions parts 1, 2, ... into meshes[0] in part order; `marked` (on meshes[0]) collects the
+// edges of the intersection curves. False, with `out.error` set, at the first part that fails.
+bool union_in_order(const std::vector<PartSurface>& parts, std::vector<ExactMesh>& meshes,
+                    OriginMaps& origin_maps, EdgeBoolMap& marked, UnionResult& out) {
+  ExactMesh& result = meshes[0];
+  for (std::size_t i = 1; i < parts.size(); ++i) {
+    OriginVisitor visitor;
+    visitor.maps = &origin_maps;
+    bool ok = false;
+    try {
+      ok = PMP::corefine_and_compute_union(
+          result.mesh, meshes[i].mesh, result.mesh,
+          params::vertex_point_map(result.point_map()).visitor(visitor),
+          params::vertex_point_map(meshes[i].point_map()),
+          params::vertex_point_map(result.point_map()).edge_is_constrained_map(marked));
+    } catch (const std::exception&) {
+      ok = false;
+    }
+    if (!ok) {
+      out.error = "the union of part \"" + parts[i].name +
+                  "\" with the parts before it is not a valid solid (the surfaces meet in a "
+                  "way the union cannot join, e.g. along a shared face or a single point)";
+      out.parts_involved = {parts[i].name};
+      return false;
+    }
+    if (count_components(result.mesh) > 1) {
+      out.error = "part \"" + parts[i].name +
+                  "\" does not touch the parts before it: it would print as a separate piece; "
+                  "move it (depth) so that it overlaps its parent";
+      out.parts_involved = {parts[i].name};
+      return false;
+    }
+  }
+  return true;
+}
+
+double mean_edge_length(const Mesh& mesh) {
+  double edge_sum = 0;
+  for (EdgeIndex e : mesh.edges())
+    edge_sum += std::sqrt(
+        CGAL::squared_distance(mesh.point(mesh.vertex(e, 0)), mesh.point(mesh.vertex(e, 1))));
+  return edge_sum / std::max<std::size_t>(1, mesh.number_of_edges());
+}
+
+// The faces with at least one vertex in `band`, into band_faces (cleared first).
+void collect_band_faces(const Mesh& mesh, const std::vector<char>& band,
+                        std::vector<FaceIndex>& band_faces) {
+  band_faces.clear();
+  for (FaceIndex f : mesh.faces()) {
+    bool any = false;
+    for (VertexIndex v : CGAL::vertices_around_face(mesh.halfedge(f), mesh))
+      any = any || band[v.idx()];
+    if (any) band_faces.push_back(f);
+  }
+}
+
+// Isotropic remeshing, then mean-curvature smoothing, of the band within `radius` of the marked
+// edges, in place. Throws what CGAL throws.
+void remesh_and_smooth_band(ExactMesh& result, EdgeBoolMap& marked, double mean_edge, double radius,
+                            const UnionPartsOptions& options) {
+  Mesh& mesh = result.mesh;
+  std::vector<char> band = band_vertices(mesh, marked, radius);
+  std::vector<FaceIndex> band_faces;
+  collect_band_faces(mesh, band, band_faces);
+  if (options.remesh_iterations > 0 && !band_faces.empty()) {
+    // Remeshing recycles the slots of the faces it removes, so the band's origins are
+    // forgotten first: its new faces are placed by closest point below.
+    for (FaceIndex f : band_faces) {
+      result.part[f] = -1;
+      result.face[f] = -1;
+    }
+    PMP::isotropic_remeshing(
+        band_faces, mean_edge, mesh,
+        params::number_of_iterations(static_cast<unsigned>(options.remesh_iterations))
+            .edge_is_constrained_map(marked)
+            .protect_constraints(false));
+    mesh.collect_garbage();
+    band = band_vertices(mesh, marked, radius);
+    collect_band_faces(mesh, band, band_faces);
+  }
+  if (options.smoothing_iterations > 0 && !band_faces.empty()) {
+    auto fixed = mesh.add_property_map<VertexIndex, bool>("v:fixed", false).first;
+    for (VertexIndex v : mesh.vertices()) fixed[v] = !band[v.idx()];
+    PMP::smooth_shape(
+        band_faces, mesh, options.smoothing_time * mean_edge * mean_edge,
+        params::number_of_iterations(static_cast<unsigned>(options.smoothing_iterations))
+            .vertex_is_constrained_map(fixed));
+    mesh.remove_property_map(fixed);
+  }
+}
+
+// Smooths the junction bands of the union (when there are junctions and smoothing is asked
+// for) and sets out.mesh and out.smoothed; the union is put back to `unsmoothed` (its copy)
+// wherever smoothing fails or leaves a self-intersecting, open or non-manifold mesh.
+void smooth_junctions(ExactMesh& result, const Mesh& unsmoothed, EdgeBoolMap& marked,
+                      bool has_junction, double mean_edge, double radius,
+                      const UnionPartsOptions& options, UnionResult& out) {
+  Mesh& mesh = result.mesh;
+  if (has_junction && (options.remesh_iterations > 0 || options.smoothing_iterations > 0)) {
+    try {
+      remesh_and_smooth_band(result, marked, mean_edge, radius, options);
+      out.smoothed = true;
+    } catch (const std::exception&) {
+      mesh = unsmoothed;
+      out.smoothed = false;
+    }
+  }
+  out.mesh = to_tri_mesh(mesh);
+  if (out.smoothed) {
+    const MeshChecks checks = check_mesh(out.mesh);
+    if (checks.self_intersections > 0 || !checks.closed || !checks.manifold) {
+      mesh = unsmoothed;
+      out.mesh = to_tri_mesh(mesh);
+      out.smoothed = false;
+    }
+  }
+}
+
+// One AABB tree per part, over the part's own faces.
+std::vector<PartTree> build_part_trees(const std::vector<PartSurface>& parts) {
+  std::vector<PartTree> trees(parts.size());
+  for (std::size_t i = 0; i < parts.size(); ++i) {
+    const TriMesh& m = parts[i].mesh;
+    for (Eigen::Index f = 0; f < m.F.rows(); ++f) {
+      auto p = [&](int k) {
+        return K::Point_3(m.V(m.F(f, k), 0), m.V(m.F(f, k), 1), m.V(m.F(f, k), 2));
+      };
+      trees[i].triangles.emplace_back(p(0), p(1), p(2));
+    }
+    trees[i].tree = std::make_unique<Tree>(trees[i].triangles.begin(), trees[i].triangles.end());
+    trees[i].tree->accelerate_distance_queries();
+  }
+  return trees;
+}
+
+// Closest point of q on part `only` (or on every part when only < 0): (part, face, point).
+std::tuple<int, int, Eigen::Vector3d> closest_on_parts(const std::vector<PartTree>& trees,
+                                                       const Eigen::Vector3d& q, int only) {
+  const K::Point_3 query(q.x(), q.y(), q.z());
+  double best = std::numeric_limits<double>::infinity();
+  std::tuple<int, int, Eigen::Vector3d> hit{0, 0, q};
+  for (int i = 0; i < static_cast<int>(trees.size()); ++i) {
+    if (only >= 0 && i != only) continue;
+    const auto [point, primitive] =
+        trees[static_cast<size_t>(i)].tree->closest_point_and_primitive(query);
+    const double d = CGAL::squared_distance(point, query);
+    if (d < best) {
+      best = d;
+      hit = {i, static_cast<int>(primitive - trees[static_cast<size_t>(i)].triangles.begin()),
+             Eigen::Vector3d(point.x(), point.y(), point.z())};
+    }
+  }
+  return hit;
+}
+
+// Per-corner coordinates, face parts and ill-textured flags of out.mesh (the compacted `mesh`;
+// out's arrays sized), each face from the part face it came from (or, when remeshing forgot
+// that, the closest one). remeshed_vertex_coords / _done (#V x 2, #V zeros): the coordinates of
+// vertices placed by closest point, computed once each.
+void corner_coords_from_parts(const std::vector<PartSurface>& parts, const Mesh& mesh,
+                              FaceIntMap& face_part, FaceIntMap& face_face,
+                              const std::vector<PartTree>& trees, double mean_edge,
+                              Eigen::MatrixX2d& remeshed_vertex_coords,
+                              std::vector<char>& remeshed_vertex_done, UnionResult& out) {
+  for (FaceIndex f : mesh.faces()) {
+    const int fi = static_cast<int>(f.idx());
+    int part = face_part[f], face = face_face[f];
+    const bool known = part >= 0 && face >= 0;
+    if (!known) {
+      const Eigen::Vector3d c =
+          (out.mesh.V.row(out.mesh.F(fi, 0)) + out.mesh.V.row(out.mesh.F(fi, 1)) +
+           out.mesh.V.row(out.mesh.F(fi, 2))) /
+          3.0;
+      const auto hit = closest_on_parts(trees, c, -1);
+      part = std::get<0>(hit);
+      face = std::get<1>(hit);
+    }
+    out.face_part[static_cast<size_t>(fi)] = part;
+    const PartSurface& source = parts[static_cast<size_t>(part)];
+    out.ill_textured[static_cast<size_t>(fi)] =
+        source.ill_textured.empty() ? 0 : source.ill_textured[static_cast<size_t>(face)];
+    for (int k = 0; k < 3; ++k) {
+      const Eigen::Vector3d x = out.mesh.V.row(out.mesh.F(fi, k));
+      if (known && lies_in_face(source.mesh, face, x, 1e-7 * mean_edge)) {
+        // Corefinement cuts faces without moving them: the corner lies in its source face.
+        out.corner_coords.row(3 * fi + k) = interpolate(source.mesh, source.coords, face, x);
+      } else {
+        // A remeshed face: each corner from its vertex's closest point on the parts, the same
+        // for every face around that vertex.
+        const int v = out.mesh.F(fi, k);
+        if (!remeshed_vertex_done[static_cast<size_t>(v)]) {
+          const auto [p2, f2, point] = closest_on_parts(trees, x, -1);
+          remeshed_vertex_coords.row(v) =
+              interpolate(parts[static_cast<size_t>(p2)].mesh,
+                          parts[static_cast<size_t>(p2)].coords, f2, point);
+          remeshed_vertex_done[static_cast<size_t>(v)] = 1;
+        }
+        out.corner_coords.row(3 * fi + k) = remeshed_vertex_coords.row(v);
+      }
+    }
+  }
+}
+
+// Stitch across the junctions: marks out.junction (the band within `radius` of the marked
+// edges) and replaces the corner coordinates there by a harmonic map from the corner values
+// around it (their mean where a vertex's corners disagree, on a texture seam of a part).
+void stitch_junctions(const Mesh& mesh, const EdgeBoolMap& marked, double radius,
+                      UnionResult& out) {
+  const Eigen::Index nv = out.mesh.V.rows(), nf = out.mesh.F.rows();
+  const std::vector<char> band = band_vertices(mesh, marked, radius);
+  for (VertexIndex v : mesh.vertices()) out.junction[v.idx()] = band[v.idx()] ? 1 : 0;
+  Eigen::MatrixX2d vertex_coords = Eigen::MatrixX2d::Zero(nv, 2);
+  Eigen::VectorXd count = Eigen::VectorXd::Zero(nv);
+  for (Eigen::Index f = 0; f < nf; ++f)
+    for (int k = 0; k < 3; ++k) {
+      vertex_coords.row(out.mesh.F(f, k)) += out.corner_coords.row(3 * f + k);
+      count[out.mesh.F(f, k)] += 1;
+    }
+  for (Eigen::Index v = 0; v < nv; ++v)
+    if (count[v] > 0) vertex_coords.row(v) /= count[v];
+  harmonic_stitch(out.mesh, out.junction, vertex_coords);
+  for (Eigen::Index f = 0; f < nf; ++f)
+    for (int k = 0; k < 3; ++k)
+      if (out.junction[static_cast<size_t>(out.mesh.F(f, k))])
+        out.corner_coords.row(3 * f + k) = vertex_coords.row(out.mesh.F(f, k));
+}
+
 }  // namespace
 
 bool solids_intersect(const TriMesh& a, const TriMesh& b) {
@@ -302,126 +559,24 @@ UnionResult union_parts(const std::vector<PartSurface>& parts, const UnionPartsO
   }
   const auto t_union = std::chrono::steady_clock::now();
   std::vector<ExactMesh> meshes(parts.size());
-  std::map<const Mesh*, std::pair<FaceIntMap, FaceIntMap>> origin_maps;
-  for (std::size_t i = 0; i < parts.size(); ++i) {
-    const Eigen::Index rows = parts[i].coords.rows();
-    if (rows != parts[i].mesh.V.rows() && rows != 3 * parts[i].mesh.F.rows()) {
-      out.error = "part \"" + parts[i].name + "\": texture coordinates do not match its mesh";
-      out.parts_involved = {parts[i].name};
-      return out;
-    }
-    if (!to_surface_mesh(parts[i].mesh, meshes[i].mesh)) {
-      out.error = "part \"" + parts[i].name + "\" is not a valid closed surface";
-      out.parts_involved = {parts[i].name};
-      return out;
-    }
-    meshes[i].attach();
-    int f = 0;
-    for (FaceIndex face : meshes[i].mesh.faces()) {
-      meshes[i].part[face] = static_cast<int>(i);
-      meshes[i].face[face] = f++;
-    }
-    origin_maps[&meshes[i].mesh] = {meshes[i].part, meshes[i].face};
-  }
+  OriginMaps origin_maps;
+  if (!import_parts(parts, meshes, origin_maps, out)) return out;
   ExactMesh& result = meshes[0];
-  auto marked = result.mesh.add_property_map<EdgeIndex, bool>("e:junction", false).first;
-  for (std::size_t i = 1; i < parts.size(); ++i) {
-    OriginVisitor visitor;
-    visitor.maps = &origin_maps;
-    bool ok = false;
-    try {
-      ok = PMP::corefine_and_compute_union(
-          result.mesh, meshes[i].mesh, result.mesh,
-          params::vertex_point_map(result.point_map()).visitor(visitor),
-          params::vertex_point_map(meshes[i].point_map()),
-          params::vertex_point_map(result.point_map()).edge_is_constrained_map(marked));
-    } catch (const std::exception&) {
-      ok = false;
-    }
-    if (!ok) {
-      out.error = "the union of part \"" + parts[i].name +
-                  "\" with the parts before it is not a valid solid (the surfaces meet in a "
-                  "way the union cannot join, e.g. along a shared face or a single point)";
-      out.parts_involved = {parts[i].name};
-      return out;
-    }
-    if (count_components(result.mesh) > 1) {
-      out.error = "part \"" + parts[i].name +
-                  "\" does not touch the parts before it: it would print as a separate piece; "
-                  "move it (depth) so that it overlaps its parent";
-      out.parts_involved = {parts[i].name};
-      return out;
-    }
-  }
+  EdgeBoolMap marked = result.mesh.add_property_map<EdgeIndex, bool>("e:junction", false).first;
+  if (!union_in_order(parts, meshes, origin_maps, marked, out)) return out;
   out.union_ms = ms_since(t_union);
 
   // Junction band, remeshing and smoothing.
   const auto t_smooth = std::chrono::steady_clock::now();
   Mesh& mesh = result.mesh;
-  double edge_sum = 0;
-  for (EdgeIndex e : mesh.edges())
-    edge_sum += std::sqrt(
-        CGAL::squared_distance(mesh.point(mesh.vertex(e, 0)), mesh.point(mesh.vertex(e, 1))));
-  const double mean_edge = edge_sum / std::max<std::size_t>(1, mesh.number_of_edges());
+  const double mean_edge = mean_edge_length(mesh);
   const double radius = options.band_radius_edges * mean_edge;
   const bool has_junction = parts.size() > 1;
+  // The working copies are owned here, with the lifetimes they had when this was one function:
+  // the allocation sequence stays as it was (corefinement orders its boxes by address, so a
+  // later union depends on the heap's layout).
   Mesh unsmoothed = mesh;
-  if (has_junction && (options.remesh_iterations > 0 || options.smoothing_iterations > 0)) {
-    try {
-      std::vector<char> band = band_vertices(mesh, marked, radius);
-      std::vector<FaceIndex> band_faces;
-      for (FaceIndex f : mesh.faces()) {
-        bool any = false;
-        for (VertexIndex v : CGAL::vertices_around_face(mesh.halfedge(f), mesh))
-          any = any || band[v.idx()];
-        if (any) band_faces.push_back(f);
-      }
-      if (options.remesh_iterations > 0 && !band_faces.empty()) {
-        // Remeshing recycles the slots of the faces it removes, so the band's origins are
-        // forgotten first: its new faces are placed by closest point below.
-        for (FaceIndex f : band_faces) {
-          result.part[f] = -1;
-          result.face[f] = -1;
-        }
-        PMP::isotropic_remeshing(
-            band_faces, mean_edge, mesh,
-            params::number_of_iterations(static_cast<unsigned>(options.remesh_iterations))
-                .edge_is_constrained_map(marked)
-                .protect_constraints(false));
-        mesh.collect_garbage();
-        band = band_vertices(mesh, marked, radius);
-        band_faces.clear();
-        for (FaceIndex f : mesh.faces()) {
-          bool any = false;
-          for (VertexIndex v : CGAL::vertices_around_face(mesh.halfedge(f), mesh))
-            any = any || band[v.idx()];
-          if (any) band_faces.push_back(f);
-        }
-      }
-      if (options.smoothing_iterations > 0 && !band_faces.empty()) {
-        auto fixed = mesh.add_property_map<VertexIndex, bool>("v:fixed", false).first;
-        for (VertexIndex v : mesh.vertices()) fixed[v] = !band[v.idx()];
-        PMP::smooth_shape(
-            band_faces, mesh, options.smoothing_time * mean_edge * mean_edge,
-            params::number_of_iterations(static_cast<unsigned>(options.smoothing_iterations))
-                .vertex_is_constrained_map(fixed));
-        mesh.remove_property_map(fixed);
-      }
-      out.smoothed = true;
-    } catch (const std::exception&) {
-      mesh = unsmoothed;
-      out.smoothed = false;
-    }
-  }
-  out.mesh = to_tri_mesh(mesh);
-  if (out.smoothed) {
-    const MeshChecks checks = check_mesh(out.mesh);
-    if (checks.self_intersections > 0 || !checks.closed || !checks.manifold) {
-      mesh = unsmoothed;
-      out.mesh = to_tri_mesh(mesh);
-      out.smoothed = false;
-    }
-  }
+  smooth_junctions(result, unsmoothed, marked, has_junction, mean_edge, radius, options, out);
   out.smooth_ms = ms_since(t_smooth);
 
   // Texture coordinates: closest point on the part each vertex's faces came from.
@@ -430,100 +585,17 @@ UnionResult union_parts(const std::vector<PartSurface>& parts, const UnionPartsO
   FaceIntMap face_part = mesh.property_map<FaceIndex, int>("f:part").first;
   FaceIntMap face_face = mesh.property_map<FaceIndex, int>("f:face").first;
   marked = mesh.property_map<EdgeIndex, bool>("e:junction").first;
-  std::vector<PartTree> trees(parts.size());
-  for (std::size_t i = 0; i < parts.size(); ++i) {
-    const TriMesh& m = parts[i].mesh;
-    for (Eigen::Index f = 0; f < m.F.rows(); ++f) {
-      auto p = [&](int k) {
-        return K::Point_3(m.V(m.F(f, k), 0), m.V(m.F(f, k), 1), m.V(m.F(f, k), 2));
-      };
-      trees[i].triangles.emplace_back(p(0), p(1), p(2));
-    }
-    trees[i].tree = std::make_unique<Tree>(trees[i].triangles.begin(), trees[i].triangles.end());
-    trees[i].tree->accelerate_distance_queries();
-  }
-  // Closest point of q on part `only` (or on every part when only < 0): (part, face, point).
-  auto closest = [&](const Eigen::Vector3d& q, int only) {
-    const K::Point_3 query(q.x(), q.y(), q.z());
-    double best = std::numeric_limits<double>::infinity();
-    std::tuple<int, int, Eigen::Vector3d> hit{0, 0, q};
-    for (int i = 0; i < static_cast<int>(parts.size()); ++i) {
-      if (only >= 0 && i != only) continue;
-      const auto [point, primitive] =
-          trees[static_cast<size_t>(i)].tree->closest_point_and_primitive(query);
-      const double d = CGAL::squared_distance(point, query);
-      if (d < best) {
-        best = d;
-        hit = {i, static_cast<int>(primitive - trees[static_cast<size_t>(i)].triangles.begin()),
-               Eigen::Vector3d(point.x(), point.y(), point.z())};
-      }
-    }
-    return hit;
-  };
+  const std::vector<PartTree> trees = build_part_trees(parts);
   const Eigen::Index nv = out.mesh.V.rows(), nf = out.mesh.F.rows();
   out.face_part.assign(static_cast<size_t>(nf), -1);
   out.ill_textured.assign(static_cast<size_t>(nf), 0);
   out.corner_coords.resize(3 * nf, 2);
   Eigen::MatrixX2d remeshed_vertex_coords(nv, 2);
   std::vector<char> remeshed_vertex_done(static_cast<size_t>(nv), 0);
-  for (FaceIndex f : mesh.faces()) {
-    const int fi = static_cast<int>(f.idx());
-    int part = face_part[f], face = face_face[f];
-    const bool known = part >= 0 && face >= 0;
-    if (!known) {
-      const Eigen::Vector3d c =
-          (out.mesh.V.row(out.mesh.F(fi, 0)) + out.mesh.V.row(out.mesh.F(fi, 1)) +
-           out.mesh.V.row(out.mesh.F(fi, 2))) /
-          3.0;
-      const auto hit = closest(c, -1);
-      part = std::get<0>(hit);
-      face = std::get<1>(hit);
-    }
-    out.face_part[static_cast<size_t>(fi)] = part;
-    const PartSurface& source = parts[static_cast<size_t>(part)];
-    out.ill_textured[static_cast<size_t>(fi)] =
-        source.ill_textured.empty() ? 0 : source.ill_textured[static_cast<size_t>(face)];
-    for (int k = 0; k < 3; ++k) {
-      const Eigen::Vector3d x = out.mesh.V.row(out.mesh.F(fi, k));
-      if (known && lies_in_face(source.mesh, face, x, 1e-7 * mean_edge)) {
-        // Corefinement cuts faces without moving them: the corner lies in its source face.
-        out.corner_coords.row(3 * fi + k) = interpolate(source.mesh, source.coords, face, x);
-      } else {
-        // A remeshed face: each corner from its vertex's closest point on the parts, the same
-        // for every face around that vertex.
-        const int v = out.mesh.F(fi, k);
-        if (!remeshed_vertex_done[static_cast<size_t>(v)]) {
-          const auto [p2, f2, point] = closest(x, -1);
-          remeshed_vertex_coords.row(v) =
-              interpolate(parts[static_cast<size_t>(p2)].mesh,
-                          parts[static_cast<size_t>(p2)].coords, f2, point);
-          remeshed_vertex_done[static_cast<size_t>(v)] = 1;
-        }
-        out.corner_coords.row(3 * fi + k) = remeshed_vertex_coords.row(v);
-      }
-    }
-  }
-  // Stitch across the junctions: a harmonic map over the band, from the corner values around it
-  // (their mean where a vertex's corners disagree, on a texture seam of a part).
+  corner_coords_from_parts(parts, mesh, face_part, face_face, trees, mean_edge,
+                           remeshed_vertex_coords, remeshed_vertex_done, out);
   out.junction.assign(static_cast<size_t>(nv), 0);
-  if (has_junction) {
-    const std::vector<char> band = band_vertices(mesh, marked, radius);
-    for (VertexIndex v : mesh.vertices()) out.junction[v.idx()] = band[v.idx()] ? 1 : 0;
-    Eigen::MatrixX2d vertex_coords = Eigen::MatrixX2d::Zero(nv, 2);
-    Eigen::VectorXd count = Eigen::VectorXd::Zero(nv);
-    for (Eigen::Index f = 0; f < nf; ++f)
-      for (int k = 0; k < 3; ++k) {
-        vertex_coords.row(out.mesh.F(f, k)) += out.corner_coords.row(3 * f + k);
-        count[out.mesh.F(f, k)] += 1;
-      }
-    for (Eigen::Index v = 0; v < nv; ++v)
-      if (count[v] > 0) vertex_coords.row(v) /= count[v];
-    harmonic_stitch(out.mesh, out.junction, vertex_coords);
-    for (Eigen::Index f = 0; f < nf; ++f)
-      for (int k = 0; k < 3; ++k)
-        if (out.junction[static_cast<size_t>(out.mesh.F(f, k))])
-          out.corner_coords.row(3 * f + k) = vertex_coords.row(out.mesh.F(f, k));
-  }
+  if (has_junction) stitch_junctions(mesh, marked, radius, out);
   out.coords_ms = ms_since(t_coords);
   return out;
 }

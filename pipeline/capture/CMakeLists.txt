@@ -16,7 +16,7 @@ add_library(cs_capture STATIC
   suggest_annotations.cpp)
 target_include_directories(cs_capture PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(cs_capture SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
-target_link_libraries(cs_capture PUBLIC cs_annotations ${OpenCV_LIBS} PRIVATE cs_warnings)
+target_link_libraries(cs_capture PUBLIC cs_annotations cs_common ${OpenCV_LIBS} PRIVATE cs_warnings)
 
 # Writes the printable template sheets (docs/template/) from render_template_sheet().
 add_executable(cs_make_template make_template_main.cpp)

@@ -63,40 +63,36 @@ std::optional<cv::Size> probe_image_size(std::string_view b) {
   return std::nullopt;
 }
 
-ImageReadResult decode_image(std::string_view bytes, const ImageReadOptions& o) {
-  ImageReadResult r;
+PipelineExpected<cv::Mat> decode_image(std::string_view bytes, const ImageReadOptions& o) {
   const auto size = probe_image_size(bytes);
   if (!size) {
-    r.error = bytes.empty() ? "the file is empty" : "not a PNG or JPEG image";
-    return r;
+    return pipeline_error(PipelineErrc::kFormat,
+                          bytes.empty() ? "the file is empty" : "not a PNG or JPEG image");
   }
   const std::int64_t pixels = static_cast<std::int64_t>(size->width) * size->height;
   if (pixels > o.max_pixels) {
-    r.error = "the image is " + std::to_string(size->width) + " x " + std::to_string(size->height) +
-              " pixels, more than the " + std::to_string(o.max_pixels / 1'000'000) +
-              " megapixels accepted";
-    return r;
+    return pipeline_error(PipelineErrc::kFormat,
+                          "the image is " + std::to_string(size->width) + " x " +
+                              std::to_string(size->height) + " pixels, more than the " +
+                              std::to_string(o.max_pixels / 1'000'000) + " megapixels accepted");
   }
   if (size->width < o.min_side || size->height < o.min_side) {
-    r.error = "the image is too small (" + std::to_string(size->width) + " x " +
-              std::to_string(size->height) + " pixels)";
-    return r;
+    return pipeline_error(PipelineErrc::kFormat, "the image is too small (" +
+                                                     std::to_string(size->width) + " x " +
+                                                     std::to_string(size->height) + " pixels)");
   }
   try {
     const cv::Mat buf(1, static_cast<int>(bytes.size()), CV_8U, const_cast<char*>(bytes.data()));
     cv::Mat img = cv::imdecode(buf, cv::IMREAD_UNCHANGED);
     if (img.empty()) {
-      r.error = "the image data is damaged";
-      return r;
+      return pipeline_error(PipelineErrc::kFormat, "the image data is damaged");
     }
     if (img.size() != *size) {
-      r.error = "the image header and data disagree";
-      return r;
+      return pipeline_error(PipelineErrc::kFormat, "the image header and data disagree");
     }
     if (img.depth() == CV_16U) img.convertTo(img, CV_8U, 1.0 / 257.0);
     if (img.depth() != CV_8U) {
-      r.error = "unsupported pixel format";
-      return r;
+      return pipeline_error(PipelineErrc::kFormat, "unsupported pixel format");
     }
     cv::Mat bgr;
     switch (img.channels()) {
@@ -121,42 +117,36 @@ ImageReadResult decode_image(std::string_view bytes, const ImageReadOptions& o) 
         break;
       }
       default:
-        r.error = "unsupported channel count";
-        return r;
+        return pipeline_error(PipelineErrc::kFormat, "unsupported channel count");
     }
-    r.image = bgr;
+    return bgr;
   } catch (const std::exception& e) {
-    r.error = std::string("the image cannot be decoded: ") + e.what();
+    return pipeline_error(PipelineErrc::kFormat,
+                          std::string("the image cannot be decoded: ") + e.what());
   }
-  return r;
 }
 
-ImageReadResult read_image(const std::filesystem::path& file, const ImageReadOptions& o) {
-  ImageReadResult r;
+PipelineExpected<cv::Mat> read_image(const std::filesystem::path& file, const ImageReadOptions& o) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(file, ec)) {
-    r.error = "no such file";
-    return r;
+    return pipeline_error(PipelineErrc::kIo, "no such file");
   }
   const auto bytes = std::filesystem::file_size(file, ec);
   if (ec) {
-    r.error = "cannot be read: " + ec.message();
-    return r;
+    return pipeline_error(PipelineErrc::kIo, "cannot be read: " + ec.message());
   }
   if (bytes > o.max_file_bytes) {
-    r.error = "the file is too large (" + std::to_string(bytes >> 20) + " MiB)";
-    return r;
+    return pipeline_error(PipelineErrc::kFormat,
+                          "the file is too large (" + std::to_string(bytes >> 20) + " MiB)");
   }
   std::ifstream in(file, std::ios::binary);
   if (!in) {
-    r.error = "cannot be opened";
-    return r;
+    return pipeline_error(PipelineErrc::kIo, "cannot be opened");
   }
   std::string data(static_cast<size_t>(bytes), '\0');
   in.read(data.data(), static_cast<std::streamsize>(bytes));
   if (static_cast<std::uintmax_t>(in.gcount()) != bytes) {
-    r.error = "cannot be read completely";
-    return r;
+    return pipeline_error(PipelineErrc::kIo, "cannot be read completely");
   }
   return decode_image(data, o);
 }

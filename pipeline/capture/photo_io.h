@@ -5,6 +5,8 @@
 // before anything is decoded, so a huge or malformed file is refused without allocating it.
 #pragma once
 
+#include "pipeline/core/error.h"
+
 #include <opencv2/core.hpp>
 
 #include <cstdint>
@@ -22,17 +24,15 @@ struct ImageReadOptions {
   int min_side = 16;
 };
 
-struct ImageReadResult {
-  cv::Mat image;      // CV_8UC3 BGR, empty on error
-  std::string error;  // why the file could not be used
-  bool ok() const { return !image.empty(); }
-};
-
 // Width and height from a PNG or JPEG header; nullopt when the bytes are neither.
 std::optional<cv::Size> probe_image_size(std::string_view bytes);
 
-ImageReadResult decode_image(std::string_view bytes, const ImageReadOptions& options = {});
-ImageReadResult read_image(const std::filesystem::path& file, const ImageReadOptions& options = {});
+// A CV_8UC3 BGR image (never empty), or why the file cannot be used: kIo (missing, unreadable)
+// or kFormat (not a PNG or JPEG, damaged, outside the options' limits).
+PipelineExpected<cv::Mat> decode_image(std::string_view bytes,
+                                       const ImageReadOptions& options = {});
+PipelineExpected<cv::Mat> read_image(const std::filesystem::path& file,
+                                     const ImageReadOptions& options = {});
 
 // Writes to a temporary file beside `file`, then renames it into place. On failure nothing is
 // left behind and `error` says why.

@@ -68,10 +68,13 @@ MeshCamera orbit_camera(const TriMesh& mesh, cv::Size image_size, const OrbitVie
   return camera;
 }
 
-MeshRenderResult MeshRenderer::render(const TexturedMesh& mesh, const MeshCamera& camera,
-                                      const MeshRenderOptions& options) {
-  std::vector<MeshRenderResult> results = render(mesh, std::vector<MeshCamera>{camera}, options);
-  if (results.empty()) return {.image = {}, .mask = {}, .error = "the renderer returned nothing"};
+PipelineExpected<MeshRender> MeshRenderer::render(const TexturedMesh& mesh,
+                                                  const MeshCamera& camera,
+                                                  const MeshRenderOptions& options) {
+  std::vector<PipelineExpected<MeshRender>> results =
+      render(mesh, std::vector<MeshCamera>{camera}, options);
+  if (results.empty())
+    return pipeline_error(PipelineErrc::kRender, "the renderer returned nothing");
   return std::move(results.front());
 }
 
@@ -117,8 +120,7 @@ bool register_mesh_renderer(const std::string& name, MeshRendererFactory factory
   if (name.empty() || !factory) return false;
   Registry& r = registry();
   std::lock_guard lock(r.mutex);
-  r.factories[name] = std::move(factory);
-  return true;
+  return r.factories.emplace(name, std::move(factory)).second;  // the first stays
 }
 
 std::vector<std::string> mesh_renderers() {
@@ -129,7 +131,7 @@ std::vector<std::string> mesh_renderers() {
   return names;
 }
 
-MeshRendererCreateResult create_mesh_renderer(std::string_view backend) {
+PipelineExpected<std::unique_ptr<MeshRenderer>> create_mesh_renderer(std::string_view backend) {
   MeshRendererFactory factory;
   {
     Registry& r = registry();
@@ -138,21 +140,21 @@ MeshRendererCreateResult create_mesh_renderer(std::string_view backend) {
     if (it == r.factories.end()) {
       std::string known;
       for (const auto& entry : r.factories) known += (known.empty() ? "" : ", ") + entry.first;
-      return {nullptr, "no mesh renderer '" + std::string(backend) + "' is registered (known: " +
-                           (known.empty() ? "none; link cs_render and call "
-                                            "cs::render::register_mesh_renderers()"
-                                          : known) +
-                           ")"};
+      return pipeline_error(PipelineErrc::kUnavailable,
+                            "no mesh renderer '" + std::string(backend) +
+                                "' is registered (known: " +
+                                (known.empty() ? "none; link cs_render and call "
+                                                 "cs::render::register_mesh_renderers()"
+                                               : known) +
+                                ")");
     }
     factory = it->second;
   }
-  MeshRendererCreateResult result;
-  result.renderer = factory(result.error);
-  if (result.renderer == nullptr && result.error.empty()) {
-    result.error = "the '" + std::string(backend) + "' mesh renderer could not be created";
-  }
-  if (result.renderer != nullptr) result.error.clear();
-  return result;
+  PipelineExpected<std::unique_ptr<MeshRenderer>> renderer = factory();
+  if (renderer && *renderer == nullptr)
+    return pipeline_error(PipelineErrc::kUnavailable,
+                          "the '" + std::string(backend) + "' mesh renderer could not be created");
+  return renderer;
 }
 
 }  // namespace cs

@@ -15,6 +15,7 @@
 // compared with the drawing pixel by pixel.
 #pragma once
 
+#include "pipeline/core/error.h"
 #include "pipeline/core/mesh.h"
 #include "pipeline/core/textured_mesh.h"
 
@@ -69,11 +70,9 @@ struct MeshRenderOptions {
   int samples = 4;  // anti-aliasing samples per pixel (1 = none); capped by the backend
 };
 
-struct MeshRenderResult {
-  cv::Mat image;      // CV_8UC4 BGRA, image_size; BGR composited on the background, A = coverage
-  cv::Mat mask;       // CV_8UC1, 255 where the mesh covers at least half of the pixel, else 0
-  std::string error;  // empty on success (then image and mask are set)
-  bool ok() const { return error.empty(); }
+struct MeshRender {
+  cv::Mat image;  // CV_8UC4 BGRA, image_size; BGR composited on the background, A = coverage
+  cv::Mat mask;   // CV_8UC1, 255 where the mesh covers at least half of the pixel, else 0
 };
 
 class MeshRenderer {
@@ -81,30 +80,30 @@ class MeshRenderer {
   virtual ~MeshRenderer() = default;
   virtual std::string_view backend() const = 0;
   // One result per camera. The mesh goes to the backend once for all of them. Bad input (wrong
-  // shapes, indices out of range, non-finite values, empty images) gives results with an error.
+  // shapes, indices out of range, non-finite values, empty images) gives results with an error
+  // (kInvalidInput); a backend failing while it draws, kRender.
   // A renderer is used by one thread at a time.
-  virtual std::vector<MeshRenderResult> render(const TexturedMesh& mesh,
-                                               const std::vector<MeshCamera>& cameras,
-                                               const MeshRenderOptions& options) = 0;
-  MeshRenderResult render(const TexturedMesh& mesh, const MeshCamera& camera,
-                          const MeshRenderOptions& options);
+  virtual std::vector<PipelineExpected<MeshRender>> render(const TexturedMesh& mesh,
+                                                           const std::vector<MeshCamera>& cameras,
+                                                           const MeshRenderOptions& options) = 0;
+  PipelineExpected<MeshRender> render(const TexturedMesh& mesh, const MeshCamera& camera,
+                                      const MeshRenderOptions& options);
 };
 
 // What is wrong with the mesh for rendering (shapes, indices, finite values), or "" when nothing.
 std::string check_renderable(const TexturedMesh& mesh);
 
-// A backend factory: a renderer, or null with `error` set (e.g. "no EGL device").
-using MeshRendererFactory = std::function<std::unique_ptr<MeshRenderer>(std::string& error)>;
+// A backend factory: a renderer, or why there is none (kUnavailable: e.g. "no EGL device").
+using MeshRendererFactory = std::function<PipelineExpected<std::unique_ptr<MeshRenderer>>()>;
 
-// Registry of backends by name; a later registration under a name replaces the earlier one.
+// Registry of backends by name. A name is registered once: false for an empty name or
+// factory, or a name already there (the first stays).
 bool register_mesh_renderer(const std::string& name, MeshRendererFactory factory);
 std::vector<std::string> mesh_renderers();
 
-struct MeshRendererCreateResult {
-  std::unique_ptr<MeshRenderer> renderer;  // null on failure
-  std::string error;
-};
-// Never throws; an unknown name or a failing backend gives a null renderer and a message.
-MeshRendererCreateResult create_mesh_renderer(std::string_view backend = "egl");
+// A renderer (never null), or kUnavailable with a message: an unknown name or a failing backend.
+// Never throws.
+PipelineExpected<std::unique_ptr<MeshRenderer>> create_mesh_renderer(
+    std::string_view backend = "egl");
 
 }  // namespace cs

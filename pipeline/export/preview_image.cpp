@@ -90,28 +90,25 @@ std::vector<PreviewView> default_preview_views() {
   return views;
 }
 
-PreviewResult compose_preview(MeshRenderer& renderer, const TexturedMesh& mesh,
-                              const PreviewOptions& options) {
-  PreviewResult result;
+PipelineExpected<cv::Mat> compose_preview(MeshRenderer& renderer, const TexturedMesh& mesh,
+                                          const PreviewOptions& options) {
   if (options.views.empty()) {
-    result.error = "preview: no views asked for";
-    return result;
+    return pipeline_error(PipelineErrc::kInvalidInput, "preview: no views asked for");
   }
   if (options.panel_size < 32 || options.panel_size > 4096 || options.gutter < 0 ||
       options.gutter > options.panel_size) {
-    result.error = "preview: panel size " + std::to_string(options.panel_size) + " / gutter " +
-                   std::to_string(options.gutter) + " out of range";
-    return result;
+    return pipeline_error(PipelineErrc::kInvalidInput,
+                          "preview: panel size " + std::to_string(options.panel_size) +
+                              " / gutter " + std::to_string(options.gutter) + " out of range");
   }
   if (std::string why = check_renderable(mesh); !why.empty()) {
-    result.error = "preview: " + why;
-    return result;
+    return pipeline_error(PipelineErrc::kInvalidInput, "preview: " + why);
   }
   const int panel = options.panel_size;
   const cv::Size panel_size(panel, panel);
 
   // Views with the same shading go to the renderer together (one upload each group).
-  std::vector<MeshRenderResult> renders(options.views.size());
+  std::vector<MeshRender> renders(options.views.size());
   for (size_t i = 0; i < options.views.size(); ++i) {
     if (!renders[i].image.empty()) continue;
     std::vector<size_t> group;
@@ -128,18 +125,19 @@ PreviewResult compose_preview(MeshRenderer& renderer, const TexturedMesh& mesh,
     render_options.shading = options.views[i].shading;
     render_options.ambient = options.views[i].ambient;
     render_options.background = options.background;
-    std::vector<MeshRenderResult> out = renderer.render(mesh, cameras, render_options);
+    std::vector<PipelineExpected<MeshRender>> out = renderer.render(mesh, cameras, render_options);
     if (out.size() != group.size()) {
-      result.error = "preview: the renderer returned " + std::to_string(out.size()) +
-                     " images for " + std::to_string(group.size()) + " views";
-      return result;
+      return pipeline_error(PipelineErrc::kRender, "preview: the renderer returned " +
+                                                       std::to_string(out.size()) + " images for " +
+                                                       std::to_string(group.size()) + " views");
     }
     for (size_t k = 0; k < group.size(); ++k) {
-      if (!out[k].ok()) {
-        result.error = "preview: view '" + options.views[group[k]].label + "': " + out[k].error;
-        return result;
+      if (!out[k]) {
+        return pipeline_error(
+            out[k].error().code,
+            "preview: view '" + options.views[group[k]].label + "': " + out[k].error().message);
       }
-      renders[group[k]] = std::move(out[k]);
+      renders[group[k]] = std::move(*out[k]);
     }
   }
 
@@ -174,8 +172,7 @@ PreviewResult compose_preview(MeshRenderer& renderer, const TexturedMesh& mesh,
                  font.get());
     }
   }
-  result.image = canvas;
-  return result;
+  return canvas;
 }
 
 std::string write_preview_png(const std::filesystem::path& file, const cv::Mat& image) {

@@ -4,6 +4,7 @@
 // views x panel_size wide (plus gutters) and panel_size plus the label band high.
 #pragma once
 
+#include "pipeline/core/error.h"
 #include "pipeline/core/textured_mesh.h"
 #include "pipeline/export/mesh_renderer.h"
 
@@ -37,15 +38,10 @@ struct PreviewOptions {
   bool contact_shadow = true;
 };
 
-struct PreviewResult {
-  cv::Mat image;      // CV_8UC3 BGR; empty on failure
-  std::string error;  // empty on success
-  bool ok() const { return error.empty(); }
-};
-
-// Renders the views (one renderer call, so the mesh is uploaded once) and lays them out.
-PreviewResult compose_preview(MeshRenderer& renderer, const TexturedMesh& mesh,
-                              const PreviewOptions& options = {});
+// Renders the views (one renderer call, so the mesh is uploaded once) and lays them out: a
+// CV_8UC3 BGR image, or kInvalidInput (options, mesh) or the renderer's error, "preview: ...".
+PipelineExpected<cv::Mat> compose_preview(MeshRenderer& renderer, const TexturedMesh& mesh,
+                                          const PreviewOptions& options = {});
 
 // Encodes `image` as PNG and writes it atomically (pipeline/io/atomic_file.h); "" on success.
 std::string write_preview_png(const std::filesystem::path& file, const cv::Mat& image);

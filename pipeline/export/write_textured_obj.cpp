@@ -58,26 +58,23 @@ std::string write_textured_obj(const TexturedMesh& mesh, const WriteTexturedObjO
   return {};
 }
 
-TexturedObjReadResult read_textured_obj(const std::filesystem::path& obj_path) {
-  TexturedObjReadResult out;
-  const ObjReadResult obj = read_obj(obj_path);
-  if (!obj.error.empty()) {
-    out.error = obj.error;
-    return out;
-  }
+PipelineExpected<TexturedMesh> read_textured_obj(const std::filesystem::path& obj_path) {
+  const PipelineExpected<ObjMesh> read = read_obj(obj_path);
+  if (!read) return cs::Unexpected(read.error());
+  const ObjMesh& obj = *read;
   if (obj.mesh.F.rows() == 0) {
-    out.error = obj_path.filename().string() + " has no faces";
-    return out;
+    return pipeline_error(PipelineErrc::kFormat, obj_path.filename().string() + " has no faces");
   }
-  out.mesh.mesh = obj.mesh;
+  TexturedMesh out;
+  out.mesh = obj.mesh;
   if (obj.face_uv.rows() != obj.mesh.F.rows()) return out;
   const std::filesystem::path png =
       obj_path.parent_path() / (obj_path.stem().string() + "_texture.png");
   cv::Mat texture = cv::imread(png.string(), cv::IMREAD_COLOR);
   if (texture.empty()) return out;
-  out.mesh.uv = obj.uv;
-  out.mesh.face_uv = obj.face_uv;
-  out.mesh.texture = texture;
+  out.uv = obj.uv;
+  out.face_uv = obj.face_uv;
+  out.texture = texture;
   return out;
 }
 

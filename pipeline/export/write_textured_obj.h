@@ -2,6 +2,7 @@
 // (pixels, X right, Y up, Z toward the viewer), as named in shared/contracts/cli.md.
 #pragma once
 
+#include "pipeline/core/error.h"
 #include "pipeline/core/textured_mesh.h"
 
 #include <filesystem>
@@ -23,15 +24,10 @@ struct WriteTexturedObjOptions {
 std::string write_textured_obj(const TexturedMesh& mesh, const WriteTexturedObjOptions& options,
                                const std::filesystem::path& obj_path);
 
-struct TexturedObjReadResult {
-  TexturedMesh
-      mesh;  // V, F; uv, face_uv and texture only when the PNG reads and every face has uvs
-  std::string error;  // the OBJ could not be read, or has no faces
-  bool ok() const { return error.empty(); }
-};
-
-// Reads back what write_textured_obj wrote: `obj_path` and <stem>_texture.png beside it. A
-// missing or unreadable texture leaves the mesh untextured (mesh.texture empty), not an error.
-TexturedObjReadResult read_textured_obj(const std::filesystem::path& obj_path);
+// Reads back what write_textured_obj wrote: `obj_path` and <stem>_texture.png beside it. The
+// mesh has V, F; uv, face_uv and texture only when the PNG reads and every face has uvs (a
+// missing or unreadable texture leaves it untextured, not an error). Errors: the OBJ could not
+// be read (read_obj's kIo or kFormat), or has no faces (kFormat).
+PipelineExpected<TexturedMesh> read_textured_obj(const std::filesystem::path& obj_path);
 
 }  // namespace cs

@@ -82,13 +82,10 @@ std::string textured_obj_text(const std::string& name, const TriMesh& mesh,
   return out;
 }
 
-ObjReadResult read_obj(const std::filesystem::path& file) {
-  ObjReadResult r;
+PipelineExpected<ObjMesh> read_obj(const std::filesystem::path& file) {
+  ObjMesh r;
   std::ifstream in(file);
-  if (!in) {
-    r.error = file.string() + ": cannot open";
-    return r;
-  }
+  if (!in) return pipeline_error(PipelineErrc::kIo, file.string() + ": cannot open");
   std::vector<Eigen::Vector3d> verts;
   std::vector<Eigen::Vector2d> tex;
   std::vector<Eigen::Vector3i> faces;
@@ -97,8 +94,8 @@ ObjReadResult read_obj(const std::filesystem::path& file) {
   std::string line;
   int line_no = 0;
   const auto fail = [&](const char* what) {
-    r.error = file.string() + ":" + std::to_string(line_no) + ": " + what;
-    return r;
+    return pipeline_error(PipelineErrc::kFormat,
+                          file.string() + ":" + std::to_string(line_no) + ": " + what);
   };
   while (std::getline(in, line)) {
     ++line_no;

@@ -3,6 +3,7 @@
 // per-corner `vt` indices (and optionally `vn`) once the mesh is textured.
 #pragma once
 
+#include "pipeline/core/error.h"
 #include "pipeline/core/mesh.h"
 
 #include <filesystem>
@@ -27,7 +28,7 @@ std::string textured_obj_text(const std::string& name, const TriMesh& mesh,
                               const std::string& mtllib, const std::string& material,
                               const Eigen::MatrixX3d* normals = nullptr);
 
-struct ObjReadResult {
+struct ObjMesh {
   TriMesh mesh;  // all objects merged, indices into the merged vertex list
   int objects = 0;
   // `vt` records (#UV x 2) and, when every face names a vt for each corner, their indices
@@ -35,11 +36,11 @@ struct ObjReadResult {
   Eigen::MatrixX2d uv;
   Eigen::MatrixX3i face_uv;
   std::string mtllib;  // the first `mtllib` file name, if any
-  std::string error;
 };
 
 // Reads `v`, `vt`, `mtllib` and `f` records (polygons are fanned; `v`, `v/vt`, `v//vn` and
-// `v/vt/vn` corners accepted; negative indices count back from the last record).
-ObjReadResult read_obj(const std::filesystem::path& file);
+// `v/vt/vn` corners accepted; negative indices count back from the last record). Errors: kIo
+// (FILE: cannot open) or kFormat (FILE:LINE: what is wrong).
+PipelineExpected<ObjMesh> read_obj(const std::filesystem::path& file);
 
 }  // namespace cs

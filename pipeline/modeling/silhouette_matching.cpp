@@ -93,23 +93,29 @@ std::vector<int> silhouette_vertices(const TriMesh& mesh) {
 
 namespace {
 
-SilhouetteMatch match_in_window(const TriMesh& mesh, const std::vector<Eigen::Vector2d>& samples,
-                                const SilhouetteMatchingOptions& options,
-                                const std::vector<std::vector<int>>& nbrs) {
-  SilhouetteMatch result;
-  const int K = static_cast<int>(samples.size());
-  if (K < 3) {
-    result.error = "too few outline samples";
-    return result;
-  }
-  const double sigma = options.sigma > 0 ? options.sigma : mean_edge_length(mesh.V, mesh.F);
-  const OutlineFrame outline(samples);
+// A hidden state: a candidate vertex with its projected position and normal.
+struct State {
+  int vertex;
+  double param;  // arc-length position of the closest outline point
+  Eigen::Vector2d p;
+  Eigen::Vector2d n2;  // projected vertex normal (not normalised)
+};
 
-  // Candidate states: silhouette vertices grown by band_rings rings.
-  std::vector<char> in(static_cast<size_t>(mesh.V.rows()), 0);
+// Per sample k: the states whose parameter lies within the window (indices into the states),
+// their emission costs and their parameters unwrapped near the sample's own.
+struct SampleCandidates {
+  std::vector<std::vector<int>> lists;
+  std::vector<std::vector<double>> emit;
+  std::vector<std::vector<double>> unwrapped;
+};
+
+// Candidate vertices: silhouette vertices grown by band_rings rings; `in` (#V, zero) marks them.
+std::vector<int> candidate_vertices(const TriMesh& mesh, int band_rings,
+                                    const std::vector<std::vector<int>>& nbrs,
+                                    std::vector<char>& in) {
   std::vector<int> cand = silhouette_vertices(mesh);
   for (int v : cand) in[static_cast<size_t>(v)] = 1;
-  for (int ring = 0; ring < options.band_rings; ++ring) {
+  for (int ring = 0; ring < band_rings; ++ring) {
     std::vector<int> grown = cand;
     for (int v : cand)
       for (int w : nbrs[static_cast<size_t>(v)])
@@ -119,20 +125,15 @@ SilhouetteMatch match_in_window(const TriMesh& mesh, const std::vector<Eigen::Ve
         }
     cand.swap(grown);
   }
-  if (static_cast<int>(cand.size()) < K) {
-    result.error = "silhouette has fewer vertices than outline samples";
-    return result;
-  }
+  return cand;
+}
 
-  Eigen::MatrixX3d vn;
-  Eigen::VectorXd va;
+// The states of the candidate vertices, sorted along the outline (then by vertex); vn and va
+// receive the mesh's vertex normals and areas.
+std::vector<State> states_along_outline(const TriMesh& mesh, const std::vector<int>& cand,
+                                        const OutlineFrame& outline, Eigen::MatrixX3d& vn,
+                                        Eigen::VectorXd& va) {
   vertex_normals_and_areas(mesh.V, mesh.F, vn, va);
-  struct State {
-    int vertex;
-    double param;  // arc-length position of the closest outline point
-    Eigen::Vector2d p;
-    Eigen::Vector2d n2;  // projected vertex normal (not normalised)
-  };
   std::vector<State> states;
   states.reserve(cand.size());
   for (int v : cand) {
@@ -148,12 +149,21 @@ SilhouetteMatch match_in_window(const TriMesh& mesh, const std::vector<Eigen::Ve
   std::sort(states.begin(), states.end(), [](const State& a, const State& b) {
     return a.param != b.param ? a.param < b.param : a.vertex < b.vertex;
   });
+  return states;
+}
 
-  // Per-sample candidate lists: states whose parameter lies within the window.
+// Per-sample candidate lists: states whose parameter lies within window * sigma of the
+// sample's. Sets `error` when a sample has none.
+SampleCandidates candidates_in_window(const std::vector<Eigen::Vector2d>& samples,
+                                      const OutlineFrame& outline, const std::vector<State>& states,
+                                      double sigma, const SilhouetteMatchingOptions& options,
+                                      std::string& error) {
+  const int K = static_cast<int>(samples.size());
   const double window = options.window * sigma;
-  std::vector<std::vector<int>> lists(static_cast<size_t>(K));
-  std::vector<std::vector<double>> emit(static_cast<size_t>(K));
-  std::vector<std::vector<double>> unwrapped(static_cast<size_t>(K));
+  SampleCandidates c;
+  c.lists.resize(static_cast<size_t>(K));
+  c.emit.resize(static_cast<size_t>(K));
+  c.unwrapped.resize(static_cast<size_t>(K));
   for (int k = 0; k < K; ++k) {
     const double sk = outline.cum[static_cast<size_t>(k)];
     const Eigen::Vector2d a = samples[static_cast<size_t>(k)];
@@ -166,18 +176,28 @@ SilhouetteMatch match_in_window(const TriMesh& mesh, const std::vector<Eigen::Ve
       if (std::abs(d) > window) continue;
       const double dist2 = (states[i].p - a).squaredNorm() / (sigma * sigma);
       const double normal_cost = options.normal_weight * (1.0 - states[i].n2.dot(out_normal));
-      lists[static_cast<size_t>(k)].push_back(static_cast<int>(i));
-      emit[static_cast<size_t>(k)].push_back(dist2 + normal_cost);
-      unwrapped[static_cast<size_t>(k)].push_back(sk + d);
+      c.lists[static_cast<size_t>(k)].push_back(static_cast<int>(i));
+      c.emit[static_cast<size_t>(k)].push_back(dist2 + normal_cost);
+      c.unwrapped[static_cast<size_t>(k)].push_back(sk + d);
     }
-    if (lists[static_cast<size_t>(k)].empty()) {
-      result.error = "no silhouette vertex near outline point " + std::to_string(k);
-      return result;
+    if (c.lists[static_cast<size_t>(k)].empty()) {
+      error = "no silhouette vertex near outline point " + std::to_string(k);
+      return c;
     }
   }
+  return c;
+}
 
+// Transition costs from sample k - 1's candidates (rows) to sample k's (columns), for k >= 1.
+// They do not depend on the start state: computed once for all tries (infinite where the order
+// along the outline would not move strictly forward).
+std::vector<Eigen::MatrixXd> transition_costs(const OutlineFrame& outline,
+                                              const std::vector<State>& states,
+                                              const SampleCandidates& c, double sigma,
+                                              const SilhouetteMatchingOptions& options) {
+  const int K = static_cast<int>(c.lists.size());
   // Total order along the outline, unwrapped relative to each sample's own position. Sample 0
-  // is unwrapped to [start, start + P) by the cyclic closure check below.
+  // is unwrapped to [start, start + P) by the cyclic closure check of the search.
   auto spacing_cost = [&](int k, size_t a, size_t b) {
     const double want =
         outline.cum[static_cast<size_t>(k + 1)] - outline.cum[static_cast<size_t>(k)];
@@ -188,22 +208,19 @@ SilhouetteMatch match_in_window(const TriMesh& mesh, const std::vector<Eigen::Ve
   auto precedes = [&](size_t a, double ua, size_t b, double ub) {
     return ub > ua || (ub == ua && states[b].vertex > states[a].vertex);
   };
-
-  // Transition costs do not depend on the start state: computed once for all tries (infinite
-  // where the order along the outline would not move strictly forward).
   const double inf = std::numeric_limits<double>::infinity();
   std::vector<Eigen::MatrixXd> transition(static_cast<size_t>(K));
   for (int k = 1; k < K; ++k) {
-    const auto& L = lists[static_cast<size_t>(k)];
-    const auto& Lp = lists[static_cast<size_t>(k - 1)];
+    const auto& L = c.lists[static_cast<size_t>(k)];
+    const auto& Lp = c.lists[static_cast<size_t>(k - 1)];
     Eigen::MatrixXd& T = transition[static_cast<size_t>(k)];
     T.resize(static_cast<Eigen::Index>(Lp.size()), static_cast<Eigen::Index>(L.size()));
     for (size_t j = 0; j < L.size(); ++j) {
       const size_t sj = static_cast<size_t>(L[j]);
-      const double uj = unwrapped[static_cast<size_t>(k)][j];
+      const double uj = c.unwrapped[static_cast<size_t>(k)][j];
       for (size_t i = 0; i < Lp.size(); ++i) {
         const size_t si = static_cast<size_t>(Lp[i]);
-        const double ui = unwrapped[static_cast<size_t>(k - 1)][i];
+        const double ui = c.unwrapped[static_cast<size_t>(k - 1)][i];
         // Both parameters are unwrapped near consecutive samples, so they compare directly
         // except across the seam of the parameterisation.
         double uj_cmp = uj;
@@ -214,11 +231,122 @@ SilhouetteMatch match_in_window(const TriMesh& mesh, const std::vector<Eigen::Ve
       }
     }
   }
+  return transition;
+}
 
-  std::vector<int> order(lists[0].size());
+// Viterbi from one start candidate (index into sample 0's list): the cheapest cost to each
+// candidate of each sample, and the predecessor it came from (-1: unreachable). cost and back
+// hold one (empty) list per sample.
+void viterbi_from_start(const SampleCandidates& c, const std::vector<Eigen::MatrixXd>& transition,
+                        const OutlineFrame& outline, size_t start_idx,
+                        std::vector<std::vector<double>>& cost,
+                        std::vector<std::vector<int>>& back) {
+  const int K = static_cast<int>(c.lists.size());
+  const double inf = std::numeric_limits<double>::infinity();
+  const size_t start_state = static_cast<size_t>(c.lists[0][start_idx]);
+  const double start_u = c.unwrapped[0][start_idx];
+  cost[0].assign(c.lists[0].size(), inf);
+  back[0].assign(c.lists[0].size(), -1);
+  cost[0][start_idx] = c.emit[0][start_idx];
+  for (int k = 1; k < K; ++k) {
+    const auto& L = c.lists[static_cast<size_t>(k)];
+    const auto& Lp = c.lists[static_cast<size_t>(k - 1)];
+    cost[static_cast<size_t>(k)].assign(L.size(), inf);
+    back[static_cast<size_t>(k)].assign(L.size(), -1);
+    for (size_t j = 0; j < L.size(); ++j) {
+      const size_t sj = static_cast<size_t>(L[j]);
+      const double uj = c.unwrapped[static_cast<size_t>(k)][j];
+      // Closure: the last state stays before the start state, one loop later.
+      if (k == K - 1 && (sj == start_state || uj >= start_u + outline.perimeter)) continue;
+      double best = inf;
+      int arg = -1;
+      const Eigen::MatrixXd& T = transition[static_cast<size_t>(k)];
+      for (size_t i = 0; i < Lp.size(); ++i) {
+        const double ci = cost[static_cast<size_t>(k - 1)][i];
+        const double step = T(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j));
+        if (ci == inf || step == inf) continue;
+        const double cc = ci + step;
+        if (cc < best) {
+          best = cc;
+          arg = static_cast<int>(i);
+        }
+      }
+      if (arg >= 0) {
+        cost[static_cast<size_t>(k)][j] = best + c.emit[static_cast<size_t>(k)][j];
+        back[static_cast<size_t>(k)][j] = arg;
+      }
+    }
+  }
+}
+
+// Closes the loop of one try: adds the spacing from each last state back to the start state and
+// keeps the path (states per sample) if it beats best_total.
+void close_loop(const SampleCandidates& c, const std::vector<State>& states,
+                const OutlineFrame& outline, double sigma, const SilhouetteMatchingOptions& options,
+                size_t start_state, const std::vector<std::vector<double>>& cost,
+                const std::vector<std::vector<int>>& back, double& best_total,
+                std::vector<int>& best_path) {
+  const int K = static_cast<int>(c.lists.size());
+  const double inf = std::numeric_limits<double>::infinity();
+  const auto& last = c.lists[static_cast<size_t>(K - 1)];
+  for (size_t j = 0; j < last.size(); ++j) {
+    double cj = cost[static_cast<size_t>(K - 1)][j];
+    if (cj == inf) continue;
+    const double want = outline.perimeter - outline.cum[static_cast<size_t>(K - 1)];
+    const double got = (states[start_state].p - states[static_cast<size_t>(last[j])].p).norm();
+    cj += options.spacing_weight * ((got - want) / sigma) * ((got - want) / sigma);
+    if (cj < best_total) {
+      best_total = cj;
+      best_path.assign(static_cast<size_t>(K), -1);
+      int idx = static_cast<int>(j);
+      for (int k = K - 1; k >= 0; --k) {
+        best_path[static_cast<size_t>(k)] =
+            c.lists[static_cast<size_t>(k)][static_cast<size_t>(idx)];
+        idx = back[static_cast<size_t>(k)][static_cast<size_t>(idx)];
+        if (k > 0 && idx < 0) {
+          best_path.clear();
+          break;
+        }
+      }
+    }
+  }
+}
+
+SilhouetteMatch match_in_window(const TriMesh& mesh, const std::vector<Eigen::Vector2d>& samples,
+                                const SilhouetteMatchingOptions& options,
+                                const std::vector<std::vector<int>>& nbrs) {
+  SilhouetteMatch result;
+  const int K = static_cast<int>(samples.size());
+  if (K < 3) {
+    result.error = "too few outline samples";
+    return result;
+  }
+  const double sigma = options.sigma > 0 ? options.sigma : mean_edge_length(mesh.V, mesh.F);
+  const OutlineFrame outline(samples);
+
+  // The buffers are owned here, with the lifetimes they had when this was one function: the
+  // build's allocation sequence stays as it was (CGAL's corefinement, later, orders its boxes by
+  // address, so the union depends on the heap's layout).
+  std::vector<char> in(static_cast<size_t>(mesh.V.rows()), 0);
+  const std::vector<int> cand = candidate_vertices(mesh, options.band_rings, nbrs, in);
+  if (static_cast<int>(cand.size()) < K) {
+    result.error = "silhouette has fewer vertices than outline samples";
+    return result;
+  }
+  Eigen::MatrixX3d vn;
+  Eigen::VectorXd va;
+  const std::vector<State> states = states_along_outline(mesh, cand, outline, vn, va);
+  const SampleCandidates c =
+      candidates_in_window(samples, outline, states, sigma, options, result.error);
+  if (!result.ok()) return result;
+  const std::vector<Eigen::MatrixXd> transition =
+      transition_costs(outline, states, c, sigma, options);
+
+  // The loop is cyclic: the search starts from the first sample's cheapest few candidates.
+  std::vector<int> order(c.lists[0].size());
   for (size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
   std::sort(order.begin(), order.end(), [&](int a, int b) {
-    return emit[0][static_cast<size_t>(a)] < emit[0][static_cast<size_t>(b)];
+    return c.emit[0][static_cast<size_t>(a)] < c.emit[0][static_cast<size_t>(b)];
   });
   const int tries = std::min<int>(options.start_candidates, static_cast<int>(order.size()));
 
@@ -226,65 +354,11 @@ SilhouetteMatch match_in_window(const TriMesh& mesh, const std::vector<Eigen::Ve
   std::vector<int> best_path;
   for (int t = 0; t < tries; ++t) {
     const size_t start_idx = static_cast<size_t>(order[static_cast<size_t>(t)]);
-    const size_t start_state = static_cast<size_t>(lists[0][start_idx]);
-    const double start_u = unwrapped[0][start_idx];
+    const size_t start_state = static_cast<size_t>(c.lists[0][start_idx]);
     std::vector<std::vector<double>> cost(static_cast<size_t>(K));
     std::vector<std::vector<int>> back(static_cast<size_t>(K));
-    cost[0].assign(lists[0].size(), inf);
-    back[0].assign(lists[0].size(), -1);
-    cost[0][start_idx] = emit[0][start_idx];
-    for (int k = 1; k < K; ++k) {
-      const auto& L = lists[static_cast<size_t>(k)];
-      const auto& Lp = lists[static_cast<size_t>(k - 1)];
-      cost[static_cast<size_t>(k)].assign(L.size(), inf);
-      back[static_cast<size_t>(k)].assign(L.size(), -1);
-      for (size_t j = 0; j < L.size(); ++j) {
-        const size_t sj = static_cast<size_t>(L[j]);
-        const double uj = unwrapped[static_cast<size_t>(k)][j];
-        // Closure: the last state stays before the start state, one loop later.
-        if (k == K - 1 && (sj == start_state || uj >= start_u + outline.perimeter)) continue;
-        double best = inf;
-        int arg = -1;
-        const Eigen::MatrixXd& T = transition[static_cast<size_t>(k)];
-        for (size_t i = 0; i < Lp.size(); ++i) {
-          const double ci = cost[static_cast<size_t>(k - 1)][i];
-          const double step = T(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j));
-          if (ci == inf || step == inf) continue;
-          const double c = ci + step;
-          if (c < best) {
-            best = c;
-            arg = static_cast<int>(i);
-          }
-        }
-        if (arg >= 0) {
-          cost[static_cast<size_t>(k)][j] = best + emit[static_cast<size_t>(k)][j];
-          back[static_cast<size_t>(k)][j] = arg;
-        }
-      }
-    }
-    // Close the loop: spacing from the last state back to the start.
-    const auto& last = lists[static_cast<size_t>(K - 1)];
-    for (size_t j = 0; j < last.size(); ++j) {
-      double c = cost[static_cast<size_t>(K - 1)][j];
-      if (c == inf) continue;
-      const double want = outline.perimeter - outline.cum[static_cast<size_t>(K - 1)];
-      const double got = (states[start_state].p - states[static_cast<size_t>(last[j])].p).norm();
-      c += options.spacing_weight * ((got - want) / sigma) * ((got - want) / sigma);
-      if (c < best_total) {
-        best_total = c;
-        best_path.assign(static_cast<size_t>(K), -1);
-        int idx = static_cast<int>(j);
-        for (int k = K - 1; k >= 0; --k) {
-          best_path[static_cast<size_t>(k)] =
-              lists[static_cast<size_t>(k)][static_cast<size_t>(idx)];
-          idx = back[static_cast<size_t>(k)][static_cast<size_t>(idx)];
-          if (k > 0 && idx < 0) {
-            best_path.clear();
-            break;
-          }
-        }
-      }
-    }
+    viterbi_from_start(c, transition, outline, start_idx, cost, back);
+    close_loop(c, states, outline, sigma, options, start_state, cost, back, best_total, best_path);
   }
   if (best_path.empty()) {
     result.error = "no order-preserving match between outline and silhouette";

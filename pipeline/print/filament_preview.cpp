@@ -100,24 +100,26 @@ cv::Scalar filament_preview_background(const std::vector<Filament>& filaments) {
   return cv::Scalar(best[2], best[1], best[0]);
 }
 
-FilamentPreviewResult render_filament_preview(MeshRenderer& renderer, const TexturedMesh& mesh,
-                                              const MmuPainting& painting,
-                                              const std::vector<Filament>& filaments,
-                                              const FilamentPreviewOptions& options) {
-  FilamentPreviewResult result;
+PipelineExpected<FilamentPreviewImage> render_filament_preview(
+    MeshRenderer& renderer, const TexturedMesh& mesh, const MmuPainting& painting,
+    const std::vector<Filament>& filaments, const FilamentPreviewOptions& options) {
+  const auto invalid = [](std::string why) {
+    return pipeline_error(PipelineErrc::kInvalidInput, "filament preview: " + why);
+  };
   const int s = options.panel_px;
-  if (s < 16 || s > 8192) return result.error = "filament preview: panel size out of range", result;
-  if (filaments.empty()) return result.error = "filament preview: no filaments", result;
-  if (std::string e = check_renderable(mesh); !e.empty())
-    return result.error = "filament preview: " + e, result;
+  if (s < 16 || s > 8192) return invalid("panel size out of range");
+  if (filaments.empty()) return invalid("no filaments");
+  if (std::string e = check_renderable(mesh); !e.empty()) return invalid(e);
   if (static_cast<int>(painting.face_code.size()) != mesh.num_faces())
-    return result.error = "filament preview: the painting does not match the mesh", result;
+    return invalid("the painting does not match the mesh");
   const FilamentColouredMesh coloured = filament_coloured_mesh(mesh, painting, filaments);
   if (coloured.undecodable > 0 || coloured.mesh.num_faces() == 0)
-    return result.error = "filament preview: " + std::to_string(coloured.undecodable) +
-                          " faces have a malformed painting code",
-           result;
+    return invalid(std::to_string(coloured.undecodable) + " faces have a malformed painting code");
+  const auto render_failed = [](const PipelineError& error) {
+    return pipeline_error(error.code, "filament preview: " + error.message);
+  };
 
+  FilamentPreviewImage result;
   OrbitViewOptions orbit;
   orbit.yaw_degrees = options.yaw_deg;
   orbit.pitch_degrees = options.pitch_deg;
@@ -126,15 +128,16 @@ FilamentPreviewResult render_filament_preview(MeshRenderer& renderer, const Text
   render.shading = MeshShading::kHeadlight;
   render.ambient = options.ambient;
   render.background = options.background;
-  const MeshRenderResult full = renderer.render(mesh, result.camera, render);
-  if (!full.ok()) return result.error = "filament preview: " + full.error, result;
-  const MeshRenderResult painted = renderer.render(coloured.mesh, result.camera, render);
-  if (!painted.ok()) return result.error = "filament preview: " + painted.error, result;
+  const PipelineExpected<MeshRender> full = renderer.render(mesh, result.camera, render);
+  if (!full) return render_failed(full.error());
+  const PipelineExpected<MeshRender> painted =
+      renderer.render(coloured.mesh, result.camera, render);
+  if (!painted) return render_failed(painted.error());
 
   const int top = kLabelHeight, bottom = kLabelHeight + s;
   cv::Mat image(bottom + kSwatchHeight, 2 * s, CV_8UC3, options.background);
-  cv::cvtColor(full.image, image(cv::Rect(0, top, s, s)), cv::COLOR_BGRA2BGR);
-  cv::cvtColor(painted.image, image(cv::Rect(s, top, s, s)), cv::COLOR_BGRA2BGR);
+  cv::cvtColor(full->image, image(cv::Rect(0, top, s, s)), cv::COLOR_BGRA2BGR);
+  cv::cvtColor(painted->image, image(cv::Rect(s, top, s, s)), cv::COLOR_BGRA2BGR);
   cv::putText(image, "full colour", {10, 21}, cv::FONT_HERSHEY_SIMPLEX, 0.6, {60, 60, 60}, 1,
               cv::LINE_AA);
   cv::putText(image, "filaments", {s + 10, 21}, cv::FONT_HERSHEY_SIMPLEX, 0.6, {60, 60, 60}, 1,
@@ -155,17 +158,14 @@ FilamentPreviewResult render_filament_preview(MeshRenderer& renderer, const Text
   return result;
 }
 
-FilamentPreviewResult render_filament_preview(std::string_view backend, const TexturedMesh& mesh,
-                                              const MmuPainting& painting,
-                                              const std::vector<Filament>& filaments,
-                                              const FilamentPreviewOptions& options) {
-  MeshRendererCreateResult created = create_mesh_renderer(backend);
-  if (!created.renderer) {
-    FilamentPreviewResult result;
-    result.error = "filament preview: " + created.error;
-    return result;
+PipelineExpected<FilamentPreviewImage> render_filament_preview(
+    std::string_view backend, const TexturedMesh& mesh, const MmuPainting& painting,
+    const std::vector<Filament>& filaments, const FilamentPreviewOptions& options) {
+  PipelineExpected<std::unique_ptr<MeshRenderer>> created = create_mesh_renderer(backend);
+  if (!created) {
+    return pipeline_error(created.error().code, "filament preview: " + created.error().message);
   }
-  return render_filament_preview(*created.renderer, mesh, painting, filaments, options);
+  return render_filament_preview(**created, mesh, painting, filaments, options);
 }
 
 }  // namespace cs

@@ -17,6 +17,7 @@
 #include <string_view>
 #include <vector>
 
+#include "pipeline/core/error.h"
 #include "pipeline/core/textured_mesh.h"
 #include "pipeline/export/mesh_renderer.h"
 #include "pipeline/print/filament_quantisation.h"
@@ -45,27 +46,25 @@ struct FilamentPreviewOptions {
   cv::Scalar background{245, 245, 245};
 };
 
-struct FilamentPreviewResult {
-  cv::Mat image;      // CV_8UC3 BGR; empty on failure
+struct FilamentPreviewImage {
+  cv::Mat image;      // CV_8UC3 BGR
   MeshCamera camera;  // the camera of both panels (the right panel is offset by panel_px)
   int panel_top = 0;  // image row of the panels' row 0
-  std::string error;  // empty on success
-  bool ok() const { return error.empty(); }
 };
 
 // A background for the panels that no filament melts into: of a few soft colours (pale sky
 // blue, warm sand, mid grey, pale mint) the one farthest (CIE76) from every filament. BGR.
 cv::Scalar filament_preview_background(const std::vector<Filament>& filaments);
 
-FilamentPreviewResult render_filament_preview(MeshRenderer& renderer, const TexturedMesh& mesh,
-                                              const MmuPainting& painting,
-                                              const std::vector<Filament>& filaments,
-                                              const FilamentPreviewOptions& options = {});
-// The same with a renderer from the registry; a clear error when `backend` is not
+// Errors, "filament preview: ...": kInvalidInput (options, mesh, painting, filaments) or the
+// renderer's.
+PipelineExpected<FilamentPreviewImage> render_filament_preview(
+    MeshRenderer& renderer, const TexturedMesh& mesh, const MmuPainting& painting,
+    const std::vector<Filament>& filaments, const FilamentPreviewOptions& options = {});
+// The same with a renderer from the registry; a clear error (kUnavailable) when `backend` is not
 // registered or cannot start (no EGL device, say).
-FilamentPreviewResult render_filament_preview(std::string_view backend, const TexturedMesh& mesh,
-                                              const MmuPainting& painting,
-                                              const std::vector<Filament>& filaments,
-                                              const FilamentPreviewOptions& options = {});
+PipelineExpected<FilamentPreviewImage> render_filament_preview(
+    std::string_view backend, const TexturedMesh& mesh, const MmuPainting& painting,
+    const std::vector<Filament>& filaments, const FilamentPreviewOptions& options = {});
 
 }  // namespace cs

@@ -7,6 +7,7 @@
 // interface; render/ holds the EGL backend, this file the CPU reference (and fallback).
 #pragma once
 
+#include "pipeline/core/error.h"
 #include "pipeline/core/textured_mesh.h"
 #include "pipeline/texture/geodesic_polar_map.h"
 
@@ -57,8 +58,9 @@ class DiscVoter {
  public:
   virtual ~DiscVoter() = default;
   virtual std::string name() const = 0;
-  // False (with a reason) when the backend cannot vote; the result is then unspecified.
-  virtual bool vote(const VotingProblem& problem, VoteResult& result, std::string* error) = 0;
+  // Fills `result` (its buffers are reused across votes); an error (kInvalidInput for an
+  // incomplete problem, kRender when the backend fails) leaves it unspecified.
+  virtual PipelineExpected<void> vote(const VotingProblem& problem, VoteResult& result) = 0;
 };
 
 // Plain CPU implementation of the same rasterisation; the reference for the GPU backend.
@@ -68,7 +70,7 @@ class CpuDiscVoter final : public DiscVoter {
  public:
   explicit CpuDiscVoter(int threads = 0) : threads_(threads) {}
   std::string name() const override { return "cpu"; }
-  bool vote(const VotingProblem& problem, VoteResult& result, std::string* error) override;
+  PipelineExpected<void> vote(const VotingProblem& problem, VoteResult& result) override;
 
  private:
   int threads_;

@@ -11,6 +11,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
+#include <random>
 
 namespace cs {
 
@@ -131,326 +133,476 @@ cv::Vec3b lab_to_bgr(const Eigen::Vector3f& lab) {
           cv::saturate_cast<uchar>(c[2] * 255.0f)};
 }
 
-InpaintResult inpaint_surface(const TexturedMesh& input, const InpaintOptions& options,
-                              DiscVoter* voter) {
-  InpaintResult result;
-  result.mesh = input;
-  const auto& flags = input.ill_textured;
-  if (flags.empty()) return result;
-  if (const std::string problem = validate(input); !problem.empty()) {
-    result.warnings.push_back("inpainting skipped: " + problem);
-    return result;
+namespace {
+
+// Inpainting as a stateful solver: constructed from the inputs, it keeps what every scale
+// reuses (the parameterisation, the L*a*b* atlas and its target texels, the topology, one
+// exponential map per vertex at r_max, the voters, the random stream and the matches carried
+// from scale to scale); step() runs one radius.
+class SurfaceInpainter {
+ public:
+  SurfaceInpainter(const TexturedMesh& input, const InpaintOptions& options, DiscVoter* voter)
+      : input_(input),
+        options_(options),
+        flags_(input.ill_textured),
+        voter_(voter),
+        threads_(resolve_threads(options.threads)),
+        cpu_voter_(threads_),
+        rng_(options.seed) {
+    result_.mesh = input;
   }
-  if (static_cast<Eigen::Index>(flags.size()) != input.mesh.F.rows()) {
-    result.warnings.push_back("inpainting skipped: ill_textured does not have one flag per face");
-    return result;
+  SurfaceInpainter(const SurfaceInpainter&) = delete;
+  SurfaceInpainter& operator=(const SurfaceInpainter&) = delete;
+
+  // Checks the input, gives the target its charts and fills them by Poisson. False when that
+  // is all there is to do (nothing to inpaint, or an unusable input: finish() returns it).
+  bool initialise() {
+    if (!measure_target()) return false;
+    if (!parameterise()) return false;
+    poisson_initialise();
+    return true;
   }
-  const TriMesh& mesh = input.mesh;
+
+  // Sets up the search (topology, voter, exponential maps); false when there is none (Poisson
+  // only by option, or the target covers too much of the surface).
+  bool start_search();
+  // Disc radii of the scales, r_max down to r_min (drawing-frame units).
+  std::vector<double> radii() const;
+  // One scale: classifies the discs at `radius`, then PatchMatch and voting until the energy
+  // settles or max_iterations_per_scale.
+  void step(double radius);
+  void end_search() {
+    if (!any_source_)
+      result_.warnings.push_back("inpainting: no source discs at any radius; Poisson fill only");
+  }
+  // Writes the charts back into the texture and hands the result over.
+  InpaintResult finish();
+
+ private:
+  // One scale's discs: D(v) of every vertex classified as source or target.
+  struct Scale {
+    double radius = 0;
+    DiscFeatureSet discs;
+    std::vector<GeodesicDisc> target_discs;
+    std::vector<std::vector<SurfacePoint>> target_samples;
+    // Source discs the votes read, truncated from the maps on first use at this scale.
+    std::vector<GeodesicDisc> source_discs;
+    std::vector<std::uint8_t> source_disc_ready;
+    std::uint64_t cache_key = 0;
+    NearestNeighbourField nnf;
+  };
+
+  bool measure_target();
+  bool parameterise();
+  void poisson_initialise();
+  void classify_discs(Scale& scale) const;
+  void compute_target_features(Scale& scale) const;
+  // One iteration of the scale; true when the energy has settled.
+  bool iterate(Scale& scale, double& previous_energy);
+  void truncate_new_source_discs(Scale& scale) const;
+  VoteResult vote(const Scale& scale);
+  void blend_votes(const VoteResult& votes);
+  void write_lab(const std::vector<Eigen::Vector3f>& values) {
+    for (int t = 0; t < texels_.size(); ++t)
+      lab_.at<cv::Vec3f>(texels_.atlas[t]) = cv::Vec3f(values[t][0], values[t][1], values[t][2]);
+  }
+
+  const TexturedMesh& input_;
+  const InpaintOptions& options_;
+  const std::vector<std::uint8_t>& flags_;
+  DiscVoter* voter_;
+  const int threads_;
+  InpaintResult result_;
+  InpaintStats& stats_ = result_.stats;
+  // The target's charts and the atlas in L*a*b* (source texels bled a few rings out).
+  TargetParameterization param_;
+  cv::Mat lab_;
+  std::vector<cv::Point> bled_;
+  SurfaceTexture surface_;
+  TargetTexels texels_;
+  Eigen::Vector3f anchor_{50, 0, 0};
+  bool filled_ = false;  // the target texels hold the Poisson fill (and later the votes)
+  // The search, reused by every scale.
+  SurfaceTopology topology_;
+  CpuDiscVoter cpu_voter_;
+  DiscVoter* active_ = nullptr;
+  bool cacheable_ = false;
+  std::mt19937 rng_;
+  std::vector<int> previous_match_;  // source vertex per target vertex
+  bool any_source_ = false;
+  std::vector<GeodesicDisc> maps_;  // per vertex at r_max; every scale truncates them
+};
+
+// Validates the input and measures the target's share of the surface.
+bool SurfaceInpainter::measure_target() {
+  if (flags_.empty()) return false;
+  if (const std::string problem = validate(input_); !problem.empty()) {
+    result_.warnings.push_back("inpainting skipped: " + problem);
+    return false;
+  }
+  if (static_cast<Eigen::Index>(flags_.size()) != input_.mesh.F.rows()) {
+    result_.warnings.push_back("inpainting skipped: ill_textured does not have one flag per face");
+    return false;
+  }
+  const TriMesh& mesh = input_.mesh;
   double total_area = 0, target_area = 0;
   int target_faces = 0;
   for (int f = 0; f < mesh.F.rows(); ++f) {
     const double a = face_area(mesh, f);
     total_area += a;
-    if (flags[f]) {
+    if (flags_[f]) {
       target_area += a;
       ++target_faces;
     }
   }
-  if (target_faces == 0) return result;
-  InpaintStats& stats = result.stats;
-  stats.target_faces = target_faces;
-  stats.inpainted_fraction = total_area > 0 ? target_area / total_area : 0;
+  if (target_faces == 0) return false;
+  stats_.target_faces = target_faces;
+  stats_.inpainted_fraction = total_area > 0 ? target_area / total_area : 0;
+  return true;
+}
 
-  auto t0 = Clock::now();
-  TargetParameterization param =
-      parameterize_target(input, flags, options.free_rect, options.parameterization);
-  stats.parameterization_s = seconds_since(t0);
-  for (auto& w : param.warnings) result.warnings.push_back(w);
-  if (param.charts.empty()) {
-    result.warnings.push_back("inpainting skipped: no charts for the target region");
-    return result;
+// The target's charts (parameterize_target).
+bool SurfaceInpainter::parameterise() {
+  const auto t0 = Clock::now();
+  param_ = parameterize_target(input_, flags_, options_.free_rect, options_.parameterization);
+  stats_.parameterization_s = seconds_since(t0);
+  for (auto& w : param_.warnings) result_.warnings.push_back(w);
+  if (param_.charts.empty()) {
+    result_.warnings.push_back("inpainting skipped: no charts for the target region");
+    return false;
   }
-  stats.charts = static_cast<int>(param.charts.size());
-  stats.texels_per_unit = param.texels_per_unit;
+  stats_.charts = static_cast<int>(param_.charts.size());
+  stats_.texels_per_unit = param_.texels_per_unit;
+  return true;
+}
 
-  cv::Mat lab = bgr_to_lab(param.mesh.texture);
-  const std::vector<cv::Point> bled = bleed_source_texels(param.mesh, flags, lab, 3);
-  const SurfaceTexture surface{&param.mesh, lab};
-  t0 = Clock::now();
-  const TargetTexels texels = target_texels(param, flags, surface);
-  stats.target_texels = texels.size();
-  Eigen::Vector3f anchor(50, 0, 0);
-  {
-    Eigen::Vector3f sum = Eigen::Vector3f::Zero();
-    int count = 0;
-    for (int t = 0; t < texels.size(); ++t)
-      if (texels.fixed[t]) {
-        sum += texels.fixed_lab[t];
-        ++count;
-      }
-    if (count)
-      anchor = sum / static_cast<float>(count);
-    else
-      result.warnings.push_back(
-          "inpainting: the target has no boundary with the source; grey fill");
-  }
-  auto write_lab = [&](const std::vector<Eigen::Vector3f>& values) {
-    for (int t = 0; t < texels.size(); ++t)
-      lab.at<cv::Vec3f>(texels.atlas[t]) = cv::Vec3f(values[t][0], values[t][1], values[t][2]);
-  };
-  write_lab(poisson_fill(texels, anchor));
-  stats.poisson_s += seconds_since(t0);
+// The L*a*b* atlas, its target texels and their Poisson fill from the boundary (anchored at the
+// boundary's mean colour).
+void SurfaceInpainter::poisson_initialise() {
+  lab_ = bgr_to_lab(param_.mesh.texture);
+  bled_ = bleed_source_texels(param_.mesh, flags_, lab_, 3);
+  surface_ = SurfaceTexture{&param_.mesh, lab_};
+  const auto t0 = Clock::now();
+  texels_ = target_texels(param_, flags_, surface_);
+  stats_.target_texels = texels_.size();
+  Eigen::Vector3f sum = Eigen::Vector3f::Zero();
+  int count = 0;
+  for (int t = 0; t < texels_.size(); ++t)
+    if (texels_.fixed[t]) {
+      sum += texels_.fixed_lab[t];
+      ++count;
+    }
+  if (count)
+    anchor_ = sum / static_cast<float>(count);
+  else
+    result_.warnings.push_back("inpainting: the target has no boundary with the source; grey fill");
+  write_lab(poisson_fill(texels_, anchor_));
+  stats_.poisson_s += seconds_since(t0);
+  filled_ = true;
+}
 
-  bool search = !options.poisson_only;
-  if (search && stats.inpainted_fraction > options.max_target_fraction) {
-    result.warnings.push_back("inpainting: target covers " +
-                              std::to_string(static_cast<int>(100 * stats.inpainted_fraction)) +
-                              "% of the surface; Poisson fill only");
+bool SurfaceInpainter::start_search() {
+  bool search = !options_.poisson_only;
+  if (search && stats_.inpainted_fraction > options_.max_target_fraction) {
+    result_.warnings.push_back("inpainting: target covers " +
+                               std::to_string(static_cast<int>(100 * stats_.inpainted_fraction)) +
+                               "% of the surface; Poisson fill only");
     search = false;
   }
-  if (search) {
-    const SurfaceTopology topology = surface_topology(mesh);
-    const int threads = resolve_threads(options.threads);
-    CpuDiscVoter cpu_voter(threads);
-    DiscVoter* active = voter;
-    if (!active) {
-      result.warnings.push_back("inpainting: no GPU voter; voting on the CPU");
-      active = &cpu_voter;
+  if (!search) return false;
+  const TriMesh& mesh = input_.mesh;
+  topology_ = surface_topology(mesh);
+  active_ = voter_;
+  if (!active_) {
+    result_.warnings.push_back("inpainting: no GPU voter; voting on the CPU");
+    active_ = &cpu_voter_;
+  }
+  // Between votes only target texels change; if none is read by a source face, each scale's
+  // votes may share what a voter derives from its discs.
+  cacheable_ = !target_texels_meet_source_reads(param_.mesh, flags_, texels_, lab_.cols, lab_.rows);
+  const int nv = static_cast<int>(mesh.V.rows());
+  previous_match_.assign(static_cast<size_t>(nv), -1);
+  // One exponential map per vertex at r_max (vertices only); every scale truncates it.
+  const auto t0 = Clock::now();
+  const double radius_max = options_.radius_max_edges * topology_.mean_edge;
+  maps_.resize(static_cast<size_t>(nv));
+  parallel_ranges(nv, threads_, 256, [&](int begin, int end, int) {
+    for (int v = begin; v < end; ++v)
+      maps_[v] = geodesic_polar_map(mesh, topology_, v, radius_max, false);
+  });
+  stats_.discs_s += seconds_since(t0);
+  return true;
+}
+
+std::vector<double> SurfaceInpainter::radii() const {
+  std::vector<double> radii;
+  for (double r_edges = options_.radius_max_edges; r_edges >= options_.radius_min_edges - 1e-9;
+       r_edges -= std::max(options_.radius_step_edges, 1e-3))
+    radii.push_back(r_edges * topology_.mean_edge);
+  return radii;
+}
+
+void SurfaceInpainter::step(double radius) {
+  auto t0 = Clock::now();
+  Scale scale;
+  scale.radius = radius;
+  classify_discs(scale);
+  compute_target_features(scale);
+  stats_.discs_s += seconds_since(t0);
+  DiscFeatureSet& discs = scale.discs;
+  if (discs.source.empty() || discs.target.empty()) return;
+  any_source_ = true;
+  ++stats_.scales;
+  stats_.target_discs.push_back(static_cast<int>(discs.target.size()));
+  stats_.source_discs.push_back(static_cast<int>(discs.source.size()));
+  scale.source_discs.resize(discs.source.size());
+  scale.source_disc_ready.assign(discs.source.size(), 0);
+  scale.cache_key = cacheable_ ? new_voting_cache_key() : 0;
+
+  // Matches start from the previous scale's.
+  t0 = Clock::now();
+  NearestNeighbourField& nnf = scale.nnf;
+  nnf.source.assign(discs.target.size(), -1);
+  for (size_t t = 0; t < discs.target.size(); ++t) {
+    const int q = previous_match_[discs.target[t]];
+    if (q >= 0) nnf.source[t] = discs.source_of_vertex[q];
+  }
+  initialise_nnf(discs, nnf, rng_);
+  stats_.search_s += seconds_since(t0);
+  double previous_energy = std::numeric_limits<double>::infinity();
+  for (int iteration = 0; iteration < options_.max_iterations_per_scale; ++iteration)
+    if (iterate(scale, previous_energy)) break;
+  for (size_t t = 0; t < discs.target.size(); ++t)
+    previous_match_[discs.target[t]] = discs.source[nnf.source[t]];
+}
+
+// Classifies every vertex's disc at the scale's radius (features of source discs, samples of
+// target discs), per chunk of vertices; chunks are joined in vertex order.
+void SurfaceInpainter::classify_discs(Scale& scale) const {
+  const TriMesh& mesh = input_.mesh;
+  const DiscSampling& sampling = options_.sampling;
+  const double radius = scale.radius;
+  const int nv = static_cast<int>(mesh.V.rows());
+  DiscFeatureSet& discs = scale.discs;
+  discs.sampling = sampling;
+  discs.source_of_vertex.assign(static_cast<size_t>(nv), -1);
+  discs.target_of_vertex.assign(static_cast<size_t>(nv), -1);
+  const size_t stride = static_cast<size_t>(discs.stride());
+  const size_t ring = static_cast<size_t>(discs.ring_stride());
+  constexpr int kChunk = 128;
+  struct ChunkDiscs {
+    std::vector<int> source, target;
+    std::vector<float> source_features;
+    std::vector<GeodesicDisc> target_discs;
+    std::vector<std::vector<SurfacePoint>> target_samples;
+  };
+  std::vector<ChunkDiscs> chunks(static_cast<size_t>((nv + kChunk - 1) / kChunk));
+  parallel_ranges(nv, threads_, kChunk, [&](int begin, int end, int) {
+    ChunkDiscs& out = chunks[static_cast<size_t>(begin / kChunk)];
+    for (int v = begin; v < end; ++v) {
+      GeodesicDisc disc = truncate_disc(maps_[v], mesh, topology_, radius);
+      std::vector<SurfacePoint> samples = disc_sample_points(disc, sampling);
+      bool touches = false, all_source = true;
+      for (const auto& s : samples) {
+        if (s.face < 0)
+          all_source = false;
+        else if (flags_[s.face])
+          touches = true;
+      }
+      for (size_t i = 0; i < disc.faces.size() && !touches; ++i) {
+        if (!flags_[disc.face_ids[i]]) continue;
+        const auto& f = disc.faces[i];
+        if (std::min({disc.coords[f[0]].norm(), disc.coords[f[1]].norm(),
+                      disc.coords[f[2]].norm()}) <= radius)
+          touches = true;
+      }
+      if (touches) {
+        out.target.push_back(v);
+        out.target_discs.push_back(std::move(disc));
+        out.target_samples.push_back(std::move(samples));
+      } else if (all_source) {
+        out.source.push_back(v);
+        out.source_features.resize(out.source.size() * stride);
+        disc_features(surface_, samples, sampling, radius, param_.texels_per_unit,
+                      out.source_features.data() + (out.source.size() - 1) * stride);
+      }
     }
-    // Between votes only target texels change; if none is read by a source face, each scale's
-    // votes may share what a voter derives from its discs.
-    const bool cacheable =
-        !target_texels_meet_source_reads(param.mesh, flags, texels, lab.cols, lab.rows);
-    std::mt19937 rng(options.seed);
-    const DiscSampling& sampling = options.sampling;
-    const int nv = static_cast<int>(mesh.V.rows());
-    std::vector<int> previous_match(static_cast<size_t>(nv), -1);  // source vertex per target
-    bool any_source = false;
-    // One exponential map per vertex at r_max (vertices only); every scale truncates it.
-    t0 = Clock::now();
-    const double radius_max = options.radius_max_edges * topology.mean_edge;
-    std::vector<GeodesicDisc> maps(static_cast<size_t>(nv));
-    parallel_ranges(nv, threads, 256, [&](int begin, int end, int) {
-      for (int v = begin; v < end; ++v)
-        maps[v] = geodesic_polar_map(mesh, topology, v, radius_max, false);
-    });
-    stats.discs_s += seconds_since(t0);
-    for (double r_edges = options.radius_max_edges; r_edges >= options.radius_min_edges - 1e-9;
-         r_edges -= std::max(options.radius_step_edges, 1e-3)) {
-      const double radius = r_edges * topology.mean_edge;
-      t0 = Clock::now();
-      DiscFeatureSet discs;
-      discs.sampling = sampling;
-      discs.source_of_vertex.assign(static_cast<size_t>(nv), -1);
-      discs.target_of_vertex.assign(static_cast<size_t>(nv), -1);
-      const size_t stride = static_cast<size_t>(discs.stride());
-      const size_t ring = static_cast<size_t>(discs.ring_stride());
-      // Classify every vertex's disc, per chunk of vertices; chunks are joined in vertex order.
-      constexpr int kChunk = 128;
-      struct ChunkDiscs {
-        std::vector<int> source, target;
-        std::vector<float> source_features;
-        std::vector<GeodesicDisc> target_discs;
-        std::vector<std::vector<SurfacePoint>> target_samples;
-      };
-      std::vector<ChunkDiscs> chunks(static_cast<size_t>((nv + kChunk - 1) / kChunk));
-      parallel_ranges(nv, threads, kChunk, [&](int begin, int end, int) {
-        ChunkDiscs& out = chunks[static_cast<size_t>(begin / kChunk)];
-        for (int v = begin; v < end; ++v) {
-          GeodesicDisc disc = truncate_disc(maps[v], mesh, topology, radius);
-          std::vector<SurfacePoint> samples = disc_sample_points(disc, sampling);
-          bool touches = false, all_source = true;
-          for (const auto& s : samples) {
-            if (s.face < 0)
-              all_source = false;
-            else if (flags[s.face])
-              touches = true;
-          }
-          for (size_t i = 0; i < disc.faces.size() && !touches; ++i) {
-            if (!flags[disc.face_ids[i]]) continue;
-            const auto& f = disc.faces[i];
-            if (std::min({disc.coords[f[0]].norm(), disc.coords[f[1]].norm(),
-                          disc.coords[f[2]].norm()}) <= radius)
-              touches = true;
-          }
-          if (touches) {
-            out.target.push_back(v);
-            out.target_discs.push_back(std::move(disc));
-            out.target_samples.push_back(std::move(samples));
-          } else if (all_source) {
-            out.source.push_back(v);
-            out.source_features.resize(out.source.size() * stride);
-            disc_features(surface, samples, sampling, radius, param.texels_per_unit,
-                          out.source_features.data() + (out.source.size() - 1) * stride);
-          }
+  });
+  for (ChunkDiscs& c : chunks) {
+    for (int v : c.source) {
+      discs.source_of_vertex[v] = static_cast<int>(discs.source.size());
+      discs.source.push_back(v);
+    }
+    discs.source_features.insert(discs.source_features.end(), c.source_features.begin(),
+                                 c.source_features.end());
+    for (size_t i = 0; i < c.target.size(); ++i) {
+      discs.target_of_vertex[c.target[i]] = static_cast<int>(discs.target.size());
+      discs.target.push_back(c.target[i]);
+      scale.target_discs.push_back(std::move(c.target_discs[i]));
+      scale.target_samples.push_back(std::move(c.target_samples[i]));
+    }
+  }
+  chunks.clear();
+  discs.source_ring_sums.resize(discs.source.size() * ring);
+  for (size_t s = 0; s < discs.source.size(); ++s)
+    disc_ring_sums(discs.source_features.data() + s * stride, sampling,
+                   discs.source_ring_sums.data() + s * ring);
+  const size_t samples_per_disc = static_cast<size_t>(discs.samples());
+  discs.target_weight.resize(discs.target.size() * samples_per_disc);
+  discs.target_all_valid.assign(discs.target.size(), 1);
+  for (size_t t = 0; t < discs.target.size(); ++t)
+    for (size_t i = 0; i < samples_per_disc; ++i) {
+      const bool valid = scale.target_samples[t][i].face >= 0;
+      discs.target_weight[t * samples_per_disc + i] = valid ? 1.0f : 0.0f;
+      if (!valid) discs.target_all_valid[t] = 0;
+    }
+}
+
+// The target discs' features from the current atlas (after every vote).
+void SurfaceInpainter::compute_target_features(Scale& scale) const {
+  DiscFeatureSet& discs = scale.discs;
+  const size_t stride = static_cast<size_t>(discs.stride());
+  const size_t ring = static_cast<size_t>(discs.ring_stride());
+  discs.target_features.resize(discs.target.size() * stride);
+  discs.target_ring_sums.resize(discs.target.size() * ring);
+  parallel_ranges(
+      static_cast<int>(discs.target.size()), threads_, 32, [&](int begin, int end, int) {
+        for (size_t t = static_cast<size_t>(begin); t < static_cast<size_t>(end); ++t) {
+          disc_features(surface_, scale.target_samples[t], options_.sampling, scale.radius,
+                        param_.texels_per_unit, discs.target_features.data() + t * stride);
+          disc_ring_sums(discs.target_features.data() + t * stride, options_.sampling,
+                         discs.target_ring_sums.data() + t * ring);
         }
       });
-      std::vector<GeodesicDisc> target_discs;
-      std::vector<std::vector<SurfacePoint>> target_samples;
-      for (ChunkDiscs& c : chunks) {
-        for (int v : c.source) {
-          discs.source_of_vertex[v] = static_cast<int>(discs.source.size());
-          discs.source.push_back(v);
-        }
-        discs.source_features.insert(discs.source_features.end(), c.source_features.begin(),
-                                     c.source_features.end());
-        for (size_t i = 0; i < c.target.size(); ++i) {
-          discs.target_of_vertex[c.target[i]] = static_cast<int>(discs.target.size());
-          discs.target.push_back(c.target[i]);
-          target_discs.push_back(std::move(c.target_discs[i]));
-          target_samples.push_back(std::move(c.target_samples[i]));
-        }
-      }
-      chunks.clear();
-      discs.source_ring_sums.resize(discs.source.size() * ring);
-      for (size_t s = 0; s < discs.source.size(); ++s)
-        disc_ring_sums(discs.source_features.data() + s * stride, sampling,
-                       discs.source_ring_sums.data() + s * ring);
-      const size_t samples_per_disc = static_cast<size_t>(discs.samples());
-      discs.target_weight.resize(discs.target.size() * samples_per_disc);
-      discs.target_all_valid.assign(discs.target.size(), 1);
-      for (size_t t = 0; t < discs.target.size(); ++t)
-        for (size_t i = 0; i < samples_per_disc; ++i) {
-          const bool valid = target_samples[t][i].face >= 0;
-          discs.target_weight[t * samples_per_disc + i] = valid ? 1.0f : 0.0f;
-          if (!valid) discs.target_all_valid[t] = 0;
-        }
-      auto compute_target_features = [&] {
-        discs.target_features.resize(discs.target.size() * stride);
-        discs.target_ring_sums.resize(discs.target.size() * ring);
-        parallel_ranges(
-            static_cast<int>(discs.target.size()), threads, 32, [&](int begin, int end, int) {
-              for (size_t t = static_cast<size_t>(begin); t < static_cast<size_t>(end); ++t) {
-                disc_features(surface, target_samples[t], sampling, radius, param.texels_per_unit,
-                              discs.target_features.data() + t * stride);
-                disc_ring_sums(discs.target_features.data() + t * stride, sampling,
-                               discs.target_ring_sums.data() + t * ring);
-              }
-            });
-      };
-      compute_target_features();
-      stats.discs_s += seconds_since(t0);
-      if (discs.source.empty() || discs.target.empty()) continue;
-      any_source = true;
-      ++stats.scales;
-      stats.target_discs.push_back(static_cast<int>(discs.target.size()));
-      stats.source_discs.push_back(static_cast<int>(discs.source.size()));
-      // Source discs the votes read, truncated from the maps on first use at this scale.
-      std::vector<GeodesicDisc> source_discs(discs.source.size());
-      std::vector<std::uint8_t> source_disc_ready(discs.source.size(), 0);
-      const std::uint64_t cache_key = cacheable ? new_voting_cache_key() : 0;
+}
 
-      t0 = Clock::now();
-      NearestNeighbourField nnf;
-      nnf.source.assign(discs.target.size(), -1);
-      for (size_t t = 0; t < discs.target.size(); ++t) {
-        const int q = previous_match[discs.target[t]];
-        if (q >= 0) nnf.source[t] = discs.source_of_vertex[q];
-      }
-      initialise_nnf(discs, nnf, rng);
-      stats.search_s += seconds_since(t0);
-      double previous_energy = std::numeric_limits<double>::infinity();
-      for (int iteration = 0; iteration < options.max_iterations_per_scale; ++iteration) {
-        t0 = Clock::now();
-        patchmatch_surface(discs, topology.vertex_neighbors, nnf, rng, options.search);
-        stats.search_s += seconds_since(t0);
+bool SurfaceInpainter::iterate(Scale& scale, double& previous_energy) {
+  auto t0 = Clock::now();
+  patchmatch_surface(scale.discs, topology_.vertex_neighbors, scale.nnf, rng_, options_.search);
+  stats_.search_s += seconds_since(t0);
 
-        t0 = Clock::now();
-        std::vector<int> new_sources;
-        for (size_t t = 0; t < discs.target.size(); ++t) {
-          const int s = nnf.source[t];
-          if (!source_disc_ready[s]) {
-            source_disc_ready[s] = 1;
-            new_sources.push_back(s);
-          }
-        }
-        parallel_ranges(
-            static_cast<int>(new_sources.size()), threads, 32, [&](int begin, int end, int) {
-              for (int i = begin; i < end; ++i) {
-                const int s = new_sources[static_cast<size_t>(i)];
-                source_discs[s] = truncate_disc(maps[discs.source[s]], mesh, topology, radius);
-              }
-            });
-        VotingProblem problem;
-        problem.mesh = &param.mesh;
-        problem.lab = lab;
-        problem.target_faces = &flags;
-        problem.roi = texels.roi;
-        problem.sigma = static_cast<float>(options.falloff_sigma_fraction * radius);
-        problem.texels_per_unit = static_cast<float>(param.texels_per_unit);
-        problem.cache_key = cache_key;
-        for (size_t t = 0; t < discs.target.size(); ++t)
-          problem.discs.push_back(
-              {&target_discs[t], &source_discs[nnf.source[t]],
-               static_cast<float>(2.0 * M_PI * nnf.rotation[t] / sampling.angles)});
-        VoteResult votes;
-        std::string error;
-        if (!active->vote(problem, votes, &error)) {
-          result.warnings.push_back("inpainting: " + active->name() + " voting failed (" + error +
-                                    "); CPU voting");
-          active = &cpu_voter;
-          active->vote(problem, votes, &error);
-        }
-        stats.voter = active->name();
-        stats.vote_s += seconds_since(t0);
+  t0 = Clock::now();
+  truncate_new_source_discs(scale);
+  const VoteResult votes = vote(scale);
+  stats_.vote_s += seconds_since(t0);
 
-        t0 = Clock::now();
-        const int n = texels.size();
-        std::vector<float> weight(static_cast<size_t>(n), 0.0f);
-        std::vector<Eigen::Vector3f> colour(static_cast<size_t>(n)), gx(static_cast<size_t>(n)),
-            gy(static_cast<size_t>(n));
-        for (int t = 0; t < n; ++t) {
-          const cv::Point p = texels.atlas[t] - texels.roi.tl();
-          const float w = votes.weight.at<float>(p);
-          weight[t] = w > 1e-3f ? 1.0f : 0.0f;
-          const cv::Vec3f c = votes.colour.at<cv::Vec3f>(p), x = votes.grad_x.at<cv::Vec3f>(p),
-                          y = votes.grad_y.at<cv::Vec3f>(p);
-          colour[t] = {c[0], c[1], c[2]};
-          gx[t] = {x[0], x[1], x[2]};
-          gy[t] = {y[0], y[1], y[2]};
-        }
-        write_lab(screened_poisson(texels, weight, colour, gx, gy, anchor,
-                                   {options.poisson_gradient_weight, 1e-6f}));
-        stats.poisson_s += seconds_since(t0);
+  t0 = Clock::now();
+  blend_votes(votes);
+  stats_.poisson_s += seconds_since(t0);
 
-        t0 = Clock::now();
-        compute_target_features();
-        stats.discs_s += seconds_since(t0);
-        t0 = Clock::now();
-        update_nnf_distances(discs, nnf, threads);
-        stats.search_s += seconds_since(t0);
-        const double energy = nnf.energy();
-        stats.energies.push_back(energy);
-        ++stats.iterations;
-        const bool converged =
-            std::abs(previous_energy - energy) < options.energy_tolerance * previous_energy;
-        previous_energy = energy;
-        if (converged) break;
-      }
-      for (size_t t = 0; t < discs.target.size(); ++t)
-        previous_match[discs.target[t]] = discs.source[nnf.source[t]];
+  t0 = Clock::now();
+  compute_target_features(scale);
+  stats_.discs_s += seconds_since(t0);
+  t0 = Clock::now();
+  update_nnf_distances(scale.discs, scale.nnf, threads_);
+  stats_.search_s += seconds_since(t0);
+  const double energy = scale.nnf.energy();
+  stats_.energies.push_back(energy);
+  ++stats_.iterations;
+  const bool converged =
+      std::abs(previous_energy - energy) < options_.energy_tolerance * previous_energy;
+  previous_energy = energy;
+  return converged;
+}
+
+// Source discs matched for the first time at this scale, truncated from their maps.
+void SurfaceInpainter::truncate_new_source_discs(Scale& scale) const {
+  std::vector<int> new_sources;
+  for (size_t t = 0; t < scale.discs.target.size(); ++t) {
+    const int s = scale.nnf.source[t];
+    if (!scale.source_disc_ready[s]) {
+      scale.source_disc_ready[s] = 1;
+      new_sources.push_back(s);
     }
-    if (!any_source)
-      result.warnings.push_back("inpainting: no source discs at any radius; Poisson fill only");
   }
+  parallel_ranges(static_cast<int>(new_sources.size()), threads_, 32, [&](int begin, int end, int) {
+    for (int i = begin; i < end; ++i) {
+      const int s = new_sources[static_cast<size_t>(i)];
+      scale.source_discs[s] =
+          truncate_disc(maps_[scale.discs.source[s]], input_.mesh, topology_, scale.radius);
+    }
+  });
+}
 
+// Every target disc votes its match, turned by its rotation; on a failure of the voter, the CPU
+// votes (for this and every later vote).
+VoteResult SurfaceInpainter::vote(const Scale& scale) {
+  VotingProblem problem;
+  problem.mesh = &param_.mesh;
+  problem.lab = lab_;
+  problem.target_faces = &flags_;
+  problem.roi = texels_.roi;
+  problem.sigma = static_cast<float>(options_.falloff_sigma_fraction * scale.radius);
+  problem.texels_per_unit = static_cast<float>(param_.texels_per_unit);
+  problem.cache_key = scale.cache_key;
+  for (size_t t = 0; t < scale.discs.target.size(); ++t)
+    problem.discs.push_back(
+        {&scale.target_discs[t], &scale.source_discs[scale.nnf.source[t]],
+         static_cast<float>(2.0 * M_PI * scale.nnf.rotation[t] / options_.sampling.angles)});
+  VoteResult votes;
+  if (const auto voted = active_->vote(problem, votes); !voted) {
+    result_.warnings.push_back("inpainting: " + active_->name() + " voting failed (" +
+                               voted.error().message + "); CPU voting");
+    active_ = &cpu_voter_;
+    (void)active_->vote(problem, votes);  // the CPU voter fails only on what the EGL one took
+  }
+  stats_.voter = active_->name();
+  return votes;
+}
+
+// Blends the votes into the target texels by the screened Poisson solve (Eq. 12): colours where
+// the weight is enough, gradients everywhere.
+void SurfaceInpainter::blend_votes(const VoteResult& votes) {
+  const int n = texels_.size();
+  std::vector<float> weight(static_cast<size_t>(n), 0.0f);
+  std::vector<Eigen::Vector3f> colour(static_cast<size_t>(n)), gx(static_cast<size_t>(n)),
+      gy(static_cast<size_t>(n));
+  for (int t = 0; t < n; ++t) {
+    const cv::Point p = texels_.atlas[t] - texels_.roi.tl();
+    const float w = votes.weight.at<float>(p);
+    weight[t] = w > 1e-3f ? 1.0f : 0.0f;
+    const cv::Vec3f c = votes.colour.at<cv::Vec3f>(p), x = votes.grad_x.at<cv::Vec3f>(p),
+                    y = votes.grad_y.at<cv::Vec3f>(p);
+    colour[t] = {c[0], c[1], c[2]};
+    gx[t] = {x[0], x[1], x[2]};
+    gy[t] = {y[0], y[1], y[2]};
+  }
+  write_lab(screened_poisson(texels_, weight, colour, gx, gy, anchor_,
+                             {options_.poisson_gradient_weight, 1e-6f}));
+}
+
+InpaintResult SurfaceInpainter::finish() {
+  if (!filled_) return std::move(result_);  // nothing to inpaint: the input as it was
   // The charts, and the bled ring around the source faces (bilinear taps at their edges).
-  std::vector<cv::Point> written = bled;
-  written.insert(written.end(), texels.atlas.begin(), texels.atlas.end());
+  std::vector<cv::Point> written = bled_;
+  written.insert(written.end(), texels_.atlas.begin(), texels_.atlas.end());
   if (!written.empty()) {
     cv::Mat lab_px(1, static_cast<int>(written.size()), CV_32FC3), bgr_px;
     for (size_t i = 0; i < written.size(); ++i)
-      lab_px.at<cv::Vec3f>(0, static_cast<int>(i)) = lab.at<cv::Vec3f>(written[i]);
+      lab_px.at<cv::Vec3f>(0, static_cast<int>(i)) = lab_.at<cv::Vec3f>(written[i]);
     cv::cvtColor(lab_px, bgr_px, cv::COLOR_Lab2BGR);
     for (size_t i = 0; i < written.size(); ++i) {
       const cv::Vec3f c = bgr_px.at<cv::Vec3f>(0, static_cast<int>(i)) * 255.0f;
-      param.mesh.texture.at<cv::Vec3b>(written[i]) =
+      param_.mesh.texture.at<cv::Vec3b>(written[i]) =
           cv::Vec3b(cv::saturate_cast<uchar>(c[0]), cv::saturate_cast<uchar>(c[1]),
                     cv::saturate_cast<uchar>(c[2]));
     }
   }
-  result.mesh = std::move(param.mesh);
-  return result;
+  result_.mesh = std::move(param_.mesh);
+  return std::move(result_);
+}
+
+}  // namespace
+
+InpaintResult inpaint_surface(const TexturedMesh& input, const InpaintOptions& options,
+                              DiscVoter* voter) {
+  SurfaceInpainter inpainter(input, options, voter);
+  if (!inpainter.initialise()) return inpainter.finish();
+  if (inpainter.start_search()) {
+    for (const double radius : inpainter.radii()) inpainter.step(radius);
+    inpainter.end_search();
+  }
+  return inpainter.finish();
 }
 
 }  // namespace cs

@@ -297,162 +297,157 @@ bool shelf_pack(const std::vector<cv::Size>& sizes, int width, int height,
   return true;
 }
 
-}  // namespace
-
-TargetParameterization parameterize_target(const TexturedMesh& input,
-                                           const std::vector<std::uint8_t>& faces,
-                                           const cv::Rect& free_rect,
-                                           const TargetParameterizationOptions& options) {
-  TargetParameterization out;
-  out.mesh = input;
-  out.mesh.texture = input.texture.clone();  // cv::Mat copies share pixels; the input stays as is
+// Density of the drawing's texels (per unit length) on the source faces touching the target:
+// their median; from the atlas size, with a warning, when there are none.
+double source_density(const TexturedMesh& input, const std::vector<std::uint8_t>& faces,
+                      std::vector<std::string>& warnings) {
   const auto& V = input.mesh.V;
   const auto& F = input.mesh.F;
-  if (static_cast<Eigen::Index>(faces.size()) != F.rows() || input.texture.empty()) {
-    out.warnings.push_back("target parameterisation: face flags or texture missing; nothing done");
-    return out;
-  }
   const int W = input.texture.cols, H = input.texture.rows;
-  const Eigen::MatrixX3i adjacency = face_adjacency(F);
-
-  // Density of the drawing's texels on the source faces touching the target.
-  double density = options.texels_per_unit;
-  if (density <= 0) {
-    std::vector<char> touches(static_cast<size_t>(V.rows()), 0);
-    for (int f = 0; f < F.rows(); ++f)
-      if (faces[f])
-        for (int k = 0; k < 3; ++k) touches[F(f, k)] = 1;
-    std::vector<double> densities;
-    for (int f = 0; f < F.rows(); ++f) {
-      if (faces[f] || !(touches[F(f, 0)] || touches[F(f, 1)] || touches[F(f, 2)])) continue;
-      const Eigen::Vector2d a = input.uv.row(input.face_uv(f, 0)),
-                            b = input.uv.row(input.face_uv(f, 1)),
-                            c = input.uv.row(input.face_uv(f, 2));
-      const double texel_area =
-          0.5 * std::abs((b - a).x() * (c - a).y() - (c - a).x() * (b - a).y()) * W * H;
-      const double area = face_area(V, F, f);
-      if (area > 0 && texel_area > 0) densities.push_back(std::sqrt(texel_area / area));
-    }
-    if (densities.empty()) {
-      double total = 0;
-      for (int f = 0; f < F.rows(); ++f) total += face_area(V, F, f);
-      density = total > 0 ? std::sqrt(0.5 * W * H / total) : 1.0;
-      out.warnings.push_back(
-          "target parameterisation: no source faces around the target; density "
-          "from the atlas size");
-    } else {
-      std::nth_element(densities.begin(), densities.begin() + densities.size() / 2,
-                       densities.end());
-      density = densities[densities.size() / 2];
-    }
+  std::vector<char> touches(static_cast<size_t>(V.rows()), 0);
+  for (int f = 0; f < F.rows(); ++f)
+    if (faces[f])
+      for (int k = 0; k < 3; ++k) touches[F(f, k)] = 1;
+  std::vector<double> densities;
+  for (int f = 0; f < F.rows(); ++f) {
+    if (faces[f] || !(touches[F(f, 0)] || touches[F(f, 1)] || touches[F(f, 2)])) continue;
+    const Eigen::Vector2d a = input.uv.row(input.face_uv(f, 0)),
+                          b = input.uv.row(input.face_uv(f, 1)),
+                          c = input.uv.row(input.face_uv(f, 2));
+    const double texel_area =
+        0.5 * std::abs((b - a).x() * (c - a).y() - (c - a).x() * (b - a).y()) * W * H;
+    const double area = face_area(V, F, f);
+    if (area > 0 && texel_area > 0) densities.push_back(std::sqrt(texel_area / area));
   }
+  if (densities.empty()) {
+    double total = 0;
+    for (int f = 0; f < F.rows(); ++f) total += face_area(V, F, f);
+    warnings.push_back(
+        "target parameterisation: no source faces around the target; density "
+        "from the atlas size");
+    return total > 0 ? std::sqrt(0.5 * W * H / total) : 1.0;
+  }
+  std::nth_element(densities.begin(), densities.begin() + densities.size() / 2, densities.end());
+  return densities[densities.size() / 2];
+}
 
-  const auto patches = grow_disc_patches(F, adjacency, faces, static_cast<int>(V.rows()),
-                                         std::max(1, options.max_chart_faces));
-  struct Chart {
-    std::vector<int> faces;
-    Eigen::MatrixXd corners;  // unit-circle Tutte positions per corner
-    double stretch = 0;       // 3D length per chart unit that the quantile face needs
-    double xmin = 0, ymin = 0, xmax = 0, ymax = 0;
-  };
+struct Chart {
+  std::vector<int> faces;
+  Eigen::MatrixXd corners;  // unit-circle Tutte positions per corner
+  double stretch = 0;       // 3D length per chart unit that the quantile face needs
+  double xmin = 0, ymin = 0, xmax = 0, ymax = 0;
+};
+
+// One chart per patch: Tutte, then ARAP; a patch that is not a disc after all (should not
+// happen) becomes one chart per face, with a warning.
+std::vector<Chart> map_patches(const Eigen::MatrixX3d& V, const Eigen::MatrixX3i& F,
+                               const Eigen::MatrixX3i& adjacency,
+                               const std::vector<std::vector<int>>& patches, int arap_iterations,
+                               std::vector<std::string>& warnings) {
   std::vector<Chart> charts;
   for (const auto& patch : patches) {
     Chart c;
     c.faces = patch;
     c.corners = tutte_chart(V, F, adjacency, patch);
-    if (c.corners.rows() > 0)
-      c.corners = arap_relax(V, F, patch, c.corners, options.arap_iterations);
+    if (c.corners.rows() > 0) c.corners = arap_relax(V, F, patch, c.corners, arap_iterations);
     if (c.corners.rows() == 0) {
-      // Not a disc after all (should not happen); fall back to one chart per face.
       for (int f : patch) {
         Chart single;
         single.faces = {f};
         single.corners = tutte_chart(V, F, Eigen::MatrixX3i::Constant(F.rows(), 3, -1), {f});
         charts.push_back(std::move(single));
       }
-      out.warnings.push_back("target parameterisation: a patch was not a disc; split per face");
+      warnings.push_back("target parameterisation: a patch was not a disc; split per face");
       continue;
     }
     charts.push_back(std::move(c));
   }
-  for (auto& c : charts) {
-    std::vector<std::pair<double, double>> stretch_area;
-    double total = 0;
-    for (Eigen::Index r = 0; r < c.corners.rows(); ++r) {
-      const double a3 = face_area(V, F, c.faces[r]), a2 = std::abs(corner_area(c.corners, r));
-      stretch_area.emplace_back(a2 > 1e-300 ? std::sqrt(a3 / a2) : 0.0, a3);
-      total += a3;
-    }
-    std::sort(stretch_area.begin(), stretch_area.end());
-    double acc = 0;
-    c.stretch = stretch_area.back().first;
-    for (const auto& [s, a] : stretch_area) {
-      acc += a;
-      if (acc >= options.coverage_quantile * total) {
-        c.stretch = s;
-        break;
-      }
-    }
-    c.xmin = c.ymin = 1e300;
-    c.xmax = c.ymax = -1e300;
-    for (Eigen::Index r = 0; r < c.corners.rows(); ++r)
-      for (int k = 0; k < 3; ++k) {
-        c.xmin = std::min(c.xmin, c.corners(r, 2 * k));
-        c.xmax = std::max(c.xmax, c.corners(r, 2 * k));
-        c.ymin = std::min(c.ymin, c.corners(r, 2 * k + 1));
-        c.ymax = std::max(c.ymax, c.corners(r, 2 * k + 1));
-      }
-  }
+  return charts;
+}
 
-  const bool grow = free_rect.area() <= 0;
-  const int pad = options.padding;
+// The chart's stretch (the coverage quantile of its faces' 3D / chart length ratio, by area) and
+// its bounding box in chart units.
+void measure_chart(const Eigen::MatrixX3d& V, const Eigen::MatrixX3i& F, double coverage_quantile,
+                   Chart& c) {
+  std::vector<std::pair<double, double>> stretch_area;
+  double total = 0;
+  for (Eigen::Index r = 0; r < c.corners.rows(); ++r) {
+    const double a3 = face_area(V, F, c.faces[r]), a2 = std::abs(corner_area(c.corners, r));
+    stretch_area.emplace_back(a2 > 1e-300 ? std::sqrt(a3 / a2) : 0.0, a3);
+    total += a3;
+  }
+  std::sort(stretch_area.begin(), stretch_area.end());
+  double acc = 0;
+  c.stretch = stretch_area.back().first;
+  for (const auto& [s, a] : stretch_area) {
+    acc += a;
+    if (acc >= coverage_quantile * total) {
+      c.stretch = s;
+      break;
+    }
+  }
+  c.xmin = c.ymin = 1e300;
+  c.xmax = c.ymax = -1e300;
+  for (Eigen::Index r = 0; r < c.corners.rows(); ++r)
+    for (int k = 0; k < 3; ++k) {
+      c.xmin = std::min(c.xmin, c.corners(r, 2 * k));
+      c.xmax = std::max(c.xmax, c.corners(r, 2 * k));
+      c.ymin = std::min(c.ymin, c.corners(r, 2 * k + 1));
+      c.ymax = std::max(c.ymax, c.corners(r, 2 * k + 1));
+    }
+}
+
+// Where the charts go: per chart its texel rectangle's size and origin (relative to the free
+// space), at density * scale_factor.
+struct ChartLayout {
   double scale_factor = 1.0;
   std::vector<cv::Point> origins;
   std::vector<cv::Size> sizes;
   int used_height = 0;
+};
+
+// Packs the charts into free_rect (an empty one: `width` wide, unbounded), lowering the density
+// by 10% a try until they fit (with a warning); false when 60 tries do not fit.
+bool lay_out_charts(const std::vector<Chart>& charts, double density, const cv::Rect& free_rect,
+                    int width, int pad, ChartLayout& layout, std::vector<std::string>& warnings) {
+  const bool grow = free_rect.area() <= 0;
   for (int attempt = 0;; ++attempt) {
-    sizes.clear();
+    layout.sizes.clear();
     for (const auto& c : charts) {
-      const double s = density * scale_factor * c.stretch;
-      sizes.emplace_back(static_cast<int>(std::ceil((c.xmax - c.xmin) * s)) + 2 * pad + 1,
-                         static_cast<int>(std::ceil((c.ymax - c.ymin) * s)) + 2 * pad + 1);
+      const double s = density * layout.scale_factor * c.stretch;
+      layout.sizes.emplace_back(static_cast<int>(std::ceil((c.xmax - c.xmin) * s)) + 2 * pad + 1,
+                                static_cast<int>(std::ceil((c.ymax - c.ymin) * s)) + 2 * pad + 1);
     }
-    const int width = grow ? W : free_rect.width;
-    const int height = grow ? (1 << 30) : free_rect.height;
-    if (shelf_pack(sizes, width, height, origins, used_height)) break;
+    const int pack_width = grow ? width : free_rect.width;
+    const int pack_height = grow ? (1 << 30) : free_rect.height;
+    if (shelf_pack(layout.sizes, pack_width, pack_height, layout.origins, layout.used_height))
+      break;
     if (attempt > 60) {
-      out.warnings.push_back("target parameterisation: charts do not fit the free atlas space");
-      out.charts.clear();
-      return out;
+      warnings.push_back("target parameterisation: charts do not fit the free atlas space");
+      return false;
     }
-    scale_factor *= 0.9;
+    layout.scale_factor *= 0.9;
   }
-  if (scale_factor < 1.0) {
-    out.warnings.push_back("target parameterisation: free atlas space too small; target texels " +
-                           std::to_string(1.0 / scale_factor).substr(0, 4) +
-                           "x coarser than the drawing's");
+  if (layout.scale_factor < 1.0) {
+    warnings.push_back("target parameterisation: free atlas space too small; target texels " +
+                       std::to_string(1.0 / layout.scale_factor).substr(0, 4) +
+                       "x coarser than the drawing's");
   }
-  out.texels_per_unit = density * scale_factor;
+  return true;
+}
 
-  int atlas_h = H;
-  cv::Point offset = free_rect.tl();
-  if (grow) {
-    atlas_h = H + used_height;
-    cv::Mat grown(atlas_h, W, CV_8UC3, cv::Scalar::all(0));
-    input.texture.copyTo(grown(cv::Rect(0, 0, W, H)));
-    out.mesh.texture = grown;
-    for (Eigen::Index i = 0; i < out.mesh.uv.rows(); ++i)
-      out.mesh.uv(i, 1) = 1.0 - (1.0 - input.uv(i, 1)) * H / atlas_h;
-    offset = {0, H};
-  }
-
+// Gives each chart's faces new uv rows inside its rectangle (offset: the free space's first
+// texel; the atlas W x atlas_h) and records the charts in out.
+void assign_chart_uvs(const Eigen::MatrixX3i& F, const std::vector<Chart>& charts,
+                      const ChartLayout& layout, double density, int pad, cv::Point offset, int W,
+                      int atlas_h, TargetParameterization& out) {
   std::vector<Eigen::Vector2d> new_uv;
   for (size_t ci = 0; ci < charts.size(); ++ci) {
     const auto& c = charts[ci];
-    const double s = density * scale_factor * c.stretch;
+    const double s = density * layout.scale_factor * c.stretch;
     TargetChart chart;
     chart.faces = c.faces;
-    chart.rect = cv::Rect(offset + origins[ci], sizes[ci]);
+    chart.rect = cv::Rect(offset + layout.origins[ci], layout.sizes[ci]);
     std::unordered_map<int, int> vertex_uv;
     for (size_t r = 0; r < c.faces.size(); ++r) {
       const int f = c.faces[r];
@@ -475,6 +470,56 @@ TargetParameterization parameterize_target(const TexturedMesh& input,
   out.mesh.uv.conservativeResize(old_rows + static_cast<Eigen::Index>(new_uv.size()), 2);
   for (size_t i = 0; i < new_uv.size(); ++i)
     out.mesh.uv.row(old_rows + static_cast<Eigen::Index>(i)) = new_uv[i];
+}
+
+}  // namespace
+
+TargetParameterization parameterize_target(const TexturedMesh& input,
+                                           const std::vector<std::uint8_t>& faces,
+                                           const cv::Rect& free_rect,
+                                           const TargetParameterizationOptions& options) {
+  TargetParameterization out;
+  out.mesh = input;
+  out.mesh.texture = input.texture.clone();  // cv::Mat copies share pixels; the input stays as is
+  const auto& V = input.mesh.V;
+  const auto& F = input.mesh.F;
+  if (static_cast<Eigen::Index>(faces.size()) != F.rows() || input.texture.empty()) {
+    out.warnings.push_back("target parameterisation: face flags or texture missing; nothing done");
+    return out;
+  }
+  const int W = input.texture.cols, H = input.texture.rows;
+  const Eigen::MatrixX3i adjacency = face_adjacency(F);
+  // Density of the drawing's texels on the source faces touching the target, unless given.
+  const double density = options.texels_per_unit <= 0 ? source_density(input, faces, out.warnings)
+                                                      : options.texels_per_unit;
+
+  const auto patches = grow_disc_patches(F, adjacency, faces, static_cast<int>(V.rows()),
+                                         std::max(1, options.max_chart_faces));
+  std::vector<Chart> charts =
+      map_patches(V, F, adjacency, patches, options.arap_iterations, out.warnings);
+  for (auto& c : charts) measure_chart(V, F, options.coverage_quantile, c);
+
+  const int pad = options.padding;
+  ChartLayout layout;
+  if (!lay_out_charts(charts, density, free_rect, W, pad, layout, out.warnings)) {
+    out.charts.clear();
+    return out;
+  }
+  out.texels_per_unit = density * layout.scale_factor;
+
+  // No free rectangle: the atlas grows at the bottom; the other uvs keep their texels.
+  int atlas_h = H;
+  cv::Point offset = free_rect.tl();
+  if (free_rect.area() <= 0) {
+    atlas_h = H + layout.used_height;
+    cv::Mat grown(atlas_h, W, CV_8UC3, cv::Scalar::all(0));
+    input.texture.copyTo(grown(cv::Rect(0, 0, W, H)));
+    out.mesh.texture = grown;
+    for (Eigen::Index i = 0; i < out.mesh.uv.rows(); ++i)
+      out.mesh.uv(i, 1) = 1.0 - (1.0 - input.uv(i, 1)) * H / atlas_h;
+    offset = {0, H};
+  }
+  assign_chart_uvs(F, charts, layout, density, pad, offset, W, atlas_h, out);
   return out;
 }
 

@@ -8,8 +8,6 @@ target_link_libraries(cs_kiosk_test_util PUBLIC cs_ipp_test_printer PRIVATE PNG:
 target_compile_definitions(cs_kiosk_test_util PRIVATE
   CS_SOURCE_DIR="${PROJECT_SOURCE_DIR}" CS_BINARY_DIR="${PROJECT_BINARY_DIR}")
 
-cs_add_test(kiosk_session_state_test SOURCES session_state_test.cpp LIBS cs_kiosk)
-cs_add_test(kiosk_touch_script_test SOURCES touch_script_test.cpp LIBS cs_kiosk)
 cs_add_test(kiosk_config_test SOURCES kiosk_config_test.cpp LIBS cs_kiosk)
 cs_add_test(kiosk_worker_test SOURCES pipeline_worker_test.cpp LIBS cs_kiosk cs_ipp_test_printer)
 cs_add_test(kiosk_store_test SOURCES session_store_test.cpp
@@ -22,7 +20,7 @@ target_link_libraries(cs_kiosk_photo_util PUBLIC cs_capture cs_capture_testing c
                       PRIVATE PkgConfig::LIB3MF_T cs_warnings)
 
 cs_add_test(kiosk_session_test SOURCES kiosk_session_test.cpp
-            LIBS cs_kiosk cs_kiosk_test_util)
+            LIBS cs_kiosk cs_kiosk_deps cs_kiosk_test_util)
 cs_add_test(kiosk_print_fit_test SOURCES print_fit_test.cpp
             LIBS cs_kiosk cs_kiosk_photo_util cs_kiosk_test_util)
 
@@ -37,12 +35,17 @@ add_dependencies(kiosk_filament_slicing_test creatureshop-filament-preview)
 
 # The daemon's two seams (issue #5-#7): a session on the touch UI (offscreen display, scripted
 # fingers), and a session printed on the simulated Marlin printer through the filament driver.
-if(TARGET cs_touch_ui)
-  cs_add_test(kiosk_touch_ui_test SOURCES kiosk_touch_ui_test.cpp
-              LIBS cs_kiosk cs_kiosk_test_util cs_kiosk_photo_util cs_touch_ui)
-  add_dependencies(kiosk_touch_ui_test creatureshop-kiosk)
-endif()
+cs_add_test(kiosk_touch_ui_test SOURCES kiosk_touch_ui_test.cpp
+            LIBS cs_kiosk cs_kiosk_deps cs_kiosk_touch cs_kiosk_test_util cs_kiosk_photo_util)
+add_dependencies(kiosk_touch_ui_test creatureshop-kiosk)
+cs_add_test(kiosk_touch_ui_options_test SOURCES touch_ui_options_test.cpp LIBS cs_kiosk_touch)
 cs_add_test(kiosk_marlin_test
             SOURCES kiosk_marlin_test.cpp ${PROJECT_SOURCE_DIR}/tests/pipeline/print/generated_toy.cpp
-            LIBS cs_kiosk cs_kiosk_test_util cs_pipeline cs_printer_link)
+            LIBS cs_kiosk cs_kiosk_deps cs_kiosk_test_util cs_pipeline cs_printer_link cs_printer_sim)
 add_dependencies(kiosk_marlin_test creatureshop-filament-preview)
+# The print side over the stub printer of tests/doubles.
+cs_add_test(kiosk_printer_service_test SOURCES printer_service_test.cpp
+            LIBS cs_kiosk cs_ipp_test_printer)
+# The camera still of scripts/kiosk-demo.sh.
+add_executable(kiosk-demo-photo kiosk_demo_photo.cpp)
+target_link_libraries(kiosk-demo-photo PRIVATE cs_kiosk_photo_util cs_warnings)

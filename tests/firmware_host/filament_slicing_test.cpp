@@ -189,18 +189,20 @@ TEST_F(FilamentWorker, ASlicedJobHasItsEstimatesInTheQueueAndOnTheTicket) {
   EXPECT_EQ(stored->gcode_path, est.gcode_path);
 
   // Into the queue, behind one job without estimates (an IPP job: minutes_per_job).
-  auto queue = cs::printer::JobQueue::open(dir_ + "/jobs.sqlite", &error);
-  ASSERT_NE(queue, nullptr) << error;
+  auto opened = cs::printer::JobQueue::open(dir_ + "/jobs.sqlite");
+  ASSERT_TRUE(opened) << opened.error().message;
+  const auto& queue = *opened;
   std::ofstream(dir_ + "/other.3mf") << "other";
-  ASSERT_FALSE(queue->enqueue("earlier", "AAA-AAA", dir_ + "/other.3mf"));
-  const cs::printer::QueueResult q = queue->enqueue("session", "K7Q-4M2", est.gcode_path);
-  ASSERT_FALSE(q) << q.message;
-  ASSERT_FALSE(queue->set_estimates(q.job_id, est.print_time_s, est.filament_g, est.filament_mm));
-  EXPECT_DOUBLE_EQ(queue->get(q.job_id)->estimated_print_s, est.print_time_s);
+  const auto earlier = queue->enqueue("earlier", "AAA-AAA", dir_ + "/other.3mf");
+  ASSERT_TRUE(earlier && !earlier->duplicate);
+  const auto q = queue->enqueue("session", "K7Q-4M2", est.gcode_path);
+  ASSERT_TRUE(q && !q->duplicate) << (q ? "a duplicate" : q.error().message);
+  ASSERT_TRUE(queue->set_estimates(q->job_id, est.print_time_s, est.filament_g, est.filament_mm));
+  EXPECT_DOUBLE_EQ(queue->get(q->job_id)->estimated_print_s, est.print_time_s);
 
   ClaimTicket ticket;
   const int64_t now = 1'800'000'000;
-  ASSERT_TRUE(make_claim_ticket(*queue, q.job_id, now, 120, &ticket));
+  ASSERT_TRUE(make_claim_ticket(*queue, q->job_id, now, 120, &ticket));
   EXPECT_EQ(ticket.code, "K7Q-4M2");
   EXPECT_EQ(ticket.jobs_ahead, 1);
   EXPECT_EQ(ticket.print_time_s, static_cast<int64_t>(std::ceil(est.print_time_s)));
@@ -433,8 +435,12 @@ TEST_F(FilamentWorker, ThePreviewRendersWhileTheParentHoldsAnEglContextOnAnother
   std::unique_ptr<cs::MeshRenderer> parent_renderer;
   std::string error;
   std::thread ui_thread([&] {
-    parent_renderer = cs::render::make_gles_mesh_renderer(error);
-    if (!parent_renderer) return;
+    auto created = cs::render::make_gles_mesh_renderer();
+    if (!created) {
+      error = created.error().message;
+      return;
+    }
+    parent_renderer = std::move(*created);
     const cs::TexturedMesh toy = cs::testing::make_toy_cube(2, 16);
     cs::MeshCamera camera = cs::orbit_camera(toy.mesh, cv::Size(64, 64), {});
     (void)parent_renderer->render(toy, camera, {});

@@ -559,9 +559,9 @@ TEST_F(KioskDaemon, StaffListAndReprintFromTheCommandLine) {
                                 "--state-dir", state_, "--staff-cancel", "2"},
                                10);
   EXPECT_EQ(cancel.exit_code, 0) << cancel.output;
-  std::string error;
-  auto queue = cs::printer::JobQueue::open(state_ + "/jobs.sqlite", &error);
-  ASSERT_NE(queue, nullptr);
+  auto opened = cs::printer::JobQueue::open(state_ + "/jobs.sqlite");
+  ASSERT_TRUE(opened) << opened.error().message;
+  const auto& queue = *opened;
   EXPECT_EQ(queue->get(2)->state, JobState::kCancelled);
   EXPECT_EQ(queue->get(2)->reprint_of, 1);
 }
@@ -696,8 +696,9 @@ TEST_P(KioskKill, RestartRestoresTheQueueAndPrintsOnce) {
   std::string last = "none";
   for (int i = 0; i < 5000 && !reached; ++i) {
     if (fs::exists(state_ + "/jobs.sqlite")) {
-      std::string error;
-      auto queue = cs::printer::JobQueue::open(state_ + "/jobs.sqlite", &error);
+      std::unique_ptr<cs::printer::JobQueue> queue;
+      if (auto opened = cs::printer::JobQueue::open(state_ + "/jobs.sqlite"))
+        queue = std::move(opened).value();
       if (queue && queue->get(1)) {
         last = cs::printer::to_string(queue->get(1)->state);
         reached = queue->get(1)->state == target;
@@ -748,10 +749,9 @@ TEST_P(KioskStaffCancel, CancelsTheJobTheRunningKioskIsPrinting) {
   ASSERT_GT(pid, 0);
   bool reached = false;
   for (int i = 0; i < 1500 && !reached; ++i) {
-    std::string error;
     if (fs::exists(state_ + "/jobs.sqlite"))
-      if (auto queue = cs::printer::JobQueue::open(state_ + "/jobs.sqlite", &error))
-        if (auto job = queue->get(1)) reached = job->state == target;
+      if (auto queue = cs::printer::JobQueue::open(state_ + "/jobs.sqlite"))
+        if (auto job = (*queue)->get(1)) reached = job->state == target;
     if (!reached) std::this_thread::sleep_for(10ms);
   }
   ASSERT_TRUE(reached) << read_file(work_ + "/daemon.log");
@@ -766,10 +766,9 @@ TEST_P(KioskStaffCancel, CancelsTheJobTheRunningKioskIsPrinting) {
   int wstatus = 0;
   ::waitpid(pid, &wstatus, 0);
   EXPECT_TRUE(WIFEXITED(wstatus)) << read_file(work_ + "/daemon.log");
-  std::string error;
-  auto queue = cs::printer::JobQueue::open(state_ + "/jobs.sqlite", &error);
-  ASSERT_NE(queue, nullptr) << error;
-  const auto job = queue->get(1);
+  auto opened = cs::printer::JobQueue::open(state_ + "/jobs.sqlite");
+  ASSERT_TRUE(opened) << opened.error().message;
+  const auto job = (*opened)->get(1);
   EXPECT_EQ(job->state, JobState::kCancelled) << job->message;
   std::printf("staff cancel in %s: %.2f s, \"%s\"\n", to_string(target), took_s,
               job->message.c_str());
@@ -781,12 +780,12 @@ TEST_P(KioskStaffCancel, CancelsTheJobTheRunningKioskIsPrinting) {
     ASSERT_GT(job->printer_job_id, 0);
     auto driver = cs::printer::make_ipp_driver(
         std::make_shared<cs::printer::TcpIppTransport>("127.0.0.1", peer_->port()));
-    cs::printer::PrinterJobStatus status;
-    ASSERT_FALSE(driver->job_status(job->printer_job_id, &status));
-    const bool stopping = std::find(status.reasons.begin(), status.reasons.end(),
-                                    "processing-to-stop-point") != status.reasons.end();
-    EXPECT_TRUE(status.phase == cs::printer::JobPhase::kCanceled || stopping)
-        << cs::printer::to_string(status.phase);
+    const auto status = driver->job_status(job->printer_job_id);
+    ASSERT_TRUE(status) << status.error().message;
+    const bool stopping = std::find(status->reasons.begin(), status->reasons.end(),
+                                    "processing-to-stop-point") != status->reasons.end();
+    EXPECT_TRUE(status->phase == cs::printer::JobPhase::kCanceled || stopping)
+        << cs::printer::to_string(status->phase);
   }
   // Cancelled is final: a second cancel is refused, and the list shows it.
   auto again =

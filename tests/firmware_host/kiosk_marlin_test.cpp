@@ -21,7 +21,8 @@
 #include "firmware_host/pipeline_worker.h"
 #include "pipeline/export/write_textured_obj.h"
 #include "printer_link/marlin_protocol.h"
-#include "printer_link/marlin_simulator.h"
+#include "printer_link/sim/marlin_simulator.h"
+#include "tests/doubles/session_ui_doubles.h"
 #include "tests/firmware_host/kiosk_test_util.h"
 #include "tests/firmware_host/printable_toy.h"
 #include "tests/pipeline/print/generated_toy.h"
@@ -32,34 +33,6 @@ namespace {
 
 namespace fs = std::filesystem;
 using namespace std::chrono_literals;
-
-// The child's presses, then the UI ends; "make it" takes the fallback annotations file.
-class PressingUi final : public SessionUi {
- public:
-  std::deque<UiAction> actions;
-  std::vector<std::pair<SessionState, std::string>> shown;
-  std::vector<fs::path> filament_previews;  // SessionView::filament_preview at each show()
-  std::vector<SessionView> views;           // the view at each show()
-  std::string pin;
-  void show(SessionState state, const std::string& message) override {
-    shown.emplace_back(state, message);
-    filament_previews.push_back(view_.filament_preview);
-    views.push_back(view_);
-  }
-  UiAction next_action(std::chrono::milliseconds) override {
-    if (actions.empty()) return UiAction::kEnd;
-    const UiAction a = actions.front();
-    actions.pop_front();
-    return a;
-  }
-  void set_view(const SessionView& view) override { view_ = view; }
-  std::optional<Annotations> take_annotations() override { return std::nullopt; }
-  std::string take_pin() override { return pin; }
-  StaffCommand take_staff_command() override { return {}; }
-
- private:
-  SessionView view_;
-};
 
 TEST(KioskMarlin, ASessionPrintsItsGcodeOnTheSimulatedMarlinPrinterWithTheSlicersEstimates) {
   if (::access("/usr/bin/prusa-slicer", X_OK) != 0) GTEST_SKIP() << "prusa-slicer not installed";
@@ -92,10 +65,10 @@ TEST(KioskMarlin, ASessionPrintsItsGcodeOnTheSimulatedMarlinPrinterWithTheSlicer
   config.print_slicer_profile =
       cs::testing::source_path("printer_link/profiles/creatureshop_marlin_mmu5.ini");
 
-  Kiosk kiosk(config);
+  Kiosk kiosk(config, make_kiosk_deps(config));
   std::string error;
   ASSERT_TRUE(kiosk.start(&error)) << error;
-  PressingUi ui;
+  cs::testing::ScriptedSessionUi ui;
   ui.actions = {UiAction::kTouch, UiAction::kShutter, UiAction::kMakeIt, UiAction::kPrint,
                 UiAction::kDone};
   const int64_t before = static_cast<int64_t>(std::time(nullptr));
@@ -107,22 +80,23 @@ TEST(KioskMarlin, ASessionPrintsItsGcodeOnTheSimulatedMarlinPrinterWithTheSlicer
   const bool idle = kiosk.wait_until_idle(120s);
   const auto job = kiosk.job(out.job_id);
   // Staff: the job's line comes with its build's filament preview.
-  PressingUi staff;
+  cs::testing::ScriptedSessionUi staff;
   staff.pin = "4711";
   staff.actions = {UiAction::kStaffPin, UiAction::kStaffCommand};  // the PIN, then exit
   kiosk.run_session(staff, {work + "/drawing.png", work + "/annotations.json"});
   kiosk.stop();
-  ASSERT_GE(staff.views.size(), 2u);
-  ASSERT_EQ(staff.shown[1].first, SessionState::kStaff);
-  ASSERT_EQ(staff.views[1].staff_jobs.size(), 1u);
-  ASSERT_EQ(staff.views[1].staff_job_previews.size(), 1u);
-  EXPECT_EQ(staff.views[1].staff_job_previews[0],
+  ASSERT_GE(staff.views().size(), 2u);
+  ASSERT_EQ(staff.shown()[1].first, SessionState::kStaff);
+  ASSERT_EQ(staff.views()[1].staff_jobs.size(), 1u);
+  ASSERT_EQ(staff.views()[1].staff_job_previews.size(), 1u);
+  ASSERT_TRUE(staff.views()[1].staff_job_previews[0]);
+  EXPECT_EQ(staff.views()[1].staff_job_previews[0]->image,
             fs::absolute(config.state_dir + "/sessions/" + out.session_id +
                          "/build/filament_preview.png"));
 
   using S = SessionState;
   std::vector<S> states;
-  for (const auto& s : ui.shown) states.push_back(s.first);
+  for (const auto& s : ui.shown()) states.push_back(s.first);
   EXPECT_EQ(states, (std::vector<S>{S::kAttract, S::kCapture, S::kAnnotate, S::kBuild, S::kPreview,
                                     S::kPrint, S::kTicket, S::kAttract}));
 
@@ -130,9 +104,12 @@ TEST(KioskMarlin, ASessionPrintsItsGcodeOnTheSimulatedMarlinPrinterWithTheSlicer
   const std::string preview_png = dir + "/build/filament_preview.png";
   ASSERT_TRUE(fs::exists(preview_png)) << cs::testing::read_file(dir + "/build/paint.log");
   EXPECT_EQ(cs::testing::read_file(preview_png).substr(0, 4), "\x89PNG");
-  ASSERT_EQ(ui.filament_previews.size(), ui.shown.size());
-  EXPECT_EQ(ui.filament_previews[4], fs::absolute(preview_png));  // kPreview
-  EXPECT_TRUE(ui.filament_previews[0].empty());                   // attract
+  const std::vector<SessionView> views = ui.views();
+  ASSERT_EQ(views.size(), ui.shown().size());
+  ASSERT_TRUE(views[4].filament_preview);  // kPreview: the image and the filaments it uses
+  EXPECT_EQ(views[4].filament_preview->image, fs::absolute(preview_png));
+  EXPECT_FALSE(views[4].filament_preview->used.empty());
+  EXPECT_FALSE(views[0].filament_preview);  // attract
   EXPECT_TRUE(read_filament_preview_info(dir + "/build", &error)) << error;
 
   // The job's document is the G-code, with the slicer's estimates stored.
@@ -157,8 +134,8 @@ TEST(KioskMarlin, ASessionPrintsItsGcodeOnTheSimulatedMarlinPrinterWithTheSlicer
   // Streamed to the Marlin printer: it ends done, and the printer executed the whole file.
   ASSERT_TRUE(idle) << cs::printer::to_string(job->state) << " " << job->message;
   EXPECT_EQ(job->state, printer::JobState::kDone) << job->message;
-  const auto sent = printer::load_gcode_file(dir + "/build/creature.gcode", &error);
-  ASSERT_TRUE(sent) << error;
+  const auto sent = printer::load_gcode_file(dir + "/build/creature.gcode");
+  ASSERT_TRUE(sent) << sent.error();
   EXPECT_GT(sent->commands.size(), 100u);
   EXPECT_EQ(marlin.executed(), sent->commands);
   cs::testing::remove_tree(work);

@@ -21,20 +21,20 @@ cv::Point centred_on_sheet(cv::Size size) {
 bool write_template_photo(const std::string& drawing_png, const std::string& photo_png,
                           cv::Point offset, double rotation_deg, double tilt_deg,
                           std::string* error) {
-  const capture::ImageReadResult drawing = capture::read_image(drawing_png);
-  if (!drawing.ok()) {
-    if (error) *error = drawing_png + ": " + drawing.error;
+  const PipelineExpected<cv::Mat> drawing = capture::read_image(drawing_png);
+  if (!drawing) {
+    if (error) *error = drawing_png + ": " + drawing.error().message;
     return false;
   }
   cv::Mat sheet = capture::render_template_sheet(capture::PaperSize::kA4);
-  const cv::Rect where(offset, drawing.image.size());
+  const cv::Rect where(offset, drawing->size());
   if ((where & cv::Rect(cv::Point(0, 0), sheet.size())) != where) {
     if (error) *error = "the drawing does not fit on the sheet at that offset";
     return false;
   }
   // Ink only darkens paper: the drawing's white stays the sheet's white.
   cv::Mat region = sheet(where);
-  cv::min(region, drawing.image, region);
+  cv::min(region, *drawing, region);
   capture::testing::PhotoSpec spec;
   spec.rotation_deg = rotation_deg;
   spec.tilt_x_deg = tilt_deg;

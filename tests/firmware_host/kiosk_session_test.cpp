@@ -11,6 +11,7 @@
 #include "firmware_host/kiosk.h"
 #include "firmware_host/kiosk_config.h"
 #include "pipeline/io/annotations.h"
+#include "tests/doubles/session_ui_doubles.h"
 #include "tests/firmware_host/kiosk_test_util.h"
 #include "tests/printer_link/ipp_test_printer.h"
 
@@ -18,42 +19,6 @@ namespace cs::kiosk {
 namespace {
 
 namespace fs = std::filesystem;
-
-class FakeUi final : public SessionUi {
- public:
-  std::deque<UiAction> actions;
-  std::vector<std::pair<SessionState, std::string>> shown;
-  std::vector<SessionView> views;  // the view in force at each show()
-  std::optional<Annotations> annotations;
-  int views_set = 0;
-
-  void show(SessionState state, const std::string& message) override {
-    shown.emplace_back(state, message);
-    views.push_back(view_);
-  }
-  UiAction next_action(std::chrono::milliseconds) override {
-    if (actions.empty()) return UiAction::kEnd;
-    const UiAction a = actions.front();
-    actions.pop_front();
-    return a;
-  }
-  void set_view(const SessionView& view) override {
-    view_ = view;
-    ++views_set;
-  }
-  std::optional<Annotations> take_annotations() override { return annotations; }
-  std::string take_pin() override { return pin; }
-  StaffCommand take_staff_command() override {
-    StaffCommand c = commands.front();
-    commands.pop_front();
-    return c;
-  }
-  std::string pin;
-  std::deque<StaffCommand> commands;
-
- private:
-  SessionView view_;
-};
 
 class KioskSession : public ::testing::Test {
  protected:
@@ -83,7 +48,7 @@ class KioskSession : public ::testing::Test {
 
   // A child's whole session on `kiosk`: photo, the rectangle, Make it, Print, Done.
   SessionOutcome child_session(Kiosk& kiosk) {
-    FakeUi child;
+    cs::testing::ScriptedSessionUi child;
     child.annotations = rectangle(600, 424);
     child.actions = {UiAction::kTouch, UiAction::kShutter, UiAction::kMakeIt, UiAction::kPrint,
                      UiAction::kDone};
@@ -95,30 +60,30 @@ class KioskSession : public ::testing::Test {
 };
 
 TEST_F(KioskSession, AnnotationsThatDoNotFitTheDrawingKeepTheChildOnAnnotate) {
-  Kiosk kiosk(config_);
+  Kiosk kiosk(config_, make_kiosk_deps(config_));
   std::string error;
   ASSERT_TRUE(kiosk.start(&error)) << error;
-  FakeUi ui;
+  cs::testing::ScriptedSessionUi ui;
   ui.annotations = rectangle(1754, 1240);  // made for another drawing's size
   ui.actions = {UiAction::kTouch, UiAction::kShutter, UiAction::kMakeIt};
   const SessionOutcome out = kiosk.run_session(ui, {work_ + "/drawing.png", ""});
   kiosk.stop();
-  ASSERT_EQ(ui.shown.size(), 5u);
-  EXPECT_EQ(ui.shown[2].first, SessionState::kAnnotate);
-  EXPECT_EQ(ui.shown[3].first, SessionState::kAnnotate);
-  EXPECT_EQ(ui.shown[3].second.rfind("Those marks do not make a creature yet: ", 0), 0u)
-      << ui.shown[3].second;
-  EXPECT_EQ(ui.shown[4].first, SessionState::kAttract);  // the UI ended
+  ASSERT_EQ(ui.shown().size(), 5u);
+  EXPECT_EQ(ui.shown()[2].first, SessionState::kAnnotate);
+  EXPECT_EQ(ui.shown()[3].first, SessionState::kAnnotate);
+  EXPECT_EQ(ui.shown()[3].second.rfind("Those marks do not make a creature yet: ", 0), 0u)
+      << ui.shown()[3].second;
+  EXPECT_EQ(ui.shown()[4].first, SessionState::kAttract);  // the UI ended
   const std::string dir = config_.state_dir + "/sessions/" + out.session_id;
   EXPECT_FALSE(fs::exists(dir + "/annotations.json"));
   EXPECT_FALSE(fs::exists(dir + "/build"));
 }
 
 TEST_F(KioskSession, EveryScreenGetsItsViewAndTheUisAnnotationsAreBuilt) {
-  Kiosk kiosk(config_);
+  Kiosk kiosk(config_, make_kiosk_deps(config_));
   std::string error;
   ASSERT_TRUE(kiosk.start(&error)) << error;
-  FakeUi ui;
+  cs::testing::ScriptedSessionUi ui;
   ui.annotations = rectangle(600, 424);
   ui.actions = {UiAction::kTouch, UiAction::kShutter, UiAction::kMakeIt, UiAction::kPrint,
                 UiAction::kDone};
@@ -126,53 +91,53 @@ TEST_F(KioskSession, EveryScreenGetsItsViewAndTheUisAnnotationsAreBuilt) {
   kiosk.stop();
   EXPECT_TRUE(out.queued);
   std::vector<SessionState> states;
-  for (const auto& s : ui.shown) states.push_back(s.first);
+  for (const auto& s : ui.shown()) states.push_back(s.first);
   using S = SessionState;
   EXPECT_EQ(states, (std::vector<S>{S::kAttract, S::kCapture, S::kAnnotate, S::kBuild, S::kPreview,
                                     S::kPrint, S::kTicket, S::kAttract}));
-  EXPECT_EQ(ui.views_set, static_cast<int>(ui.shown.size()));  // set_view before every show
+  EXPECT_EQ(ui.views_set(), static_cast<int>(ui.shown().size()));  // set_view before every show
   const fs::path dir = fs::absolute(config_.state_dir + "/sessions/" + out.session_id);
-  EXPECT_TRUE(ui.views[0].session_dir.empty());  // attract: no session yet
-  EXPECT_EQ(ui.views[1].session_dir, dir);
-  EXPECT_TRUE(ui.views[1].drawing.empty());  // capture: no drawing yet
-  EXPECT_EQ(ui.views[2].drawing, dir / "drawing.png");
-  EXPECT_TRUE(ui.views[2].annotations.empty());
-  EXPECT_EQ(ui.views[4].annotations, dir / "annotations.json");  // preview: resume from it
+  EXPECT_TRUE(ui.views()[0].session_dir.empty());  // attract: no session yet
+  EXPECT_EQ(ui.views()[1].session_dir, dir);
+  EXPECT_TRUE(ui.views()[1].drawing.empty());  // capture: no drawing yet
+  EXPECT_EQ(ui.views()[2].drawing, dir / "drawing.png");
+  EXPECT_TRUE(ui.views()[2].annotations.empty());
+  EXPECT_EQ(ui.views()[4].annotations, dir / "annotations.json");  // preview: resume from it
   EXPECT_EQ(cs::testing::read_file(dir / "annotations.json"),
             write_annotations(rectangle(600, 424)));
-  const SessionView& ticket = ui.views[6];
+  const SessionView ticket = ui.views()[6];
   EXPECT_EQ(ticket.claim_code, out.claim_code);
   EXPECT_EQ(ticket.ticket_qr, dir / "ticket_qr.png");
   EXPECT_TRUE(std::regex_match(ticket.ready_time, std::regex("[0-2][0-9]:[0-5][0-9]")))
       << ticket.ready_time;
-  EXPECT_TRUE(ui.views[7].session_dir.empty());  // attract after done: the session ended
+  EXPECT_TRUE(ui.views()[7].session_dir.empty());  // attract after done: the session ended
 }
 
 // The staff screen's view lists the jobs, newest first, and follows a command's effect.
 TEST_F(KioskSession, TheStaffScreenListsTheJobsNewestFirst) {
   config_.staff_pin_hash = hash_staff_pin("4711");
-  Kiosk kiosk(config_);
+  Kiosk kiosk(config_, make_kiosk_deps(config_));
   std::string error;
   ASSERT_TRUE(kiosk.start(&error)) << error;
   const SessionOutcome out = child_session(kiosk);
   ASSERT_TRUE(out.queued);  // no printer behind the fake backend: the job waits
-  FakeUi staff;
+  cs::testing::ScriptedSessionUi staff;
   staff.pin = "4711";
   staff.actions = {UiAction::kStaffPin, UiAction::kStaffCommand, UiAction::kStaffCommand};
   staff.commands = {{StaffCommand::Verb::kReprint, out.job_id}, {StaffCommand::Verb::kExit, 0}};
   kiosk.run_session(staff, {work_ + "/drawing.png", ""});
   kiosk.stop();
-  ASSERT_GE(staff.shown.size(), 3u);
-  EXPECT_EQ(staff.shown[1].first, SessionState::kStaff);
+  ASSERT_GE(staff.shown().size(), 3u);
+  EXPECT_EQ(staff.shown()[1].first, SessionState::kStaff);
   const std::string code = out.claim_code;
-  EXPECT_EQ(staff.views[1].staff_jobs, (std::vector<std::string>{"1 " + code + " queued"}));
-  ASSERT_EQ(staff.views[1].staff_job_toys.size(), 1u);
-  EXPECT_FALSE(staff.views[1].staff_job_toys[0].known());  // the stand-in wrote no report.json
-  EXPECT_EQ(staff.shown[2].first, SessionState::kStaff);
+  EXPECT_EQ(staff.views()[1].staff_jobs, (std::vector<std::string>{"1 " + code + " queued"}));
+  ASSERT_EQ(staff.views()[1].staff_job_toys.size(), 1u);
+  EXPECT_FALSE(staff.views()[1].staff_job_toys[0].known());  // the stand-in wrote no report.json
+  EXPECT_EQ(staff.shown()[2].first, SessionState::kStaff);
   // Reprinting a job that is still queued is refused by the queue's rules; the line says so.
-  EXPECT_EQ(staff.shown[2].second, "job 1: job is still active; cancel it first");
-  EXPECT_EQ(staff.views[2].staff_jobs, staff.views[1].staff_jobs);  // nothing changed
-  EXPECT_EQ(staff.shown.back().first, SessionState::kAttract);
+  EXPECT_EQ(staff.shown()[2].second, "job 1: job is still active; cancel it first");
+  EXPECT_EQ(staff.views()[2].staff_jobs, staff.views()[1].staff_jobs);  // nothing changed
+  EXPECT_EQ(staff.shown().back().first, SessionState::kAttract);
 }
 
 // The build is made for the configured printer profile, and what it found about the toy
@@ -191,7 +156,7 @@ TEST_F(KioskSession, TheToysChecksGoWithTheJobToTheStaffScreen) {
   config_.print_profile = PrinterProfile::kBinderJet;
   config_.print_colour_boost = 0.2;
   config_.staff_pin_hash = hash_staff_pin("4711");
-  Kiosk kiosk(config_);
+  Kiosk kiosk(config_, make_kiosk_deps(config_));
   std::string error;
   ASSERT_TRUE(kiosk.start(&error)) << error;
   const SessionOutcome out = child_session(kiosk);
@@ -205,16 +170,16 @@ TEST_F(KioskSession, TheToysChecksGoWithTheJobToTheStaffScreen) {
   EXPECT_DOUBLE_EQ(job->toy.tipping_angle_deg, 12.5);
   EXPECT_EQ(job->toy.small_parts, (std::vector<std::string>{"ear_left"}));
   EXPECT_TRUE(job->toy.plinth);
-  FakeUi staff;
+  cs::testing::ScriptedSessionUi staff;
   staff.pin = "4711";
   staff.actions = {UiAction::kStaffPin, UiAction::kStaffCommand};
   staff.commands = {{StaffCommand::Verb::kExit, 0}};
   kiosk.run_session(staff, {work_ + "/drawing.png", ""});
   kiosk.stop();
-  ASSERT_GE(staff.views.size(), 2u);
-  ASSERT_EQ(staff.shown[1].first, SessionState::kStaff);
-  ASSERT_EQ(staff.views[1].staff_job_toys.size(), 1u);
-  const printer::ToyChecks& shown = staff.views[1].staff_job_toys[0];
+  ASSERT_GE(staff.views().size(), 2u);
+  ASSERT_EQ(staff.shown()[1].first, SessionState::kStaff);
+  ASSERT_EQ(staff.views()[1].staff_job_toys.size(), 1u);
+  const printer::ToyChecks shown = staff.views()[1].staff_job_toys[0];
   EXPECT_DOUBLE_EQ(shown.tipping_angle_deg, 12.5);
   EXPECT_EQ(shown.small_parts, (std::vector<std::string>{"ear_left"}));
   EXPECT_TRUE(shown.plinth);

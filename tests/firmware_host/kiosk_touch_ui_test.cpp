@@ -21,8 +21,10 @@
 #include "firmware_host/claim_ticket.h"
 #include "firmware_host/kiosk.h"
 #include "firmware_host/kiosk_config.h"
-#include "firmware_host/touch_script.h"
+#include "firmware_host/touch_ui_options.h"
 #include "pipeline/io/annotations.h"
+#include "session/touch_script.h"
+#include "tests/doubles/session_ui_doubles.h"
 #include "tests/firmware_host/kiosk_photo_util.h"
 #include "tests/firmware_host/kiosk_test_util.h"
 #include "tests/printer_link/ipp_test_printer.h"
@@ -34,36 +36,6 @@ namespace {
 
 namespace fs = std::filesystem;
 using namespace std::chrono_literals;
-
-// Forwards to the touch UI and records the screens the kiosk shows.
-class RecordingUi final : public SessionUi {
- public:
-  explicit RecordingUi(SessionUi& ui) : ui_(ui) {}
-  void show(SessionState state, const std::string& message) override {
-    {
-      std::lock_guard lock(mutex_);
-      shown_.emplace_back(state, message);
-    }
-    ui_.show(state, message);
-  }
-  UiAction next_action(std::chrono::milliseconds timeout) override {
-    return ui_.next_action(timeout);
-  }
-  void set_view(const SessionView& view) override { ui_.set_view(view); }
-  void show_viewfinder(const cv::Mat& frame) override { ui_.show_viewfinder(frame); }
-  std::optional<Annotations> take_annotations() override { return ui_.take_annotations(); }
-  std::string take_pin() override { return ui_.take_pin(); }
-  StaffCommand take_staff_command() override { return ui_.take_staff_command(); }
-  std::vector<std::pair<SessionState, std::string>> shown() const {
-    std::lock_guard lock(mutex_);
-    return shown_;
-  }
-
- private:
-  SessionUi& ui_;
-  mutable std::mutex mutex_;
-  std::vector<std::pair<SessionState, std::string>> shown_;
-};
 
 constexpr int kScreenW = 960, kScreenH = 540;
 constexpr int kDrawingW = 600, kDrawingH = 424;
@@ -94,7 +66,7 @@ class KioskTouchUi : public ::testing::Test {
   }
   std::string session_script(const cv::Mat& drawing, Eigen::Vector2d centre,
                              Eigen::Vector2d radii) const {
-    const touch_ui::TouchUiOptions o = touch_ui::touch_ui_options(config_, "offscreen", "script");
+    const touch_ui::TouchUiOptions o = kiosk::touch_ui_options(config_, "offscreen", "script");
     ui::AnnotateController reference(o.screen, drawing, drawing.cols, drawing.rows);
     const ui::DrawingViewport vp = reference.viewport();
     std::string s = "0 press touch\n0 wait capture\n50 press shutter\n50 wait annotate\n";
@@ -125,17 +97,17 @@ class KioskTouchUi : public ::testing::Test {
 TEST_F(KioskTouchUi, OneSessionOnTheTouchUiShowsEveryScreenAndQueuesTheJob) {
   std::string error;
   const std::string script = session_script();
-  auto events = parse_touch_script(script, "session.touch", &error);
-  ASSERT_TRUE(events) << error << "\n" << script;
-  touch_ui::TouchUiOptions options = touch_ui::touch_ui_options(config_, "offscreen", "script");
+  auto events = parse_touch_script(script, "session.touch");
+  ASSERT_TRUE(events) << events.error().message << "\n" << script;
+  touch_ui::TouchUiOptions options = kiosk::touch_ui_options(config_, "offscreen", "script");
   options.input_options.script = *events;
   options.input_options.script_name = "session.touch";
   options.live_model = false;
   auto made = touch_ui::make_touch_ui(options);
-  ASSERT_TRUE(made) << made.error();
-  RecordingUi ui(**made);
+  ASSERT_TRUE(made) << made.error().message;
+  cs::testing::RecordingSessionUi ui(**made);  // the touch UI shows it; the screens are kept
 
-  Kiosk kiosk(config_);
+  Kiosk kiosk(config_, make_kiosk_deps(config_));
   ASSERT_TRUE(kiosk.start(&error)) << error;
   const SessionOutcome out = kiosk.run_session(ui, {work_ + "/drawing.png", ""});
   // The script has ended: the next session sees the UI end without a touch.
@@ -260,9 +232,9 @@ TEST_F(KioskTouchUi, TheDaemonRunsTouchUiSessionsUntilItsInputEnds) {
   EXPECT_NE(text.find("the touch UI's input ended; serving the print queue only"),
             std::string::npos)
       << text;
-  auto queue = printer::JobQueue::open(state + "/jobs.sqlite", &error);
-  ASSERT_TRUE(queue) << error;
-  const auto jobs = queue->list();
+  auto queue = printer::JobQueue::open(state + "/jobs.sqlite");
+  ASSERT_TRUE(queue) << queue.error().message;
+  const auto jobs = (*queue)->list();
   ASSERT_EQ(jobs.size(), 1u) << text;
   EXPECT_EQ(jobs[0].state, printer::JobState::kQueued);
   EXPECT_TRUE(is_claim_code(jobs[0].claim_code));

@@ -8,13 +8,16 @@
 #include <random>
 #include <thread>
 
-#include "printer_link/fake_usb_backend.h"
 #include "printer_link/printer_driver.h"
+#include "printer_link/sim/fake_usb_backend.h"
+#include "tests/printer_link/error_codes.h"
 #include "tests/printer_link/ipp_test_printer.h"
 
 using namespace cs::printer;
+using cs::testing::code_of;
 using cs::testing::IppTestPrinter;
 using cs::testing::job_attributes_at_printer;
+using cs::testing::message_of;
 using cs::testing::read_file;
 
 namespace {
@@ -57,10 +60,12 @@ class IppOverUsb : public ::testing::Test {
   PrinterJobStatus wait_final(int job_id, int max_ms = 10000) {
     PrinterJobStatus st;
     for (int waited = 0; waited < max_ms; waited += 50) {
-      DriverError err = driver_->job_status(job_id, &st);
-      if (!err && (st.phase == JobPhase::kCompleted || st.phase == JobPhase::kAborted ||
-                   st.phase == JobPhase::kCanceled))
-        return st;
+      if (const auto now = driver_->job_status(job_id)) {
+        st = *now;
+        if (st.phase == JobPhase::kCompleted || st.phase == JobPhase::kAborted ||
+            st.phase == JobPhase::kCanceled)
+          return st;
+      }
       std::this_thread::sleep_for(std::chrono::milliseconds(50));
     }
     return st;
@@ -83,24 +88,22 @@ class IppOverUsb : public ::testing::Test {
 };
 
 TEST_F(IppOverUsb, PrinterTakes3mfAndIsReady) {
-  PrinterStatus status;
-  DriverError err = driver_->query(&status);
-  ASSERT_FALSE(err) << err.message;
-  EXPECT_TRUE(status.supports_3mf);
-  EXPECT_EQ(status.state, 3);
-  EXPECT_TRUE(status.accepting_jobs);
-  EXPECT_EQ(status.condition, PrinterCondition::kReady);
+  const auto status = driver_->query();
+  ASSERT_TRUE(status) << status.error().message;
+  EXPECT_TRUE(status->supports_3mf);
+  EXPECT_EQ(status->state, 3);
+  EXPECT_TRUE(status->accepting_jobs);
+  EXPECT_EQ(status->condition, PrinterCondition::kReady);
   EXPECT_GT(printer_->bytes_out(), 0u);  // it really went over the fake bulk endpoints
   EXPECT_GT(printer_->bytes_in(), 0u);
 }
 
 TEST_F(IppOverUsb, ValidatePrintAndTrackToCompletionByteIdentical) {
-  ASSERT_FALSE(driver_->validate(ticket()));
-  int job_id = 0;
-  DriverError err = driver_->submit(ticket(), &job_id);
-  ASSERT_FALSE(err) << err.message;
-  EXPECT_GT(job_id, 0);
-  PrinterJobStatus st = wait_final(job_id);
+  ASSERT_TRUE(driver_->validate(ticket()));
+  const auto job_id = driver_->submit(ticket());
+  ASSERT_TRUE(job_id) << job_id.error().message;
+  EXPECT_GT(*job_id, 0);
+  PrinterJobStatus st = wait_final(*job_id);
   EXPECT_EQ(st.phase, JobPhase::kCompleted);
   auto docs = peer_->documents();
   ASSERT_EQ(docs.size(), 1u);
@@ -111,59 +114,54 @@ TEST_F(IppOverUsb, ValidatePrintAndTrackToCompletionByteIdentical) {
 
 TEST_F(IppOverUsb, UnplugBeforeSendSendsNothingAndRecoversAfterReplug) {
   printer_->unplug();
-  int job_id = 0;
-  DriverError err = driver_->submit(ticket(), &job_id);
-  EXPECT_EQ(err.code, DriverError::kNoPrinter) << err.message;
+  const auto unplugged = driver_->submit(ticket());
+  EXPECT_EQ(code_of(unplugged), DriverErrc::kNoPrinter) << message_of(unplugged);
   EXPECT_TRUE(peer_->documents().empty());
   printer_->plug();
-  err = driver_->submit(ticket(), &job_id);
-  ASSERT_FALSE(err) << err.message;
-  EXPECT_EQ(wait_final(job_id).phase, JobPhase::kCompleted);
+  const auto job_id = driver_->submit(ticket());
+  ASSERT_TRUE(job_id) << job_id.error().message;
+  EXPECT_EQ(wait_final(*job_id).phase, JobPhase::kCompleted);
   ASSERT_EQ(peer_->documents().size(), 1u);
 }
 
 TEST_F(IppOverUsb, UnplugDuringSendIsATransportErrorNeverAPrint) {
-  PrinterStatus status;
-  ASSERT_FALSE(driver_->query(&status));
+  ASSERT_TRUE(driver_->query());
   printer_->unplug_at_out_byte(printer_->bytes_out() + 100 * 1024);  // mid-document
-  int job_id = 0;
-  DriverError err = driver_->submit(ticket(), &job_id);
-  EXPECT_EQ(err.code, DriverError::kTransport) << err.message;
+  const auto job_id = driver_->submit(ticket());
+  EXPECT_EQ(code_of(job_id), DriverErrc::kTransport) << message_of(job_id);
   EXPECT_FALSE(printer_->plugged());
   EXPECT_FALSE(port_->connected());  // closed, to be rediscovered
   // Whatever ippeveprinter kept, it is not a complete copy of the model.
   for (const auto& doc : peer_->documents()) EXPECT_NE(read_file(doc), read_file(document_));
   printer_->plug();
-  ASSERT_FALSE(driver_->query(&status));
+  ASSERT_TRUE(driver_->query());
   EXPECT_EQ(port_->reconnects(), 2);
 }
 
 TEST_F(IppOverUsb, UnplugAfterSendThenJobIsTrackedAfterReplug) {
-  int job_id = 0;
-  ASSERT_FALSE(driver_->submit(ticket(), &job_id));
+  const auto job_id = driver_->submit(ticket());
+  ASSERT_TRUE(job_id);
   printer_->unplug();
-  PrinterJobStatus st;
-  DriverError err = driver_->job_status(job_id, &st);
+  const auto st = driver_->job_status(*job_id);
   // The unplug lands either before the query (no printer) or while the bridge still holds the
   // old connection (it breaks mid-exchange); both are clean failures. Seen under CI load.
-  EXPECT_TRUE(err.code == DriverError::kNoPrinter || err.code == DriverError::kTransport)
-      << err.code << ": " << err.message;
+  EXPECT_TRUE(code_of(st) == DriverErrc::kNoPrinter || code_of(st) == DriverErrc::kTransport)
+      << (st ? "answered" : std::to_string(static_cast<int>(st.error().code))) << ": "
+      << message_of(st);
   printer_->plug();
-  EXPECT_EQ(wait_final(job_id).phase, JobPhase::kCompleted);
+  EXPECT_EQ(wait_final(*job_id).phase, JobPhase::kCompleted);
   EXPECT_EQ(peer_->documents().size(), 1u);  // printed once
 }
 
 TEST_F(IppOverUsb, StallAndPartialTimeoutDuringSendAreRecovered) {
-  PrinterStatus status;
-  ASSERT_FALSE(driver_->query(&status));
+  ASSERT_TRUE(driver_->query());
   printer_->stall_at_out_byte(printer_->bytes_out() + 50 * 1024);
   printer_->timeout_at_out_byte(printer_->bytes_out() + 200 * 1024 + 7);
   printer_->stall_next_read();
-  int job_id = 0;
-  DriverError err = driver_->submit(ticket(), &job_id);
-  ASSERT_FALSE(err) << err.message;
+  const auto job_id = driver_->submit(ticket());
+  ASSERT_TRUE(job_id) << job_id.error().message;
   EXPECT_GE(printer_->halts_cleared(), 2);  // OUT stall and IN stall
-  EXPECT_EQ(wait_final(job_id).phase, JobPhase::kCompleted);
+  EXPECT_EQ(wait_final(*job_id).phase, JobPhase::kCompleted);
   auto docs = peer_->documents();
   ASSERT_EQ(docs.size(), 1u);
   EXPECT_EQ(read_file(docs[0]), read_file(document_));  // no byte lost or doubled
@@ -173,10 +171,9 @@ TEST_F(IppOverUsb, GarbageDescriptorsMeanNoPrinter) {
   auto raw = ipp_usb_config_descriptor();
   raw[9 + 4] = 5;  // claims 5 endpoints, has 2
   printer_->set_descriptors(raw);
-  PrinterStatus status;
-  DriverError err = driver_->query(&status);
-  EXPECT_EQ(err.code, DriverError::kNoPrinter);
-  EXPECT_NE(err.message.find("refused"), std::string::npos) << err.message;
+  const auto status = driver_->query();
+  EXPECT_EQ(code_of(status), DriverErrc::kNoPrinter);
+  EXPECT_NE(message_of(status).find("refused"), std::string::npos) << message_of(status);
   EXPECT_EQ(printer_->bytes_out(), 0u);
 }
 
@@ -186,12 +183,12 @@ TEST_F(IppOverUsb, OutOfMaterialAbortsTheJobAndTellsStaff) {
   std::filesystem::permissions(script, std::filesystem::perms::owner_all);
   old_dirs_.push_back(work_);  // holds the script
   start(script);
-  int job_id = 0;
-  ASSERT_FALSE(driver_->submit(ticket(), &job_id));
-  EXPECT_EQ(wait_final(job_id).phase, JobPhase::kAborted);
-  PrinterStatus status;
-  ASSERT_FALSE(driver_->query(&status));
-  EXPECT_EQ(status.condition, PrinterCondition::kOutOfMaterial) << status.staff_message;
+  const auto job_id = driver_->submit(ticket());
+  ASSERT_TRUE(job_id);
+  EXPECT_EQ(wait_final(*job_id).phase, JobPhase::kAborted);
+  const auto status = driver_->query();
+  ASSERT_TRUE(status);
+  EXPECT_EQ(status->condition, PrinterCondition::kOutOfMaterial) << status->staff_message;
 }
 
 TEST_F(IppOverUsb, BusyPrinterIsReportedBusy) {
@@ -200,17 +197,17 @@ TEST_F(IppOverUsb, BusyPrinterIsReportedBusy) {
   std::filesystem::permissions(script, std::filesystem::perms::owner_all);
   old_dirs_.push_back(work_);  // holds the script
   start(script);
-  int job_id = 0;
-  ASSERT_FALSE(driver_->submit(ticket(), &job_id));
-  PrinterStatus status;
+  const auto job_id = driver_->submit(ticket());
+  ASSERT_TRUE(job_id);
   bool saw_busy = false;
   for (int i = 0; i < 20 && !saw_busy; ++i) {
-    ASSERT_FALSE(driver_->query(&status));
-    saw_busy = status.condition == PrinterCondition::kBusy;
+    const auto status = driver_->query();
+    ASSERT_TRUE(status);
+    saw_busy = status->condition == PrinterCondition::kBusy;
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
   EXPECT_TRUE(saw_busy);
-  EXPECT_EQ(wait_final(job_id).phase, JobPhase::kCompleted);
+  EXPECT_EQ(wait_final(*job_id).phase, JobPhase::kCompleted);
 }
 
 // PWG 5100.21 against ippeveprinter describing a 3D printer (tests/data/printer_link): the
@@ -219,10 +216,10 @@ TEST_F(IppOverUsb, BusyPrinterIsReportedBusy) {
 TEST_F(IppOverUsb, ThreeDPrinterAttributesAreReadAndTheJobTemplateIsSent) {
   start("/bin/true", std::string(CS_SOURCE_DIR) + "/tests/data/printer_link/printer_3d.conf");
   if (HasFatalFailure()) return;
-  PrinterStatus st;
-  ASSERT_FALSE(driver_->query(&st));
-  EXPECT_TRUE(st.supports_3mf);
-  const Printer3dCapabilities& c = st.three_d;
+  const auto st = driver_->query();
+  ASSERT_TRUE(st);
+  EXPECT_TRUE(st->supports_3mf);
+  const Printer3dCapabilities& c = st->three_d;
   ASSERT_EQ(c.materials_ready.size(), 1u);
   EXPECT_EQ(c.materials_ready[0].key, "pla-red");
   EXPECT_EQ(c.materials_ready[0].name, "Red PLA");
@@ -241,11 +238,11 @@ TEST_F(IppOverUsb, ThreeDPrinterAttributesAreReadAndTheJobTemplateIsSent) {
   t.print_quality = 5;
   t.platform_temperature_c = 60;
   t.print_base = "pedestal";  // not a value this printer supports: left out
-  ASSERT_FALSE(driver_->validate(t));
-  int job_id = 0;
-  ASSERT_FALSE(driver_->submit(t, &job_id));
-  EXPECT_EQ(wait_final(job_id).phase, JobPhase::kCompleted);
-  ipp_t* job = job_attributes_at_printer(peer_->port(), job_id);
+  ASSERT_TRUE(driver_->validate(t));
+  const auto job_id = driver_->submit(t);
+  ASSERT_TRUE(job_id);
+  EXPECT_EQ(wait_final(*job_id).phase, JobPhase::kCompleted);
+  ipp_t* job = job_attributes_at_printer(peer_->port(), *job_id);
   ASSERT_NE(job, nullptr);
   EXPECT_EQ(ippGetInteger(ippFindAttribute(job, "print-quality", IPP_TAG_ENUM), 0), 5);
   EXPECT_EQ(ippGetInteger(ippFindAttribute(job, "platform-temperature", IPP_TAG_INTEGER), 0), 60);
@@ -268,14 +265,14 @@ TEST_F(IppOverUsb, ThreeDPrinterAttributesAreReadAndTheJobTemplateIsSent) {
 TEST_F(IppOverUsb, AToyOnItsOwnPlinthIsPrintedWithoutAPrintBase) {
   start("/bin/true", std::string(CS_SOURCE_DIR) + "/tests/data/printer_link/printer_3d.conf");
   if (HasFatalFailure()) return;
-  PrinterStatus st;
-  ASSERT_FALSE(driver_->query(&st));
-  ASSERT_EQ(st.three_d.print_base_supported,
+  const auto st = driver_->query();
+  ASSERT_TRUE(st);
+  ASSERT_EQ(st->three_d.print_base_supported,
             (std::vector<std::string>{"none", "brim", "raft", "skirt"}));
   auto print_base_at_printer = [&](const JobTicket& t) -> std::string {
-    EXPECT_FALSE(driver_->validate(t));
-    int job_id = 0;
-    EXPECT_FALSE(driver_->submit(t, &job_id));
+    EXPECT_TRUE(driver_->validate(t));
+    const int job_id = driver_->submit(t).value_or(0);
+    EXPECT_GT(job_id, 0);
     EXPECT_EQ(wait_final(job_id).phase, JobPhase::kCompleted);
     ipp_t* job = job_attributes_at_printer(peer_->port(), job_id);
     if (!job) return "(no job attributes)";
@@ -299,13 +296,13 @@ TEST_F(IppOverUsb, AToyOnItsOwnPlinthIsPrintedWithoutAPrintBase) {
 
 // A printer without PWG 5100.21 attributes (plain ippeveprinter) gets none of them.
 TEST_F(IppOverUsb, PlainPrinterGetsNo3dJobTemplate) {
-  PrinterStatus st;
-  ASSERT_FALSE(driver_->query(&st));
-  EXPECT_TRUE(st.three_d.materials_ready.empty());
-  EXPECT_FALSE(st.three_d.accepts("materials-col"));
-  int job_id = 0;
-  ASSERT_FALSE(driver_->submit(ticket(), &job_id));
-  ipp_t* job = job_attributes_at_printer(peer_->port(), job_id);
+  const auto st = driver_->query();
+  ASSERT_TRUE(st);
+  EXPECT_TRUE(st->three_d.materials_ready.empty());
+  EXPECT_FALSE(st->three_d.accepts("materials-col"));
+  const auto job_id = driver_->submit(ticket());
+  ASSERT_TRUE(job_id);
+  ipp_t* job = job_attributes_at_printer(peer_->port(), *job_id);
   ASSERT_NE(job, nullptr);
   EXPECT_EQ(ippFindAttribute(job, "materials-col", IPP_TAG_ZERO), nullptr);
   EXPECT_EQ(ippFindAttribute(job, "print-supports", IPP_TAG_ZERO), nullptr);

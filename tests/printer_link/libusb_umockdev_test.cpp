@@ -17,9 +17,9 @@
 #include <thread>
 
 #include "printer_link/cdc_acm_port.h"
-#include "printer_link/fake_usb_backend.h"
 #include "printer_link/marlin_protocol.h"
 #include "printer_link/marlin_streamer.h"
+#include "printer_link/sim/fake_usb_backend.h"
 #include "printer_link/usb_backend.h"
 
 using namespace cs::printer;
@@ -230,6 +230,16 @@ gboolean handle_ioctl(UMockdevIoctlBase*, UMockdevIoctlClient* client, gpointer 
   }
 }
 
+// The registry's libusb backend (on umockdev's devices); null, and a test failure, without it.
+std::unique_ptr<UsbBackend> libusb_backend() {
+  auto created = create_usb_backend("libusb");
+  if (!created) {
+    ADD_FAILURE() << created.error();
+    return nullptr;
+  }
+  return std::move(created).value();
+}
+
 class LibusbUmockdev : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -292,7 +302,7 @@ class LibusbUmockdev : public ::testing::Test {
 
 TEST_F(LibusbUmockdev, EnumeratesClaimsAndTransfers) {
   add_device(2, ipp_usb_config_descriptor());
-  auto backend = create_usb_backend("libusb");
+  auto backend = libusb_backend();
   ASSERT_NE(backend, nullptr);
   auto found = backend->enumerate();
   ASSERT_EQ(found.size(), 1u);
@@ -303,9 +313,9 @@ TEST_F(LibusbUmockdev, EnumeratesClaimsAndTransfers) {
   EXPECT_EQ(found[0].interface.bulk_in, 0x81);
   EXPECT_EQ(found[0].interface.bulk_out, 0x02);
 
-  UsbStatus status = UsbStatus::kIo;
-  auto device = backend->open(found[0], &status);
-  ASSERT_NE(device, nullptr) << to_string(status);
+  auto opened = backend->open(found[0]);
+  ASSERT_TRUE(opened) << to_string(opened.error());
+  std::unique_ptr<UsbDevice> device = std::move(opened).value();
   EXPECT_GE(printer_.claims.load(), 1);
 
   round_trip(*device, "POST /ipp/print HTTP/1.1\r\nHost: localhost\r\n\r\n",
@@ -314,12 +324,12 @@ TEST_F(LibusbUmockdev, EnumeratesClaimsAndTransfers) {
 
 TEST_F(LibusbUmockdev, ReadTimeoutReportsZeroTransferred) {
   add_device(2, ipp_usb_config_descriptor());
-  auto backend = create_usb_backend("libusb");
+  auto backend = libusb_backend();
   auto found = backend->enumerate();
   ASSERT_EQ(found.size(), 1u);
-  UsbStatus status;
-  auto device = backend->open(found[0], &status);
-  ASSERT_NE(device, nullptr);
+  auto opened = backend->open(found[0]);
+  ASSERT_TRUE(opened) << to_string(opened.error());
+  std::unique_ptr<UsbDevice> device = std::move(opened).value();
   std::vector<uint8_t> in(64);
   const auto start = std::chrono::steady_clock::now();
   UsbTransfer t = device->bulk_read(in, 100ms);
@@ -332,12 +342,12 @@ TEST_F(LibusbUmockdev, ReadTimeoutReportsZeroTransferred) {
 
 TEST_F(LibusbUmockdev, CancelPendingCancelsTheTransferInFlight) {
   add_device(2, ipp_usb_config_descriptor());
-  auto backend = create_usb_backend("libusb");
+  auto backend = libusb_backend();
   auto found = backend->enumerate();
   ASSERT_EQ(found.size(), 1u);
-  UsbStatus status;
-  std::shared_ptr<UsbDevice> device = backend->open(found[0], &status);
-  ASSERT_NE(device, nullptr);
+  auto opened = backend->open(found[0]);
+  ASSERT_TRUE(opened) << to_string(opened.error());
+  std::shared_ptr<UsbDevice> device = std::move(opened).value();
   std::thread canceller([&] {
     std::this_thread::sleep_for(150ms);
     device->cancel_pending();  // libusb_cancel_transfer: the kernel discards the URB
@@ -355,12 +365,12 @@ TEST_F(LibusbUmockdev, CancelPendingCancelsTheTransferInFlight) {
 
 TEST_F(LibusbUmockdev, StallIsReportedAndClearHaltReachesTheDevice) {
   add_device(2, ipp_usb_config_descriptor());
-  auto backend = create_usb_backend("libusb");
+  auto backend = libusb_backend();
   auto found = backend->enumerate();
   ASSERT_EQ(found.size(), 1u);
-  UsbStatus status;
-  std::shared_ptr<UsbDevice> device = backend->open(found[0], &status);
-  ASSERT_NE(device, nullptr);
+  auto opened = backend->open(found[0]);
+  ASSERT_TRUE(opened) << to_string(opened.error());
+  std::shared_ptr<UsbDevice> device = std::move(opened).value();
   printer_.stall_next_out = true;
   std::vector<uint8_t> out(100, 0x55);
   // write_all sees LIBUSB_ERROR_PIPE, clears the halt and resends the whole chunk.
@@ -374,12 +384,12 @@ TEST_F(LibusbUmockdev, StallIsReportedAndClearHaltReachesTheDevice) {
 
 TEST_F(LibusbUmockdev, UnpluggedDeviceIsNoDevice) {
   add_device(2, ipp_usb_config_descriptor());
-  auto backend = create_usb_backend("libusb");
+  auto backend = libusb_backend();
   auto found = backend->enumerate();
   ASSERT_EQ(found.size(), 1u);
-  UsbStatus status;
-  auto device = backend->open(found[0], &status);
-  ASSERT_NE(device, nullptr);
+  auto opened = backend->open(found[0]);
+  ASSERT_TRUE(opened) << to_string(opened.error());
+  std::unique_ptr<UsbDevice> device = std::move(opened).value();
   {
     std::lock_guard lock(printer_.mutex);
     printer_.gone = true;
@@ -395,12 +405,12 @@ TEST_F(LibusbUmockdev, GarbageAndNonPrinterDescriptorsAreRefused) {
   auto usblp = ipp_usb_config_descriptor();
   usblp[9 + 7] = 2;  // plain bidirectional printer, not IPP-USB
   add_device(3, usblp);
-  auto backend = create_usb_backend("libusb");
+  auto backend = libusb_backend();
   EXPECT_TRUE(backend->enumerate().empty());
 }
 
 TEST_F(LibusbUmockdev, HotplugReportsArrivalAndRemoval) {
-  auto backend = create_usb_backend("libusb");
+  auto backend = libusb_backend();
   std::vector<std::pair<HotplugEvent, UsbDeviceId>> events;
   if (!backend->set_hotplug_callback([&](HotplugEvent e, const UsbDeviceId& id) {
         events.push_back({e, id});
@@ -428,7 +438,7 @@ namespace {
 
 TEST_F(LibusbUmockdev, CdcAcmPortIsFoundClaimedAndTakesTheLineCoding) {
   add_device(5, cdc_acm_config_descriptor(), prusa_device_descriptor());
-  auto backend = create_usb_backend("libusb");
+  auto backend = libusb_backend();
   ASSERT_NE(backend, nullptr);
   auto found = backend->enumerate();
   ASSERT_EQ(found.size(), 1u);
@@ -441,17 +451,17 @@ TEST_F(LibusbUmockdev, CdcAcmPortIsFoundClaimedAndTakesTheLineCoding) {
   EXPECT_EQ(found[0].interface.bulk_out, 0x02);
   EXPECT_EQ(found[0].describe(), "bus 1 addr 5 (2c99:0002) if 0+1 (cdc-acm)");
 
-  UsbStatus status = UsbStatus::kIo;
   {
-    auto device = backend->open(found[0], &status);
-    ASSERT_NE(device, nullptr) << to_string(status);
+    auto opened = backend->open(found[0]);
+    ASSERT_TRUE(opened) << to_string(opened.error());
+    std::unique_ptr<UsbDevice> device = std::move(opened).value();
     {
       std::lock_guard lock(printer_.mutex);
       EXPECT_EQ(printer_.claimed, (std::vector<unsigned>{0, 1}));  // control, then data
     }
     LineCoding coding;
     coding.baud = 250000;
-    ASSERT_EQ(configure_cdc_acm(*device, cdc_acm_port_of(device->id()), coding), UsbStatus::kOk);
+    ASSERT_TRUE(configure_cdc_acm(*device, cdc_acm_port_of(device->id()), coding));
     {
       std::lock_guard lock(printer_.mutex);
       ASSERT_EQ(printer_.control.size(), 2u);
@@ -476,14 +486,13 @@ TEST_F(LibusbUmockdev, CdcAcmPortIsFoundClaimedAndTakesTheLineCoding) {
 TEST_F(LibusbUmockdev, MarlinStreamRunsOverTheCdcAcmBulkPair) {
   add_device(5, cdc_acm_config_descriptor(), prusa_device_descriptor());
   printer_.marlin = true;
-  auto backend = create_usb_backend("libusb");
+  auto backend = libusb_backend();
   auto found = backend->enumerate();
   ASSERT_EQ(found.size(), 1u);
-  UsbStatus status;
-  auto device = backend->open(found[0], &status);
-  ASSERT_NE(device, nullptr) << to_string(status);
-  ASSERT_EQ(configure_cdc_acm(*device, cdc_acm_port_of(device->id()), LineCoding{}),
-            UsbStatus::kOk);
+  auto opened = backend->open(found[0]);
+  ASSERT_TRUE(opened) << to_string(opened.error());
+  std::unique_ptr<UsbDevice> device = std::move(opened).value();
+  ASSERT_TRUE(configure_cdc_acm(*device, cdc_acm_port_of(device->id()), LineCoding{}));
   std::string gcode = "; sliced\nG28 ; home\nM104 S215\n";
   for (int i = 0; i < 200; ++i) gcode += "G1 X" + std::to_string(i % 50) + " Y10 E0.5\n";
   const GcodeProgram program = parse_gcode(gcode);
@@ -511,12 +520,12 @@ TEST_F(LibusbUmockdev, MarlinStreamRunsOverTheCdcAcmBulkPair) {
 
 TEST_F(LibusbUmockdev, CdcAcmUnplugAndStallMapToNoDeviceAndClearHalt) {
   add_device(5, cdc_acm_config_descriptor(), prusa_device_descriptor());
-  auto backend = create_usb_backend("libusb");
+  auto backend = libusb_backend();
   auto found = backend->enumerate();
   ASSERT_EQ(found.size(), 1u);
-  UsbStatus status;
-  auto device = backend->open(found[0], &status);
-  ASSERT_NE(device, nullptr);
+  auto opened = backend->open(found[0]);
+  ASSERT_TRUE(opened) << to_string(opened.error());
+  std::unique_ptr<UsbDevice> device = std::move(opened).value();
   printer_.stall_next_out = true;
   std::vector<uint8_t> out(40, 'G');
   UsbTransfer t = write_all(*device, out, 500ms, 2000ms);
@@ -527,8 +536,9 @@ TEST_F(LibusbUmockdev, CdcAcmUnplugAndStallMapToNoDeviceAndClearHalt) {
     printer_.gone = true;
   }
   EXPECT_EQ(device->bulk_write(out, 500ms).status, UsbStatus::kNoDevice);
-  EXPECT_EQ(configure_cdc_acm(*device, cdc_acm_port_of(device->id()), LineCoding{}),
-            UsbStatus::kNoDevice);
+  const auto lost = configure_cdc_acm(*device, cdc_acm_port_of(device->id()), LineCoding{});
+  ASSERT_FALSE(lost);
+  EXPECT_EQ(lost.error(), UsbStatus::kNoDevice);
 }
 
 TEST_F(LibusbUmockdev, BadCdcAcmDescriptorsAreRefusedWithAReason) {
@@ -542,7 +552,7 @@ TEST_F(LibusbUmockdev, BadCdcAcmDescriptorsAreRefusedWithAReason) {
   auto no_out = cdc_acm_config_descriptor();
   no_out[no_out.size() - 4] = 3;
   add_device(7, no_out, prusa_device_descriptor());
-  auto backend = create_usb_backend("libusb");
+  auto backend = libusb_backend();
   EXPECT_TRUE(backend->enumerate().empty());
   const auto rejected = backend->rejected();
   auto mentions = [&](const std::string& what) {
@@ -556,7 +566,7 @@ TEST_F(LibusbUmockdev, BadCdcAcmDescriptorsAreRefusedWithAReason) {
 }
 
 TEST_F(LibusbUmockdev, HotplugReportsACdcAcmArrival) {
-  auto backend = create_usb_backend("libusb");
+  auto backend = libusb_backend();
   std::vector<std::pair<HotplugEvent, UsbDeviceId>> events;
   if (!backend->set_hotplug_callback([&](HotplugEvent e, const UsbDeviceId& id) {
         events.push_back({e, id});

@@ -5,8 +5,8 @@
 #include <random>
 
 #include "printer_link/cdc_acm_port.h"
-#include "printer_link/fake_usb_backend.h"
 #include "printer_link/marlin_protocol.h"
+#include "printer_link/sim/fake_usb_backend.h"
 
 using namespace cs::printer;
 
@@ -67,17 +67,16 @@ TEST(MarlinProtocol, ParsesGcodeAndCountsToolChanges) {
                                                   "T1", "T2", "T0"}));
   EXPECT_EQ(p.tool_changes, 3);
   EXPECT_EQ(p.tools_used, (std::vector<int>{0, 1, 2}));
-  std::string error;
-  EXPECT_FALSE(load_gcode_file("/nonexistent/x.gcode", &error));
-  EXPECT_NE(error.find("cannot open"), std::string::npos);
+  const auto missing = load_gcode_file("/nonexistent/x.gcode");
+  ASSERT_FALSE(missing);
+  EXPECT_NE(missing.error().find("cannot open"), std::string::npos);
 }
 
 TEST(CdcAcm, FindsDataInterfaceOfControlInterface) {
-  ConfigDescriptor config;
-  std::string error;
-  ASSERT_TRUE(parse_config_descriptor(cdc_acm_config_descriptor(64), &config, &error)) << error;
+  const auto config = parse_config_descriptor(cdc_acm_config_descriptor(64));
+  ASSERT_TRUE(config) << config.error();
   std::vector<std::string> rejected;
-  const auto ports = find_cdc_acm_interfaces(config, &rejected);
+  const auto ports = find_cdc_acm_interfaces(*config, &rejected);
   ASSERT_EQ(ports.size(), 1u);
   EXPECT_TRUE(rejected.empty());
   EXPECT_EQ(ports[0].control_interface, 0);
@@ -88,18 +87,18 @@ TEST(CdcAcm, FindsDataInterfaceOfControlInterface) {
   EXPECT_EQ(ports[0].max_packet_out, 64);
   EXPECT_EQ(ports[0].bulk_pair().number, 1);
   // An IPP-USB printer is not a serial port.
-  ASSERT_TRUE(parse_config_descriptor(ipp_usb_config_descriptor(), &config, &error));
-  EXPECT_TRUE(find_cdc_acm_interfaces(config, nullptr).empty());
+  const auto printer = parse_config_descriptor(ipp_usb_config_descriptor());
+  ASSERT_TRUE(printer);
+  EXPECT_TRUE(find_cdc_acm_interfaces(*printer, nullptr).empty());
 }
 
 TEST(CdcAcm, RefusesDataInterfaceWithoutBulkOut) {
   std::vector<uint8_t> raw = cdc_acm_config_descriptor(64);
   raw[raw.size() - 4] = 0x03;  // the OUT endpoint becomes an interrupt endpoint
-  ConfigDescriptor config;
-  std::string error;
-  ASSERT_TRUE(parse_config_descriptor(raw, &config, &error)) << error;
+  const auto config = parse_config_descriptor(raw);
+  ASSERT_TRUE(config) << config.error();
   std::vector<std::string> rejected;
-  EXPECT_TRUE(find_cdc_acm_interfaces(config, &rejected).empty());
+  EXPECT_TRUE(find_cdc_acm_interfaces(*config, &rejected).empty());
   ASSERT_EQ(rejected.size(), 2u);
   EXPECT_NE(rejected[0].find("1 IN and 0 OUT"), std::string::npos) << rejected[0];
   EXPECT_NE(rejected[1].find("without a data interface"), std::string::npos);
@@ -146,7 +145,7 @@ TEST(CdcAcm, ConfigureSendsLineCodingThenDtrRts) {
   RecordingDevice device;
   CdcAcmInterface port;
   port.control_interface = 2;
-  ASSERT_EQ(configure_cdc_acm(device, port, {115200, 0, 0, 8}), UsbStatus::kOk);
+  ASSERT_TRUE(configure_cdc_acm(device, port, {115200, 0, 0, 8}));
   ASSERT_EQ(device.requests.size(), 2u);
   EXPECT_EQ(device.requests[0].type, 0x21);
   EXPECT_EQ(device.requests[0].request, 0x20);
@@ -157,7 +156,9 @@ TEST(CdcAcm, ConfigureSendsLineCodingThenDtrRts) {
   EXPECT_TRUE(device.requests[1].data.empty());
   RecordingDevice stalls;
   stalls.fail_with = UsbStatus::kStall;
-  EXPECT_EQ(configure_cdc_acm(stalls, port, {}), UsbStatus::kStall);
+  const auto stalled = configure_cdc_acm(stalls, port, {});
+  ASSERT_FALSE(stalled);
+  EXPECT_EQ(stalled.error(), UsbStatus::kStall);
   EXPECT_EQ(stalls.requests.size(), 1u);  // no line state after a failed line coding
 }
 

@@ -8,13 +8,16 @@
 #include <fstream>
 #include <thread>
 
-#include "printer_link/fake_usb_backend.h"
 #include "printer_link/filament_driver.h"
-#include "printer_link/marlin_simulator.h"
 #include "printer_link/marlin_streamer.h"
 #include "printer_link/print_spooler.h"
+#include "printer_link/sim/fake_usb_backend.h"
+#include "printer_link/sim/marlin_simulator.h"
+#include "tests/printer_link/error_codes.h"
 
 using namespace cs::printer;
+using cs::testing::code_of;
+using cs::testing::message_of;
 using namespace std::chrono_literals;
 
 namespace {
@@ -42,8 +45,8 @@ struct Rig {
   std::unique_ptr<UsbDevice> open() {
     auto ids = backend->enumerate();
     if (ids.empty()) return nullptr;
-    UsbStatus status;
-    return backend->open(ids[0], &status);
+    auto opened = backend->open(ids[0]);
+    return opened ? std::move(opened).value() : nullptr;
   }
   MarlinSimulator sim;
   std::shared_ptr<FakePrinter> printer;
@@ -173,9 +176,9 @@ TEST(MarlinStream, NoPrinterBehindTheLink) {
   auto printer = std::make_shared<FakePrinter>("127.0.0.1", closed_port);
   FakeUsbBackend backend;
   backend.add_printer(printer);
-  UsbStatus status;
-  auto device = backend.open(backend.enumerate().at(0), &status);
-  ASSERT_TRUE(device);
+  auto opened = backend.open(backend.enumerate().at(0));
+  ASSERT_TRUE(opened);
+  std::unique_ptr<UsbDevice> device = std::move(opened).value();
   MarlinStreamer streamer(fast_options());
   const StreamProgress p = streamer.run(*device, make_program(10));
   EXPECT_EQ(p.state, StreamState::kNoPrinter) << p.message;
@@ -232,8 +235,7 @@ struct QueueRig {
            ::testing::UnitTest::GetInstance()->current_test_info()->name());
     std::filesystem::remove_all(dir);
     std::filesystem::create_directories(dir);
-    std::string error;
-    queue = JobQueue::open((dir / "jobs.db").string(), &error);
+    if (auto opened = JobQueue::open((dir / "jobs.db").string())) queue = std::move(opened).value();
     gcode = (dir / "job.gcode").string();
     std::ofstream out(gcode);
     for (const std::string& c : make_program(800).commands) out << c << "\n";
@@ -274,12 +276,11 @@ TEST(FilamentDriver, JobEndsDoneThroughSpooler) {
   Rig rig;
   auto driver = fast_filament_driver(rig.backend);
   PrintSpooler spooler(*q.queue, *driver);
-  const QueueResult r = q.queue->enqueue("s1", "CLAIM-1", q.gcode);
-  ASSERT_FALSE(r) << r.message;
-  EXPECT_EQ(run_spooler(spooler, *q.queue, r.job_id), JobState::kDone);
-  std::string error;
-  const auto sent = load_gcode_file(q.gcode, &error);
-  ASSERT_TRUE(sent) << error;
+  const auto r = q.queue->enqueue("s1", "CLAIM-1", q.gcode);
+  ASSERT_TRUE(r) << message_of(r);
+  EXPECT_EQ(run_spooler(spooler, *q.queue, r->job_id), JobState::kDone);
+  const auto sent = load_gcode_file(q.gcode);
+  ASSERT_TRUE(sent) << sent.error();
   EXPECT_EQ(rig.sim.executed(), sent->commands);
 }
 
@@ -290,14 +291,15 @@ TEST(FilamentDriver, LostLinkMidPrintIsInterrupted) {
   Rig rig(sim);
   auto driver = fast_filament_driver(rig.backend);
   PrintSpooler spooler(*q.queue, *driver);
-  const QueueResult r = q.queue->enqueue("s1", "CLAIM-2", q.gcode);
-  EXPECT_EQ(run_spooler(spooler, *q.queue, r.job_id), JobState::kInterrupted);
-  EXPECT_NE(q.queue->get(r.job_id)->message.find("USB link lost"), std::string::npos)
-      << q.queue->get(r.job_id)->message;
+  const auto r = q.queue->enqueue("s1", "CLAIM-2", q.gcode);
+  ASSERT_TRUE(r) << message_of(r);
+  EXPECT_EQ(run_spooler(spooler, *q.queue, r->job_id), JobState::kInterrupted);
+  EXPECT_NE(q.queue->get(r->job_id)->message.find("USB link lost"), std::string::npos)
+      << q.queue->get(r->job_id)->message;
   // Never resumed: more steps leave it interrupted and send nothing.
   const std::size_t executed = rig.sim.executed().size();
   for (int i = 0; i < 20; ++i) spooler.step();
-  EXPECT_EQ(q.queue->get(r.job_id)->state, JobState::kInterrupted);
+  EXPECT_EQ(q.queue->get(r->job_id)->state, JobState::kInterrupted);
   EXPECT_EQ(rig.sim.executed().size(), executed);
 }
 
@@ -306,10 +308,11 @@ TEST(FilamentDriver, StaffCancelRunsCancelSequence) {
   Rig rig;
   auto driver = fast_filament_driver(rig.backend);
   PrintSpooler spooler(*q.queue, *driver);
-  const QueueResult r = q.queue->enqueue("s1", "CLAIM-3", q.gcode);
-  const JobState end = run_spooler(spooler, *q.queue, r.job_id, [&] {
-    const QueueResult c = spooler.cancel(r.job_id);
-    EXPECT_FALSE(c) << c.message;
+  const auto r = q.queue->enqueue("s1", "CLAIM-3", q.gcode);
+  ASSERT_TRUE(r) << message_of(r);
+  const JobState end = run_spooler(spooler, *q.queue, r->job_id, [&] {
+    const auto c = spooler.cancel(r->job_id);
+    EXPECT_TRUE(c) << message_of(c);
   });
   EXPECT_EQ(end, JobState::kCancelled);
   const auto executed = rig.sim.executed();
@@ -321,13 +324,14 @@ TEST(FilamentDriver, NoPrinterLeavesJobQueued) {
   QueueRig q;
   auto driver = fast_filament_driver(std::make_shared<FakeUsbBackend>());
   PrintSpooler spooler(*q.queue, *driver);
-  const QueueResult r = q.queue->enqueue("s1", "CLAIM-4", q.gcode);
+  const auto r = q.queue->enqueue("s1", "CLAIM-4", q.gcode);
+  ASSERT_TRUE(r) << message_of(r);
   EXPECT_EQ(spooler.step(), PrintSpooler::Step::kWaitingForPrinter);
-  EXPECT_EQ(q.queue->get(r.job_id)->state, JobState::kQueued);
+  EXPECT_EQ(q.queue->get(r->job_id)->state, JobState::kQueued);
   JobTicket ticket;
   ticket.job_name = "CLAIM-4";
   ticket.document_path = (q.dir / "creature.3mf").string();
-  EXPECT_EQ(driver->validate(ticket).code, DriverError::kUnsupported);
+  EXPECT_EQ(code_of(driver->validate(ticket)), DriverErrc::kUnsupported);
 }
 
 // The fake printer with the descriptors of a real serial board: listed as a CDC-ACM port
@@ -345,8 +349,8 @@ TEST(FilamentDriver, FindsTheCdcAcmPortOfASerialBoard) {
   EXPECT_EQ(cdc_acm_port_of(ids[0]).control_interface, 0);
   auto driver = fast_filament_driver(rig.backend);
   PrintSpooler spooler(*q.queue, *driver);
-  const QueueResult r = q.queue->enqueue("s1", "CLAIM-1", q.gcode);
-  ASSERT_FALSE(r) << r.message;
-  EXPECT_EQ(run_spooler(spooler, *q.queue, r.job_id), JobState::kDone);
+  const auto r = q.queue->enqueue("s1", "CLAIM-1", q.gcode);
+  ASSERT_TRUE(r) << message_of(r);
+  EXPECT_EQ(run_spooler(spooler, *q.queue, r->job_id), JobState::kDone);
   EXPECT_EQ(rig.sim.executed().size(), make_program(800).commands.size());
 }

@@ -14,8 +14,8 @@
 #include <random>
 #include <thread>
 
-#include "printer_link/fake_usb_backend.h"
 #include "printer_link/print_spooler.h"
+#include "printer_link/sim/fake_usb_backend.h"
 #include "tests/printer_link/ipp_test_printer.h"
 
 using namespace cs::printer;
@@ -75,9 +75,9 @@ class SpoolerTest : public ::testing::Test {
     spooler_ = std::make_unique<PrintSpooler>(*queue_, *link_.driver, PrintSpooler::Options{20});
   }
   void open_queue() {
-    std::string error;
-    queue_ = JobQueue::open(work_ + "/jobs.sqlite", &error);
-    ASSERT_NE(queue_, nullptr) << error;
+    auto opened = JobQueue::open(work_ + "/jobs.sqlite");
+    ASSERT_TRUE(opened) << opened.error().message;
+    queue_ = std::move(opened).value();
   }
   // Steps until the job is final or interrupted (bounded); returns its state.
   JobState run_until_settled(int64_t id, int max_steps = 400) {
@@ -96,9 +96,9 @@ class SpoolerTest : public ::testing::Test {
     return n;
   }
   int64_t enqueue(const std::string& session = "session-1") {
-    QueueResult r = queue_->enqueue(session, "K7Q-4M2", model_);
-    EXPECT_FALSE(r) << r.message;
-    return r.job_id;
+    const auto r = queue_->enqueue(session, "K7Q-4M2", model_);
+    EXPECT_TRUE(r && !r->duplicate) << (r ? "a duplicate" : r.error().message);
+    return r.value_or(Enqueued{}).job_id;
   }
 
   using IppTestPrinterHolder = std::unique_ptr<cs::testing::IppTestPrinter>;
@@ -138,13 +138,13 @@ TEST_F(SpoolerTest, AJobWhoseToyHasAPlinthIsSentWithoutAPrintBase) {
   const int64_t feet = enqueue("session-feet");
   ToyChecks stands;
   stands.tipping_angle_deg = 21;
-  ASSERT_FALSE(queue_->set_toy_checks(feet, stands));
+  ASSERT_TRUE(queue_->set_toy_checks(feet, stands));
   EXPECT_EQ(run_until_settled(feet), JobState::kDone);
   const int64_t plinth = enqueue("session-plinth");
   ToyChecks on_plinth;
   on_plinth.tipping_angle_deg = 12;
   on_plinth.plinth = true;
-  ASSERT_FALSE(queue_->set_toy_checks(plinth, on_plinth));
+  ASSERT_TRUE(queue_->set_toy_checks(plinth, on_plinth));
   EXPECT_EQ(run_until_settled(plinth), JobState::kDone);
   EXPECT_EQ(print_base_at_printer(peer_->port(), queue_->get(feet)->printer_job_id), "brim");
   EXPECT_EQ(print_base_at_printer(peer_->port(), queue_->get(plinth)->printer_job_id), "none");
@@ -173,9 +173,9 @@ TEST_F(SpoolerTest, UnplugDuringSendInterruptsAndIsNeverResent) {
   EXPECT_EQ(queue_->get(id)->state, JobState::kInterrupted);
   EXPECT_EQ(complete_copies(), 0);
   // Staff checked the printer and ask for a reprint.
-  QueueResult again = queue_->reprint(id);
-  ASSERT_FALSE(again) << again.message;
-  EXPECT_EQ(run_until_settled(again.job_id), JobState::kDone);
+  const auto again = queue_->reprint(id);
+  ASSERT_TRUE(again) << again.error().message;
+  EXPECT_EQ(run_until_settled(*again), JobState::kDone);
   EXPECT_EQ(complete_copies(), 1);
 }
 
@@ -207,12 +207,11 @@ TEST_F(SpoolerTest, OutOfMaterialFailsTheJobWithAStaffMessage) {
 TEST_F(SpoolerTest, BusyPrinterMakesTheJobWait) {
   start("sleep 1");
   // Someone else's job keeps the printer busy.
-  int other = 0;
   JobTicket other_ticket;
   other_ticket.job_name = "other";
   other_ticket.document_path = model_;
   other_ticket.user = "staff";
-  ASSERT_FALSE(link_.driver->submit(other_ticket, &other));
+  ASSERT_TRUE(link_.driver->submit(other_ticket));
   const int64_t id = enqueue();
   bool waited = false;
   for (int i = 0; i < 20 && !waited; ++i) {
@@ -230,15 +229,15 @@ TEST_F(SpoolerTest, StaffCancelWhileSendingCancelsTheUsbTransfersAndNeverPrints)
   link_.printer->set_write_delay(200ms);  // a slow link: each bulk OUT transfer takes 200 ms
   const int64_t id = enqueue();
   // What the kiosk's cancel thread does, with its own queue connection.
-  std::string error;
-  auto staff = JobQueue::open(work_ + "/jobs.sqlite", &error);
-  ASSERT_NE(staff, nullptr) << error;
+  auto opened = JobQueue::open(work_ + "/jobs.sqlite");
+  ASSERT_TRUE(opened) << opened.error().message;
+  const std::unique_ptr<JobQueue> staff = std::move(opened).value();
   std::atomic<bool> aborted{false};
   std::thread watcher([&] {
     for (int i = 0; i < 500 && !aborted; ++i) {
       if (staff->get(id)->state == JobState::kSending && link_.printer->bytes_out() > 0 &&
           !staff->get(id)->cancel_requested) {
-        EXPECT_FALSE(staff->request_cancel(id));
+        EXPECT_TRUE(staff->request_cancel(id));
       }
       aborted = PrintSpooler::abort_if_cancel_requested(*staff, *link_.driver);
       std::this_thread::sleep_for(10ms);
@@ -267,17 +266,17 @@ TEST_F(SpoolerTest, StaffCancelRequestWhilePrintingIsCarriedOutByStep) {
     std::this_thread::sleep_for(20ms);
   }
   ASSERT_EQ(queue_->get(id)->state, JobState::kPrinting);
-  std::string error;
-  auto staff = JobQueue::open(work_ + "/jobs.sqlite", &error);  // another process's view
-  ASSERT_FALSE(staff->request_cancel(id));
+  auto staff = JobQueue::open(work_ + "/jobs.sqlite");  // another process's view
+  ASSERT_TRUE(staff) << staff.error().message;
+  ASSERT_TRUE((*staff)->request_cancel(id));
   EXPECT_EQ(spooler_->step(), PrintSpooler::Step::kFinished);
   EXPECT_EQ(queue_->get(id)->state, JobState::kCancelled);
   // The printer took the Cancel-Job: canceled, or stopping the job command to get there.
-  PrinterJobStatus status;
-  ASSERT_FALSE(link_.driver->job_status(queue_->get(id)->printer_job_id, &status));
-  const bool stopping = std::find(status.reasons.begin(), status.reasons.end(),
-                                  "processing-to-stop-point") != status.reasons.end();
-  EXPECT_TRUE(status.phase == JobPhase::kCanceled || stopping) << to_string(status.phase);
+  const auto status = link_.driver->job_status(queue_->get(id)->printer_job_id);
+  ASSERT_TRUE(status) << status.error().message;
+  const bool stopping = std::find(status->reasons.begin(), status->reasons.end(),
+                                  "processing-to-stop-point") != status->reasons.end();
+  EXPECT_TRUE(status->phase == JobPhase::kCanceled || stopping) << to_string(status->phase);
 }
 
 TEST_F(SpoolerTest, StaffCancelWhilePrintingCancelsAtThePrinter) {
@@ -288,11 +287,13 @@ TEST_F(SpoolerTest, StaffCancelWhilePrintingCancelsAtThePrinter) {
     std::this_thread::sleep_for(10ms);
   }
   ASSERT_EQ(queue_->get(id)->state, JobState::kPrinting);
-  ASSERT_FALSE(spooler_->cancel(id));
+  ASSERT_TRUE(spooler_->cancel(id));
   EXPECT_EQ(queue_->get(id)->state, JobState::kCancelled);
   PrinterJobStatus st;
   for (int i = 0; i < 250; ++i) {  // ippeveprinter stops the job when its command returns
-    ASSERT_FALSE(link_.driver->job_status(queue_->get(id)->printer_job_id, &st));
+    const auto now = link_.driver->job_status(queue_->get(id)->printer_job_id);
+    ASSERT_TRUE(now) << now.error().message;
+    st = *now;
     if (st.phase == JobPhase::kCanceled) break;
     std::this_thread::sleep_for(20ms);
   }
@@ -309,11 +310,11 @@ TEST_P(SpoolerKillTest, RestartEndsInAKnownStateAndNeverPrintsTwice) {
   const pid_t child = fork();
   ASSERT_GE(child, 0);
   if (child == 0) {  // the "daemon": its own queue connection and printer link
-    std::string error;
-    auto queue = JobQueue::open(work_ + "/jobs.sqlite", &error);
+    auto queue = JobQueue::open(work_ + "/jobs.sqlite");
+    if (!queue) _exit(1);
     Link link = make_link(peer_->port(), work_ + "");
     link.printer->set_write_delay(60ms);  // a slow link: "sending" lasts a while
-    PrintSpooler spooler(*queue, *link.driver);
+    PrintSpooler spooler(**queue, *link.driver);
     for (int i = 0; i < 400; ++i) {
       spooler.step();
       std::this_thread::sleep_for(150ms);
@@ -339,9 +340,9 @@ TEST_P(SpoolerKillTest, RestartEndsInAKnownStateAndNeverPrintsTwice) {
   if (target == JobState::kSending) {
     EXPECT_EQ(settled, JobState::kInterrupted);  // maybe half-sent: staff decide
     EXPECT_EQ(complete_copies(), 0);
-    QueueResult again = queue_->reprint(id);
-    ASSERT_FALSE(again);
-    EXPECT_EQ(run_until_settled(again.job_id), JobState::kDone);
+    const auto again = queue_->reprint(id);
+    ASSERT_TRUE(again);
+    EXPECT_EQ(run_until_settled(*again), JobState::kDone);
   } else {
     EXPECT_EQ(settled, JobState::kDone);
   }

@@ -4,19 +4,19 @@
 
 #include <random>
 
-#include "printer_link/fake_usb_backend.h"
 #include "printer_link/printer_driver.h"
+#include "printer_link/sim/fake_usb_backend.h"
+#include "printer_link/sim/simulated_backends.h"
 #include "printer_link/usb_backend.h"
 #include "tests/printer_link/ipp_test_printer.h"
 
 using namespace cs::printer;
 
 TEST(UsbDescriptor, ValidIppUsbInterfaceIsFound) {
-  ConfigDescriptor config;
-  std::string error;
-  ASSERT_TRUE(parse_config_descriptor(ipp_usb_config_descriptor(), &config, &error)) << error;
+  const auto config = parse_config_descriptor(ipp_usb_config_descriptor());
+  ASSERT_TRUE(config) << config.error();
   std::vector<std::string> rejected;
-  auto found = find_ipp_usb_interfaces(config, &rejected);
+  auto found = find_ipp_usb_interfaces(*config, &rejected);
   ASSERT_EQ(found.size(), 1u);
   EXPECT_EQ(found[0].bulk_in, 0x81);
   EXPECT_EQ(found[0].bulk_out, 0x02);
@@ -28,9 +28,9 @@ TEST(UsbDescriptor, ValidIppUsbInterfaceIsFound) {
 TEST(UsbDescriptor, PlainPrinterProtocolIsNotIppUsb) {
   auto raw = ipp_usb_config_descriptor();
   raw[9 + 7] = 2;  // bInterfaceProtocol 2: bidirectional usblp, not IPP-USB
-  ConfigDescriptor config;
-  ASSERT_TRUE(parse_config_descriptor(raw, &config, nullptr));
-  EXPECT_TRUE(find_ipp_usb_interfaces(config, nullptr).empty());
+  const auto config = parse_config_descriptor(raw);
+  ASSERT_TRUE(config);
+  EXPECT_TRUE(find_ipp_usb_interfaces(*config, nullptr).empty());
 }
 
 TEST(UsbDescriptor, StructuralGarbageIsRefusedWithAReason) {
@@ -51,13 +51,11 @@ TEST(UsbDescriptor, StructuralGarbageIsRefusedWithAReason) {
   for (const Case& c : cases) {
     auto raw = good;
     raw[c.offset] = c.value;
-    ConfigDescriptor config;
-    std::string error;
-    EXPECT_FALSE(parse_config_descriptor(raw, &config, &error)) << c.what;
-    EXPECT_NE(error.find(c.expect), std::string::npos) << c.what << ": " << error;
+    const auto config = parse_config_descriptor(raw);
+    ASSERT_FALSE(config) << c.what;
+    EXPECT_NE(config.error().find(c.expect), std::string::npos) << c.what << ": " << config.error();
   }
-  ConfigDescriptor config;
-  EXPECT_FALSE(parse_config_descriptor(std::span(good).first(5), &config, nullptr));
+  EXPECT_FALSE(parse_config_descriptor(std::span(good).first(5)));
 }
 
 TEST(UsbDescriptor, SemanticGarbageIsRejected) {
@@ -67,10 +65,10 @@ TEST(UsbDescriptor, SemanticGarbageIsRejected) {
   auto ep_zero = ipp_usb_config_descriptor();
   ep_zero[18 + 2] = 0x80;  // IN endpoint number 0
   for (const auto& raw : {two_in, bad_packet, ep_zero}) {
-    ConfigDescriptor config;
-    ASSERT_TRUE(parse_config_descriptor(raw, &config, nullptr));
+    const auto config = parse_config_descriptor(raw);
+    ASSERT_TRUE(config);
     std::vector<std::string> rejected;
-    EXPECT_TRUE(find_ipp_usb_interfaces(config, &rejected).empty());
+    EXPECT_TRUE(find_ipp_usb_interfaces(*config, &rejected).empty());
     EXPECT_EQ(rejected.size(), 1u);
   }
 }
@@ -87,34 +85,38 @@ TEST(UsbDescriptor, RandomBytesNeverCrashAndRarelyPass) {
       for (int k = 0; k < 3; ++k) raw[rng() % raw.size()] = static_cast<uint8_t>(rng());
     }
     raw.resize(rng() % (raw.size() + 8));
-    ConfigDescriptor config;
-    std::string error;
-    if (parse_config_descriptor(raw, &config, &error)) {
-      for (const IppUsbInterface& intf : find_ipp_usb_interfaces(config, nullptr)) {
+    const auto config = parse_config_descriptor(raw);
+    if (config) {
+      for (const IppUsbInterface& intf : find_ipp_usb_interfaces(*config, nullptr)) {
         ++accepted;
         EXPECT_TRUE(intf.bulk_in & 0x80);
         EXPECT_FALSE(intf.bulk_out & 0x80);
         EXPECT_NE(intf.bulk_in & 0x0f, 0);
       }
     } else {
-      EXPECT_FALSE(error.empty());
+      EXPECT_FALSE(config.error().empty());
     }
   }
   EXPECT_LT(accepted, 20000 / 4);
 }
 
 TEST(UsbBackendRegistry, BuiltinsAreRegisteredByName) {
+  register_simulated_backends();  // "fake" comes from the simulation library
   auto names = usb_backend_names();
   EXPECT_NE(std::find(names.begin(), names.end(), "libusb"), names.end());
   EXPECT_NE(std::find(names.begin(), names.end(), "fake"), names.end());
-  EXPECT_EQ(create_usb_backend("no-such-backend"), nullptr);
+  const auto none = create_usb_backend("no-such-backend");
+  ASSERT_FALSE(none);
+  EXPECT_EQ(none.error(), "no USB backend no-such-backend");
   auto fake = create_usb_backend("fake", "127.0.0.1:9");
-  ASSERT_NE(fake, nullptr);
-  EXPECT_EQ(fake->enumerate().size(), 1u);
+  ASSERT_TRUE(fake) << fake.error();
+  EXPECT_EQ((*fake)->enumerate().size(), 1u);
   EXPECT_TRUE(register_usb_backend("extra", [](const std::string&) {
     return std::unique_ptr<UsbBackend>(std::make_unique<FakeUsbBackend>());
   }));
-  EXPECT_FALSE(register_usb_backend("extra", nullptr));  // names are unique
+  EXPECT_FALSE(register_usb_backend("extra", nullptr));   // names are unique
+  EXPECT_TRUE(create_usb_backend("extra"));               // the first registration stays
+  EXPECT_FALSE(register_usb_backend("libusb", nullptr));  // built-ins too
 }
 
 TEST(FakeUsb, GarbageDescriptorsHideThePrinterAndSayWhy) {
@@ -135,11 +137,12 @@ TEST(FakeUsb, SecondClaimIsBusyAndUnplugIsNoDevice) {
   backend.add_printer(printer);
   auto ids = backend.enumerate();
   ASSERT_EQ(ids.size(), 1u);
-  UsbStatus status;
-  auto first = backend.open(ids[0], &status);
-  ASSERT_NE(first, nullptr);
-  EXPECT_EQ(backend.open(ids[0], &status), nullptr);
-  EXPECT_EQ(status, UsbStatus::kBusy);
+  auto opened = backend.open(ids[0]);
+  ASSERT_TRUE(opened);
+  std::unique_ptr<UsbDevice> first = std::move(opened).value();
+  const auto second = backend.open(ids[0]);
+  ASSERT_FALSE(second);
+  EXPECT_EQ(second.error(), UsbStatus::kBusy);
   printer->unplug();
   uint8_t buf[16];
   EXPECT_EQ(first->bulk_read(buf, std::chrono::milliseconds(10)).status, UsbStatus::kNoDevice);
@@ -164,9 +167,9 @@ TEST(FakeUsb, CancelPendingEndsATransferInFlightAndNotTheNextOne) {
   backend.add_printer(printer);
   auto ids = backend.enumerate();
   ASSERT_EQ(ids.size(), 1u);
-  UsbStatus status;
-  std::shared_ptr<UsbDevice> device = backend.open(ids[0], &status);
-  ASSERT_NE(device, nullptr);
+  auto opened = backend.open(ids[0]);
+  ASSERT_TRUE(opened);
+  std::shared_ptr<UsbDevice> device = std::move(opened).value();
   std::thread canceller([&] {
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
     device->cancel_pending();
@@ -208,16 +211,17 @@ TEST(UsbPrinterPort, PrinterSelectionByUsbId) {
   const std::string dir = cs::testing::make_temp_dir("port");
   auto backend = std::make_shared<FakeUsbBackend>();
   backend->add_printer(std::make_shared<FakePrinter>("127.0.0.1", 9));
-  IppTarget target;
   for (const char* id : {"", "1d50:3d3d", "1D50:3D3D", "1d50:3d3d:FAKE-3D-0001"}) {
     UsbPrinterPort port(backend, dir, id);
-    DriverError err = port.acquire(&target);
-    EXPECT_FALSE(err) << id << ": " << err.message;
-    EXPECT_EQ(target.host, dir + "/ipp-usb.sock");
+    const auto target = port.acquire();
+    ASSERT_TRUE(target) << id << ": " << target.error().message;
+    EXPECT_EQ(target->host, dir + "/ipp-usb.sock");
   }
   for (const char* id : {"04f9:2042", "1d50:3d3d:OTHER"}) {
     UsbPrinterPort port(backend, dir, id);
-    EXPECT_EQ(port.acquire(&target).code, DriverError::kNoPrinter) << id;
+    const auto target = port.acquire();
+    ASSERT_FALSE(target) << id;
+    EXPECT_EQ(target.error().code, DriverErrc::kNoPrinter) << id;
   }
   cs::testing::remove_tree(dir);
 }

@@ -31,10 +31,27 @@ constexpr double kGradientMean = 0.05, kGradientP99 = 0.5;
 constexpr double kWeightMean = 1e-3, kWeightP99 = 1e-2;
 constexpr double kCoverageMismatch = 0.002;  // share of voted texels only one backend voted on
 
+// A vote as the assertions read it: true, or false with `*error` set.
+bool voted(const PipelineExpected<void>& vote, std::string* error) {
+  if (!vote && error) *error = vote.error().message;
+  return vote.has_value();
+}
+
+// The voter, or null with `error` set.
+std::unique_ptr<EglDiscVoter> make_voter(std::string& error,
+                                         const EglDiscVoterOptions& options = {}) {
+  auto voter = EglDiscVoter::create(options);
+  if (!voter) {
+    error = voter.error().message;
+    return nullptr;
+  }
+  return std::move(*voter);
+}
+
 // One voter for the binary (context creation costs ~0.3 s on llvmpipe); null when no EGL.
 EglDiscVoter* egl_voter(std::string* why = nullptr) {
   static std::string error;
-  static std::unique_ptr<EglDiscVoter> voter = EglDiscVoter::create(error);
+  static std::unique_ptr<EglDiscVoter> voter = make_voter(error);
   if (why) *why = error;
   return voter.get();
 }
@@ -90,19 +107,19 @@ class ComparingVoter final : public DiscVoter {
  public:
   explicit ComparingVoter(EglDiscVoter& egl) : egl_(egl) {}
   std::string name() const override { return "cpu+egl"; }
-  bool vote(const VotingProblem& problem, VoteResult& result, std::string* error) override {
+  PipelineExpected<void> vote(const VotingProblem& problem, VoteResult& result) override {
     VoteResult gpu;
-    if (!egl_.vote(problem, gpu, error)) {
-      ADD_FAILURE() << "egl vote failed: " << (error ? *error : "");
-      return false;
+    if (auto voted_gpu = egl_.vote(problem, gpu); !voted_gpu) {
+      ADD_FAILURE() << "egl vote failed: " << voted_gpu.error().message;
+      return voted_gpu;
     }
-    if (!cpu_.vote(problem, result, error)) return false;
+    if (auto voted_cpu = cpu_.vote(problem, result); !voted_cpu) return voted_cpu;
     EXPECT_EQ(gpu.weight.size(), result.weight.size());
     agreement.add(result, gpu);
     ++votes;
     last_cpu = result;
     last_gpu = gpu;
-    return true;
+    return {};
   }
   Agreement agreement;
   int votes = 0;
@@ -202,9 +219,9 @@ class CallbackVoter final : public DiscVoter {
  public:
   explicit CallbackVoter(std::function<void(const VotingProblem&)> fn) : fn_(std::move(fn)) {}
   std::string name() const override { return "callback"; }
-  bool vote(const VotingProblem& problem, VoteResult& result, std::string* error) override {
+  PipelineExpected<void> vote(const VotingProblem& problem, VoteResult& result) override {
     if (calls_++ == 0) fn_(problem);
-    return cpu_.vote(problem, result, error);
+    return cpu_.vote(problem, result);
   }
 
  private:
@@ -236,15 +253,15 @@ TEST(EglDiscVoter, ManySmallBatchesVoteAsOneLargeBatch) {
   std::string error;
   EglDiscVoterOptions small;
   small.max_tile_image_size = 256;  // a few tiles per batch
-  auto batched = EglDiscVoter::create(error, small);
+  auto batched = make_voter(error, small);
   ASSERT_TRUE(batched) << error;
   bool ran = false;
   with_first_problem([&](const VotingProblem& problem) {
     ran = true;
     VoteResult one, many;
-    ASSERT_TRUE(egl->vote(problem, one, &error)) << error;
+    ASSERT_TRUE(voted(egl->vote(problem, one), &error)) << error;
     const int one_calls = egl->last_draw_calls();
-    ASSERT_TRUE(batched->vote(problem, many, &error)) << error;
+    ASSERT_TRUE(voted(batched->vote(problem, many), &error)) << error;
     EXPECT_LE(one_calls, 4) << problem.discs.size() << " discs";
     EXPECT_GE(batched->last_draw_calls(), 10);
     EXPECT_GT(cv::countNonZero(one.weight > 1e-3f), 1000);
@@ -269,24 +286,26 @@ TEST(EglDiscVoter, ManySmallBatchesVoteAsOneLargeBatch) {
 TEST(EglDiscVoter, CoexistsWithTheMeshRendererInOneProcess) {
   REQUIRE_EGL_VOTER();
   std::string error;
-  auto renderer = make_gles_mesh_renderer(error);
-  ASSERT_TRUE(renderer) << error;
+  auto created = make_gles_mesh_renderer();
+  ASSERT_TRUE(created) << created.error().message;
+  std::unique_ptr<MeshRenderer> renderer = std::move(*created);
   const TexturedMesh box = testing::coloured_box({-40, -30, -20}, {40, 30, 20});
   OrbitViewOptions view;
   view.yaw_degrees = 30;
   view.pitch_degrees = 20;
   const MeshCamera camera = orbit_camera(box.mesh, {96, 96}, view);
   auto render_once = [&] {
-    const MeshRenderResult result = renderer->render(box, camera, MeshRenderOptions{});
-    EXPECT_TRUE(result.ok()) << result.error;
-    return result.image;
+    const PipelineExpected<MeshRender> result = renderer->render(box, camera, MeshRenderOptions{});
+    EXPECT_TRUE(result.has_value()) << result.error().message;
+    return result ? result->image : cv::Mat();
   };
   with_first_problem([&](const VotingProblem& problem) {
     VoteResult before, after;
     const cv::Mat first = render_once();
-    ASSERT_TRUE(egl->vote(problem, before, &error)) << error;  // the renderer's context current
-    const cv::Mat second = render_once();                      // the voter's context current
-    ASSERT_TRUE(egl->vote(problem, after, &error)) << error;
+    ASSERT_TRUE(voted(egl->vote(problem, before), &error))
+        << error;                          // the renderer's context current
+    const cv::Mat second = render_once();  // the voter's context current
+    ASSERT_TRUE(voted(egl->vote(problem, after), &error)) << error;
     EXPECT_TRUE(identical(before.colour, after.colour));
     EXPECT_TRUE(identical(before.weight, after.weight));
     ASSERT_FALSE(first.empty());
@@ -298,7 +317,7 @@ TEST(EglDiscVoter, CoexistsWithTheMeshRendererInOneProcess) {
 // Runs fn on the first voting problem (which has a cache key) with a voter of its own.
 void with_keyed_problem(const std::function<void(EglDiscVoter&, const VotingProblem&)>& fn) {
   std::string error;
-  auto voter = EglDiscVoter::create(error);
+  auto voter = make_voter(error);
   ASSERT_TRUE(voter) << error;
   bool ran = false;
   with_first_problem([&](const VotingProblem& problem) {
@@ -318,16 +337,16 @@ TEST(EglDiscVoter, KeepsTilesUnderACacheKeyAndVotesTheSame) {
     std::set<const GeodesicDisc*> sources;
     for (const VoteDisc& vd : problem.discs) sources.insert(vd.source);
     VoteResult first, second, uncached;
-    ASSERT_TRUE(voter.vote(problem, first, &error)) << error;
+    ASSERT_TRUE(voted(voter.vote(problem, first), &error)) << error;
     EXPECT_EQ(voter.last_new_tiles(), sources.size());
-    ASSERT_TRUE(voter.vote(problem, second, &error)) << error;
+    ASSERT_TRUE(voted(voter.vote(problem, second), &error)) << error;
     EXPECT_EQ(voter.last_new_tiles(), 0u);
     EXPECT_TRUE(identical(first.colour, second.colour));
     EXPECT_TRUE(identical(first.grad_x, second.grad_x));
     EXPECT_TRUE(identical(first.weight, second.weight));
     VotingProblem fresh = problem;
     fresh.cache_key = 0;
-    ASSERT_TRUE(voter.vote(fresh, uncached, &error)) << error;
+    ASSERT_TRUE(voted(voter.vote(fresh, uncached), &error)) << error;
     EXPECT_EQ(voter.last_new_tiles(), sources.size());
     EXPECT_TRUE(identical(first.weight, uncached.weight));
     EXPECT_TRUE(identical(first.colour, uncached.colour));
@@ -355,7 +374,7 @@ TEST(EglDiscVoter, KeptTilesIgnoreTargetTexelsThatChangeBetweenVotes) {
     }
     ASSERT_GT(rims_with_target_faces, 0u) << "the check needs source discs next to the hole";
     VoteResult before, after, reference;
-    ASSERT_TRUE(voter.vote(problem, before, &error)) << error;
+    ASSERT_TRUE(voted(voter.vote(problem, before), &error)) << error;
     // Every texel of a target face turns a loud magenta, as a vote would rewrite it.
     cv::Mat changed = problem.lab.clone();
     const TexturedMesh& mesh = *problem.mesh;
@@ -371,13 +390,13 @@ TEST(EglDiscVoter, KeptTilesIgnoreTargetTexelsThatChangeBetweenVotes) {
     }
     VotingProblem next = problem;
     next.lab = changed;
-    ASSERT_TRUE(voter.vote(next, after, &error)) << error;
+    ASSERT_TRUE(voted(voter.vote(next, after), &error)) << error;
     EXPECT_EQ(voter.last_new_tiles(), 0u);
     // The same votes as before, and as the CPU reference on the changed atlas.
     EXPECT_TRUE(identical(before.colour, after.colour));
     EXPECT_TRUE(identical(before.weight, after.weight));
     CpuDiscVoter cpu(1);
-    ASSERT_TRUE(cpu.vote(next, reference, &error)) << error;
+    ASSERT_TRUE(voted(cpu.vote(next, reference), &error)) << error;
     cv::Mat diff;
     cv::absdiff(after.colour, reference.colour, diff);
     double worst = 0;
@@ -398,7 +417,7 @@ TEST(EglDiscVoter, NoDiscsVoteNothing) {
   problem.roi = cv::Rect(2, 3, 9, 7);
   std::string error;
   VoteResult r;
-  ASSERT_TRUE(egl->vote(problem, r, &error)) << error;
+  ASSERT_TRUE(voted(egl->vote(problem, r), &error)) << error;
   ASSERT_EQ(r.weight.size(), cv::Size(9, 7));
   EXPECT_EQ(cv::countNonZero(r.weight), 0);
   EXPECT_EQ(cv::norm(r.colour, cv::NORM_INF), 0);
@@ -409,7 +428,7 @@ TEST(EglDiscVoter, RefusesAnIncompleteProblemWithAReason) {
   VotingProblem problem;  // no mesh, no atlas
   VoteResult r;
   std::string error;
-  EXPECT_FALSE(egl->vote(problem, r, &error));
+  EXPECT_FALSE(voted(egl->vote(problem, r), &error));
   EXPECT_NE(error.find("incomplete problem"), std::string::npos) << error;
   EXPECT_EQ(egl->name(), "egl");
   // What it runs on (the voter exists only with float targets and float blending).
@@ -424,7 +443,7 @@ TEST(EglDiscVoter, AnUnknownPlatformFailsWithItsName) {
   const std::string saved = old ? old : "";
   setenv("CS_EGL_PLATFORM", "no-such-platform", 1);
   std::string error;
-  auto voter = EglDiscVoter::create(error);
+  auto voter = make_voter(error);
   if (old)
     setenv("CS_EGL_PLATFORM", saved.c_str(), 1);
   else

@@ -62,9 +62,12 @@ TEST(EglContext, UnknownPlatformFailsWithTheKnownNames) {
   options.platform = "no-such-platform";
   auto context = EglContext::create(options);
   ASSERT_FALSE(context);
-  EXPECT_NE(context.error().find("unknown EGL platform 'no-such-platform'"), std::string::npos)
-      << context.error();
-  EXPECT_NE(context.error().find("surfaceless"), std::string::npos) << context.error();
+  EXPECT_NE(context.error().message.find("unknown EGL platform 'no-such-platform'"),
+            std::string::npos)
+      << context.error().message;
+  EXPECT_NE(context.error().message.find("surfaceless"), std::string::npos)
+      << context.error().message;
+  EXPECT_EQ(context.error().code, RenderErrc::kUnknownBackend);
 }
 
 TEST(EglContext, EnvironmentForcesThePlatform) {
@@ -72,7 +75,7 @@ TEST(EglContext, EnvironmentForcesThePlatform) {
   auto forced = EglContext::create();
   ASSERT_EQ(unsetenv("CS_EGL_PLATFORM"), 0);
   ASSERT_FALSE(forced);
-  EXPECT_NE(forced.error().find("'bogus'"), std::string::npos) << forced.error();
+  EXPECT_NE(forced.error().message.find("'bogus'"), std::string::npos) << forced.error().message;
   ASSERT_NE(shared_context(), nullptr);  // back to a working context for the other tests
 }
 
@@ -82,7 +85,7 @@ TEST(EglContext, GbmOnAMissingNodeFailsCleanly) {
   options.drm_device = "/nonexistent/renderD999";
   auto context = EglContext::create(options);
   ASSERT_FALSE(context);
-  EXPECT_NE(context.error().find("gbm"), std::string::npos) << context.error();
+  EXPECT_NE(context.error().message.find("gbm"), std::string::npos) << context.error().message;
   ASSERT_NE(shared_context(), nullptr);
 }
 
@@ -91,7 +94,7 @@ TEST(EglContext, SurfacelessAndDevicePlatformsBothWorkOnMesa) {
     EglContextOptions options;
     options.platform = name;
     auto context = EglContext::create(options);
-    ASSERT_TRUE(context) << name << ": " << context.error();
+    ASSERT_TRUE(context) << name << ": " << context.error().message;
     EXPECT_EQ((*context)->platform_name(), name);
     EXPECT_TRUE((*context)->is_current());
   }
@@ -103,16 +106,17 @@ TEST(EglContext, TwoContextsOnOneDisplayOutliveEachOther) {
   options.platform = "surfaceless";
   auto first = EglContext::create(options);
   auto second = EglContext::create(options);
-  ASSERT_TRUE(first && second) << first.error() << second.error();
+  ASSERT_TRUE(first && second) << (first ? "" : first.error().message)
+                               << (second ? "" : second.error().message);
   first->reset();  // must not terminate the display under the second
   ASSERT_TRUE((*second)->make_current());
   auto fb = Framebuffer::create((*second)->capabilities(), {8, 8});
-  ASSERT_TRUE(fb) << fb.error();
+  ASSERT_TRUE(fb) << fb.error().message;
   fb->bind();
   glClearColor(0, 1, 0, 1);
   glClear(GL_COLOR_BUFFER_BIT);
   auto image = fb->read_color();
-  ASSERT_TRUE(image) << image.error();
+  ASSERT_TRUE(image) << image.error().message;
   EXPECT_EQ(image->at<cv::Vec4b>(3, 3), cv::Vec4b(0, 255, 0, 255));
   second->reset();
   ASSERT_NE(shared_context(), nullptr);
@@ -139,10 +143,11 @@ TEST(GlResources, ShaderErrorsCarryTheLogAndNumberedSource) {
   ASSERT_NE(shared_context(), nullptr);
   auto program = link_program(kSolidVertex, "#version 300 es\nvoid main() { undefined_call(); }\n");
   ASSERT_FALSE(program);
-  EXPECT_NE(program.error().find("fragment shader does not compile"), std::string::npos);
-  EXPECT_NE(program.error().find("2: void main()"), std::string::npos) << program.error();
+  EXPECT_NE(program.error().message.find("fragment shader does not compile"), std::string::npos);
+  EXPECT_NE(program.error().message.find("2: void main()"), std::string::npos)
+      << program.error().message;
   auto good = link_program(kSolidVertex, kSolidFragment);
-  ASSERT_TRUE(good) << good.error();
+  ASSERT_TRUE(good) << good.error().message;
   EXPECT_NE(good->get(), 0u);
 }
 
@@ -150,9 +155,9 @@ TEST(GlResources, DepthTestKeepsTheNearerSurfaceAndRowZeroIsTheTop) {
   EglContext* context = shared_context();
   ASSERT_NE(context, nullptr);
   auto fb = Framebuffer::create(context->capabilities(), {64, 32});
-  ASSERT_TRUE(fb) << fb.error();
+  ASSERT_TRUE(fb) << fb.error().message;
   auto program = link_program(kSolidVertex, kSolidFragment);
-  ASSERT_TRUE(program) << program.error();
+  ASSERT_TRUE(program) << program.error().message;
   fb->bind();
   glClearColor(1, 1, 1, 1);
   glClearDepthf(1);
@@ -166,7 +171,7 @@ TEST(GlResources, DepthTestKeepsTheNearerSurfaceAndRowZeroIsTheTop) {
   draw_triangles(program->get(), rect(-1, 0.5f, 1, 1, -0.9f), {0, 1, 0, 1});
   glDisable(GL_DEPTH_TEST);
   auto image = fb->read_color();
-  ASSERT_TRUE(image) << image.error();
+  ASSERT_TRUE(image) << image.error().message;
   ASSERT_EQ(image->size(), cv::Size(64, 32));
   ASSERT_EQ(image->type(), CV_8UC4);
   const cv::Vec4b red(0, 0, 255, 255), blue(255, 0, 0, 255), green(0, 255, 0, 255);
@@ -190,11 +195,11 @@ TEST(GlResources, TextureRoundTripsPixelExactWithNearestSampling) {
     }
   }
   auto texture = upload_texture(image, {.linear_filter = false});
-  ASSERT_TRUE(texture) << texture.error();
+  ASSERT_TRUE(texture) << texture.error().message;
   auto program = link_image_program();
-  ASSERT_TRUE(program) << program.error();
+  ASSERT_TRUE(program) << program.error().message;
   auto fb = Framebuffer::create(context->capabilities(), {5, 3, ColorFormat::kRGBA8, false});
-  ASSERT_TRUE(fb) << fb.error();
+  ASSERT_TRUE(fb) << fb.error().message;
   fb->bind();
   glActiveTexture(GL_TEXTURE0);
   glBindTexture(GL_TEXTURE_2D, texture->get());
@@ -202,7 +207,7 @@ TEST(GlResources, TextureRoundTripsPixelExactWithNearestSampling) {
   glUniform1i(glGetUniformLocation(program->get(), "image"), 0);
   draw_triangles(program->get(), rect(-1, -1, 1, 1, 0), {0, 0, 0, 0});
   auto read = fb->read_color();
-  ASSERT_TRUE(read) << read.error();
+  ASSERT_TRUE(read) << read.error().message;
   for (int r = 0; r < image.rows; ++r) {
     for (int c = 0; c < image.cols; ++c) {
       const cv::Vec3b want = image.at<cv::Vec3b>(r, c);
@@ -216,7 +221,7 @@ TEST(GlResources, FourAndOneChannelTexturesKeepAlphaAndRed) {
   EglContext* context = shared_context();
   ASSERT_NE(context, nullptr);
   auto program = link_image_program();
-  ASSERT_TRUE(program) << program.error();
+  ASSERT_TRUE(program) << program.error().message;
   cv::Mat bgra(2, 4, CV_8UC4), gray(2, 4, CV_8UC1);
   for (int i = 0; i < 8; ++i) {
     bgra.at<cv::Vec4b>(i / 4, i % 4) = cv::Vec4b(
@@ -224,10 +229,10 @@ TEST(GlResources, FourAndOneChannelTexturesKeepAlphaAndRed) {
     gray.at<uchar>(i / 4, i % 4) = static_cast<uchar>(255 - 20 * i);
   }
   auto fb = Framebuffer::create(context->capabilities(), {4, 2, ColorFormat::kRGBA8, false});
-  ASSERT_TRUE(fb) << fb.error();
+  ASSERT_TRUE(fb) << fb.error().message;
   for (const cv::Mat& image : {bgra, gray}) {
     auto texture = upload_texture(image, {.linear_filter = false});
-    ASSERT_TRUE(texture) << texture.error();
+    ASSERT_TRUE(texture) << texture.error().message;
     fb->bind();
     glActiveTexture(GL_TEXTURE0);
     glBindTexture(GL_TEXTURE_2D, texture->get());
@@ -235,7 +240,7 @@ TEST(GlResources, FourAndOneChannelTexturesKeepAlphaAndRed) {
     glUniform1i(glGetUniformLocation(program->get(), "image"), 0);
     draw_triangles(program->get(), rect(-1, -1, 1, 1, 0), {0, 0, 0, 0});
     auto read = fb->read_color();
-    ASSERT_TRUE(read) << read.error();
+    ASSERT_TRUE(read) << read.error().message;
     for (int i = 0; i < 8; ++i) {
       const cv::Vec4b got = read->at<cv::Vec4b>(i / 4, i % 4);
       if (image.channels() == 4) {
@@ -253,11 +258,11 @@ TEST(GlResources, FloatTargetsAccumulateByAdditiveBlending) {
   const GlCapabilities& caps = context->capabilities();
   ASSERT_TRUE(caps.color_buffer_float) << "llvmpipe offers EXT_color_buffer_float";
   auto program = link_program(kSolidVertex, kSolidFragment);
-  ASSERT_TRUE(program) << program.error();
+  ASSERT_TRUE(program) << program.error().message;
   for (ColorFormat format : {ColorFormat::kRGBA16F, ColorFormat::kRGBA32F}) {
     if (format == ColorFormat::kRGBA32F && !caps.float_blend) continue;
     auto fb = Framebuffer::create(caps, {16, 16, format, false});
-    ASSERT_TRUE(fb) << fb.error();
+    ASSERT_TRUE(fb) << fb.error().message;
     fb->bind();
     glClearColor(0, 0, 0, 0);
     glClear(GL_COLOR_BUFFER_BIT);
@@ -269,7 +274,7 @@ TEST(GlResources, FloatTargetsAccumulateByAdditiveBlending) {
     }
     glDisable(GL_BLEND);
     auto image = fb->read_color();
-    ASSERT_TRUE(image) << image.error();
+    ASSERT_TRUE(image) << image.error().message;
     ASSERT_EQ(image->type(), CV_32FC4);
     const cv::Vec4f px = image->at<cv::Vec4f>(7, 9);  // B G R A
     EXPECT_NEAR(px[2], 2.5f, 1e-3f);
@@ -284,16 +289,16 @@ TEST(GlResources, MultisampledTargetsResolveToSmoothEdges) {
   ASSERT_NE(context, nullptr);
   ASSERT_GE(context->capabilities().max_samples, 4);
   auto program = link_program(kSolidVertex, kSolidFragment);
-  ASSERT_TRUE(program) << program.error();
+  ASSERT_TRUE(program) << program.error().message;
   auto fb = Framebuffer::create(context->capabilities(), {32, 32, ColorFormat::kRGBA8, true, 4});
-  ASSERT_TRUE(fb) << fb.error();
+  ASSERT_TRUE(fb) << fb.error().message;
   fb->bind();
   glClearColor(0, 0, 0, 1);
   glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
   // A white triangle whose hypotenuse runs across the pixel grid diagonally.
   draw_triangles(program->get(), {-1, -1, 0, 1, -1, 0, -1, 1, 0}, {1, 1, 1, 1});
   auto image = fb->read_color();
-  ASSERT_TRUE(image) << image.error();
+  ASSERT_TRUE(image) << image.error().message;
   int partial = 0;
   for (int row = 0; row < 32; ++row) {
     for (int col = 0; col < 32; ++col) {
@@ -316,7 +321,7 @@ TEST(GlResources, BadFramebufferRequestsFailCleanly) {
   no_float.color_buffer_float = no_float.color_buffer_half_float = false;
   auto fb = Framebuffer::create(no_float, {8, 8, ColorFormat::kRGBA32F});
   ASSERT_FALSE(fb);
-  EXPECT_NE(fb.error().find("EXT_color_buffer_float"), std::string::npos);
+  EXPECT_NE(fb.error().message.find("EXT_color_buffer_float"), std::string::npos);
   EXPECT_FALSE(upload_texture(cv::Mat()));
   EXPECT_FALSE(upload_texture(cv::Mat(4, 4, CV_16UC3)));
   EXPECT_TRUE(check_gl_errors("bad requests"));

@@ -18,28 +18,32 @@ TEST(EglUnavailable, ContextCreationFailsWithAMessage) {
   ASSERT_TRUE(kNoVendor);
   auto context = cs::render::EglContext::create();
   ASSERT_FALSE(context);
-  EXPECT_NE(context.error().find("no GLES 3 context"), std::string::npos) << context.error();
+  EXPECT_NE(context.error().message.find("no GLES 3 context"), std::string::npos)
+      << context.error().message;
   // Every platform was tried and says why it failed.
   for (const char* name : {"surfaceless:", "device:", "gbm:"}) {
-    EXPECT_NE(context.error().find(name), std::string::npos) << context.error();
+    EXPECT_NE(context.error().message.find(name), std::string::npos) << context.error().message;
   }
 }
 
 TEST(EglUnavailable, MeshRendererFactoryReturnsNullAndTheReason) {
   ASSERT_TRUE(kNoVendor);
   cs::render::register_mesh_renderers();
-  cs::MeshRendererCreateResult created = cs::create_mesh_renderer("egl");
-  EXPECT_EQ(created.renderer, nullptr);
-  EXPECT_NE(created.error.find("no GLES 3 context"), std::string::npos) << created.error;
+  cs::PipelineExpected<std::unique_ptr<cs::MeshRenderer>> created = cs::create_mesh_renderer("egl");
+  ASSERT_FALSE(created.has_value());
+  EXPECT_EQ(created.error().code, cs::PipelineErrc::kUnavailable);
+  EXPECT_NE(created.error().message.find("no GLES 3 context"), std::string::npos)
+      << created.error().message;
 }
 
 // The build then votes on the CPU and says why (cli/build_command.cpp).
 TEST(EglUnavailable, DiscVoterCreationReturnsNullAndTheReason) {
   ASSERT_TRUE(kNoVendor);
-  std::string error;
-  auto voter = cs::render::EglDiscVoter::create(error);
-  EXPECT_EQ(voter, nullptr);
-  EXPECT_NE(error.find("egl voting: no GLES 3 context"), std::string::npos) << error;
+  auto voter = cs::render::EglDiscVoter::create();
+  ASSERT_FALSE(voter);
+  EXPECT_EQ(voter.error().code, cs::PipelineErrc::kUnavailable);
+  EXPECT_NE(voter.error().message.find("egl voting: no GLES 3 context"), std::string::npos)
+      << voter.error().message;
 }
 
 }  // namespace

@@ -19,10 +19,12 @@ using namespace cs::render::testing;
 // One renderer for the whole binary (context creation costs ~0.3 s on llvmpipe).
 MeshRenderer& renderer() {
   static std::unique_ptr<MeshRenderer> instance = [] {
-    std::string error;
-    auto r = make_gles_mesh_renderer(error);
-    if (!r) ADD_FAILURE() << "no renderer: " << error;
-    return r;
+    auto r = make_gles_mesh_renderer();
+    if (!r) {
+      ADD_FAILURE() << "no renderer: " << r.error().message;
+      return std::unique_ptr<MeshRenderer>();
+    }
+    return std::move(*r);
   }();
   if (!instance) throw std::runtime_error("no renderer");
   return *instance;
@@ -79,12 +81,12 @@ TEST(GlesMeshRenderer, DrawingViewOfAProjectedQuadIsTheTextureExactly) {
   const cv::Size drawing(160, 120);
   const cv::Mat texture = drawing_like_texture(drawing);
   const TexturedMesh quad = projected_rectangle(0, 0, 160, 120, 0, drawing, texture);
-  MeshRenderResult out = renderer().render(quad, drawing_view_camera(drawing), {});
-  ASSERT_TRUE(out.ok()) << out.error;
-  save("quad_drawing_view", out.image);
-  ASSERT_EQ(out.image.size(), drawing);
-  EXPECT_EQ(cv::countNonZero(out.mask), drawing.area());
-  const Diff d = compare(bgr(out.image), texture, out.mask, 0);
+  PipelineExpected<MeshRender> out = renderer().render(quad, drawing_view_camera(drawing), {});
+  ASSERT_TRUE(out.has_value()) << out.error().message;
+  save("quad_drawing_view", out->image);
+  ASSERT_EQ(out->image.size(), drawing);
+  EXPECT_EQ(cv::countNonZero(out->mask), drawing.area());
+  const Diff d = compare(bgr(out->image), texture, out->mask, 0);
   EXPECT_EQ(d.within, 1.0) << "mean " << d.mean;  // texel centres sampled exactly
 }
 
@@ -94,23 +96,25 @@ TEST(GlesMeshRenderer, DrawingViewScaledMatchesOpenCvResampling) {
   const TexturedMesh quad = projected_rectangle(0, 0, 96, 64, 0, drawing, texture);
   // Magnified: GL bilinear = cv::resize INTER_LINEAR (same half-pixel centres, clamped edges).
   {
-    MeshRenderResult out = renderer().render(quad, drawing_view_camera(drawing, 2.5), {});
-    ASSERT_TRUE(out.ok()) << out.error;
-    ASSERT_EQ(out.image.size(), cv::Size(240, 160));
+    PipelineExpected<MeshRender> out =
+        renderer().render(quad, drawing_view_camera(drawing, 2.5), {});
+    ASSERT_TRUE(out.has_value()) << out.error().message;
+    ASSERT_EQ(out->image.size(), cv::Size(240, 160));
     cv::Mat expected;
-    cv::resize(texture, expected, out.image.size(), 0, 0, cv::INTER_LINEAR);
-    const Diff d = compare(bgr(out.image), expected, out.mask, 2);
+    cv::resize(texture, expected, out->image.size(), 0, 0, cv::INTER_LINEAR);
+    const Diff d = compare(bgr(out->image), expected, out->mask, 2);
     EXPECT_LT(d.mean, 0.6);
     EXPECT_GT(d.within, 0.999);
   }
   // Halved: mip level 1 (2 x 2 box) = INTER_AREA.
   {
-    MeshRenderResult out = renderer().render(quad, drawing_view_camera(drawing, 0.5), {});
-    ASSERT_TRUE(out.ok()) << out.error;
-    ASSERT_EQ(out.image.size(), cv::Size(48, 32));
+    PipelineExpected<MeshRender> out =
+        renderer().render(quad, drawing_view_camera(drawing, 0.5), {});
+    ASSERT_TRUE(out.has_value()) << out.error().message;
+    ASSERT_EQ(out->image.size(), cv::Size(48, 32));
     cv::Mat expected;
-    cv::resize(texture, expected, out.image.size(), 0, 0, cv::INTER_AREA);
-    const Diff d = compare(bgr(out.image), expected, out.mask, 2);
+    cv::resize(texture, expected, out->image.size(), 0, 0, cv::INTER_AREA);
+    const Diff d = compare(bgr(out->image), expected, out->mask, 2);
     EXPECT_LT(d.mean, 0.6);
     EXPECT_GT(d.within, 0.99);
   }
@@ -122,18 +126,18 @@ TEST(GlesMeshRenderer, DrawingViewOfAProjectedSphereMatchesTheDrawingInsideTheMa
   const Eigen::Vector3d centre(120, 100, 0);
   const double radius = 80;
   const TexturedMesh sphere = projected_sphere(centre, radius, 48, 96, drawing, texture);
-  MeshRenderResult out = renderer().render(sphere, drawing_view_camera(drawing), {});
-  ASSERT_TRUE(out.ok()) << out.error;
-  save("sphere_drawing_view", out.image);
-  const cv::Mat inside = fully_covered(out.image);
-  const Diff d = compare(bgr(out.image), texture, inside, 1);
+  PipelineExpected<MeshRender> out = renderer().render(sphere, drawing_view_camera(drawing), {});
+  ASSERT_TRUE(out.has_value()) << out.error().message;
+  save("sphere_drawing_view", out->image);
+  const cv::Mat inside = fully_covered(out->image);
+  const Diff d = compare(bgr(out->image), texture, inside, 1);
   EXPECT_LT(d.mean, 0.1);
   EXPECT_GT(d.within, 0.999) << "mean " << d.mean;
   // The mask is the silhouette disc: area within 1% of pi r^2 (the polygon is a little smaller),
   // centred where the drawing puts it: u = X, v = H - Y, pixel index = position - 0.5.
-  const double area = cv::countNonZero(out.mask);
+  const double area = cv::countNonZero(out->mask);
   EXPECT_NEAR(area / (3.14159265 * radius * radius), 1.0, 0.01);
-  const cv::Moments m = cv::moments(out.mask, true);
+  const cv::Moments m = cv::moments(out->mask, true);
   EXPECT_NEAR(m.m10 / m.m00, 120.0 - 0.5, 0.05);
   EXPECT_NEAR(m.m01 / m.m00, 200.0 - 100.0 - 0.5, 0.05);
 }
@@ -145,14 +149,14 @@ TEST(GlesMeshRenderer, DrawingViewOfARealDrawingOnACreatureShapeIsTheDrawing) {
   ASSERT_FALSE(drawing.empty());
   const TexturedMesh creature = two_sphere_creature(drawing.size(), drawing);
   for (double scale : {1.0, 0.5}) {
-    MeshRenderResult out =
+    PipelineExpected<MeshRender> out =
         renderer().render(creature, drawing_view_camera(drawing.size(), scale), {});
-    ASSERT_TRUE(out.ok()) << out.error;
-    save(scale == 1.0 ? "pig_drawing_view" : "pig_drawing_view_half", out.image);
+    ASSERT_TRUE(out.has_value()) << out.error().message;
+    save(scale == 1.0 ? "pig_drawing_view" : "pig_drawing_view_half", out->image);
     cv::Mat expected = drawing;
-    if (scale != 1.0) cv::resize(drawing, expected, out.image.size(), 0, 0, cv::INTER_AREA);
+    if (scale != 1.0) cv::resize(drawing, expected, out->image.size(), 0, 0, cv::INTER_AREA);
     const Diff d =
-        compare(bgr(out.image), expected, fully_covered(out.image), scale == 1.0 ? 0 : 2);
+        compare(bgr(out->image), expected, fully_covered(out->image), scale == 1.0 ? 0 : 2);
     EXPECT_GT(d.pixels, scale * scale * 40000);
     // Scale 1: every fully covered pixel is exactly the drawing's. Half: within 2 levels of the
     // 2 x 2 box average (mip level 1) on 99 % of them.
@@ -170,20 +174,20 @@ TEST(GlesMeshRenderer, NovelViewsMatchACpuReference) {
                           .margin = 0.05,
                           .perspective_distance_radii = distance};
     const MeshCamera camera = orbit_camera(sphere.mesh, {256, 256}, view);
-    MeshRenderResult out = renderer().render(sphere, camera, {});
-    ASSERT_TRUE(out.ok()) << out.error;
-    save(distance > 0 ? "sphere_perspective" : "sphere_orthographic", out.image);
+    PipelineExpected<MeshRender> out = renderer().render(sphere, camera, {});
+    ASSERT_TRUE(out.has_value()) << out.error().message;
+    save(distance > 0 ? "sphere_perspective" : "sphere_orthographic", out->image);
     cv::Mat covered;
     const cv::Mat expected = reference_render(sphere, camera, covered);
     save(distance > 0 ? "sphere_perspective_reference" : "sphere_orthographic_reference", expected);
     // Coverage: intersection over union of the masks.
-    const double inter = cv::countNonZero(out.mask & covered);
-    const double uni = cv::countNonZero(out.mask | covered);
+    const double inter = cv::countNonZero(out->mask & covered);
+    const double uni = cv::countNonZero(out->mask | covered);
     EXPECT_GT(inter / uni, 0.99);
     cv::Mat interior;
     cv::erode(covered, interior, cv::Mat());
-    interior &= fully_covered(out.image);
-    const Diff d = compare(bgr(out.image), expected, interior, 6);
+    interior &= fully_covered(out->image);
+    const Diff d = compare(bgr(out->image), expected, interior, 6);
     EXPECT_LT(d.mean, 1.5) << "distance " << distance;
     EXPECT_GT(d.within, 0.99) << "distance " << distance;
     EXPECT_GT(d.pixels, 30000);
@@ -213,11 +217,11 @@ TEST(GlesMeshRenderer, OrbitViewsShowTheSidesTheyFace) {
   };
   for (const Case& c : cases) {
     const MeshCamera camera = orbit_camera(box.mesh, {200, 200}, {c.yaw, c.pitch});
-    MeshRenderResult out = renderer().render(box, camera, {});
-    ASSERT_TRUE(out.ok()) << out.error;
-    save("box_yaw" + std::to_string(static_cast<int>(c.yaw)), out.image);
+    PipelineExpected<MeshRender> out = renderer().render(box, camera, {});
+    ASSERT_TRUE(out.has_value()) << out.error().message;
+    save("box_yaw" + std::to_string(static_cast<int>(c.yaw)), out->image);
     for (int f = 0; f < 6; ++f) {
-      const int n = colour_count(out.image, kBoxFaceColours[f]);
+      const int n = colour_count(out->image, kBoxFaceColours[f]);
       if (c.visible[f]) {
         EXPECT_GT(n, 500) << "face " << f << " at yaw " << c.yaw;
       } else {
@@ -226,7 +230,7 @@ TEST(GlesMeshRenderer, OrbitViewsShowTheSidesTheyFace) {
     }
     // Framing: the mask's bounding box touches the margin on its limiting axis and stays inside.
     cv::Mat points;
-    cv::findNonZero(out.mask, points);
+    cv::findNonZero(out->mask, points);
     const cv::Rect bounds = cv::boundingRect(points);
     const int margin = static_cast<int>(0.06 * 200);
     EXPECT_GE(bounds.x, margin - 1);
@@ -259,23 +263,23 @@ TEST(GlesMeshRenderer, DepthTestKeepsTheNearerQuadFromEitherSide) {
   both.face_uv = both.mesh.F;
 
   MeshCamera front = drawing_view_camera(drawing);
-  MeshRenderResult out = renderer().render(both, front, {});
-  ASSERT_TRUE(out.ok()) << out.error;
-  EXPECT_EQ(out.image.at<cv::Vec4b>(32, 32), cv::Vec4b(0, 0, 255, 255));  // red in front
-  EXPECT_EQ(out.image.at<cv::Vec4b>(10, 10), cv::Vec4b(255, 0, 0, 255));  // blue around it
-  EXPECT_EQ(out.image.at<cv::Vec4b>(2, 2)[3], 0);                         // nothing there
+  PipelineExpected<MeshRender> out = renderer().render(both, front, {});
+  ASSERT_TRUE(out.has_value()) << out.error().message;
+  EXPECT_EQ(out->image.at<cv::Vec4b>(32, 32), cv::Vec4b(0, 0, 255, 255));  // red in front
+  EXPECT_EQ(out->image.at<cv::Vec4b>(10, 10), cv::Vec4b(255, 0, 0, 255));  // blue around it
+  EXPECT_EQ(out->image.at<cv::Vec4b>(2, 2)[3], 0);                         // nothing there
   // From behind (yaw 180) the blue quad is the nearer one and hides the red.
   const MeshCamera back = orbit_camera(both.mesh, drawing, {.yaw_degrees = 180});
   out = renderer().render(both, back, {});
-  ASSERT_TRUE(out.ok()) << out.error;
-  save("depth_back", out.image);
+  ASSERT_TRUE(out.has_value()) << out.error().message;
+  save("depth_back", out->image);
   int red_pixels = 0;
   for (int r = 0; r < 64; ++r) {
     for (int c = 0; c < 64; ++c)
-      red_pixels += out.image.at<cv::Vec4b>(r, c) == cv::Vec4b(0, 0, 255, 255);
+      red_pixels += out->image.at<cv::Vec4b>(r, c) == cv::Vec4b(0, 0, 255, 255);
   }
   EXPECT_EQ(red_pixels, 0);
-  EXPECT_EQ(out.image.at<cv::Vec4b>(32, 32), cv::Vec4b(255, 0, 0, 255));
+  EXPECT_EQ(out->image.at<cv::Vec4b>(32, 32), cv::Vec4b(255, 0, 0, 255));
 }
 
 TEST(GlesMeshRenderer, HeadlightShadesAndNovelViewsDiffer) {
@@ -286,19 +290,20 @@ TEST(GlesMeshRenderer, HeadlightShadesAndNovelViewsDiffer) {
   MeshRenderOptions lit;
   lit.shading = MeshShading::kHeadlight;
   lit.ambient = 0.4;
-  MeshRenderResult unlit_out = renderer().render(plain, camera, {});
-  MeshRenderResult lit_out = renderer().render(plain, camera, lit);
-  ASSERT_TRUE(unlit_out.ok() && lit_out.ok()) << unlit_out.error << lit_out.error;
-  save("sphere_headlight", lit_out.image);
+  PipelineExpected<MeshRender> unlit_out = renderer().render(plain, camera, {});
+  PipelineExpected<MeshRender> lit_out = renderer().render(plain, camera, lit);
+  ASSERT_TRUE(unlit_out.has_value()) << unlit_out.error().message;
+  ASSERT_TRUE(lit_out.has_value()) << lit_out.error().message;
+  save("sphere_headlight", lit_out->image);
   // Unlit: the flat colour everywhere inside. Lit: bright where the normal meets the light
   // (up-left of centre), down to ~ambient at the far silhouette.
-  const cv::Mat inside = fully_covered(unlit_out.image);
+  const cv::Mat inside = fully_covered(unlit_out->image);
   double lo = 255, hi = 0;
   for (int r = 0; r < 128; ++r) {
     for (int c = 0; c < 128; ++c) {
       if (!inside.at<uchar>(r, c)) continue;
-      EXPECT_EQ(unlit_out.image.at<cv::Vec4b>(r, c)[1], 200);
-      const double g = lit_out.image.at<cv::Vec4b>(r, c)[1];
+      EXPECT_EQ(unlit_out->image.at<cv::Vec4b>(r, c)[1], 200);
+      const double g = lit_out->image.at<cv::Vec4b>(r, c)[1];
       lo = std::min(lo, g);
       hi = std::max(hi, g);
     }
@@ -306,15 +311,15 @@ TEST(GlesMeshRenderer, HeadlightShadesAndNovelViewsDiffer) {
   EXPECT_GT(hi, 195);
   EXPECT_LT(lo, 200 * 0.4 + 25);
   // Up-left brighter than down-right.
-  EXPECT_GT(lit_out.image.at<cv::Vec4b>(45, 50)[1], lit_out.image.at<cv::Vec4b>(83, 78)[1] + 40);
+  EXPECT_GT(lit_out->image.at<cv::Vec4b>(45, 50)[1], lit_out->image.at<cv::Vec4b>(83, 78)[1] + 40);
 
-  MeshRenderResult a = renderer().render(sphere, camera, {});
-  MeshRenderResult b =
+  PipelineExpected<MeshRender> a = renderer().render(sphere, camera, {});
+  PipelineExpected<MeshRender> b =
       renderer().render(sphere, orbit_camera(sphere.mesh, {128, 128}, {60, 0}), {});
-  ASSERT_TRUE(a.ok() && b.ok());
+  ASSERT_TRUE(a.has_value() && b.has_value());
   cv::Mat d;
-  cv::absdiff(bgr(a.image), bgr(b.image), d);
-  EXPECT_GT(cv::mean(d, a.mask)[0] + cv::mean(d, a.mask)[1], 20.0);
+  cv::absdiff(bgr(a->image), bgr(b->image), d);
+  EXPECT_GT(cv::mean(d, a->mask)[0] + cv::mean(d, a->mask)[1], 20.0);
 }
 
 TEST(GlesMeshRenderer, BatchedViewsEqualSingleRenders) {
@@ -324,10 +329,10 @@ TEST(GlesMeshRenderer, BatchedViewsEqualSingleRenders) {
   auto batch = renderer().render(box, cameras, {});
   ASSERT_EQ(batch.size(), 2u);
   for (size_t i = 0; i < 2; ++i) {
-    ASSERT_TRUE(batch[i].ok()) << batch[i].error;
-    MeshRenderResult single = renderer().render(box, cameras[i], {});
-    ASSERT_TRUE(single.ok());
-    EXPECT_EQ(cv::norm(batch[i].image, single.image, cv::NORM_INF), 0.0);
+    ASSERT_TRUE(batch[i].has_value()) << batch[i].error().message;
+    PipelineExpected<MeshRender> single = renderer().render(box, cameras[i], {});
+    ASSERT_TRUE(single.has_value());
+    EXPECT_EQ(cv::norm(batch[i]->image, single->image, cv::NORM_INF), 0.0);
   }
 }
 
@@ -335,9 +340,9 @@ TEST(GlesMeshRenderer, BadInputGivesErrorsNotCrashes) {
   const TexturedMesh good = coloured_box({0, 0, 0}, {1, 1, 1});
   const MeshCamera camera = orbit_camera(good.mesh, {32, 32}, {});
   auto expect_error = [&](const TexturedMesh& mesh, const MeshCamera& cam, const char* what) {
-    MeshRenderResult out = renderer().render(mesh, cam, {});
-    EXPECT_FALSE(out.ok()) << what;
-    EXPECT_TRUE(out.image.empty()) << what;
+    PipelineExpected<MeshRender> out = renderer().render(mesh, cam, {});
+    ASSERT_FALSE(out.has_value()) << what;
+    EXPECT_EQ(out.error().code, PipelineErrc::kInvalidInput) << what;
   };
   TexturedMesh bad = good;
   bad.mesh.F(3, 1) = 99;
@@ -368,41 +373,42 @@ TEST(GlesMeshRenderer, BadInputGivesErrorsNotCrashes) {
   cam.scale = -1;
   expect_error(good, cam, "negative scale");
   // And the renderer still works afterwards.
-  EXPECT_TRUE(renderer().render(good, camera, {}).ok());
+  EXPECT_TRUE(renderer().render(good, camera, {}).has_value());
 }
 
 TEST(GlesMeshRenderer, CoexistsWithAnotherContextInTheProcess) {
   const TexturedMesh box = coloured_box({0, 0, 0}, {10, 10, 10});
   const MeshCamera camera = orbit_camera(box.mesh, {48, 48}, {20, 20});
-  MeshRenderResult before = renderer().render(box, camera, {});
-  ASSERT_TRUE(before.ok()) << before.error;
+  PipelineExpected<MeshRender> before = renderer().render(box, camera, {});
+  ASSERT_TRUE(before.has_value()) << before.error().message;
   // Another component (inpainting) makes its own context current and draws in it.
   auto other = EglContext::create();
-  ASSERT_TRUE(other) << other.error();
+  ASSERT_TRUE(other) << other.error().message;
   ASSERT_TRUE((*other)->is_current());
   auto fb = Framebuffer::create((*other)->capabilities(), {8, 8});
-  ASSERT_TRUE(fb) << fb.error();
+  ASSERT_TRUE(fb) << fb.error().message;
   fb->bind();
   glClearColor(1, 0, 0, 1);
   glClear(GL_COLOR_BUFFER_BIT);
-  MeshRenderResult after = renderer().render(box, camera, {});
-  ASSERT_TRUE(after.ok()) << after.error;
-  EXPECT_EQ(cv::norm(before.image, after.image, cv::NORM_INF), 0.0);
+  PipelineExpected<MeshRender> after = renderer().render(box, camera, {});
+  ASSERT_TRUE(after.has_value()) << after.error().message;
+  EXPECT_EQ(cv::norm(before->image, after->image, cv::NORM_INF), 0.0);
   // The other context's framebuffer is untouched.
   ASSERT_TRUE((*other)->make_current());
   auto red = fb->read_color();
-  ASSERT_TRUE(red) << red.error();
+  ASSERT_TRUE(red) << red.error().message;
   EXPECT_EQ(red->at<cv::Vec4b>(4, 4), cv::Vec4b(0, 0, 255, 255));
 }
 
 TEST(MeshRendererRegistry, UnknownAndRegisteredBackends) {
   auto unknown = create_mesh_renderer("no-such-backend");
-  EXPECT_EQ(unknown.renderer, nullptr);
-  EXPECT_NE(unknown.error.find("no-such-backend"), std::string::npos);
+  ASSERT_FALSE(unknown.has_value());
+  EXPECT_EQ(unknown.error().code, PipelineErrc::kUnavailable);
+  EXPECT_NE(unknown.error().message.find("no-such-backend"), std::string::npos);
   register_mesh_renderers();
   auto egl = create_mesh_renderer("egl");
-  ASSERT_NE(egl.renderer, nullptr) << egl.error;
-  EXPECT_EQ(egl.renderer->backend(), "egl");
+  ASSERT_TRUE(egl.has_value()) << egl.error().message;
+  EXPECT_EQ((*egl)->backend(), "egl");
   const auto names = mesh_renderers();
   EXPECT_NE(std::find(names.begin(), names.end(), "egl"), names.end());
 }

@@ -15,11 +15,11 @@ namespace cs::render::testing {
 inline EglContext* shared_context() {
   static Expected<std::unique_ptr<EglContext>> context = EglContext::create();
   if (!context) {
-    ADD_FAILURE() << "no EGL context: " << context.error();
+    ADD_FAILURE() << "no EGL context: " << context.error().message;
     return nullptr;
   }
   if (Status s = (*context)->make_current(); !s) {
-    ADD_FAILURE() << s.error();
+    ADD_FAILURE() << s.error().message;
     return nullptr;
   }
   return context->get();

@@ -18,7 +18,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "firmware_host/touch_script.h"
+#include "session/touch_script.h"
 #include "tests/touch_ui/touch_ui_test_util.h"
 #include "touch_ui/annotate_controller.h"
 
@@ -173,9 +173,8 @@ Replay replay(AnnotateController& c, const std::vector<TouchEvent>& events,
 }
 
 std::vector<TouchEvent> parse(const std::string& text, const std::string& name) {
-  std::string error;
-  auto events = kiosk::parse_touch_script(text, name, &error);
-  if (!events) throw std::runtime_error(error);
+  auto events = kiosk::parse_touch_script(text, name);
+  if (!events) throw std::runtime_error(events.error().message);
   return *events;
 }
 

@@ -2,7 +2,7 @@
 // (screen_button_at) exactly where the layout puts those buttons, the drawing viewport mapping.
 #include <gtest/gtest.h>
 
-#include "firmware_host/session_ui.h"
+#include "session/session_ui.h"
 #include "touch_ui/layout.h"
 
 namespace cs::ui {

@@ -20,16 +20,13 @@ set(CS_TOUCH_UI_SOURCES
   touch_input.cpp
   mesh_view.cpp
   screens.cpp
+  screens_panels.cpp
   touch_ui.cpp)
 
 add_library(cs_touch_ui STATIC ${CS_TOUCH_UI_SOURCES})
 target_include_directories(cs_touch_ui PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(cs_touch_ui SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(cs_touch_ui
-  PUBLIC cs_render cs_kiosk ${OpenCV_LIBS} Threads::Threads
+  PUBLIC cs_render cs_touch_ui_core cs_session ${OpenCV_LIBS} Threads::Threads
   PRIVATE PkgConfig::FREETYPE PkgConfig::LIBINPUT PkgConfig::LIBUDEV PkgConfig::LIBDRM
           PkgConfig::GBM_UI PkgConfig::X11_UI cs_warnings)
-if(TARGET cs_touch_ui_core)
-  target_link_libraries(cs_touch_ui PUBLIC cs_touch_ui_core)
-  target_compile_definitions(cs_touch_ui PUBLIC CS_HAVE_TOUCH_UI_CORE=1)
-endif()

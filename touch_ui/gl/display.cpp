@@ -1,6 +1,6 @@
 #include "touch_ui/gl/display.h"
 
-#include "touch_ui/gl/backend_registry.h"
+#include "touch_ui/gl/internal/backend_registry.h"
 
 #include <algorithm>
 #include <mutex>
@@ -10,23 +10,30 @@
 #include "render/gl_resources.h"
 
 namespace cs::touch_ui {
+
+using render::Error;
+using render::RenderErrc;
+
 namespace {
 
 class OffscreenDisplay final : public Display {
  public:
   static render::Expected<std::unique_ptr<Display>> create(const DisplayOptions& options) {
     if (options.width <= 0 || options.height <= 0) {
-      return render::Unexpected{"offscreen display: bad size " + std::to_string(options.width) +
-                                " x " + std::to_string(options.height)};
+      return Unexpected(Error{RenderErrc::kInvalidArgument,
+                              "offscreen display: bad size " + std::to_string(options.width) +
+                                  " x " + std::to_string(options.height)});
     }
     auto context = render::EglContext::create({options.egl_platform, "", 0});
-    if (!context) return render::Unexpected{"offscreen display: " + context.error()};
+    if (!context)
+      return Unexpected(
+          Error{context.error().code, "offscreen display: " + context.error().message});
     const int samples =
         options.samples > 1 ? std::min(options.samples, (*context)->capabilities().max_samples) : 0;
     auto fb = render::Framebuffer::create(
         (*context)->capabilities(),
         {options.width, options.height, render::ColorFormat::kRGBA8, true, samples});
-    if (!fb) return render::Unexpected{"offscreen display: " + fb.error()};
+    if (!fb) return Unexpected(Error{fb.error().code, "offscreen display: " + fb.error().message});
     std::unique_ptr<OffscreenDisplay> d(new OffscreenDisplay);
     d->context_ = std::move(*context);
     d->framebuffer_.emplace(std::move(*fb));
@@ -81,7 +88,8 @@ render::Expected<std::unique_ptr<Display>> create_display(const std::string& nam
   std::string known;
   const DisplayFactory factory = registry().find(name, known);
   if (!factory) {
-    return render::Unexpected{"unknown display backend '" + name + "' (known: " + known + ")"};
+    return Unexpected(Error{RenderErrc::kUnknownBackend,
+                            "unknown display backend '" + name + "' (known: " + known + ")"});
   }
   return factory(options);
 }

@@ -48,14 +48,15 @@ class Display {
   virtual render::Status end_frame() = 0;
   // The last finished frame, BGRA, row 0 at the top; an error where the backend cannot read back.
   virtual render::Expected<cv::Mat> read_frame() {
-    return render::Unexpected{std::string(name()) + " display cannot read frames back"};
+    return cs::Unexpected(render::Error{render::RenderErrc::kUnsupported,
+                                        std::string(name()) + " display cannot read frames back"});
   }
   virtual const render::EglContext& context() const = 0;
 };
 
 using DisplayFactory =
     std::function<render::Expected<std::unique_ptr<Display>>(const DisplayOptions&)>;
-// Adds or replaces a backend; false for an empty name or factory.
+// Adds a backend; false for an empty name or factory, or a name already there (the first stays).
 bool register_display_backend(const std::string& name, DisplayFactory factory);
 std::vector<std::string> display_backends();
 // Creates the named backend; unknown names list the known ones in the error.

@@ -20,6 +20,10 @@
 #include "touch_ui/gl/display.h"
 
 namespace cs::touch_ui {
+
+using render::Error;
+using render::RenderErrc;
+
 namespace {
 
 class KmsDisplay final : public Display {
@@ -54,10 +58,13 @@ class KmsDisplay final : public Display {
     const std::string& node = options.drm_device;
     d->fd_ = ::open(node.c_str(), O_RDWR | O_CLOEXEC);
     if (d->fd_ < 0) {
-      return render::Unexpected{"kms display: cannot open " + node + ": " + std::strerror(errno)};
+      return Unexpected(Error{RenderErrc::kNoDevice,
+                              "kms display: cannot open " + node + ": " + std::strerror(errno)});
     }
     drmModeRes* res = drmModeGetResources(d->fd_);
-    if (res == nullptr) return render::Unexpected{"kms display: " + node + " is not a KMS device"};
+    if (res == nullptr)
+      return Unexpected(
+          Error{RenderErrc::kNoDevice, "kms display: " + node + " is not a KMS device"});
     drmModeConnector* connector = nullptr;
     for (int i = 0; i < res->count_connectors && connector == nullptr; ++i) {
       drmModeConnector* c = drmModeGetConnector(d->fd_, res->connectors[i]);
@@ -69,7 +76,8 @@ class KmsDisplay final : public Display {
     }
     if (connector == nullptr) {
       drmModeFreeResources(res);
-      return render::Unexpected{"kms display: no connected connector with a mode on " + node};
+      return Unexpected(Error{RenderErrc::kNoDevice,
+                              "kms display: no connected connector with a mode on " + node});
     }
     d->mode_ = connector->modes[0];
     for (int i = 0; i < connector->count_modes; ++i) {
@@ -98,30 +106,37 @@ class KmsDisplay final : public Display {
     }
     drmModeFreeConnector(connector);
     drmModeFreeResources(res);
-    if (crtc_id == 0) return render::Unexpected{"kms display: no CRTC for the connector"};
+    if (crtc_id == 0)
+      return Unexpected(Error{RenderErrc::kNoDevice, "kms display: no CRTC for the connector"});
     d->crtc_id_ = crtc_id;
     d->saved_crtc_ = drmModeGetCrtc(d->fd_, crtc_id);
 
     d->gbm_ = gbm_create_device(d->fd_);
-    if (!d->gbm_) return render::Unexpected{"kms display: gbm_create_device failed on " + node};
+    if (!d->gbm_)
+      return Unexpected(
+          Error{RenderErrc::kNoDevice, "kms display: gbm_create_device failed on " + node});
     const int w = d->mode_.hdisplay, h = d->mode_.vdisplay;
     for (Buffer& b : d->buffers_) {
       b.bo = gbm_bo_create(d->gbm_, static_cast<uint32_t>(w), static_cast<uint32_t>(h),
                            GBM_FORMAT_XRGB8888, GBM_BO_USE_SCANOUT | GBM_BO_USE_RENDERING);
-      if (!b.bo) return render::Unexpected{"kms display: gbm_bo_create failed"};
+      if (!b.bo)
+        return Unexpected(Error{RenderErrc::kResource, "kms display: gbm_bo_create failed"});
       const uint32_t handles[4] = {gbm_bo_get_handle(b.bo).u32, 0, 0, 0};
       const uint32_t strides[4] = {gbm_bo_get_stride(b.bo), 0, 0, 0};
       const uint32_t offsets[4] = {0, 0, 0, 0};
       if (drmModeAddFB2(d->fd_, static_cast<uint32_t>(w), static_cast<uint32_t>(h),
                         DRM_FORMAT_XRGB8888, handles, strides, offsets, &b.fb_id, 0) != 0) {
-        return render::Unexpected{std::string("kms display: drmModeAddFB2 failed: ") +
-                                  std::strerror(errno)};
+        return Unexpected(
+            Error{RenderErrc::kResource,
+                  std::string("kms display: drmModeAddFB2 failed: ") + std::strerror(errno)});
       }
       b.dmabuf_fd = gbm_bo_get_fd(b.bo);
-      if (b.dmabuf_fd < 0) return render::Unexpected{"kms display: gbm_bo_get_fd failed"};
+      if (b.dmabuf_fd < 0)
+        return Unexpected(Error{RenderErrc::kResource, "kms display: gbm_bo_get_fd failed"});
     }
     auto context = render::EglContext::create({"gbm", node, 0});
-    if (!context) return render::Unexpected{"kms display: " + context.error()};
+    if (!context)
+      return Unexpected(Error{context.error().code, "kms display: " + context.error().message});
     d->context_ = std::move(*context);
     d->egl_display_ = eglGetCurrentDisplay();
     auto create_image =
@@ -133,8 +148,8 @@ class KmsDisplay final : public Display {
     auto target_storage = reinterpret_cast<ImageTargetStorage>(
         eglGetProcAddress("glEGLImageTargetRenderbufferStorageOES"));
     if (!create_image || !d->destroy_image_ || !target_storage) {
-      return render::Unexpected{
-          "kms display: EGL_EXT_image_dma_buf_import / OES_EGL_image missing"};
+      return Unexpected(Error{RenderErrc::kUnsupported,
+                              "kms display: EGL_EXT_image_dma_buf_import / OES_EGL_image missing"});
     }
     for (Buffer& b : d->buffers_) {
       const EGLint attributes[] = {EGL_WIDTH,
@@ -153,7 +168,8 @@ class KmsDisplay final : public Display {
       b.image =
           create_image(d->egl_display_, EGL_NO_CONTEXT, EGL_LINUX_DMA_BUF_EXT, nullptr, attributes);
       if (b.image == EGL_NO_IMAGE_KHR) {
-        return render::Unexpected{"kms display: eglCreateImageKHR(dma-buf) failed"};
+        return Unexpected(
+            Error{RenderErrc::kResource, "kms display: eglCreateImageKHR(dma-buf) failed"});
       }
       GLuint rb = 0;
       glGenRenderbuffers(1, &rb);
@@ -166,7 +182,8 @@ class KmsDisplay final : public Display {
       glBindFramebuffer(GL_FRAMEBUFFER, fbo);
       glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, rb);
       if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
-        return render::Unexpected{"kms display: the scan-out framebuffer is incomplete"};
+        return Unexpected(
+            Error{RenderErrc::kResource, "kms display: the scan-out framebuffer is incomplete"});
       }
     }
     const int samples = options.samples > 1
@@ -174,7 +191,7 @@ class KmsDisplay final : public Display {
                             : 0;
     auto ms = render::Framebuffer::create(d->context_->capabilities(),
                                           {w, h, render::ColorFormat::kRGBA8, true, samples});
-    if (!ms) return render::Unexpected{"kms display: " + ms.error()};
+    if (!ms) return Unexpected(Error{ms.error().code, "kms display: " + ms.error().message});
     d->multisampled_.emplace(std::move(*ms));
     d->refresh_ = d->mode_.vrefresh > 0 ? d->mode_.vrefresh : 60.0;
     return std::unique_ptr<Display>(std::move(d));
@@ -201,15 +218,17 @@ class KmsDisplay final : public Display {
     glFinish();
     if (!mode_set_) {
       if (drmModeSetCrtc(fd_, crtc_id_, back.fb_id, 0, 0, &connector_id_, 1, &mode_) != 0) {
-        return render::Unexpected{std::string("kms display: drmModeSetCrtc failed: ") +
-                                  std::strerror(errno)};
+        return Unexpected(
+            Error{RenderErrc::kPresent,
+                  std::string("kms display: drmModeSetCrtc failed: ") + std::strerror(errno)});
       }
       mode_set_ = true;
     } else {
       flip_pending_ = true;
       if (drmModePageFlip(fd_, crtc_id_, back.fb_id, DRM_MODE_PAGE_FLIP_EVENT, this) != 0) {
-        return render::Unexpected{std::string("kms display: drmModePageFlip failed: ") +
-                                  std::strerror(errno)};
+        return Unexpected(
+            Error{RenderErrc::kPresent,
+                  std::string("kms display: drmModePageFlip failed: ") + std::strerror(errno)});
       }
       drmEventContext events{};
       events.version = 2;
@@ -218,7 +237,8 @@ class KmsDisplay final : public Display {
       };
       while (flip_pending_) {
         pollfd p{fd_, POLLIN, 0};
-        if (::poll(&p, 1, 1000) <= 0) return render::Unexpected{"kms display: no vblank in 1 s"};
+        if (::poll(&p, 1, 1000) <= 0)
+          return Unexpected(Error{RenderErrc::kPresent, "kms display: no vblank in 1 s"});
         drmHandleEvent(fd_, &events);
       }
     }

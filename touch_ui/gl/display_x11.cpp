@@ -24,6 +24,10 @@
 #undef Status
 
 namespace cs::touch_ui {
+
+using render::Error;
+using render::RenderErrc;
+
 namespace {
 
 std::string egl_error() {
@@ -69,27 +73,30 @@ class WindowDisplay final : public Display {
   static render::Expected<std::unique_ptr<Display>> create(const DisplayOptions& options) {
     const char* name = std::getenv("DISPLAY");
     if (!name || !*name) {
-      return render::Unexpected{"window display: no X display ($DISPLAY is not set)"};
+      return Unexpected(
+          Error{RenderErrc::kNoDevice, "window display: no X display ($DISPLAY is not set)"});
     }
     if (options.width <= 0 || options.height <= 0) {
-      return render::Unexpected{"window display: bad size " + std::to_string(options.width) +
-                                " x " + std::to_string(options.height)};
+      return Unexpected(Error{RenderErrc::kInvalidArgument,
+                              "window display: bad size " + std::to_string(options.width) + " x " +
+                                  std::to_string(options.height)});
     }
     const char* client = eglQueryString(EGL_NO_DISPLAY, EGL_EXTENSIONS);
     if (!listed(client, "EGL_EXT_platform_x11") && !listed(client, "EGL_KHR_platform_x11")) {
-      return render::Unexpected{"window display: EGL offers no X11 platform"};
+      return Unexpected(
+          Error{RenderErrc::kUnsupported, "window display: EGL offers no X11 platform"});
     }
     std::unique_ptr<WindowDisplay> d(new WindowDisplay);
     d->x_ = XOpenDisplay(name);
     if (!d->x_) {
-      return render::Unexpected{"window display: cannot open X display '" + std::string(name) +
-                                "'"};
+      return Unexpected(Error{RenderErrc::kNoDevice,
+                              "window display: cannot open X display '" + std::string(name) + "'"});
     }
     d->egl_ = eglGetPlatformDisplay(EGL_PLATFORM_X11_KHR, d->x_, nullptr);
     if (d->egl_ == EGL_NO_DISPLAY || eglInitialize(d->egl_, nullptr, nullptr) != EGL_TRUE) {
       d->egl_ = EGL_NO_DISPLAY;
-      return render::Unexpected{"window display: eglInitialize on X11 failed (" + egl_error() +
-                                ")"};
+      return Unexpected(Error{RenderErrc::kContext,
+                              "window display: eglInitialize on X11 failed (" + egl_error() + ")"});
     }
     auto platform = std::make_shared<X11Platform>(d->egl_);
     // A window config with depth, multisampled as asked when the driver has it.
@@ -116,14 +123,18 @@ class WindowDisplay final : public Display {
       if (eglChooseConfig(d->egl_, wanted, &config, 1, &found) == EGL_TRUE && found > 0) break;
       config = nullptr;
     }
-    if (!config) return render::Unexpected{"window display: no EGL window config for GLES 3"};
+    if (!config)
+      return Unexpected(
+          Error{RenderErrc::kContext, "window display: no EGL window config for GLES 3"});
     EGLint visual_id = 0;
     eglGetConfigAttrib(d->egl_, config, EGL_NATIVE_VISUAL_ID, &visual_id);
     XVisualInfo wanted_visual{};
     wanted_visual.visualid = static_cast<VisualID>(visual_id);
     int visuals = 0;
     XVisualInfo* visual = XGetVisualInfo(d->x_, VisualIDMask, &wanted_visual, &visuals);
-    if (!visual) return render::Unexpected{"window display: no X visual for the EGL config"};
+    if (!visual)
+      return Unexpected(
+          Error{RenderErrc::kContext, "window display: no X visual for the EGL config"});
     const ::Window root = RootWindow(d->x_, visual->screen);
     XSetWindowAttributes attributes{};
     attributes.colormap = XCreateColormap(d->x_, root, visual->visual, AllocNone);
@@ -147,8 +158,9 @@ class WindowDisplay final : public Display {
     ::Window native = d->window_;
     d->surface_ = eglCreatePlatformWindowSurface(d->egl_, config, &native, nullptr);
     if (d->surface_ == EGL_NO_SURFACE) {
-      return render::Unexpected{"window display: eglCreatePlatformWindowSurface failed (" +
-                                egl_error() + ")"};
+      return Unexpected(
+          Error{RenderErrc::kContext,
+                "window display: eglCreatePlatformWindowSurface failed (" + egl_error() + ")"});
     }
     // The context comes from render::EglContext on this display (a platform per window).
     static std::once_flag registered;
@@ -158,7 +170,8 @@ class WindowDisplay final : public Display {
           [](const render::EglContextOptions&)
               -> render::Expected<std::shared_ptr<render::EglPlatform>> {
             if (!pending_platform) {
-              return render::Unexpected{"only the window display opens this platform"};
+              return Unexpected(
+                  Error{RenderErrc::kUnsupported, "only the window display opens this platform"});
             }
             return std::move(pending_platform);
           });
@@ -168,13 +181,14 @@ class WindowDisplay final : public Display {
     auto context = render::EglContext::create(
         {"x11-window", "window-" + std::to_string(window_serial.fetch_add(1)), 0});
     pending_platform.reset();
-    if (!context) return render::Unexpected{"window display: " + context.error()};
+    if (!context)
+      return Unexpected(Error{context.error().code, "window display: " + context.error().message});
     d->context_ = std::move(*context);
     d->platform_ = std::move(platform);
     d->context_handle_ = eglGetCurrentContext();
     d->width_ = options.width;
     d->height_ = options.height;
-    if (auto bound = d->bind(); !bound) return render::Unexpected{bound.error()};
+    if (auto bound = d->bind(); !bound) return Unexpected(bound.error());
     std::lock_guard lock(open_window_mutex);
     open_window = d.get();
     return std::unique_ptr<Display>(std::move(d));
@@ -213,7 +227,8 @@ class WindowDisplay final : public Display {
   }
   render::Status end_frame() override {
     if (eglSwapBuffers(egl_, surface_) != EGL_TRUE) {
-      return render::Unexpected{"window display: eglSwapBuffers failed (" + egl_error() + ")"};
+      return Unexpected(Error{RenderErrc::kPresent,
+                              "window display: eglSwapBuffers failed (" + egl_error() + ")"});
     }
     return render::check_gl_errors("window frame");
   }
@@ -224,7 +239,7 @@ class WindowDisplay final : public Display {
     glPixelStorei(GL_PACK_ALIGNMENT, 1);
     glReadPixels(0, 0, width_, height_, GL_RGBA, GL_UNSIGNED_BYTE, rgba.data);
     if (auto ok = render::check_gl_errors("window read_frame"); !ok) {
-      return render::Unexpected{ok.error()};
+      return Unexpected(ok.error());
     }
     cv::Mat flipped, bgra;
     cv::flip(rgba, flipped, 0);
@@ -265,8 +280,9 @@ class WindowDisplay final : public Display {
       return {};
     }
     if (eglMakeCurrent(egl_, surface_, surface_, context_handle_) != EGL_TRUE) {
-      return render::Unexpected{"window display: eglMakeCurrent with the window failed (" +
-                                egl_error() + ")"};
+      return Unexpected(
+          Error{RenderErrc::kContext,
+                "window display: eglMakeCurrent with the window failed (" + egl_error() + ")"});
     }
     return {};
   }
@@ -310,7 +326,8 @@ render::Expected<std::unique_ptr<Display>> create_window_display(const DisplayOp
 render::Expected<std::unique_ptr<TouchInput>> create_window_input(const TouchInputOptions&) {
   std::lock_guard lock(open_window_mutex);
   if (!open_window) {
-    return render::Unexpected{"window input: no window display is open (ui.display = window)"};
+    return Unexpected(Error{RenderErrc::kNoDevice,
+                            "window input: no window display is open (ui.display = window)"});
   }
   return std::unique_ptr<TouchInput>(std::make_unique<WindowInput>());
 }

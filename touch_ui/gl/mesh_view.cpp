@@ -8,6 +8,10 @@
 #include <Eigen/Geometry>
 
 namespace cs::touch_ui {
+
+using render::Error;
+using render::RenderErrc;
+
 namespace {
 
 constexpr const char* kVertexShader = R"(#version 300 es
@@ -52,7 +56,8 @@ struct Vertex {
 
 render::Expected<std::unique_ptr<MeshView>> MeshView::create() {
   auto program = render::link_program(kVertexShader, kFragmentShader);
-  if (!program) return render::Unexpected{"mesh view shader: " + program.error()};
+  if (!program)
+    return Unexpected(Error{program.error().code, "mesh view shader: " + program.error().message});
   std::unique_ptr<MeshView> v(new MeshView);
   v->program_ = std::move(*program);
   v->vao_ = render::make_vertex_array();
@@ -139,12 +144,13 @@ render::Status MeshView::set_textured_mesh(const TexturedMesh& mesh) {
   texture_.reset();
   if (mesh.texture.empty() || mesh.face_uv.rows() != mesh.mesh.F.rows()) {
     upload(mesh.mesh, nullptr, nullptr);
-    return render::Unexpected{"mesh view: the mesh has no texture or face_uv; drawn untextured"};
+    return Unexpected(Error{RenderErrc::kInvalidArgument,
+                            "mesh view: the mesh has no texture or face_uv; drawn untextured"});
   }
   auto texture = render::upload_texture(mesh.texture, {true, true, GL_CLAMP_TO_EDGE});
   if (!texture) {
     upload(mesh.mesh, nullptr, nullptr);
-    return render::Unexpected{"mesh view: " + texture.error()};
+    return Unexpected(Error{texture.error().code, "mesh view: " + texture.error().message});
   }
   texture_ = std::move(*texture);
   upload(mesh.mesh, &mesh.uv, &mesh.face_uv);

@@ -6,6 +6,9 @@
 #include <numbers>
 
 namespace cs::touch_ui {
+
+using render::Error;
+
 namespace {
 
 constexpr float kPi = std::numbers::pi_v<float>;
@@ -58,7 +61,8 @@ int segments_for(float radius) {
 
 render::Expected<std::unique_ptr<Painter>> Painter::create() {
   auto program = render::link_program(kVertexShader, kFragmentShader);
-  if (!program) return render::Unexpected{"painter shader: " + program.error()};
+  if (!program)
+    return Unexpected(Error{program.error().code, "painter shader: " + program.error().message});
   std::unique_ptr<Painter> p(new Painter);
   p->program_ = std::move(*program);
   p->vao_ = render::make_vertex_array();
@@ -86,7 +90,7 @@ render::Expected<std::unique_ptr<Painter>> Painter::create() {
                         reinterpret_cast<const void*>(offsetof(Vertex, kind)));
   glBindVertexArray(0);
   if (render::Status s = render::check_gl_errors("painter setup"); !s) {
-    return render::Unexpected{s.error()};
+    return Unexpected(s.error());
   }
   p->vertices_.reserve(1 << 16);
   return p;

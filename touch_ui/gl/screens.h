@@ -14,9 +14,9 @@
 
 #include <opencv2/core/mat.hpp>
 
-#include "firmware_host/session_state.h"
 #include "pipeline/io/annotations.h"
 #include "printer_link/job_queue.h"
+#include "session/session_state.h"
 #include "touch_ui/annotate_controller.h"
 #include "touch_ui/gl/icons.h"
 #include "touch_ui/gl/mesh_view.h"

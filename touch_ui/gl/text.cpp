@@ -8,6 +8,9 @@
 
 namespace cs::touch_ui {
 
+using render::Error;
+using render::RenderErrc;
+
 std::vector<char32_t> decode_utf8(std::string_view s) {
   std::vector<char32_t> out;
   out.reserve(s.size());
@@ -60,12 +63,13 @@ render::Expected<std::unique_ptr<GlyphAtlas>> GlyphAtlas::create(const std::file
                                                                  int atlas_size) {
   std::unique_ptr<GlyphAtlas> atlas(new GlyphAtlas);
   FT_Library library = nullptr;
-  if (FT_Init_FreeType(&library) != 0) return render::Unexpected{"FreeType failed to initialise"};
+  if (FT_Init_FreeType(&library) != 0)
+    return Unexpected(Error{RenderErrc::kResource, "FreeType failed to initialise"});
   atlas->library_ = library;
   FT_Face face = nullptr;
   if (FT_New_Face(library, font.c_str(), 0, &face) != 0) {
-    return render::Unexpected{"cannot load the font " + font.string() +
-                              " (is fonts-dejavu-core installed?)"};
+    return Unexpected(Error{RenderErrc::kIo, "cannot load the font " + font.string() +
+                                                 " (is fonts-dejavu-core installed?)"});
   }
   atlas->face_ = face;
   atlas->atlas_size_ = atlas_size;
@@ -81,7 +85,7 @@ render::Expected<std::unique_ptr<GlyphAtlas>> GlyphAtlas::create(const std::file
   glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
   glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
   if (render::Status s = render::check_gl_errors("glyph atlas"); !s) {
-    return render::Unexpected{s.error()};
+    return Unexpected(s.error());
   }
   return atlas;
 }

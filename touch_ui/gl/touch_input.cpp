@@ -1,6 +1,6 @@
 #include "touch_ui/gl/touch_input.h"
 
-#include "touch_ui/gl/backend_registry.h"
+#include "touch_ui/gl/internal/backend_registry.h"
 
 #include <fcntl.h>
 #include <libinput.h>
@@ -15,6 +15,10 @@
 #include <thread>
 
 namespace cs::touch_ui {
+
+using render::Error;
+using render::RenderErrc;
+
 namespace {
 
 using Clock = std::chrono::steady_clock;
@@ -127,26 +131,31 @@ class LibinputInput final : public TouchInput {
     in->width_ = options.screen_width;
     in->height_ = options.screen_height;
     in->udev_ = udev_new();
-    if (!in->udev_) return render::Unexpected{"libinput input: udev_new failed"};
+    if (!in->udev_)
+      return Unexpected(Error{RenderErrc::kNoDevice, "libinput input: udev_new failed"});
     static const libinput_interface kInterface = {[](const char* path, int flags, void*) -> int {
                                                     const int fd = ::open(path, flags | O_CLOEXEC);
                                                     return fd < 0 ? -errno : fd;
                                                   },
                                                   [](int fd, void*) { ::close(fd); }};
     in->li_ = libinput_udev_create_context(&kInterface, nullptr, in->udev_);
-    if (!in->li_) return render::Unexpected{"libinput input: libinput_udev_create_context failed"};
+    if (!in->li_)
+      return Unexpected(
+          Error{RenderErrc::kNoDevice, "libinput input: libinput_udev_create_context failed"});
     if (libinput_udev_assign_seat(in->li_, options.seat.c_str()) != 0) {
-      return render::Unexpected{"libinput input: cannot assign udev seat '" + options.seat +
-                                "' (no seat, or no permission for /dev/input: run as a member "
-                                "of group input)"};
+      return Unexpected(Error{RenderErrc::kNoDevice,
+                              "libinput input: cannot assign udev seat '" + options.seat +
+                                  "' (no seat, or no permission for /dev/input: run as a member "
+                                  "of group input)"});
     }
     // Device-added events arrive on the first dispatch: count the touch screens.
     libinput_dispatch(in->li_);
     std::vector<InputEvent> ignored;
     in->drain(ignored);
     if (in->touch_devices_ == 0) {
-      return render::Unexpected{"libinput input: seat '" + options.seat +
-                                "' has no touch device (or no permission to open one)"};
+      return Unexpected(
+          Error{RenderErrc::kNoDevice, "libinput input: seat '" + options.seat +
+                                           "' has no touch device (or no permission to open one)"});
     }
     return std::unique_ptr<TouchInput>(std::move(in));
   }
@@ -227,7 +236,8 @@ render::Expected<std::unique_ptr<TouchInput>> create_touch_input(const std::stri
   std::string known;
   const TouchInputFactory factory = registry().find(name, known);
   if (!factory) {
-    return render::Unexpected{"unknown touch input '" + name + "' (known: " + known + ")"};
+    return Unexpected(Error{RenderErrc::kUnknownBackend,
+                            "unknown touch input '" + name + "' (known: " + known + ")"});
   }
   return factory(options);
 }

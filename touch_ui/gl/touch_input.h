@@ -1,5 +1,5 @@
 // Touch input for the touch UI, behind one interface with backends registered by name:
-//   "script"    replays a cs::kiosk touch script (firmware_host/touch_script.h,
+//   "script"    replays a cs::kiosk touch script (session/touch_script.h,
 //               docs/session.md) in real time: down/move/up/tap become touches, press a
 //               button press, wait/expect are checked against the state the UI shows.
 //   "libinput"  libinput on udev seat "seat0": touch down/motion/up, transformed to the
@@ -17,9 +17,9 @@
 #include <string_view>
 #include <vector>
 
-#include "firmware_host/session_ui.h"
-#include "firmware_host/touch_script.h"
 #include "render/expected.h"
+#include "session/session_ui.h"
+#include "session/touch_script.h"
 
 namespace cs::touch_ui {
 
@@ -59,6 +59,7 @@ struct TouchInputOptions {
 
 using TouchInputFactory =
     std::function<render::Expected<std::unique_ptr<TouchInput>>(const TouchInputOptions&)>;
+// Adds a backend; false for an empty name or factory, or a name already there (the first stays).
 bool register_touch_input(const std::string& name, TouchInputFactory factory);
 std::vector<std::string> touch_inputs();
 render::Expected<std::unique_ptr<TouchInput>> create_touch_input(const std::string& name,

@@ -7,7 +7,6 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "firmware_host/pipeline_worker.h"
 #include "pipeline/export/print_transform.h"
 #include "pipeline/export/write_textured_obj.h"
 
@@ -40,9 +39,9 @@ int64_t job_id_of(const std::string& line) {
 // The OBJ `stem`.obj (+ `stem`_texture.png) in `dir`; untextured when the texture is missing.
 std::optional<TexturedMesh> load_textured_obj(const std::filesystem::path& dir,
                                               const std::string& stem) {
-  TexturedObjReadResult obj = read_textured_obj(dir / (stem + ".obj"));
-  if (!obj.ok()) return std::nullopt;
-  return std::move(obj.mesh);
+  PipelineExpected<TexturedMesh> obj = read_textured_obj(dir / (stem + ".obj"));
+  if (!obj) return std::nullopt;
+  return std::move(*obj);
 }
 
 // The preview shows what is printed: build/creature_print.obj (+ creature_print_texture.png),
@@ -58,19 +57,18 @@ std::optional<TexturedMesh> load_preview_model(const std::filesystem::path& mode
   return load_textured_obj(dir, "creature");
 }
 
-// The filament panel of build/filament_preview.png and the filaments it uses (from
-// filament_preview.json beside it); nothing when either is missing or does not fit.
+// The filament panel of a build's filament preview and the filaments it uses; nothing when the
+// image is missing or the panel does not fit it.
 struct FilamentPreviewView {
   cv::Mat panel;
   Color background;
   std::vector<FilamentSwatch> swatches;
 };
-FilamentPreviewView load_filament_preview(const std::filesystem::path& image_path) {
+FilamentPreviewView load_filament_preview(const std::optional<kiosk::FilamentPreview>& info) {
   FilamentPreviewView out;
-  if (image_path.empty()) return out;
-  const cv::Mat image = cv::imread(image_path.string(), cv::IMREAD_COLOR);
-  const auto info = kiosk::read_filament_preview_info(image_path.parent_path().string(), nullptr);
-  if (image.empty() || !info) return out;
+  if (!info || info->image.empty()) return out;
+  const cv::Mat image = cv::imread(info->image.string(), cv::IMREAD_COLOR);
+  if (image.empty()) return out;
   // The filament panel, less its first column (the image's divider) and a row each side, so
   // that it stays square.
   const cv::Rect panel(info->panel_px + 1, info->panel_top + 1, info->panel_px - 2,
@@ -89,13 +87,13 @@ TouchUi::TouchUi(TouchUiOptions options) : options_(std::move(options)) {}
 
 render::Expected<std::unique_ptr<TouchUi>> TouchUi::create(TouchUiOptions options) {
   std::unique_ptr<TouchUi> ui(new TouchUi(std::move(options)));
-  std::promise<std::string> started;
-  std::future<std::string> result = started.get_future();
+  std::promise<render::Status> started;
+  std::future<render::Status> result = started.get_future();
   ui->thread_ = std::thread([raw = ui.get(), &started] { raw->render_loop(&started); });
-  const std::string error = result.get();
-  if (!error.empty()) {
+  const render::Status up = result.get();
+  if (!up) {
     ui->thread_.join();
-    return render::Unexpected{error};
+    return Unexpected(up.error());
   }
   return ui;
 }
@@ -107,27 +105,8 @@ TouchUi::~TouchUi() {
 
 render::Expected<std::unique_ptr<kiosk::SessionUi>> make_touch_ui(TouchUiOptions options) {
   auto ui = TouchUi::create(std::move(options));
-  if (!ui) return render::Unexpected{ui.error()};
+  if (!ui) return Unexpected(ui.error());
   return std::unique_ptr<kiosk::SessionUi>(std::move(*ui));
-}
-
-TouchUiOptions touch_ui_options(const kiosk::KioskConfig& config, const std::string& display,
-                                const std::string& input) {
-  TouchUiOptions o;
-  o.display = display;
-  o.input = input;
-  o.display_options.width = config.screen_width_px;
-  o.display_options.height = config.screen_height_px;
-  o.screen.width_px = config.screen_width_px;
-  o.screen.height_px = config.screen_height_px;
-  o.screen.width_mm = config.screen_width_mm;
-  o.screen.height_mm = config.screen_height_mm;
-  o.idle_timeout_s = config.idle_timeout_s;
-  o.ticket_timeout_s = config.ticket_timeout_s;
-  o.input_options.screen_width = config.screen_width_px;
-  o.input_options.screen_height = config.screen_height_px;
-  o.input_options.wait_timeout = std::chrono::seconds(2 * config.idle_timeout_s);
-  return o;
 }
 
 void TouchUi::show(SessionState state, const std::string& message) {
@@ -160,10 +139,10 @@ void TouchUi::set_view(const kiosk::SessionView& view) {
   std::optional<TexturedMesh> model = load_preview_model(view.model);
   FilamentPreviewView filament = load_filament_preview(view.filament_preview);
   std::vector<cv::Mat> staff_previews;
-  for (const std::filesystem::path& path : view.staff_job_previews) {
+  for (const std::optional<kiosk::FilamentPreview>& preview : view.staff_job_previews) {
     cv::Mat small;
     if (staff_previews.size() < 32) {  // more rows than any screen has
-      const FilamentPreviewView job = load_filament_preview(path);
+      const FilamentPreviewView job = load_filament_preview(preview);
       if (!job.panel.empty()) cv::resize(job.panel, small, {128, 128}, 0, 0, cv::INTER_AREA);
     }
     staff_previews.push_back(small);
@@ -466,36 +445,10 @@ ui::ScreenLayout TouchUi::layout_shown() const {
   return ui::screen_layout(shown_, config_);
 }
 
-void TouchUi::render_loop(std::promise<std::string>* started) {
-  auto display = create_display(options_.display, options_.display_options);
-  if (!display) {
-    started->set_value(display.error());
-    return;
-  }
-  display_ = std::move(*display);
-  TouchInputOptions input_options = options_.input_options;
-  input_options.screen_width = display_->width();
-  input_options.screen_height = display_->height();
-  auto input = create_touch_input(options_.input, input_options);
-  if (!input) {
-    started->set_value(input.error());
-    return;
-  }
-  config_ = options_.screen;
-  config_.width_px = display_->width();
-  config_.height_px = display_->height();
-  auto screens = Screens::create(config_, options_.font_path);
-  if (!screens) {
-    started->set_value("touch UI: " + screens.error());
-    return;
-  }
-  {
-    std::lock_guard lock(mutex_);
-    input_ = std::move(*input);
-  }
-  screens_ = std::move(*screens);
-  if (options_.live_model) live_model_ = std::make_unique<ui::LiveModel>();
-  started->set_value("");  // `started` is gone after this
+void TouchUi::render_loop(std::promise<render::Status>* started) {
+  const render::Status up = set_up();
+  started->set_value(up);  // `started` is gone after this
+  if (!up) return;
 
   const auto t0 = Clock::now();
   const double fps = options_.max_fps > 0 ? options_.max_fps : display_->refresh_hz();
@@ -506,141 +459,185 @@ void TouchUi::render_loop(std::promise<std::string>* started) {
   bool ended = false;
   while (!stop_) {
     std::vector<InputEvent> events;
-    {
-      std::lock_guard lock(mutex_);
-      if (rewind_requested_) {
-        rewind_requested_ = false;
-        input_->rewind();
-        ended = false;
-      }
-    }
-    const auto wait = std::max(Clock::duration::zero(), next_frame - Clock::now());
-    if (!ended) {
-      const bool alive =
-          input_->poll(events, std::chrono::duration_cast<std::chrono::milliseconds>(wait));
-      if (!alive) {
-        ended = true;
-        std::lock_guard lock(mutex_);
-        input_ended_ = true;
-        input_error_ = input_->error();
-        actions_cv_.notify_all();
-      }
-    } else {
-      std::this_thread::sleep_for(wait);
-    }
+    poll_input(next_frame, &ended, &events);
     const double now_s = seconds_since(t0);
     for (const InputEvent& e : events) {
       unshown.push_back(e.at == Clock::time_point{} ? Clock::now() : e.at);
     }
-
-    // Apply what the daemon's thread handed over.
-    {
-      std::unique_lock lock(mutex_);
-      if (state_changed_) {
-        state_changed_ = false;
-        const SessionState previous = shown_;
-        shown_ = state_;
-        last_activity_s_ = now_s;
-        pin_pad_ = false;
-        pin_digits_.clear();
-        print_confirm_ = false;
-        input_->state_shown(shown_);
-        if (shown_ == SessionState::kAnnotate && previous != SessionState::kAnnotate) {
-          lock.unlock();
-          start_annotate();
-          lock.lock();
-        }
-      }
-      if (drawing_pending_) {
-        screens_->set_drawing(drawing_);
-        drawing_pending_ = false;
-      }
-      if (viewfinder_pending_) {
-        screens_->set_viewfinder(viewfinder_);
-        viewfinder_pending_ = false;
-      }
-      if (preview_pending_ && preview_mesh_) {
-        (void)screens_->set_preview_mesh(*preview_mesh_);
-        preview_pending_ = false;
-      }
-      if (ticket_pending_) {
-        screens_->set_ticket_images(qr_, thumbnail_);
-        ticket_pending_ = false;
-      }
-      if (filament_pending_) {
-        screens_->set_filament_preview(filament_panel_, filament_background_);
-        filament_swatches_ = screens_->has_filament_preview() ? filament_swatches_pending_
-                                                              : std::vector<FilamentSwatch>{};
-        screens_->set_staff_previews(staff_previews_);
-        filament_pending_ = false;
-      }
-    }
-
+    take_pending_state(now_s);
     for (const InputEvent& e : events) handle(e, now_s);
-    const ui::ScreenLayout layout = layout_shown();
-    const ui::Element* staff_corner = layout.find("staff");
-    // The staff gesture: a finger held still in the top-right corner.
-    if (!pin_pad_ && staff_corner && shown_ != SessionState::kStaff) {
-      for (Finger& f : fingers_) {
-        if (f.down && staff_corner->rect.contains(f.x0, f.y0) &&
-            staff_corner->rect.contains(f.x, f.y) && now_s - f.since_s >= options_.staff_hold_s) {
-          pin_pad_ = true;
-          pin_digits_.clear();
-          print_confirm_ = false;
-          f.down = false;
-        }
-      }
-    }
-    // The live 3D view: model the selected part whenever the live annotations change.
-    if (controller_ && live_model_ && shown_ == SessionState::kAnnotate) {
-      if (controller_->live_revision() != live_requested_) {
-        live_requested_ = controller_->live_revision();
-        const int part = controller_->editor().selected();
-        if (part >= 0) live_model_->request(controller_->live_annotations(), part);
-      }
-      if (auto result = live_model_->take_result(); result && result->ok) {
-        screens_->set_live_mesh(result->mesh);
-      }
-    }
+    follow_staff_gesture(now_s);
+    update_live_model();
 
     if (Clock::now() < next_frame && events.empty()) continue;
-    // Idle spin of the turntable, with the swipe's momentum gone.
-    bool finger_down = false;
-    for (const Finger& f : fingers_) finger_down = finger_down || f.down;
-    if (!finger_down) yaw_ += static_cast<float>(0.35 / fps);
-
-    const FrameModel model = frame_model(now_s);
-    if (render::Status s = display_->begin_frame(); !s) {
-      std::lock_guard lock(mutex_);
-      input_ended_ = true;
-      input_error_ = "display: " + s.error();
-      actions_cv_.notify_all();
-      break;
-    }
-    screens_->draw(model, display_->width(), display_->height(), display_->flip_y());
-    (void)display_->end_frame();
+    if (!draw_frame(now_s, fps)) break;
     const auto shown_at = Clock::now();
     next_frame = std::max(next_frame + interval, shown_at);
-    {
-      std::lock_guard lock(mutex_);
-      if (!unshown.empty()) {  // one figure per frame: its oldest event
-        const auto oldest = *std::min_element(unshown.begin(), unshown.end());
-        latencies_.push_back(std::chrono::duration<double, std::milli>(shown_at - oldest).count());
-      }
-      unshown.clear();
-      if (want_frame_) {
-        auto frame = display_->read_frame();
-        frame_ = frame ? *frame : cv::Mat();
-      }
-      ++frames_;
-    }
-    frames_cv_.notify_all();
+    record_frame(shown_at, &unshown);
   }
   // GL objects go with the context, on this thread.
   controller_.reset();
   live_model_.reset();
   screens_.reset();
   display_.reset();
+}
+
+render::Status TouchUi::set_up() {
+  auto display = create_display(options_.display, options_.display_options);
+  if (!display) return Unexpected(display.error());
+  display_ = std::move(*display);
+  TouchInputOptions input_options = options_.input_options;
+  input_options.screen_width = display_->width();
+  input_options.screen_height = display_->height();
+  auto input = create_touch_input(options_.input, input_options);
+  if (!input) return Unexpected(input.error());
+  config_ = options_.screen;
+  config_.width_px = display_->width();
+  config_.height_px = display_->height();
+  auto screens = Screens::create(config_, options_.font_path);
+  if (!screens) {
+    return Unexpected(render::Error{screens.error().code, "touch UI: " + screens.error().message});
+  }
+  {
+    std::lock_guard lock(mutex_);
+    input_ = std::move(*input);
+  }
+  screens_ = std::move(*screens);
+  if (options_.live_model) live_model_ = std::make_unique<ui::LiveModel>();
+  return {};
+}
+
+void TouchUi::poll_input(Clock::time_point next_frame, bool* ended,
+                         std::vector<InputEvent>* events) {
+  {
+    std::lock_guard lock(mutex_);
+    if (rewind_requested_) {
+      rewind_requested_ = false;
+      input_->rewind();
+      *ended = false;
+    }
+  }
+  const auto wait = std::max(Clock::duration::zero(), next_frame - Clock::now());
+  if (*ended) {
+    std::this_thread::sleep_for(wait);
+    return;
+  }
+  const bool alive =
+      input_->poll(*events, std::chrono::duration_cast<std::chrono::milliseconds>(wait));
+  if (!alive) {
+    *ended = true;
+    std::lock_guard lock(mutex_);
+    input_ended_ = true;
+    input_error_ = input_->error();
+    actions_cv_.notify_all();
+  }
+}
+
+void TouchUi::take_pending_state(double now_s) {
+  std::unique_lock lock(mutex_);
+  if (state_changed_) {
+    state_changed_ = false;
+    const SessionState previous = shown_;
+    shown_ = state_;
+    last_activity_s_ = now_s;
+    pin_pad_ = false;
+    pin_digits_.clear();
+    print_confirm_ = false;
+    input_->state_shown(shown_);
+    if (shown_ == SessionState::kAnnotate && previous != SessionState::kAnnotate) {
+      lock.unlock();
+      start_annotate();
+      lock.lock();
+    }
+  }
+  if (drawing_pending_) {
+    screens_->set_drawing(drawing_);
+    drawing_pending_ = false;
+  }
+  if (viewfinder_pending_) {
+    screens_->set_viewfinder(viewfinder_);
+    viewfinder_pending_ = false;
+  }
+  if (preview_pending_ && preview_mesh_) {
+    (void)screens_->set_preview_mesh(*preview_mesh_);
+    preview_pending_ = false;
+  }
+  if (ticket_pending_) {
+    screens_->set_ticket_images(qr_, thumbnail_);
+    ticket_pending_ = false;
+  }
+  if (filament_pending_) {
+    screens_->set_filament_preview(filament_panel_, filament_background_);
+    filament_swatches_ = screens_->has_filament_preview() ? filament_swatches_pending_
+                                                          : std::vector<FilamentSwatch>{};
+    screens_->set_staff_previews(staff_previews_);
+    filament_pending_ = false;
+  }
+}
+
+void TouchUi::follow_staff_gesture(double now_s) {
+  const ui::ScreenLayout layout = layout_shown();
+  const ui::Element* staff_corner = layout.find("staff");
+  // The staff gesture: a finger held still in the top-right corner.
+  if (pin_pad_ || !staff_corner || shown_ == SessionState::kStaff) return;
+  for (Finger& f : fingers_) {
+    if (f.down && staff_corner->rect.contains(f.x0, f.y0) &&
+        staff_corner->rect.contains(f.x, f.y) && now_s - f.since_s >= options_.staff_hold_s) {
+      pin_pad_ = true;
+      pin_digits_.clear();
+      print_confirm_ = false;
+      f.down = false;
+    }
+  }
+}
+
+void TouchUi::update_live_model() {
+  // The live 3D view: model the selected part whenever the live annotations change.
+  if (!controller_ || !live_model_ || shown_ != SessionState::kAnnotate) return;
+  if (controller_->live_revision() != live_requested_) {
+    live_requested_ = controller_->live_revision();
+    const int part = controller_->editor().selected();
+    if (part >= 0) live_model_->request(controller_->live_annotations(), part);
+  }
+  if (auto result = live_model_->take_result(); result && result->ok) {
+    screens_->set_live_mesh(result->mesh);
+  }
+}
+
+bool TouchUi::draw_frame(double now_s, double fps) {
+  // Idle spin of the turntable, with the swipe's momentum gone.
+  bool finger_down = false;
+  for (const Finger& f : fingers_) finger_down = finger_down || f.down;
+  if (!finger_down) yaw_ += static_cast<float>(0.35 / fps);
+
+  const FrameModel model = frame_model(now_s);
+  if (render::Status s = display_->begin_frame(); !s) {
+    std::lock_guard lock(mutex_);
+    input_ended_ = true;
+    input_error_ = "display: " + s.error().message;
+    actions_cv_.notify_all();
+    return false;
+  }
+  screens_->draw(model, display_->width(), display_->height(), display_->flip_y());
+  (void)display_->end_frame();
+  return true;
+}
+
+void TouchUi::record_frame(Clock::time_point shown_at, std::vector<Clock::time_point>* unshown) {
+  {
+    std::lock_guard lock(mutex_);
+    if (!unshown->empty()) {  // one figure per frame: its oldest event
+      const auto oldest = *std::min_element(unshown->begin(), unshown->end());
+      latencies_.push_back(std::chrono::duration<double, std::milli>(shown_at - oldest).count());
+    }
+    unshown->clear();
+    if (want_frame_) {
+      auto frame = display_->read_frame();
+      frame_ = frame ? *frame : cv::Mat();
+    }
+    ++frames_;
+  }
+  frames_cv_.notify_all();
 }
 
 }  // namespace cs::touch_ui

@@ -27,9 +27,8 @@
 
 #include <opencv2/core/mat.hpp>
 
-#include "firmware_host/kiosk_config.h"
-#include "firmware_host/session_ui.h"
 #include "pipeline/core/textured_mesh.h"
+#include "session/session_ui.h"
 #include "touch_ui/annotate_controller.h"
 #include "touch_ui/gl/display.h"
 #include "touch_ui/gl/screens.h"
@@ -57,7 +56,8 @@ struct TouchUiOptions {
 
 class TouchUi final : public kiosk::SessionUi {
  public:
-  // Starts the render thread and waits until the display and input are up; an error otherwise.
+  // Starts the render thread and waits until the display and input are up; an error otherwise
+  // (the display's, the input's or the screens', with its code).
   static render::Expected<std::unique_ptr<TouchUi>> create(TouchUiOptions options);
   ~TouchUi() override;
 
@@ -86,7 +86,20 @@ class TouchUi final : public kiosk::SessionUi {
 
  private:
   explicit TouchUi(TouchUiOptions options);
-  void render_loop(std::promise<std::string>* started);
+  // The render thread: set_up, then per frame poll_input, take_pending_state, handle,
+  // follow_staff_gesture, update_live_model, draw_frame and record_frame.
+  using Clock = std::chrono::steady_clock;
+  void render_loop(std::promise<render::Status>* started);
+  render::Status set_up();  // display, input, screens and live model
+  // Rewinds the input if asked, then waits for touches until `next_frame` (sets *ended when the
+  // input ends).
+  void poll_input(Clock::time_point next_frame, bool* ended, std::vector<InputEvent>* events);
+  void take_pending_state(double now_s);  // what the daemon's thread handed over
+  void follow_staff_gesture(double now_s);
+  void update_live_model();
+  bool draw_frame(double now_s, double fps);  // false when the display failed
+  // Input latency of the frame shown at `shown_at`, the frame read back, the frame count.
+  void record_frame(Clock::time_point shown_at, std::vector<Clock::time_point>* unshown);
   void handle(const InputEvent& e, double now_s);
   void start_annotate();
   void push_action(kiosk::UiAction a);
@@ -154,11 +167,5 @@ class TouchUi final : public kiosk::SessionUi {
 
 // The factory the daemon selects the UI with: display and input backends by name.
 render::Expected<std::unique_ptr<kiosk::SessionUi>> make_touch_ui(TouchUiOptions options);
-
-// Options from the kiosk's configuration (screen size and mm, idle and ticket timeouts) with the
-// named display ("kms" on the kiosk) and input ("libinput") backends.
-TouchUiOptions touch_ui_options(const kiosk::KioskConfig& config,
-                                const std::string& display = "kms",
-                                const std::string& input = "libinput");
 
 }  // namespace cs::touch_ui

@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 #include <mutex>
+#include <optional>
 #include <thread>
 #include <vector>
 
@@ -56,25 +57,34 @@ int frame_index(const cv::Mat& img) {
   return -1;
 }
 
+// The error code of a failed call; nullopt when the call succeeded.
+template <class T>
+std::optional<CameraErrc> code_of(const Expected<T>& result) {
+  if (result) return std::nullopt;
+  return result.error().code;
+}
+
 TEST(CameraRegistry, HasTheThreeBackendsAndTakesMore) {
   const auto names = camera_backends();
   for (const char* n : {"file", "v4l2", "libcamera"})
     EXPECT_NE(std::find(names.begin(), names.end(), n), names.end()) << n;
   const auto none = create_camera("nonesuch", {});
-  EXPECT_EQ(none.source, nullptr);
-  EXPECT_EQ(none.status.code, CameraErrc::kUnknownBackend);
+  ASSERT_FALSE(none.has_value());
+  EXPECT_EQ(none.error().code, CameraErrc::kUnknownBackend);
   EXPECT_TRUE(register_camera_backend("test_fake", make_file_camera));
   EXPECT_FALSE(register_camera_backend("test_fake", make_file_camera));  // names are unique
   EXPECT_FALSE(register_camera_backend("", make_file_camera));
-  EXPECT_NE(create_camera("test_fake", {}).source, nullptr);
+  const auto fake = create_camera("test_fake", {});
+  ASSERT_TRUE(fake.has_value());
+  EXPECT_NE(*fake, nullptr);
 }
 
 TEST_F(FrameFolder, ViewfinderPlaysDownscaledFramesInOrderAndLoops) {
   auto created = create_camera("file", config());
-  ASSERT_TRUE(created.status.ok());
-  CameraSource& cam = *created.source;
+  ASSERT_TRUE(created.has_value());
+  CameraSource& cam = **created;
   EXPECT_EQ(cam.backend(), "file");
-  ASSERT_TRUE(cam.open().ok());
+  ASSERT_TRUE(cam.open().has_value());
   EXPECT_EQ(cam.state(), CameraState::kOpen);
   std::mutex m;
   std::condition_variable cv;
@@ -86,13 +96,13 @@ TEST_F(FrameFolder, ViewfinderPlaysDownscaledFramesInOrderAndLoops) {
                    sizes.push_back(f.image.size());
                    cv.notify_all();
                  })
-                  .ok());
+                  .has_value());
   EXPECT_EQ(cam.state(), CameraState::kStreaming);
   {
     std::unique_lock lock(m);
     ASSERT_TRUE(cv.wait_for(lock, std::chrono::seconds(20), [&] { return seen.size() >= 7; }));
   }
-  EXPECT_TRUE(cam.stop_viewfinder().ok());
+  EXPECT_TRUE(cam.stop_viewfinder().has_value());
   EXPECT_EQ(cam.state(), CameraState::kOpen);
   // The damaged file is skipped; the three good frames repeat in name order.
   for (size_t i = 0; i < 7; ++i) EXPECT_EQ(seen[i], static_cast<int>(i % 3)) << i;
@@ -103,21 +113,21 @@ TEST_F(FrameFolder, ViewfinderPlaysDownscaledFramesInOrderAndLoops) {
 
 TEST_F(FrameFolder, StillIsTheFullResolutionFrame) {
   auto cam = make_file_camera(config());
-  ASSERT_TRUE(cam->open().ok());
-  const StillResult still = cam->capture_still();
-  ASSERT_TRUE(still.status.ok()) << still.status.message;
-  EXPECT_EQ(still.frame.image.size(), cv::Size(1280, 960));
-  EXPECT_EQ(frame_index(still.frame.image), 0);
+  ASSERT_TRUE(cam->open().has_value());
+  const Expected<Frame> still = cam->capture_still();
+  ASSERT_TRUE(still.has_value()) << still.error().message;
+  EXPECT_EQ(still->image.size(), cv::Size(1280, 960));
+  EXPECT_EQ(frame_index(still->image), 0);
   // While streaming too; the stream goes on afterwards.
   std::atomic<int> frames{0};
-  ASSERT_TRUE(cam->start_viewfinder([&](const Frame&) { ++frames; }).ok());
+  ASSERT_TRUE(cam->start_viewfinder([&](const Frame&) { ++frames; }).has_value());
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
   while (frames < 3 && std::chrono::steady_clock::now() < deadline)
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  const StillResult during = cam->capture_still();
-  ASSERT_TRUE(during.status.ok());
-  EXPECT_EQ(during.frame.image.size(), cv::Size(1280, 960));
-  EXPECT_GE(frame_index(during.frame.image), 0);
+  const Expected<Frame> during = cam->capture_still();
+  ASSERT_TRUE(during.has_value());
+  EXPECT_EQ(during->image.size(), cv::Size(1280, 960));
+  EXPECT_GE(frame_index(during->image), 0);
   EXPECT_EQ(cam->state(), CameraState::kStreaming);
   const int before = frames;
   while (frames < before + 3 && std::chrono::steady_clock::now() < deadline)
@@ -130,73 +140,79 @@ TEST_F(FrameFolder, StillIsTheFullResolutionFrame) {
 TEST_F(FrameFolder, IllegalTransitionsAreRefused) {
   auto cam = make_file_camera(config());
   const auto cb = [](const Frame&) {};
-  EXPECT_EQ(cam->capture_still().status.code, CameraErrc::kBadState);
-  EXPECT_EQ(cam->start_viewfinder(cb).code, CameraErrc::kBadState);
-  EXPECT_EQ(cam->stop_viewfinder().code, CameraErrc::kBadState);
-  ASSERT_TRUE(cam->open().ok());
-  EXPECT_EQ(cam->open().code, CameraErrc::kBadState);
-  EXPECT_EQ(cam->stop_viewfinder().code, CameraErrc::kBadState);
-  EXPECT_EQ(cam->start_viewfinder(nullptr).code, CameraErrc::kBadState);
-  ASSERT_TRUE(cam->start_viewfinder(cb).ok());
-  EXPECT_EQ(cam->start_viewfinder(cb).code, CameraErrc::kBadState);
+  EXPECT_EQ(code_of(cam->capture_still()), CameraErrc::kBadState);
+  EXPECT_EQ(code_of(cam->start_viewfinder(cb)), CameraErrc::kBadState);
+  EXPECT_EQ(code_of(cam->stop_viewfinder()), CameraErrc::kBadState);
+  ASSERT_TRUE(cam->open().has_value());
+  EXPECT_EQ(code_of(cam->open()), CameraErrc::kBadState);
+  EXPECT_EQ(code_of(cam->stop_viewfinder()), CameraErrc::kBadState);
+  EXPECT_EQ(code_of(cam->start_viewfinder(nullptr)), CameraErrc::kBadState);
+  ASSERT_TRUE(cam->start_viewfinder(cb).has_value());
+  EXPECT_EQ(code_of(cam->start_viewfinder(cb)), CameraErrc::kBadState);
   cam->close();
-  cam->close();                   // harmless
-  ASSERT_TRUE(cam->open().ok());  // and it opens again
+  cam->close();                          // harmless
+  ASSERT_TRUE(cam->open().has_value());  // and it opens again
 }
 
 TEST_F(FrameFolder, MissingOrEmptyFolderIsNoDevice) {
   CameraConfig c = config();
   c.device = (dir_ / "missing").string();
   auto cam = make_file_camera(c);
-  const Status s = cam->open();
-  EXPECT_EQ(s.code, CameraErrc::kNoDevice);
-  EXPECT_NE(s.message.find("missing"), std::string::npos);
+  const Expected<void> s = cam->open();
+  ASSERT_FALSE(s.has_value());
+  EXPECT_EQ(s.error().code, CameraErrc::kNoDevice);
+  EXPECT_NE(s.error().message.find("missing"), std::string::npos);
   EXPECT_EQ(cam->state(), CameraState::kClosed);
   fs::create_directories(dir_ / "empty");
   c.device = (dir_ / "empty").string();
-  EXPECT_EQ(make_file_camera(c)->open().code, CameraErrc::kNoDevice);
+  EXPECT_EQ(code_of(make_file_camera(c)->open()), CameraErrc::kNoDevice);
   // A folder of damaged files opens, but its still is a decode error, not a crash.
   fs::create_directories(dir_ / "bad");
   std::ofstream(dir_ / "bad" / "x.jpg") << "garbage";
   c.device = (dir_ / "bad").string();
   auto bad = make_file_camera(c);
-  ASSERT_TRUE(bad->open().ok());
-  EXPECT_EQ(bad->capture_still().status.code, CameraErrc::kDecode);
+  ASSERT_TRUE(bad->open().has_value());
+  EXPECT_EQ(code_of(bad->capture_still()), CameraErrc::kDecode);
 }
 
 TEST(V4l2Camera, FailsCleanlyWithoutADevice) {
   CameraConfig c;
   c.device = "/dev/video-no-such-device";
   auto cam = create_camera("v4l2", c);
-  ASSERT_NE(cam.source, nullptr);
-  const Status s = cam.source->open();
-  EXPECT_EQ(s.code, CameraErrc::kNoDevice);
-  EXPECT_NE(s.message.find("/dev/video-no-such-device"), std::string::npos) << s.message;
-  EXPECT_EQ(cam.source->state(), CameraState::kClosed);
-  EXPECT_EQ(cam.source->capture_still().status.code, CameraErrc::kBadState);
+  ASSERT_TRUE(cam.has_value());
+  ASSERT_NE(*cam, nullptr);
+  const Expected<void> s = (*cam)->open();
+  ASSERT_FALSE(s.has_value());
+  EXPECT_EQ(s.error().code, CameraErrc::kNoDevice);
+  EXPECT_NE(s.error().message.find("/dev/video-no-such-device"), std::string::npos)
+      << s.error().message;
+  EXPECT_EQ((*cam)->state(), CameraState::kClosed);
+  EXPECT_EQ(code_of((*cam)->capture_still()), CameraErrc::kBadState);
   // A file that is not a video device.
   c.device = "/dev/null";
   auto null_cam = make_v4l2_camera(c);
-  const Status n = null_cam->open();
-  EXPECT_EQ(n.code, CameraErrc::kUnsupported) << n.message;
-  EXPECT_NE(n.message.find("not a V4L2 device"), std::string::npos) << n.message;
+  const Expected<void> n = null_cam->open();
+  ASSERT_FALSE(n.has_value());
+  EXPECT_EQ(n.error().code, CameraErrc::kUnsupported) << n.error().message;
+  EXPECT_NE(n.error().message.find("not a V4L2 device"), std::string::npos) << n.error().message;
   EXPECT_EQ(null_cam->state(), CameraState::kClosed);
 }
 
 TEST(LibcameraCamera, FailsCleanlyWithoutACamera) {
   ::setenv("LIBCAMERA_LOG_LEVELS", "*:FATAL", 1);
   auto cam = create_camera("libcamera", {});
-  ASSERT_NE(cam.source, nullptr);
-  const Status s = cam.source->open();
-  ASSERT_FALSE(s.ok()) << "a camera is attached: this test expects none";
-  EXPECT_TRUE(s.code == CameraErrc::kNoDevice || s.code == CameraErrc::kOpenFailed)
-      << errc_name(s.code);
-  EXPECT_NE(s.message.find("libcamera"), std::string::npos) << s.message;
-  EXPECT_EQ(cam.source->state(), CameraState::kClosed);
-  EXPECT_EQ(cam.source->capture_still().status.code, CameraErrc::kBadState);
+  ASSERT_TRUE(cam.has_value());
+  ASSERT_NE(*cam, nullptr);
+  const Expected<void> s = (*cam)->open();
+  ASSERT_FALSE(s.has_value()) << "a camera is attached: this test expects none";
+  EXPECT_TRUE(s.error().code == CameraErrc::kNoDevice || s.error().code == CameraErrc::kOpenFailed)
+      << errc_name(s.error().code);
+  EXPECT_NE(s.error().message.find("libcamera"), std::string::npos) << s.error().message;
+  EXPECT_EQ((*cam)->state(), CameraState::kClosed);
+  EXPECT_EQ(code_of((*cam)->capture_still()), CameraErrc::kBadState);
   // Two sources share the process's one CameraManager and both fail the same way.
   auto second = make_libcamera_camera({});
-  EXPECT_EQ(second->open().code, s.code);
+  EXPECT_EQ(code_of(second->open()), s.error().code);
 }
 
 }  // namespace

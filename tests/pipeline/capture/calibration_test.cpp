@@ -21,12 +21,6 @@ const cv::Size kImage(1280, 960);
 const cv::Matx33d kK(1100, 0, 639.5, 0, 1100, 479.5, 0, 0, 1);
 const cv::Mat kDist = (cv::Mat_<double>(1, 5) << -0.12, 0.03, 0.0, 0.0, 0.0);
 
-// The calibration estimated by the first test, used by the capture test after it.
-std::optional<CameraCalibration>& estimated() {
-  static std::optional<CameraCalibration> c;
-  return c;
-}
-
 // For every pixel of the distorted image, its ideal (undistorted, normalised) ray.
 cv::Mat normalised_rays() {
   std::vector<cv::Point2f> pix;
@@ -61,31 +55,40 @@ cv::Mat board_view(const cv::Mat& board, const cv::Mat& rays, double rx, double 
   return view;
 }
 
+// The lens estimated from synthetic ChArUco views. Each test case runs in its own process
+// (gtest_discover_tests), so each case that needs it computes it here, once per process.
+const CalibrationResult& estimated_calibration() {
+  static const CalibrationResult result = [] {
+    const CharucoBoardSpec spec;
+    const cv::Mat board = render_charuco_board(spec, 80, 40);
+    const cv::Mat rays = normalised_rays();
+    std::vector<cv::Mat> views;
+    // Rotation (Rodrigues), translation: the board reaches every part of the frame.
+    const double poses[][6] = {{0, 0, 0, 0, 0, 1250},
+                               {0.6, 0, 0.1, 0, 0, 1300},
+                               {-0.6, 0.1, -0.1, 0, 0, 1300},
+                               {0.05, 0.6, 0.3, 0, 0, 1300},
+                               {0.1, -0.6, -0.2, 0, 0, 1300},
+                               {0.2, 0.2, 0.1, -500, -360, 1500},
+                               {-0.2, 0.2, -0.1, 500, -360, 1500},
+                               {0.2, -0.2, 0.2, -500, 360, 1500},
+                               {-0.2, -0.2, -0.2, 500, 360, 1500},
+                               {0.45, 0.3, 0.0, -450, 0, 1400},
+                               {-0.45, -0.3, 0.0, 450, 0, 1400},
+                               {0.3, -0.45, 0.5, 0, -330, 1400},
+                               {-0.3, 0.45, -0.5, 0, 330, 1400},
+                               {0.0, 0.0, 0.8, -520, -380, 1900},
+                               {0.0, 0.0, -0.8, 520, 380, 1900},
+                               {0, 0.3, 1.2, 0, 0, 1500}};
+    for (const auto& p : poses)
+      views.push_back(board_view(board, rays, p[0], p[1], p[2], p[3], p[4], p[5]));
+    return calibrate_charuco(views, spec);
+  }();
+  return result;
+}
+
 TEST(Calibration, RecoversTheLensFromCharucoViews) {
-  const CharucoBoardSpec spec;
-  const cv::Mat board = render_charuco_board(spec, 80, 40);
-  const cv::Mat rays = normalised_rays();
-  std::vector<cv::Mat> views;
-  // Rotation (Rodrigues), translation: the board reaches every part of the frame.
-  const double poses[][6] = {{0, 0, 0, 0, 0, 1250},
-                             {0.6, 0, 0.1, 0, 0, 1300},
-                             {-0.6, 0.1, -0.1, 0, 0, 1300},
-                             {0.05, 0.6, 0.3, 0, 0, 1300},
-                             {0.1, -0.6, -0.2, 0, 0, 1300},
-                             {0.2, 0.2, 0.1, -500, -360, 1500},
-                             {-0.2, 0.2, -0.1, 500, -360, 1500},
-                             {0.2, -0.2, 0.2, -500, 360, 1500},
-                             {-0.2, -0.2, -0.2, 500, 360, 1500},
-                             {0.45, 0.3, 0.0, -450, 0, 1400},
-                             {-0.45, -0.3, 0.0, 450, 0, 1400},
-                             {0.3, -0.45, 0.5, 0, -330, 1400},
-                             {-0.3, 0.45, -0.5, 0, 330, 1400},
-                             {0.0, 0.0, 0.8, -520, -380, 1900},
-                             {0.0, 0.0, -0.8, 520, 380, 1900},
-                             {0, 0.3, 1.2, 0, 0, 1500}};
-  for (const auto& p : poses)
-    views.push_back(board_view(board, rays, p[0], p[1], p[2], p[3], p[4], p[5]));
-  const CalibrationResult r = calibrate_charuco(views, spec);
+  const CalibrationResult& r = estimated_calibration();
   ASSERT_TRUE(r.calibration.has_value()) << r.error;
   const CameraCalibration& c = *r.calibration;
   std::printf(
@@ -115,7 +118,6 @@ TEST(Calibration, RecoversTheLensFromCharucoViews) {
   // Focal length and distortion trade off on synthetic planar views; what matters is the
   // rectified sheet, checked with this calibration below.
   EXPECT_LT(worst, 3.0);
-  estimated() = c;
 
   // Stored and read back unchanged; broken files are refused.
   const auto dir = std::filesystem::temp_directory_path() / "cs_calibration_test";
@@ -183,10 +185,9 @@ TEST(Calibration, UndistortionBeforeCaptureRemovesLensError) {
     return e;
   };
   const double err = corner_error(cal);
-  double err_estimated = -1;
-  if (estimated()) {
-    err_estimated = corner_error(*estimated());
-  }
+  const CalibrationResult& estimated = estimated_calibration();
+  ASSERT_TRUE(estimated.calibration.has_value()) << estimated.error;
+  const double err_estimated = corner_error(*estimated.calibration);
   const CaptureResult raw = capture_drawing(distorted);
   double raw_err = 0;
   if (raw.ok()) {
@@ -211,9 +212,7 @@ TEST(Calibration, UndistortionBeforeCaptureRemovesLensError) {
   EXPECT_GT(raw_err, 2.0);
   // Known gap: the lens estimated from these synthetic views (focal length 0.25 % short) leaves
   // several pixels at the sheet corners; it must at least halve the uncorrected error.
-  if (err_estimated >= 0) {
-    EXPECT_LT(err_estimated, 0.5 * raw_err);
-  }
+  EXPECT_LT(err_estimated, 0.5 * raw_err);
 }
 
 }  // namespace

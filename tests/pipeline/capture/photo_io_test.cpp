@@ -27,27 +27,28 @@ TEST(PhotoIo, ProbesPngAndJpegSizes) {
 }
 
 TEST(PhotoIo, RefusesBrokenAndHugeImagesWithoutDecoding) {
-  EXPECT_FALSE(decode_image("").ok());
+  EXPECT_FALSE(decode_image("").has_value());
   std::string png = png_bytes(cv::Mat(64, 64, CV_8UC3, cv::Scalar::all(9)));
-  EXPECT_FALSE(decode_image(png.substr(0, png.size() / 2)).ok());  // truncated
+  EXPECT_FALSE(decode_image(png.substr(0, png.size() / 2)).has_value());  // truncated
   // A header that claims 100000 x 100000 pixels is refused before any allocation.
   std::string huge = png;
   const unsigned char dims[8] = {0, 1, 0x86, 0xA0, 0, 1, 0x86, 0xA0};
   for (int i = 0; i < 8; ++i) huge[16 + i] = static_cast<char>(dims[i]);
   const auto r = decode_image(huge);
-  EXPECT_FALSE(r.ok());
-  EXPECT_NE(r.error.find("megapixels"), std::string::npos) << r.error;
-  EXPECT_FALSE(decode_image(png_bytes(cv::Mat(8, 8, CV_8UC3))).ok());  // too small
+  ASSERT_FALSE(r.has_value());
+  EXPECT_EQ(r.error().code, PipelineErrc::kFormat);
+  EXPECT_NE(r.error().message.find("megapixels"), std::string::npos) << r.error().message;
+  EXPECT_FALSE(decode_image(png_bytes(cv::Mat(8, 8, CV_8UC3))).has_value());  // too small
 }
 
 TEST(PhotoIo, CompositesTransparencyOverWhite) {
   cv::Mat rgba(32, 32, CV_8UC4, cv::Scalar(0, 0, 255, 0));
   rgba(cv::Rect(0, 0, 16, 32)).setTo(cv::Scalar(0, 0, 255, 255));
   const auto r = decode_image(png_bytes(rgba));
-  ASSERT_TRUE(r.ok()) << r.error;
-  EXPECT_EQ(r.image.type(), CV_8UC3);
-  EXPECT_EQ(r.image.at<cv::Vec3b>(5, 5), cv::Vec3b(0, 0, 255));
-  EXPECT_EQ(r.image.at<cv::Vec3b>(5, 25), cv::Vec3b(255, 255, 255));
+  ASSERT_TRUE(r.has_value()) << r.error().message;
+  EXPECT_EQ(r->type(), CV_8UC3);
+  EXPECT_EQ(r->at<cv::Vec3b>(5, 5), cv::Vec3b(0, 0, 255));
+  EXPECT_EQ(r->at<cv::Vec3b>(5, 25), cv::Vec3b(255, 255, 255));
 }
 
 TEST(PhotoIo, AtomicWriteLeavesNoTemporary) {
@@ -64,12 +65,14 @@ TEST(PhotoIo, AtomicWriteLeavesNoTemporary) {
   }
   EXPECT_EQ(files, 1);
   const auto back = read_image(dir / "out.png");
-  ASSERT_TRUE(back.ok());
-  EXPECT_EQ(cv::norm(back.image, m, cv::NORM_INF), 0.0);
+  ASSERT_TRUE(back.has_value());
+  EXPECT_EQ(cv::norm(*back, m, cv::NORM_INF), 0.0);
   EXPECT_FALSE(write_png_atomic(dir / "missing_dir" / "out.png", m, &error));
-  EXPECT_FALSE(read_image(dir / "nope.png").ok());
+  const auto missing = read_image(dir / "nope.png");
+  ASSERT_FALSE(missing.has_value());
+  EXPECT_EQ(missing.error().code, PipelineErrc::kIo);
   std::ofstream(dir / "empty.png").close();
-  EXPECT_FALSE(read_image(dir / "empty.png").ok());
+  EXPECT_FALSE(read_image(dir / "empty.png").has_value());
   std::filesystem::remove_all(dir);
 }
 

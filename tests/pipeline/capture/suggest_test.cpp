@@ -82,18 +82,18 @@ TEST(Suggest, ThroughCaptureOfATiltedPhoto) {
 // A real child's drawing (AnimatedDrawings char1, MIT), photographed on grey paper.
 TEST(Suggest, OutlineOfARealDrawing) {
   const auto img = read_image(std::string(CS_SOURCE_DIR) + "/tests/data/capture/char1_texture.png");
-  ASSERT_TRUE(img.ok()) << img.error;
+  ASSERT_TRUE(img.has_value()) << img.error().message;
   const auto mask = read_image(std::string(CS_SOURCE_DIR) + "/tests/data/capture/char1_mask.png");
-  ASSERT_TRUE(mask.ok()) << mask.error;
+  ASSERT_TRUE(mask.has_value()) << mask.error().message;
   cv::Mat truth;
-  cv::cvtColor(mask.image, truth, cv::COLOR_BGR2GRAY);
-  const Suggestion s = suggest_annotations(img.image);
+  cv::cvtColor(*mask, truth, cv::COLOR_BGR2GRAY);
+  const Suggestion s = suggest_annotations(*img);
   ASSERT_TRUE(s.annotations.has_value());
   const double overlap = iou(s.annotations->parts[0].outline, truth);
   std::printf("[suggest] char1: outline %zu points, IoU %.4f, eyes %s\n",
               s.annotations->parts[0].outline.size(), overlap, s.eyes ? "found" : "not found");
   EXPECT_GE(overlap, 0.90);
-  expect_loads(*s.annotations, img.image.size());
+  expect_loads(*s.annotations, img->size());
 }
 
 TEST(Suggest, BlankSheetHasNoSuggestion) {

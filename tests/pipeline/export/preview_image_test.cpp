@@ -19,9 +19,9 @@ using render::testing::two_sphere_creature;
 MeshRenderer& egl_renderer() {
   static std::unique_ptr<MeshRenderer> instance = [] {
     render::register_mesh_renderers();
-    MeshRendererCreateResult created = create_mesh_renderer("egl");
-    if (!created.renderer) ADD_FAILURE() << created.error;
-    return std::move(created.renderer);
+    PipelineExpected<std::unique_ptr<MeshRenderer>> created = create_mesh_renderer("egl");
+    if (!created) ADD_FAILURE() << created.error().message;
+    return created ? std::move(*created) : nullptr;
   }();
   if (!instance) throw std::runtime_error("no renderer");
   return *instance;
@@ -53,10 +53,10 @@ TEST(PreviewImage, LaysOutLabelledViewsOfTheCreature) {
   const cv::Size drawing(400, 300);
   const TexturedMesh creature = two_sphere_creature(drawing, drawing_like_texture(drawing));
   const PreviewOptions options;  // 3 views of 512 px
-  PreviewResult preview = compose_preview(egl_renderer(), creature, options);
-  ASSERT_TRUE(preview.ok()) << preview.error;
-  ASSERT_TRUE(write_preview_png(output_dir() / "two_spheres.png", preview.image).empty());
-  const cv::Mat& image = preview.image;
+  PipelineExpected<cv::Mat> preview = compose_preview(egl_renderer(), creature, options);
+  ASSERT_TRUE(preview.has_value()) << preview.error().message;
+  ASSERT_TRUE(write_preview_png(output_dir() / "two_spheres.png", *preview).empty());
+  const cv::Mat& image = *preview;
   const int panel = 512, gutter = 16, band = 512 / 12;
   ASSERT_EQ(image.type(), CV_8UC3);
   ASSERT_EQ(image.size(), cv::Size(3 * panel + 4 * gutter, panel + band + 2 * gutter));
@@ -108,10 +108,10 @@ TEST(PreviewImage, SpotTheCowFromTheSharedTestData) {
   ASSERT_TRUE(error.empty()) << error;
   cow.mesh.V.col(0) *= -1;
   cow.mesh.V.col(2) *= -1;
-  PreviewResult preview = compose_preview(egl_renderer(), cow);
-  ASSERT_TRUE(preview.ok()) << preview.error;
-  ASSERT_TRUE(write_preview_png(output_dir() / "spot.png", preview.image).empty());
-  EXPECT_EQ(preview.image.cols, 3 * 512 + 4 * 16);
+  PipelineExpected<cv::Mat> preview = compose_preview(egl_renderer(), cow);
+  ASSERT_TRUE(preview.has_value()) << preview.error().message;
+  ASSERT_TRUE(write_preview_png(output_dir() / "spot.png", *preview).empty());
+  EXPECT_EQ(preview->cols, 3 * 512 + 4 * 16);
 }
 
 TEST(PreviewImage, WritesAtomicallyAndReadsBackTheSame) {
@@ -133,12 +133,12 @@ class FailingRenderer final : public MeshRenderer {
  public:
   explicit FailingRenderer(bool short_answer) : short_answer_(short_answer) {}
   std::string_view backend() const override { return "failing"; }
-  std::vector<MeshRenderResult> render(const TexturedMesh&, const std::vector<MeshCamera>& cameras,
-                                       const MeshRenderOptions&) override {
+  std::vector<PipelineExpected<MeshRender>> render(const TexturedMesh&,
+                                                   const std::vector<MeshCamera>& cameras,
+                                                   const MeshRenderOptions&) override {
     if (short_answer_) return {};
-    std::vector<MeshRenderResult> out(cameras.size());
-    for (auto& r : out) r.error = "device lost";
-    return out;
+    return std::vector<PipelineExpected<MeshRender>>(
+        cameras.size(), pipeline_error(PipelineErrc::kRender, "device lost"));
   }
 
  private:
@@ -149,29 +149,29 @@ TEST(PreviewImage, FailuresComeBackAsMessages) {
   const cv::Size drawing(100, 80);
   const TexturedMesh creature = two_sphere_creature(drawing, drawing_like_texture(drawing));
   FailingRenderer failing(false), silent(true);
-  PreviewResult a = compose_preview(failing, creature);
-  EXPECT_FALSE(a.ok());
-  EXPECT_TRUE(a.image.empty());
-  EXPECT_NE(a.error.find("device lost"), std::string::npos) << a.error;
-  EXPECT_NE(a.error.find("As drawn"), std::string::npos) << a.error;
-  PreviewResult b = compose_preview(silent, creature);
-  EXPECT_FALSE(b.ok());
-  EXPECT_NE(b.error.find("returned 0 images"), std::string::npos) << b.error;
+  PipelineExpected<cv::Mat> a = compose_preview(failing, creature);
+  ASSERT_FALSE(a.has_value());
+  EXPECT_EQ(a.error().code, PipelineErrc::kRender);
+  EXPECT_NE(a.error().message.find("device lost"), std::string::npos) << a.error().message;
+  EXPECT_NE(a.error().message.find("As drawn"), std::string::npos) << a.error().message;
+  PipelineExpected<cv::Mat> b = compose_preview(silent, creature);
+  ASSERT_FALSE(b.has_value());
+  EXPECT_NE(b.error().message.find("returned 0 images"), std::string::npos) << b.error().message;
 
   PreviewOptions none;
   none.views.clear();
-  EXPECT_FALSE(compose_preview(egl_renderer(), creature, none).ok());
+  EXPECT_FALSE(compose_preview(egl_renderer(), creature, none).has_value());
   PreviewOptions tiny;
   tiny.panel_size = 4;
-  EXPECT_FALSE(compose_preview(egl_renderer(), creature, tiny).ok());
-  EXPECT_FALSE(compose_preview(egl_renderer(), TexturedMesh{}).ok());
+  EXPECT_FALSE(compose_preview(egl_renderer(), creature, tiny).has_value());
+  EXPECT_FALSE(compose_preview(egl_renderer(), TexturedMesh{}).has_value());
   // A missing font falls back to OpenCV's own.
   PreviewOptions no_font;
   no_font.font_file = "/nonexistent/font.ttf";
   no_font.panel_size = 128;
-  PreviewResult fallback = compose_preview(egl_renderer(), creature, no_font);
-  ASSERT_TRUE(fallback.ok()) << fallback.error;
-  EXPECT_EQ(fallback.image.rows, 128 + 24 + 32);
+  PipelineExpected<cv::Mat> fallback = compose_preview(egl_renderer(), creature, no_font);
+  ASSERT_TRUE(fallback.has_value()) << fallback.error().message;
+  EXPECT_EQ(fallback->rows, 128 + 24 + 32);
 }
 
 }  // namespace

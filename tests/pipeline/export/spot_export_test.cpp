@@ -21,8 +21,9 @@ TEST(SpotExport, AllThreeFilesPassTheirConsumers) {
   const char* env = std::getenv("CS_TESTDATA_DIR");
   const fs::path source = fs::path(env != nullptr ? env : "/work/shared/testdata") / "spot";
   if (!fs::exists(source / "spot.obj")) GTEST_SKIP() << source << " is not on this machine";
-  const ObjReadResult obj = read_obj(source / "spot.obj");
-  ASSERT_EQ(obj.error, "");
+  const PipelineExpected<ObjMesh> read = read_obj(source / "spot.obj");
+  ASSERT_TRUE(read.has_value()) << read.error().message;
+  const ObjMesh& obj = *read;
   ASSERT_EQ(obj.face_uv.rows(), obj.mesh.F.rows());
   TexturedMesh m;
   m.mesh = obj.mesh;
@@ -37,8 +38,9 @@ TEST(SpotExport, AllThreeFilesPassTheirConsumers) {
   ASSERT_EQ(write_3mf(toy, {}, dir / "creature.3mf"), "");
   ASSERT_EQ(write_glb(toy, {}, dir / "creature.glb"), "");
 
-  const ObjReadResult back = read_obj(dir / "creature.obj");
-  ASSERT_EQ(back.error, "");
+  const PipelineExpected<ObjMesh> read_back = read_obj(dir / "creature.obj");
+  ASSERT_TRUE(read_back.has_value()) << read_back.error().message;
+  const ObjMesh& back = *read_back;
   EXPECT_TRUE(back.face_uv == m.face_uv);
   EXPECT_LE((back.uv - m.uv).cwiseAbs().maxCoeff(), 5e-8);
 

@@ -20,8 +20,9 @@ TEST(WriteTexturedObj, RoundTripsPositionsCornersUvsAndTexture) {
   ASSERT_TRUE(fs::exists(dir / "creature.mtl"));
   ASSERT_TRUE(fs::exists(dir / "creature_texture.png"));
 
-  const ObjReadResult r = read_obj(dir / "creature.obj");
-  ASSERT_EQ(r.error, "");
+  const PipelineExpected<ObjMesh> read = read_obj(dir / "creature.obj");
+  ASSERT_TRUE(read.has_value()) << read.error().message;
+  const ObjMesh& r = *read;
   EXPECT_EQ(r.mtllib, "creature.mtl");
   ASSERT_EQ(r.mesh.V.rows(), m.mesh.V.rows());
   ASSERT_EQ(r.mesh.F.rows(), m.mesh.F.rows());
@@ -70,8 +71,9 @@ TEST(WriteTexturedObj, OptionalNormalsPointOutward) {
   EXPECT_EQ(vn, m.mesh.V.rows());
   EXPECT_EQ(outward, vn);
   EXPECT_NE(text.find("f 1/1/1 "), std::string::npos);
-  const ObjReadResult r = read_obj(dir / "creature.obj");
-  ASSERT_EQ(r.error, "");
+  const PipelineExpected<ObjMesh> read = read_obj(dir / "creature.obj");
+  ASSERT_TRUE(read.has_value()) << read.error().message;
+  const ObjMesh& r = *read;
   EXPECT_TRUE(r.face_uv == m.face_uv);
   fs::remove_all(dir);
 }

@@ -19,8 +19,9 @@ TEST(ObjIo, WritesObjectsAndReadsThemBackMerged) {
   const fs::path dir = fs::temp_directory_path() / ("cs_obj_io_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   ASSERT_EQ(write_file_atomically(dir / "a.obj", obj_text({{"first", tri}, {"second", tri}})), "");
-  const ObjReadResult r = read_obj(dir / "a.obj");
-  ASSERT_EQ(r.error, "");
+  const PipelineExpected<ObjMesh> read = read_obj(dir / "a.obj");
+  ASSERT_TRUE(read.has_value()) << read.error().message;
+  const ObjMesh& r = *read;
   EXPECT_EQ(r.objects, 2);
   ASSERT_EQ(r.mesh.V.rows(), 6);
   ASSERT_EQ(r.mesh.F.rows(), 2);
@@ -34,11 +35,14 @@ TEST(ObjIo, ReportsBrokenFilesInsteadOfCrashing) {
   const fs::path file =
       fs::temp_directory_path() / ("cs_obj_bad_" + std::to_string(::getpid()) + ".obj");
   std::ofstream(file) << "v 0 0 0\nv 1 0 0\nf 1 2 9\n";
-  EXPECT_NE(read_obj(file).error.find("out of range"), std::string::npos);
+  EXPECT_NE(read_obj(file).error().message.find("out of range"), std::string::npos);
   std::ofstream(file) << "v 0 zero 0\n";
-  EXPECT_NE(read_obj(file).error.find("bad vertex"), std::string::npos);
+  EXPECT_NE(read_obj(file).error().message.find("bad vertex"), std::string::npos);
+  EXPECT_EQ(read_obj(file).error().code, PipelineErrc::kFormat);
   fs::remove(file);
-  EXPECT_FALSE(read_obj(file).error.empty());
+  const PipelineExpected<ObjMesh> missing = read_obj(file);
+  ASSERT_FALSE(missing.has_value());
+  EXPECT_EQ(missing.error().code, PipelineErrc::kIo);
 }
 
 TEST(AtomicFile, FailureLeavesNoFileBehind) {

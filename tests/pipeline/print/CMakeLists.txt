@@ -6,7 +6,7 @@ cs_add_test(pipeline_print_quantisation_test
             LIBS cs_pipeline cs_render ${OpenCV_LIBS})
 cs_add_test(pipeline_print_slicer_test
             SOURCES prusa_slicer_test.cpp generated_toy.cpp
-            LIBS cs_pipeline cs_printer_link PkgConfig::LIBZIP ${OpenCV_LIBS})
+            LIBS cs_pipeline cs_printer_sim cs_printer_link PkgConfig::LIBZIP ${OpenCV_LIBS})
 cs_add_test(pipeline_print_soft_proof_test
             SOURCES soft_proof_test.cpp
             LIBS cs_pipeline ${OpenCV_LIBS})

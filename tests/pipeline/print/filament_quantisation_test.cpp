@@ -237,9 +237,9 @@ TEST(PrintTransform, MapsDrawingUpToPrinterZ) {
 MeshRenderer& egl_renderer() {
   static std::unique_ptr<MeshRenderer> instance = [] {
     render::register_mesh_renderers();
-    MeshRendererCreateResult created = create_mesh_renderer("egl");
-    if (!created.renderer) ADD_FAILURE() << created.error;
-    return std::move(created.renderer);
+    PipelineExpected<std::unique_ptr<MeshRenderer>> created = create_mesh_renderer("egl");
+    if (!created) ADD_FAILURE() << created.error().message;
+    return created ? std::move(*created) : nullptr;
   }();
   if (!instance) throw std::runtime_error("no renderer");
   return *instance;
@@ -298,19 +298,19 @@ TEST_F(ToyQuantisation, PreviewShowsTextureBesideFilaments) {
   view.panel_px = 400;
   view.yaw_deg = 0;  // straight at the front, so the disc and the dot are in view
   view.pitch_deg = 0;
-  const FilamentPreviewResult front =
+  const PipelineExpected<FilamentPreviewImage> front =
       render_filament_preview(egl_renderer(), *toy_, painting, filaments, view);
-  ASSERT_TRUE(front.ok()) << front.error;
-  const cv::Mat& image = front.image;
+  ASSERT_TRUE(front.has_value()) << front.error().message;
+  const cv::Mat& image = front->image;
   ASSERT_EQ(image.cols, 800);
   ASSERT_EQ(image.rows, 470);
-  const cv::Point down(0, front.panel_top), across(400, 0);
+  const cv::Point down(0, front->panel_top), across(400, 0);
   cv::imwrite(std::string(CS_BINARY_DIR) + "/filament_preview_front.png", image);
   const Eigen::Vector3d centre(cs::testing::kToyCentre, cs::testing::kToyCentre, 0);
   const double h = cs::testing::kToyHalf;
   // The green disc (centre (-30, -40) on the front face): green in both panels, and in the
   // right one exactly the filament's colour, shaded.
-  const cv::Point disc = project(front.camera, centre + Eigen::Vector3d(-30, -40, h)) + down;
+  const cv::Point disc = project(front->camera, centre + Eigen::Vector3d(-30, -40, h)) + down;
   const cv::Vec3b left = image.at<cv::Vec3b>(disc), right = image.at<cv::Vec3b>(disc + across);
   EXPECT_GT(left[1], left[2]);  // green-ish texture (BGR)
   EXPECT_GT(left[1], left[0]);
@@ -320,43 +320,46 @@ TEST_F(ToyQuantisation, PreviewShowsTextureBesideFilaments) {
   EXPECT_NEAR(right[2], green[0] * shade, 3.0);
   EXPECT_NEAR(right[0], green[2] * shade, 3.0);
   // Where the yellow dot is (too small to print): yellow texture, red filament.
-  const cv::Point dot = project(front.camera, centre + Eigen::Vector3d(50, 50, h)) + down;
+  const cv::Point dot = project(front->camera, centre + Eigen::Vector3d(50, 50, h)) + down;
   EXPECT_GT(image.at<cv::Vec3b>(dot)[1], 120);          // yellow: much green
   EXPECT_LT(image.at<cv::Vec3b>(dot + across)[1], 60);  // red filament: little
   // One camera for both panels: the silhouettes agree.
   cv::Mat left_bg, right_bg, differ;
-  cv::inRange(image(cv::Rect(0, front.panel_top, 400, 400)), view.background, view.background,
+  cv::inRange(image(cv::Rect(0, front->panel_top, 400, 400)), view.background, view.background,
               left_bg);
-  cv::inRange(image(cv::Rect(400, front.panel_top, 400, 400)), view.background, view.background,
+  cv::inRange(image(cv::Rect(400, front->panel_top, 400, 400)), view.background, view.background,
               right_bg);
   cv::bitwise_xor(left_bg, right_bg, differ);
   EXPECT_GT(cv::countNonZero(255 - left_bg), 50000);  // the cube fills most of the panel
   EXPECT_LT(cv::countNonZero(differ), 800);           // anti-aliased edges only
   // The swatches show each filament.
   const auto& blue = filaments[1].srgb;
-  EXPECT_EQ(image.at<cv::Vec3b>(front.panel_top + 400 + 30, 160 + 150),
+  EXPECT_EQ(image.at<cv::Vec3b>(front->panel_top + 400 + 30, 160 + 150),
             cv::Vec3b(blue[2], blue[1], blue[0]));
 
-  const FilamentPreviewResult turned =
+  const PipelineExpected<FilamentPreviewImage> turned =
       render_filament_preview(egl_renderer(), *toy_, painting, filaments, {});
-  ASSERT_TRUE(turned.ok()) << turned.error;
-  cv::imwrite(std::string(CS_BINARY_DIR) + "/filament_preview.png", turned.image);
+  ASSERT_TRUE(turned.has_value()) << turned.error().message;
+  cv::imwrite(std::string(CS_BINARY_DIR) + "/filament_preview.png", turned->image);
 }
 
 TEST_F(ToyQuantisation, PreviewWithoutARendererSaysSo) {
   const auto filaments = cs::testing::toy_filaments();
   const MmuPainting painting = paint_filaments(*toy_, filaments, *q_, {});
-  const FilamentPreviewResult r =
+  const PipelineExpected<FilamentPreviewImage> r =
       render_filament_preview("no-such-renderer", *toy_, painting, filaments);
-  EXPECT_FALSE(r.ok());
-  EXPECT_TRUE(r.image.empty());
-  EXPECT_NE(r.error.find("no mesh renderer 'no-such-renderer'"), std::string::npos) << r.error;
+  ASSERT_FALSE(r.has_value());
+  EXPECT_EQ(r.error().code, PipelineErrc::kUnavailable);
+  EXPECT_NE(r.error().message.find("no mesh renderer 'no-such-renderer'"), std::string::npos)
+      << r.error().message;
   // A painting of another mesh is refused, not drawn.
   MmuPainting short_painting = painting;
   short_painting.face_code.pop_back();
-  const FilamentPreviewResult bad =
+  const PipelineExpected<FilamentPreviewImage> bad =
       render_filament_preview(egl_renderer(), *toy_, short_painting, filaments);
-  EXPECT_NE(bad.error.find("does not match"), std::string::npos) << bad.error;
+  ASSERT_FALSE(bad.has_value());
+  EXPECT_EQ(bad.error().code, PipelineErrc::kInvalidInput);
+  EXPECT_NE(bad.error().message.find("does not match"), std::string::npos) << bad.error().message;
 }
 
 TEST(MmuPainting, RandomCodesDecodeOrRefuse) {

@@ -139,14 +139,16 @@ std::filesystem::path spot_obj() {
 TEST(MakePrintable, SpotPosedFromTheSideAndFromAboveStandsOnItsOwnFourFeet) {
   const std::filesystem::path obj = spot_obj();
   if (obj.empty()) GTEST_SKIP() << "shared/testdata/spot is not on this machine";
-  const TexturedObjReadResult spot = read_textured_obj(obj);
-  ASSERT_TRUE(spot.ok() && !spot.mesh.texture.empty()) << spot.error;
+  const PipelineExpected<TexturedMesh> read = read_textured_obj(obj);
+  ASSERT_TRUE(read.has_value() && !read->texture.empty())
+      << (read ? std::string() : read.error().message);
+  const TexturedMesh& spot = *read;
   for (const double pitch : {0.0, 15.0, 30.0}) {
     const Eigen::Matrix3d pose = (Eigen::AngleAxisd(pitch * M_PI / 180, Eigen::Vector3d::UnitX()) *
                                   Eigen::AngleAxisd(40 * M_PI / 180, Eigen::Vector3d::UnitY()))
                                      .toRotationMatrix();
-    TexturedMesh posed = spot.mesh;
-    posed.mesh.V = 300.0 * spot.mesh.mesh.V * pose.transpose();  // about 500 px tall
+    TexturedMesh posed = spot;
+    posed.mesh.V = 300.0 * spot.mesh.V * pose.transpose();  // about 500 px tall
     const PrintableToy toy = make_printable(posed, {}, {}, {});
     ASSERT_TRUE(toy.ok()) << toy.error;
     const Eigen::Vector3d up(toy.report.up[0], toy.report.up[1], toy.report.up[2]);

@@ -18,9 +18,9 @@
 #include "pipeline/print/mmu_3mf_writer.h"
 #include "pipeline/print/mmu_painting.h"
 #include "pipeline/print/prusa_slicer.h"
-#include "printer_link/fake_usb_backend.h"
-#include "printer_link/marlin_simulator.h"
 #include "printer_link/marlin_streamer.h"
+#include "printer_link/sim/fake_usb_backend.h"
+#include "printer_link/sim/marlin_simulator.h"
 #include "tests/pipeline/print/generated_toy.h"
 
 using namespace cs;
@@ -263,8 +263,7 @@ TEST(PrusaSlicerRoundTrip, SlicesThePaintedToyWithThePaintedFilaments) {
   auto fake = std::make_shared<printer::FakePrinter>("127.0.0.1", sim.port());
   printer::FakeUsbBackend backend;
   backend.add_printer(fake);
-  printer::UsbStatus status;
-  auto device = backend.open(backend.enumerate().at(0), &status);
+  auto device = backend.open(backend.enumerate().at(0)).value();
   ASSERT_TRUE(device);
   printer::MarlinStreamer streamer;
   const printer::StreamProgress p = streamer.run(*device, program);

@@ -12,8 +12,6 @@ cs_add_test(texture_test
           texture_atlas_test.cpp texture_check_test.cpp
   LIBS cs_pipeline cs_texture_test_parts ${OpenCV_LIBS})
 
-if(TARGET cs_modeling_ground_truth)
-  cs_add_test(texture_modelled_part_test
-    SOURCES texture_modelled_part_test.cpp
-    LIBS cs_pipeline cs_modeling_ground_truth cs_texture_test_parts)
-endif()
+cs_add_test(texture_modelled_part_test
+  SOURCES texture_modelled_part_test.cpp
+  LIBS cs_pipeline cs_modeling_ground_truth cs_texture_test_parts)

@@ -136,8 +136,8 @@ double vote_error(const TexturedMesh& baked, int p, int q, int* rotation_out) {
   problem.texels_per_unit = 2.0f;
   CpuDiscVoter voter;
   VoteResult votes;
-  std::string error;
-  EXPECT_TRUE(voter.vote(problem, votes, &error)) << error;
+  const auto voted = voter.vote(problem, votes);
+  EXPECT_TRUE(voted) << voted.error().message;
   double sum = 0;
   int n = 0;
   for (int y = 0; y < lab.rows; ++y)

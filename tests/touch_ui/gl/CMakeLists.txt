@@ -14,6 +14,6 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(X11_UI_TEST REQUIRED IMPORTED_TARGET x11)
 target_link_libraries(touch_ui_gl_test PRIVATE PkgConfig::X11_UI_TEST)  # sends the window events
 cs_add_test(touch_ui_screens_test SOURCES screens_test.cpp
-            LIBS cs_touch_ui cs_touch_ui_fixtures)
+            LIBS cs_touch_ui cs_touch_ui_fixtures cs_kiosk)  # cs_kiosk: the ticket's QR code
 cs_add_test(touch_ui_session_test SOURCES touch_ui_test.cpp
             LIBS cs_touch_ui cs_touch_ui_fixtures)

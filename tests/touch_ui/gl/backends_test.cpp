@@ -19,13 +19,33 @@ TEST(DisplayBackends, RegisteredByNameAndUnknownNamesListTheKnownOnes) {
   EXPECT_NE(std::find(names.begin(), names.end(), "kms"), names.end());
   auto d = create_display("hologram");
   ASSERT_FALSE(d);
-  EXPECT_NE(d.error().find("unknown display backend 'hologram'"), std::string::npos);
-  EXPECT_NE(d.error().find("offscreen"), std::string::npos);
+  EXPECT_NE(d.error().message.find("unknown display backend 'hologram'"), std::string::npos);
+  EXPECT_NE(d.error().message.find("offscreen"), std::string::npos);
+  EXPECT_EQ(d.error().code, render::RenderErrc::kUnknownBackend);
+}
+
+// As every registry of the kiosk: a name is registered once, and the first factory stays.
+TEST(DisplayBackends, ANameIsRegisteredOnce) {
+  int made = 0;
+  auto stand_in = [&made](const DisplayOptions&) -> render::Expected<std::unique_ptr<Display>> {
+    ++made;
+    return cs::Unexpected(render::Error{render::RenderErrc::kNoDevice, "stand-in display"});
+  };
+  EXPECT_FALSE(register_display_backend("offscreen", stand_in));
+  EXPECT_FALSE(register_display_backend("", stand_in));
+  EXPECT_TRUE(register_display_backend("backends-test-display", stand_in));
+  EXPECT_FALSE(register_display_backend("backends-test-display", stand_in));
+  EXPECT_EQ(create_display("backends-test-display").error().message, "stand-in display");
+  EXPECT_EQ(made, 1);
+  EXPECT_FALSE(register_touch_input("script", [](const TouchInputOptions&) {
+    return render::Expected<std::unique_ptr<TouchInput>>(
+        cs::Unexpected(render::Error{render::RenderErrc::kNoDevice, "stand-in input"}));
+  }));
 }
 
 TEST(DisplayBackends, OffscreenHasItsSizeAndReadsBack) {
   auto d = create_display("offscreen", {64, 48, 4});
-  ASSERT_TRUE(d) << d.error();
+  ASSERT_TRUE(d) << d.error().message;
   EXPECT_EQ((*d)->width(), 64);
   EXPECT_EQ((*d)->height(), 48);
   ASSERT_TRUE((*d)->begin_frame());
@@ -33,7 +53,7 @@ TEST(DisplayBackends, OffscreenHasItsSizeAndReadsBack) {
   glClear(GL_COLOR_BUFFER_BIT);
   ASSERT_TRUE((*d)->end_frame());
   auto f = (*d)->read_frame();
-  ASSERT_TRUE(f) << f.error();
+  ASSERT_TRUE(f) << f.error().message;
   EXPECT_EQ(f->size(), cv::Size(64, 48));
   EXPECT_EQ(f->at<cv::Vec4b>(10, 10), cv::Vec4b(0, 255, 0, 255));
   EXPECT_FALSE(create_display("offscreen", {0, 48, 0}));
@@ -44,23 +64,24 @@ TEST(DisplayBackends, KmsFailsCleanlyWithoutTheCardNode) {
   if (std::filesystem::exists(node)) GTEST_SKIP() << node << " exists on this machine";
   auto d = create_display("kms", {});
   ASSERT_FALSE(d);
-  EXPECT_EQ(d.error(), "kms display: cannot open /dev/dri/card0: No such file or directory");
+  EXPECT_EQ(d.error().message,
+            "kms display: cannot open /dev/dri/card0: No such file or directory");
+  EXPECT_EQ(d.error().code, render::RenderErrc::kNoDevice);
 }
 
 TEST(TouchInputs, LibinputFailsCleanlyWithoutASeatOrTouchDevice) {
   if (std::filesystem::exists("/dev/input")) GTEST_SKIP() << "/dev/input exists here";
   auto in = create_touch_input("libinput", {});
   ASSERT_FALSE(in);
-  EXPECT_EQ(in.error().rfind("libinput input: ", 0), 0u) << in.error();
+  EXPECT_EQ(in.error().message.rfind("libinput input: ", 0), 0u) << in.error().message;
   auto unknown = create_touch_input("telepathy", {});
   ASSERT_FALSE(unknown);
-  EXPECT_NE(unknown.error().find("script"), std::string::npos);
+  EXPECT_NE(unknown.error().message.find("script"), std::string::npos);
 }
 
 std::vector<kiosk::TouchEvent> parse(const std::string& text) {
-  std::string error;
-  auto events = kiosk::parse_touch_script(text, "t.touch", &error);
-  EXPECT_TRUE(events) << error;
+  auto events = kiosk::parse_touch_script(text, "t.touch");
+  EXPECT_TRUE(events) << events.error().message;
   return events ? *events : std::vector<kiosk::TouchEvent>{};
 }
 
@@ -72,7 +93,7 @@ TEST(TouchInputs, ScriptReplaysTouchesInTimeAndChecksWaitAndExpect) {
   o.script_name = "t.touch";
   o.wait_timeout = std::chrono::milliseconds(3000);
   auto in = create_touch_input("script", o);
-  ASSERT_TRUE(in) << in.error();
+  ASSERT_TRUE(in) << in.error().message;
   std::vector<InputEvent> got;
   const auto t0 = std::chrono::steady_clock::now();
   while (got.size() < 5) ASSERT_TRUE((*in)->poll(got, std::chrono::milliseconds(200)));

@@ -16,10 +16,10 @@ class PainterTest : public ::testing::Test {
  protected:
   void SetUp() override {
     auto d = create_display("offscreen", {320, 200, 0});
-    ASSERT_TRUE(d) << d.error();
+    ASSERT_TRUE(d) << d.error().message;
     display_ = std::move(*d);
     auto p = Painter::create();
-    ASSERT_TRUE(p) << p.error();
+    ASSERT_TRUE(p) << p.error().message;
     painter_ = std::move(*p);
     ASSERT_TRUE(display_->begin_frame());
     painter_->begin_frame(320, 200);
@@ -29,7 +29,7 @@ class PainterTest : public ::testing::Test {
     painter_->flush();
     EXPECT_TRUE(display_->end_frame());
     auto f = display_->read_frame();
-    EXPECT_TRUE(f) << f.error();
+    EXPECT_TRUE(f) << f.error().message;
     return f ? *f : cv::Mat();
   }
   static cv::Vec4b at(const cv::Mat& m, int x, int y) { return m.at<cv::Vec4b>(y, x); }
@@ -79,7 +79,7 @@ TEST_F(PainterTest, ImageKeepsItsOrientationAndEachImageIsALayer) {
   img.at<cv::Vec3b>(1, 0) = {255, 0, 0};  // bottom-left blue
   img.at<cv::Vec3b>(1, 1) = {255, 255, 255};
   auto tex = render::upload_texture(img, {false, false, GL_CLAMP_TO_EDGE});
-  ASSERT_TRUE(tex) << tex.error();
+  ASSERT_TRUE(tex) << tex.error().message;
   auto tex2 = render::upload_texture(img, {false, false, GL_CLAMP_TO_EDGE});
   ASSERT_TRUE(tex2);
   painter_->image(tex->get(), {0, 0, 100, 100});
@@ -94,7 +94,7 @@ TEST_F(PainterTest, ImageKeepsItsOrientationAndEachImageIsALayer) {
 
 TEST_F(PainterTest, TextHasTheRequestedSizeAndCentres) {
   auto atlas = GlyphAtlas::create();
-  ASSERT_TRUE(atlas) << atlas.error();
+  ASSERT_TRUE(atlas) << atlas.error().message;
   const float width = (*atlas)->measure("HHHH", 40);
   EXPECT_GT(width, 4 * 20.0f);
   EXPECT_LT(width, 4 * 40.0f);
@@ -143,10 +143,11 @@ TEST(Utf8Test, DecodesAndReplacesMalformedBytes) {
 
 TEST(GlyphAtlasTest, MissingFontIsAClearError) {
   auto d = create_display("offscreen", {16, 16, 0});
-  ASSERT_TRUE(d) << d.error();
+  ASSERT_TRUE(d) << d.error().message;
   auto atlas = GlyphAtlas::create("/nonexistent/font.ttf");
   ASSERT_FALSE(atlas);
-  EXPECT_NE(atlas.error().find("/nonexistent/font.ttf"), std::string::npos) << atlas.error();
+  EXPECT_NE(atlas.error().message.find("/nonexistent/font.ttf"), std::string::npos)
+      << atlas.error().message;
 }
 
 }  // namespace

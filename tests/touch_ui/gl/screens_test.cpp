@@ -27,10 +27,10 @@ class ScreensTest : public ::testing::Test {
     filament_ = std::make_unique<testing::FilamentToyPreview>(testing::filament_toy_preview());
     ASSERT_EQ(filament_->error, "");
     auto d = create_display("offscreen", {1920, 1080, 4});
-    ASSERT_TRUE(d) << d.error();
+    ASSERT_TRUE(d) << d.error().message;
     display_ = std::move(*d);
     auto s = Screens::create(config());
-    ASSERT_TRUE(s) << s.error();
+    ASSERT_TRUE(s) << s.error().message;
     screens_ = std::move(*s);
     screens_->set_drawing(testing::pig_drawing());
     screens_->set_viewfinder(testing::viewfinder_frame());
@@ -59,7 +59,7 @@ class ScreensTest : public ::testing::Test {
     screens_->draw(m, display_->width(), display_->height());
     EXPECT_TRUE(display_->end_frame());
     auto frame = display_->read_frame();
-    EXPECT_TRUE(frame) << frame.error();
+    EXPECT_TRUE(frame) << frame.error().message;
     cv::Mat bgr;
     cv::cvtColor(*frame, bgr, cv::COLOR_BGRA2BGR);
     return bgr;

@@ -18,6 +18,7 @@
 #include "pipeline/io/obj_io.h"
 
 #include <opencv2/imgcodecs.hpp>
+#include "tests/doubles/null_display.h"
 #include "touch_ui/gl/touch_ui.h"
 #include "ui_fixtures.h"
 
@@ -79,9 +80,8 @@ struct Script {
 };
 
 std::vector<kiosk::TouchEvent> parse(const std::string& text) {
-  std::string error;
-  auto events = kiosk::parse_touch_script(text, "session.touch", &error);
-  EXPECT_TRUE(events) << error << "\n" << text;
+  auto events = kiosk::parse_touch_script(text, "session.touch");
+  EXPECT_TRUE(events) << events.error().message << "\n" << text;
   return events ? *events : std::vector<kiosk::TouchEvent>{};
 }
 
@@ -157,7 +157,7 @@ std::optional<Annotations> run_annotate(const std::string& script,
                                         const std::filesystem::path& session_dir,
                                         const std::filesystem::path& resume = {}) {
   auto ui = TouchUi::create(options(script));
-  EXPECT_TRUE(ui) << ui.error();
+  EXPECT_TRUE(ui) << ui.error().message;
   if (!ui) return std::nullopt;
   kiosk::SessionView view;
   view.session_dir = session_dir;
@@ -248,6 +248,25 @@ TEST(TouchUiTest, ATwinIsMadeFromTheSelectedLegAndTheFileSaysSo) {
   EXPECT_EQ(*taken->parts[3].mirror_of, taken->parts[2].name);
 }
 
+// The UI's logic needs no picture: on the null display of tests/doubles the script's fingers
+// still press the buttons of the screen shown, and every frame begun is ended.
+TEST(TouchUiTest, RunsOnTheNullDisplayOfTheTestDoubles) {
+  touch_ui::register_display_backend("null", &cs::testing::NullDisplay::create);
+  std::ostringstream script;
+  script << "0 wait attract\n"
+         << "50 tap " << kW / 2 << " " << kH / 2 << "\n";
+  TouchUiOptions o = options(script.str());
+  o.display = "null";
+  const int before = cs::testing::NullDisplay::frames_shown();
+  auto ui = TouchUi::create(o);
+  ASSERT_TRUE(ui) << ui.error().message;
+  (*ui)->show(SessionState::kAttract, "");
+  EXPECT_EQ(next(**ui), UiAction::kTouch);
+  ASSERT_TRUE((*ui)->wait_frames(2, 5000ms));
+  EXPECT_GE(cs::testing::NullDisplay::frames_shown() - before, 2);
+  EXPECT_TRUE((*ui)->last_frame().empty());  // nothing to read back: nobody looks at it
+}
+
 TEST(TouchUiTest, ButtonsActOnPressOnlyWhereTheScreenHasThem) {
   // Capture: a touch where annotate's "make it" would be does nothing; the shutter acts on the
   // touch down (the finger is still on the glass when the action arrives).
@@ -258,7 +277,7 @@ TEST(TouchUiTest, ButtonsActOnPressOnlyWhereTheScreenHasThem) {
          << "100 down 0 " << sx << " " << sy << "\n"
          << "3000 up 0\n";
   auto ui = TouchUi::create(options(script.str()));
-  ASSERT_TRUE(ui) << ui.error();
+  ASSERT_TRUE(ui) << ui.error().message;
   (*ui)->show(SessionState::kCapture, "");
   const auto t0 = std::chrono::steady_clock::now();
   EXPECT_EQ(next(**ui, 2500ms), UiAction::kShutter);
@@ -285,7 +304,7 @@ TEST(TouchUiTest, PrintAsksFirstNotYetKeepsThePreviewAndYesReportsPrint) {
                              "1000 press print\n" + tap(1300, yes);
   const auto t0 = std::chrono::steady_clock::now();  // the script's clock starts in create
   auto ui = TouchUi::create(options(script));
-  ASSERT_TRUE(ui) << ui.error();
+  ASSERT_TRUE(ui) << ui.error().message;
   (*ui)->show(SessionState::kPreview, "");
   EXPECT_EQ(next(**ui, 5000ms), UiAction::kPrint);
   EXPECT_GE(std::chrono::steady_clock::now() - t0, 1300ms);  // not before Yes was tapped
@@ -314,7 +333,7 @@ TEST(TouchUiTest, StaffGestureOpensThePinPadAndStaffButtonsNameTheirJob) {
     script << (t += 60) << " tap " << std::lround(c.x()) << " " << std::lround(c.y()) << "\n";
   }
   auto ui = TouchUi::create(options(script.str()));
-  ASSERT_TRUE(ui) << ui.error();
+  ASSERT_TRUE(ui) << ui.error().message;
   (*ui)->show(SessionState::kAttract, "");
   EXPECT_EQ(next(**ui), UiAction::kStaffPin);
   EXPECT_EQ((*ui)->take_pin(), "2468");
@@ -336,7 +355,7 @@ TEST(TouchUiTest, IdleCountdownShowsBeforeTheTimeoutAndGoesWithAttract) {
   o.idle_timeout_s = 3;
   o.countdown_s = 1;
   auto ui = TouchUi::create(o);
-  ASSERT_TRUE(ui) << ui.error();
+  ASSERT_TRUE(ui) << ui.error().message;
   (*ui)->show(SessionState::kPreview, "");
   ASSERT_TRUE((*ui)->wait_frames(2, 5000ms));
   auto darkness = [](const cv::Mat& f) { return cv::mean(f)[1]; };
@@ -360,7 +379,7 @@ TEST(TouchUiTest, TheIdleCountdownStillRunsOverThePrintDialog) {
   o.idle_timeout_s = 3;
   o.countdown_s = 1;
   auto ui = TouchUi::create(o);
-  ASSERT_TRUE(ui) << ui.error();
+  ASSERT_TRUE(ui) << ui.error().message;
   (*ui)->show(SessionState::kPreview, "");
   std::this_thread::sleep_for(400ms);
   ASSERT_TRUE((*ui)->wait_frames(2, 5000ms));
@@ -386,40 +405,15 @@ TEST(TouchUiTest, TheIdleCountdownStillRunsOverThePrintDialog) {
 
 TEST(TouchUiTest, AFailedExpectEndsTheInputWithFileAndLine) {
   auto ui = TouchUi::create(options("0 expect preview\n"));
-  ASSERT_TRUE(ui) << ui.error();
+  ASSERT_TRUE(ui) << ui.error().message;
   EXPECT_EQ(next(**ui), UiAction::kEnd);
   EXPECT_EQ((*ui)->input_error(), "session.touch:1: expected `preview`, the kiosk shows `attract`");
-}
-
-TEST(TouchUiTest, OptionsComeFromTheKioskConfig) {
-  kiosk::KioskConfig k;
-  ASSERT_TRUE(kiosk::parse_kiosk_config(
-                  "screen.width_px = 1280\nscreen.height_px = 800\nscreen.width_mm = 217\n"
-                  "screen.height_mm = 136\ntimeouts.idle_s = 45\ntimeouts.ticket_s = 20\n",
-                  "kiosk.conf", &k)
-                  .empty());
-  const TouchUiOptions o = touch_ui_options(k);
-  EXPECT_EQ(o.display, "kms");
-  EXPECT_EQ(o.input, "libinput");
-  EXPECT_EQ(o.display_options.width, 1280);
-  EXPECT_EQ(o.screen.height_px, 800);
-  EXPECT_EQ(o.screen.width_mm, 217);
-  EXPECT_EQ(o.screen.height_mm, 136);
-  EXPECT_EQ(o.idle_timeout_s, 45);
-  EXPECT_EQ(o.ticket_timeout_s, 20);
-  EXPECT_EQ(o.input_options.wait_timeout, std::chrono::milliseconds(90000));
-  // On this machine the kiosk's backends are absent: a clean error, no UI.
-  if (!std::filesystem::exists("/dev/dri/card0")) {
-    auto ui = make_touch_ui(o);
-    ASSERT_FALSE(ui);
-    EXPECT_NE(ui.error().find("kms display: cannot open /dev/dri/card0"), std::string::npos);
-  }
 }
 
 // Each session replays the script from its first line.
 TEST(TouchUiTest, RewindReplaysTheScriptForTheNextSession) {
   auto ui = TouchUi::create(options("0 press touch\n"));
-  ASSERT_TRUE(ui) << ui.error();
+  ASSERT_TRUE(ui) << ui.error().message;
   EXPECT_EQ(next(**ui), UiAction::kTouch);
   EXPECT_EQ(next(**ui), UiAction::kEnd);
   (*ui)->rewind_input();
@@ -432,12 +426,12 @@ TEST(TouchUiTest, UnknownBackendsFailCleanly) {
   o.display = "hologram";
   auto ui = TouchUi::create(o);
   ASSERT_FALSE(ui);
-  EXPECT_NE(ui.error().find("unknown display backend 'hologram'"), std::string::npos);
+  EXPECT_NE(ui.error().message.find("unknown display backend 'hologram'"), std::string::npos);
   o.display = "offscreen";
   o.input = "telepathy";
   auto ui2 = TouchUi::create(o);
   ASSERT_FALSE(ui2);
-  EXPECT_NE(ui2.error().find("unknown touch input 'telepathy'"), std::string::npos);
+  EXPECT_NE(ui2.error().message.find("unknown touch input 'telepathy'"), std::string::npos);
 }
 
 }  // namespace
@@ -450,7 +444,7 @@ namespace {
 // textured build/creature.obj (+ creature_texture.png) next to the model set_view names.
 TEST(TouchUiTest, ViewfinderFramesAndTheBuiltModelAreOnScreen) {
   auto ui = TouchUi::create(options("0 wait ticket\n"));
-  ASSERT_TRUE(ui) << ui.error();
+  ASSERT_TRUE(ui) << ui.error().message;
   (*ui)->show(SessionState::kCapture, "");
   (*ui)->show_viewfinder(cv::Mat(240, 320, CV_8UC3, cv::Scalar(0, 255, 0)));  // pure green
   ASSERT_TRUE((*ui)->wait_frames(2, 5000ms));
@@ -514,7 +508,7 @@ TEST(TouchUiTest, ThePreviewShowsThePrintableToyStandingUp) {
   ASSERT_TRUE(cv::imwrite((dir / "build/creature_texture.png").string(), blob.texture));
 
   auto ui = TouchUi::create(options("0 wait ticket\n"));
-  ASSERT_TRUE(ui) << ui.error();
+  ASSERT_TRUE(ui) << ui.error().message;
   kiosk::SessionView view;
   view.session_dir = dir;
   view.model = dir / "build/creature.glb";
@@ -549,7 +543,7 @@ TEST(TouchUiTest, ThePreviewShowsThePrintableToyStandingUp) {
   }
 }
 
-// A filament printer's build: set_view names build/filament_preview.png (+ .json beside it),
+// A filament printer's build: set_view gives build/filament_preview.png's filament preview,
 // and the preview shows its filament panel and a swatch per filament used, with the turntable
 // moved to the left half; without it (IPP) the screen is the plain preview again.
 TEST(TouchUiTest, TheFilamentPreviewIsShownNextToTheTurntableOnlyWhenThereIsOne) {
@@ -560,17 +554,19 @@ TEST(TouchUiTest, TheFilamentPreviewIsShownNextToTheTurntableOnlyWhenThereIsOne)
   cv::Mat image(top + panel + 40, 2 * panel, CV_8UC3, cv::Scalar(166, 156, 150));
   image(cv::Rect(panel + 20, top + 20, panel - 40, panel - 40)).setTo(cv::Scalar(60, 160, 40));
   ASSERT_TRUE(cv::imwrite((dir / "build/filament_preview.png").string(), image));
-  std::ofstream(dir / "build/filament_preview.json") << R"({
-    "format": "creatureshop.filament_preview", "version": 1, "panel_px": 100, "panel_top": 30,
-    "background": "969ca6", "filaments": [
-      {"tool": 0, "name": "red", "srgb": "c0282d", "area_share": 0.7},
-      {"tool": 2, "name": "blue", "srgb": "1565c0", "area_share": 0.3}]})";
+  // What the daemon reads from filament_preview.json beside it.
+  kiosk::FilamentPreview preview;
+  preview.image = dir / "build/filament_preview.png";
+  preview.panel_px = panel;
+  preview.panel_top = top;
+  preview.background = {0x96, 0x9c, 0xa6};
+  preview.used = {{"red", {0xc0, 0x28, 0x2d}}, {"blue", {0x15, 0x65, 0xc0}}};
 
   auto ui = TouchUi::create(options("0 wait ticket\n"));
-  ASSERT_TRUE(ui) << ui.error();
+  ASSERT_TRUE(ui) << ui.error().message;
   kiosk::SessionView view;
   view.session_dir = dir;
-  view.filament_preview = dir / "build/filament_preview.png";
+  view.filament_preview = preview;
   (*ui)->set_view(view);
   (*ui)->show(SessionState::kPreview, "");
   ASSERT_TRUE((*ui)->wait_frames(3, 5000ms));
@@ -594,7 +590,7 @@ TEST(TouchUiTest, TheFilamentPreviewIsShownNextToTheTurntableOnlyWhenThereIsOne)
   EXPECT_LT(layout.find("turntable")->rect.x + layout.find("turntable")->rect.w, kW / 2 + 1);
 
   // An IPP build (no filament preview): the panel's place is the screen's background again.
-  view.filament_preview.clear();
+  view.filament_preview.reset();
   (*ui)->set_view(view);
   ASSERT_TRUE((*ui)->wait_frames(3, 5000ms));
   frame = (*ui)->last_frame();
@@ -606,7 +602,7 @@ TEST(TouchUiTest, TheFilamentPreviewIsShownNextToTheTurntableOnlyWhenThereIsOne)
   // The staff screen: the job line whose build has a filament preview shows it at its right
   // end; the other line does not.
   view.staff_jobs = {"14 K7Q-4M2 printing", "13 P2X-9RT done"};
-  view.staff_job_previews = {dir / "build/filament_preview.png", {}};
+  view.staff_job_previews = {preview, std::nullopt};
   (*ui)->set_view(view);
   (*ui)->show(SessionState::kStaff, "");
   ASSERT_TRUE((*ui)->wait_frames(3, 5000ms));

@@ -103,12 +103,12 @@ FilamentToyPreview filament_toy_preview(int panel_px) {
   FilamentPreviewOptions options;
   options.panel_px = panel_px;
   options.background = filament_preview_background(filaments);
-  const FilamentPreviewResult r =
+  const PipelineExpected<FilamentPreviewImage> r =
       render_filament_preview("egl", out.toy, painting, filaments, options);
-  if (!r.ok()) return out.error = r.error, out;
-  out.image = r.image;
+  if (!r.has_value()) return out.error = r.error().message, out;
+  out.image = r->image;
   out.panel_px = panel_px;
-  out.panel_top = r.panel_top;
+  out.panel_top = r->panel_top;
   out.background = options.background;
   std::vector<bool> used(filaments.size(), false);
   for (const FilamentRegion& region : quantised.regions) used[region.filament] = true;

@@ -127,7 +127,7 @@ ui::ScreenConfig config() {
 // One attract frame on `display` (the window surface is read before the swap).
 cv::Mat attract_frame(Display& display, int* samples = nullptr) {
   auto screens = Screens::create(config());
-  EXPECT_TRUE(screens) << screens.error();
+  EXPECT_TRUE(screens) << screens.error().message;
   if (!screens) return {};
   FrameModel m;
   m.state = kiosk::SessionState::kAttract;
@@ -137,7 +137,7 @@ cv::Mat attract_frame(Display& display, int* samples = nullptr) {
   if (samples) glGetIntegerv(GL_SAMPLES, samples);
   (*screens)->draw(m, display.width(), display.height(), display.flip_y());
   auto frame = display.read_frame();
-  EXPECT_TRUE(frame) << frame.error();
+  EXPECT_TRUE(frame) << frame.error().message;
   EXPECT_TRUE(display.end_frame());
   screens->reset();
   if (!frame) return {};
@@ -150,11 +150,12 @@ TEST(WindowDisplay, WithoutDisplayItSaysSo) {
   ScopedEnv no_display("DISPLAY", nullptr);
   auto d = create_display("window", {kW, kH, 4});
   ASSERT_FALSE(d);
-  EXPECT_EQ(d.error(), "window display: no X display ($DISPLAY is not set)");
+  EXPECT_EQ(d.error().message, "window display: no X display ($DISPLAY is not set)");
   // Its input needs the window.
   auto in = create_touch_input("window", {});
   ASSERT_FALSE(in);
-  EXPECT_NE(in.error().find("no window display is open"), std::string::npos) << in.error();
+  EXPECT_NE(in.error().message.find("no window display is open"), std::string::npos)
+      << in.error().message;
 }
 
 TEST(WindowDisplay, AttractInAnXvfbWindowMatchesTheOffscreenRender) {
@@ -170,12 +171,12 @@ TEST(WindowDisplay, AttractInAnXvfbWindowMatchesTheOffscreenRender) {
     // No multisampling on either side: X servers' multisampled configs resolve edges their own
     // way, and the comparison is about the frame reaching the window surface.
     auto d = create_display("window", {kW, kH, 0});
-    ASSERT_TRUE(d) << d.error();
+    ASSERT_TRUE(d) << d.error().message;
     EXPECT_EQ((*d)->name(), "window");
     EXPECT_EQ((*d)->width(), kW);
     EXPECT_EQ((*d)->height(), kH);
     auto in = create_touch_input("window", {});
-    ASSERT_TRUE(in) << in.error();
+    ASSERT_TRUE(in) << in.error().message;
     in_window = attract_frame(**d, &samples);
     // A mouse drag with button 1 is finger 0; the window manager's close ends the input. Sent
     // from a second connection to the window under the pointer's name (the test's only one).
@@ -240,7 +241,7 @@ TEST(WindowDisplay, AttractInAnXvfbWindowMatchesTheOffscreenRender) {
   cv::Mat offscreen;
   {
     auto d = create_display("offscreen", {kW, kH, samples});
-    ASSERT_TRUE(d) << d.error();
+    ASSERT_TRUE(d) << d.error().message;
     offscreen = attract_frame(**d);
   }
   ASSERT_EQ(in_window.size(), cv::Size(kW, kH));

@@ -1,4 +1,4 @@
-#include "firmware_host/session_state.h"
+#include "session/session_state.h"
 
 namespace cs::kiosk {
 
@@ -54,15 +54,13 @@ bool session_transition_allowed(SessionState from, SessionState to) {
   return false;
 }
 
-bool SessionMachine::transition(SessionState to, std::string* error) {
-  if (!session_transition_allowed(state_, to)) {
-    if (error)
-      *error =
-          std::string("illegal session transition ") + to_string(state_) + " -> " + to_string(to);
-    return false;
-  }
+SessionExpected<void> SessionMachine::transition(SessionState to) {
+  if (!session_transition_allowed(state_, to))
+    return cs::Unexpected(SessionError{
+        SessionErrc::kNotAnEdge,
+        std::string("illegal session transition ") + to_string(state_) + " -> " + to_string(to)});
   state_ = to;
-  return true;
+  return {};
 }
 
 }  // namespace cs::kiosk

@@ -1,5 +1,5 @@
-// A simulated Marlin printer for tests and --simulate: a TCP endpoint on loopback that a
-// FakePrinter (fake USB backend) bridges its bulk endpoints to, so the host side runs the
+// A simulated Marlin printer for tests and --simulate (cs_printer_sim): a TCP endpoint on loopback
+// that a FakePrinter (fake USB backend) bridges its bulk endpoints to, so the host side runs the
 // same UsbDevice code path as on a real CDC-ACM printer. It parses lines like Marlin's serial
 // parser (line numbers, XOR checksums, M110), queues them in a command buffer of
 // `buffer_size` slots, answers "ok" when a command is taken, and injects faults: resend

@@ -15,16 +15,13 @@ class BackendRegistry {
   explicit BackendRegistry(std::vector<std::pair<std::string, Factory>> builtin)
       : factories_(std::move(builtin)) {}
 
-  // Adds `name`, or replaces its factory; false for an empty name or factory.
+  // Adds `name`; false for an empty name or factory, or a name already registered (the first
+  // stays), as every registry of the kiosk does.
   bool add(const std::string& name, Factory factory) {
     if (name.empty() || !factory) return false;
     std::lock_guard lock(mutex_);
-    for (auto& [n, f] : factories_) {
-      if (n == name) {
-        f = std::move(factory);
-        return true;
-      }
-    }
+    for (const auto& entry : factories_)
+      if (entry.first == name) return false;
     factories_.emplace_back(name, std::move(factory));
     return true;
   }

@@ -1,4 +1,4 @@
-#include "printer_link/marlin_simulator.h"
+#include "printer_link/sim/marlin_simulator.h"
 
 #include <arpa/inet.h>
 #include <netinet/in.h>

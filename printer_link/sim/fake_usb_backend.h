@@ -1,7 +1,8 @@
-// In-process fake IPP-over-USB printer for tests and --simulate. It speaks the same protocol as
-// the real device: the bytes written to its bulk OUT endpoint go to an IPP printer over TCP
-// (ippeveprinter on loopback) and that printer's replies come back on bulk IN. Faults
-// (unplug, stall, timeout, garbage descriptors) are injected at exact byte offsets.
+// In-process fake IPP-over-USB printer for tests and --simulate (cs_printer_sim; registered as
+// "fake" by register_simulated_backends()). It speaks the same protocol as the real device: the
+// bytes written to its bulk OUT endpoint go to an IPP printer over TCP (ippeveprinter on
+// loopback) and that printer's replies come back on bulk IN. Faults (unplug, stall, timeout,
+// garbage descriptors) are injected at exact byte offsets.
 #pragma once
 
 #include <atomic>
@@ -69,7 +70,7 @@ class FakeUsbBackend final : public UsbBackend {
   void add_printer(std::shared_ptr<FakePrinter> printer);
   std::vector<UsbDeviceId> enumerate() override;
   std::vector<std::string> rejected() const override;
-  std::unique_ptr<UsbDevice> open(const UsbDeviceId& id, UsbStatus* status) override;
+  cs::Expected<std::unique_ptr<UsbDevice>, UsbStatus> open(const UsbDeviceId& id) override;
   bool set_hotplug_callback(HotplugCallback callback) override;
   void handle_events(std::chrono::milliseconds timeout) override;
 

@@ -1,4 +1,4 @@
-#include "firmware_host/session_ui.h"
+#include "session/session_ui.h"
 
 #include <iterator>
 
@@ -10,11 +10,12 @@ struct ActionName {
   const char* name;
 };
 constexpr ActionName kActionNames[] = {
-    {UiAction::kNone, "none"},       {UiAction::kEnd, "end"},       {UiAction::kTouch, "touch"},
-    {UiAction::kShutter, "shutter"}, {UiAction::kRetake, "retake"}, {UiAction::kMakeIt, "make_it"},
-    {UiAction::kChange, "change"},   {UiAction::kPrint, "print"},   {UiAction::kDone, "done"},
-    {UiAction::kCancel, "cancel"},   {UiAction::kStaffPin, "staff_pin"},
-    {UiAction::kStaffCommand, "staff_command"},
+    {UiAction::kNone, "none"},          {UiAction::kEnd, "end"},
+    {UiAction::kTouch, "touch"},        {UiAction::kShutter, "shutter"},
+    {UiAction::kRetake, "retake"},      {UiAction::kMakeIt, "make_it"},
+    {UiAction::kChange, "change"},      {UiAction::kPrint, "print"},
+    {UiAction::kDone, "done"},          {UiAction::kCancel, "cancel"},
+    {UiAction::kStaffPin, "staff_pin"}, {UiAction::kStaffCommand, "staff_command"},
 };
 
 bool inside(int x, int y, int width, int height, double x0, double y0, double x1, double y1) {

@@ -2,7 +2,7 @@
 
 #include <set>
 
-#include "firmware_host/session_state.h"
+#include "session/session_state.h"
 
 using namespace cs::kiosk;
 using S = SessionState;
@@ -21,13 +21,14 @@ TEST(SessionState, OnlyTheEdgesOfTheDocumentedGraphAreAllowed) {
   for (S from : kAllSessionStates) {
     for (S to : kAllSessionStates) {
       SessionMachine m(from);
-      std::string error;
-      const bool ok = m.transition(to, &error);
+      const auto moved = m.transition(to);
+      const bool ok = moved.has_value();
       EXPECT_EQ(ok, legal.count({from, to}) > 0) << to_string(from) << " -> " << to_string(to);
       if (!ok) {
         ++refused;
         EXPECT_EQ(m.state(), from);  // refused: unchanged
-        EXPECT_NE(error.find("illegal"), std::string::npos);
+        EXPECT_EQ(moved.error().code, SessionErrc::kNotAnEdge);
+        EXPECT_NE(moved.error().message.find("illegal"), std::string::npos);
       } else {
         EXPECT_EQ(m.state(), to);
       }

@@ -6,7 +6,15 @@
 #include <optional>
 #include <string>
 
+#include "common/expected.h"
+
 namespace cs::kiosk {
+
+// How the session contract fails: a move the graph does not have, a touch script that is not one.
+enum class SessionErrc { kNotAnEdge, kBadScript };
+using SessionError = cs::Error<SessionErrc>;
+template <class T>
+using SessionExpected = cs::Expected<T, SessionError>;
 
 enum class SessionState {
   kAttract,
@@ -30,8 +38,9 @@ class SessionMachine {
  public:
   explicit SessionMachine(SessionState initial = SessionState::kAttract) : state_(initial) {}
   SessionState state() const { return state_; }
-  // Moves along an edge of the graph; false (and `error` says why) for any other move.
-  bool transition(SessionState to, std::string* error = nullptr);
+  // Moves along an edge of the graph; any other move is refused (kNotAnEdge, saying which) and
+  // the state stays.
+  SessionExpected<void> transition(SessionState to);
 
  private:
   SessionState state_;

@@ -1,9 +1,11 @@
-// What the kiosk daemon drives on the screen and reads back from it (docs/session.md). The
-// touch UI (touch_ui/, issue #5) implements SessionUi; until it exists, a replayed touch
-// script (touch_script.h) does, for --simulate and the tests. The daemon owns the state
-// machine: a UI only shows states and reports the child's actions on the current screen.
+// What the kiosk daemon drives on the screen and reads back from it (docs/session.md): the
+// session contract. The touch UI (touch_ui/) implements SessionUi, and so does a replayed touch
+// script (touch_script.h) for --simulate and the tests. The daemon owns the state machine and
+// every file of a session: a UI only shows states and the view it is given, and reports the
+// child's actions on the current screen.
 #pragma once
 
+#include <array>
 #include <chrono>
 #include <cstdint>
 #include <filesystem>
@@ -15,8 +17,8 @@
 
 #include "pipeline/io/annotations.h"
 
-#include "firmware_host/session_state.h"
 #include "printer_link/job_queue.h"
+#include "session/session_state.h"
 
 namespace cs::kiosk {
 
@@ -41,6 +43,23 @@ enum class UiAction {
 const char* to_string(UiAction action);
 UiAction parse_ui_action(const std::string& name);  // "make_it" -> kMakeIt; kNone if unknown
 
+// The printed figure's label (a toy with small parts, EN 71-1 / 16 CFR 1501: not for children
+// under 36 months): on every claim ticket, in ticket.json's "age_warning" and on its screen.
+inline constexpr char kAgeWarning[] = "Not for children under 3";
+
+// A filament printer's preview of a build (build/filament_preview.png and the .json beside it,
+// read by the daemon): the toy in full colour next to the same view in the loaded filaments.
+struct FilamentPreview {
+  struct Filament {
+    std::string name;
+    std::array<std::uint8_t, 3> srgb{};
+  };
+  std::filesystem::path image;      // absolute path of filament_preview.png
+  int panel_px = 0, panel_top = 0;  // image rows panel_top.. hold the two panels side by side
+  std::array<std::uint8_t, 3> background{};  // sRGB of the panels' background
+  std::vector<Filament> used;                // the filaments the toy prints in, T0 first
+};
+
 // What a screen shows besides its state and message. The daemon calls set_view() before
 // show() whenever it changes; paths are absolute, "" where the state has none.
 struct SessionView {
@@ -50,15 +69,13 @@ struct SessionView {
   std::filesystem::path annotations;    // annotate: annotations.json to resume from, if any
   std::filesystem::path model;          // preview: build/creature.glb
   std::filesystem::path preview_image;  // preview: build/preview.png
-  // preview, filament printer (printer.driver = marlin) only: build/filament_preview.png, the
-  // toy in full colour next to the same view in the loaded filaments; its
-  // filament_preview.json beside it lists the filaments used (read_filament_preview_info).
-  std::filesystem::path filament_preview;
+  // preview, filament printer (printer.driver = marlin) only: the toy in the loaded filaments.
+  std::optional<FilamentPreview> filament_preview;
   std::string claim_code, ready_time;   // ticket ("K7Q-4M2", "15:40")
   std::filesystem::path ticket_qr;      // ticket: ticket_qr.png
   std::vector<std::string> staff_jobs;  // staff: one line per job, newest first
-  // staff, filament printer: per job line, its build's filament_preview.png ("" for none)
-  std::vector<std::filesystem::path> staff_job_previews;
+  // staff, filament printer: per job line, its build's filament preview (nullopt for none)
+  std::vector<std::optional<FilamentPreview>> staff_job_previews;
   // staff: per job line, what its build found about the toy (tipping angle, small parts;
   // unknown for a build without them)
   std::vector<printer::ToyChecks> staff_job_toys;

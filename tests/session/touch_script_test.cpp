@@ -1,6 +1,6 @@
 // Touch scripts: parsing (every malformed line is refused with FILE:LINE), the documented
 // button layout, and replay through ScriptedUi (taps, swipes, press, wait, expect).
-#include "firmware_host/touch_script.h"
+#include "session/touch_script.h"
 
 #include <gtest/gtest.h>
 
@@ -10,6 +10,7 @@ using namespace std::chrono_literals;
 using cs::kiosk::parse_touch_script;
 using cs::kiosk::screen_button_at;
 using cs::kiosk::ScriptedUi;
+using cs::kiosk::SessionErrc;
 using cs::kiosk::SessionState;
 using cs::kiosk::TouchEvent;
 using cs::kiosk::UiAction;
@@ -17,21 +18,19 @@ using cs::kiosk::UiAction;
 namespace {
 
 ScriptedUi make_ui(const std::string& text, std::chrono::milliseconds wait_timeout = 2s) {
-  std::string error;
-  auto events = parse_touch_script(text, "s.touch", &error);
-  EXPECT_TRUE(events.has_value()) << error;
+  auto events = parse_touch_script(text, "s.touch");
+  EXPECT_TRUE(events.has_value()) << events.error().message;
   ScriptedUi::Options options;
   options.wait_timeout = wait_timeout;
   return ScriptedUi(events.value_or(std::vector<TouchEvent>{}), "s.touch", options);
 }
 
 TEST(TouchScript, ParsesEveryEventKind) {
-  std::string error;
   auto events = parse_touch_script(
       "# comment\n\n0 down 0 960 540\n16 move 0 970 548  # trailing\n33 up 0\n100 tap 1200 900\n"
       "120 press make_it\n500 wait annotate\n600 expect preview\n",
-      "s.touch", &error);
-  ASSERT_TRUE(events) << error;
+      "s.touch");
+  ASSERT_TRUE(events) << events.error().message;
   ASSERT_EQ(events->size(), 7u);
   EXPECT_EQ((*events)[0].kind, TouchEvent::kDown);
   EXPECT_EQ((*events)[0].x, 960);
@@ -91,8 +90,10 @@ TEST(TouchScript, MalformedLinesAreRefusedWithFileAndLine) {
       {"0 staff cancel 0\n", "s.touch:1: staff needs"},
   };
   for (const auto& [text, want] : cases) {
-    std::string error;
-    EXPECT_FALSE(parse_touch_script(text, "s.touch", &error)) << text;
+    const auto events = parse_touch_script(text, "s.touch");
+    ASSERT_FALSE(events) << text;
+    EXPECT_EQ(events.error().code, SessionErrc::kBadScript);
+    const std::string& error = events.error().message;
     EXPECT_EQ(error.rfind(want, 0), 0u) << "got `" << error << "` for " << text;
   }
 }

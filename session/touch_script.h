@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "firmware_host/session_ui.h"
+#include "session/session_ui.h"
 
 namespace cs::kiosk {
 
@@ -26,10 +26,9 @@ struct TouchEvent {
   int line = 0;
 };
 
-// Parses a script; on the first malformed line returns nullopt and `error` = "FILE:LINE: what".
-std::optional<std::vector<TouchEvent>> parse_touch_script(const std::string& text,
-                                                          const std::string& file,
-                                                          std::string* error);
+// Parses a script; the first malformed line is an error (kBadScript) "FILE:LINE: what".
+SessionExpected<std::vector<TouchEvent>> parse_touch_script(const std::string& text,
+                                                            const std::string& file);
 
 // What ScriptedUi does with the fingers on the annotate screen, when it has one: in
 // --simulate the touch UI's annotate controller (annotate_input.h), so that a script's strokes

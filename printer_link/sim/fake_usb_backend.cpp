@@ -1,4 +1,4 @@
-#include "printer_link/fake_usb_backend.h"
+#include "printer_link/sim/fake_usb_backend.h"
 
 #include "printer_link/cdc_acm_port.h"
 
@@ -14,8 +14,6 @@
 #include <algorithm>
 #include <condition_variable>
 #include <thread>
-
-#include "printer_link/builtin_backends.h"
 
 namespace cs::printer {
 
@@ -297,17 +295,16 @@ std::vector<UsbDeviceId> FakeUsbBackend::enumerate() {
     std::lock_guard plock(printer->mutex_);
     if (!printer->plugged_) continue;
     UsbDeviceId id = printer->id_locked();
-    ConfigDescriptor config;
-    std::string error;
-    if (!parse_config_descriptor(printer->descriptors_, &config, &error)) {
-      rejected_.push_back(id.describe() + ": " + error);
+    const auto config = parse_config_descriptor(printer->descriptors_);
+    if (!config) {
+      rejected_.push_back(id.describe() + ": " + config.error());
       continue;
     }
     std::vector<std::string> why;
-    auto interfaces = find_ipp_usb_interfaces(config, &why);
+    auto interfaces = find_ipp_usb_interfaces(*config, &why);
     if (interfaces.empty()) {
       // A serial (CDC-ACM) printer, e.g. with cdc_acm_config_descriptor().
-      auto ports = find_cdc_acm_interfaces(config, &why);
+      auto ports = find_cdc_acm_interfaces(*config, &why);
       for (auto& w : why) rejected_.push_back(id.describe() + ": " + w);
       if (ports.empty()) continue;
       set_cdc_acm_port(ports.front(), &id);
@@ -326,23 +323,18 @@ std::vector<std::string> FakeUsbBackend::rejected() const {
   return rejected_;
 }
 
-std::unique_ptr<UsbDevice> FakeUsbBackend::open(const UsbDeviceId& id, UsbStatus* status) {
+cs::Expected<std::unique_ptr<UsbDevice>, UsbStatus> FakeUsbBackend::open(const UsbDeviceId& id) {
   std::lock_guard lock(mutex_);
   for (auto& printer : printers_) {
     std::lock_guard plock(printer->mutex_);
     const UsbDeviceId current = printer->id_locked();
     if (!current.same_device(id)) continue;
     if (!printer->plugged_) break;
-    if (printer->claimed_) {
-      *status = UsbStatus::kBusy;
-      return nullptr;
-    }
+    if (printer->claimed_) return cs::Unexpected(UsbStatus::kBusy);
     printer->claimed_ = true;
-    *status = UsbStatus::kOk;
     return std::make_unique<FakeUsbDevice>(printer, id, printer->generation_);
   }
-  *status = UsbStatus::kNotFound;
-  return nullptr;
+  return cs::Unexpected(UsbStatus::kNotFound);
 }
 
 bool FakeUsbBackend::set_hotplug_callback(HotplugCallback callback) {
@@ -369,18 +361,6 @@ void FakeUsbBackend::handle_events(std::chrono::milliseconds timeout) {
   }
   if (callback)
     for (auto& [event, id] : events) callback(event, id);
-}
-
-std::unique_ptr<UsbBackend> make_fake_backend(const std::string& options) {
-  // options: "HOST:PORT" of the IPP printer the fake device bridges to.
-  auto backend = std::make_unique<FakeUsbBackend>();
-  const auto colon = options.rfind(':');
-  if (colon != std::string::npos) {
-    const int port = std::atoi(options.c_str() + colon + 1);
-    if (port > 0)
-      backend->add_printer(std::make_shared<FakePrinter>(options.substr(0, colon), port));
-  }
-  return backend;
 }
 
 }  // namespace cs::printer

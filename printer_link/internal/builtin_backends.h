@@ -8,5 +8,4 @@
 
 namespace cs::printer {
 std::unique_ptr<UsbBackend> make_libusb_backend(const std::string& options);
-std::unique_ptr<UsbBackend> make_fake_backend(const std::string& options);
 }  // namespace cs::printer

@@ -1,4 +1,4 @@
-#include "firmware_host/touch_script.h"
+#include "session/touch_script.h"
 
 #include <cerrno>
 #include <cstdlib>
@@ -20,17 +20,16 @@ bool parse_int(const std::string& s, int64_t lo, int64_t hi, int64_t* out) {
 }
 }  // namespace
 
-std::optional<std::vector<TouchEvent>> parse_touch_script(const std::string& text,
-                                                          const std::string& file,
-                                                          std::string* error) {
+SessionExpected<std::vector<TouchEvent>> parse_touch_script(const std::string& text,
+                                                            const std::string& file) {
   std::vector<TouchEvent> events;
   std::istringstream in(text);
   std::string line;
   int number = 0;
   int64_t last_t = 0;
-  auto bad = [&](const std::string& what) {
-    if (error) *error = file + ":" + std::to_string(number) + ": " + what;
-    return std::nullopt;
+  auto bad = [&](const std::string& what) -> SessionExpected<std::vector<TouchEvent>> {
+    return cs::Unexpected(
+        SessionError{SessionErrc::kBadScript, file + ":" + std::to_string(number) + ": " + what});
   };
   while (std::getline(in, line)) {
     ++number;

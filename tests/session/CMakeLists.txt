@@ -1,0 +1,2 @@
+cs_add_test(kiosk_session_state_test SOURCES session_state_test.cpp LIBS cs_session)
+cs_add_test(kiosk_touch_script_test SOURCES touch_script_test.cpp LIBS cs_session)
