@@ -59,12 +59,13 @@ int capture_main(int argc, char** argv) {
 
   capture::CaptureOptions options;
   if (calibration_file) {
-    std::string error;
-    options.calibration = capture::load_calibration(*calibration_file, &error);
-    if (!options.calibration) {
-      std::fprintf(stderr, "%s\n", error.c_str());
+    PipelineExpected<capture::CameraCalibration> loaded =
+        capture::load_calibration(*calibration_file);
+    if (!loaded) {
+      std::fprintf(stderr, "%s\n", loaded.error().message.c_str());
       return 2;
     }
+    options.calibration = std::move(*loaded);
   }
 
   const PipelineExpected<cv::Mat> read = capture::read_image(*photo);
@@ -85,9 +86,8 @@ int capture_main(int argc, char** argv) {
                  std::string(capture::refusal_name(result.refusal)).c_str(), result.detail.c_str());
     return 2;
   }
-  std::string error;
-  if (!capture::write_png_atomic(*out, result.drawing, &error)) {
-    std::fprintf(stderr, "creatureshop capture: %s\n", error.c_str());
+  if (auto written = capture::write_png_atomic(*out, result.drawing); !written) {
+    std::fprintf(stderr, "creatureshop capture: %s\n", written.error().message.c_str());
     return 1;
   }
   return 0;

@@ -82,9 +82,8 @@ int suggest_main(int argc, char** argv) {
       std::fprintf(stderr, "%s\n", cs::format_problem(*out, p).c_str());
     return 1;
   }
-  std::string error;
-  if (!capture::write_file_atomic(*out, text, &error)) {
-    std::fprintf(stderr, "creatureshop suggest: %s\n", error.c_str());
+  if (auto written = capture::write_file_atomic(*out, text); !written) {
+    std::fprintf(stderr, "creatureshop suggest: %s\n", written.error().message.c_str());
     return 1;
   }
   return 0;

@@ -55,9 +55,10 @@ bool CameraService::open() {
   std::error_code ec;
   if (!calibration_ && !config_.camera_calibration.empty() &&
       fs::exists(config_.camera_calibration, ec)) {
-    std::string error;
-    calibration_ = capture::load_calibration(config_.camera_calibration, &error);
-    if (!calibration_) note = ", calibration unreadable (" + error + ")";
+    if (auto loaded = capture::load_calibration(config_.camera_calibration))
+      calibration_ = std::move(*loaded);
+    else
+      note = ", calibration unreadable (" + loaded.error().message + ")";
   }
   status_ = "camera: " + std::string(camera_->backend()) + " open" +
             (calibration_ ? ", calibrated" : ", not calibrated") + note;
@@ -108,9 +109,8 @@ bool CameraService::take_still(const std::string& dir, std::string* child_messag
     *child_message = retry;
     return false;
   }
-  std::string error;
-  if (!capture::write_png_atomic(dir + "/photo.png", still->image, &error)) {
-    log_line("cannot write the photo: " + error);
+  if (auto written = capture::write_png_atomic(dir + "/photo.png", still->image); !written) {
+    log_line("cannot write the photo: " + written.error().message);
     *child_message = retry;
     return false;
   }
@@ -127,8 +127,8 @@ bool CameraService::take_still(const std::string& dir, std::string* child_messag
     *child_message = std::string(capture::refusal_message(result.refusal));
     return false;
   }
-  if (!capture::write_png_atomic(dir + "/drawing.png", result.drawing, &error)) {
-    log_line("cannot write the drawing: " + error);
+  if (auto written = capture::write_png_atomic(dir + "/drawing.png", result.drawing); !written) {
+    log_line("cannot write the drawing: " + written.error().message);
     *child_message = retry;
     return false;
   }

@@ -86,8 +86,8 @@ CalibrationResult calibrate_charuco(const std::vector<cv::Mat>& views, const Cha
   return result;
 }
 
-bool save_calibration(const std::filesystem::path& file, const CameraCalibration& cal,
-                      std::string* error) {
+PipelineExpected<void> save_calibration(const std::filesystem::path& file,
+                                        const CameraCalibration& cal) {
   // Built by appending: GCC 12 warns falsely (-Wrestrict) on "literal" + std::string.
   std::string tmp_name(".");
   tmp_name += file.filename().string();
@@ -97,10 +97,7 @@ bool save_calibration(const std::filesystem::path& file, const CameraCalibration
   try {
     {
       cv::FileStorage fs(tmp.string(), cv::FileStorage::WRITE | cv::FileStorage::FORMAT_YAML);
-      if (!fs.isOpened()) {
-        if (error) *error = "cannot write " + tmp.string();
-        return false;
-      }
+      if (!fs.isOpened()) return pipeline_error(PipelineErrc::kIo, "cannot write " + tmp.string());
       fs << "format"
          << "creatureshop.camera_calibration";
       fs << "version" << 1;
@@ -112,24 +109,21 @@ bool save_calibration(const std::filesystem::path& file, const CameraCalibration
       fs << "views" << cal.views;
     }
     std::filesystem::rename(tmp, file);
-    return true;
+    return {};
   } catch (const std::exception& e) {
     std::error_code ec;
     std::filesystem::remove(tmp, ec);
-    if (error) *error = e.what();
-    return false;
+    return pipeline_error(PipelineErrc::kIo, e.what());
   }
 }
 
-std::optional<CameraCalibration> load_calibration(const std::filesystem::path& file,
-                                                  std::string* error) {
-  auto fail = [&](const std::string& why) -> std::optional<CameraCalibration> {
-    if (error) *error = file.string() + ": " + why;
-    return std::nullopt;
+PipelineExpected<CameraCalibration> load_calibration(const std::filesystem::path& file) {
+  auto fail = [&](const std::string& why, PipelineErrc code = PipelineErrc::kFormat) {
+    return pipeline_error(code, file.string() + ": " + why);
   };
   try {
     cv::FileStorage fs(file.string(), cv::FileStorage::READ | cv::FileStorage::FORMAT_YAML);
-    if (!fs.isOpened()) return fail("cannot be read");
+    if (!fs.isOpened()) return fail("cannot be read", PipelineErrc::kIo);
     if (static_cast<std::string>(fs["format"]) != "creatureshop.camera_calibration")
       return fail("not a camera calibration file");
     if (static_cast<int>(fs["version"]) != 1) return fail("unsupported version");

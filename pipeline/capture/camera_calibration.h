@@ -8,6 +8,8 @@
 
 #include <opencv2/core.hpp>
 
+#include "pipeline/core/error.h"
+
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -56,11 +58,11 @@ CalibrationResult calibrate_charuco(const std::vector<cv::Mat>& views,
                                     const CharucoBoardSpec& spec = {},
                                     const CalibrationOptions& options = {});
 
-// YAML via cv::FileStorage, written to a temporary file and renamed into place.
-bool save_calibration(const std::filesystem::path& file, const CameraCalibration& calibration,
-                      std::string* error = nullptr);
-std::optional<CameraCalibration> load_calibration(const std::filesystem::path& file,
-                                                  std::string* error = nullptr);
+// YAML via cv::FileStorage, written to a temporary file and renamed into place. Errors: kIo
+// (cannot be written or read), kFormat (not a calibration this version understands).
+PipelineExpected<void> save_calibration(const std::filesystem::path& file,
+                                        const CameraCalibration& calibration);
+PipelineExpected<CameraCalibration> load_calibration(const std::filesystem::path& file);
 
 // Removes lens distortion. A photo of another size than the calibration's (same aspect) uses
 // the camera matrix scaled to it. Returns the input unchanged when the aspect differs.

@@ -151,8 +151,8 @@ PipelineExpected<cv::Mat> read_image(const std::filesystem::path& file, const Im
   return decode_image(data, o);
 }
 
-bool write_file_atomic(const std::filesystem::path& file, std::string_view bytes,
-                       std::string* error) {
+PipelineExpected<void> write_file_atomic(const std::filesystem::path& file,
+                                         std::string_view bytes) {
   const std::filesystem::path dir = file.parent_path().empty() ? "." : file.parent_path();
   // Built by appending: GCC 12 warns falsely (-Wrestrict) on "literal" + std::string.
   std::string tmp_name(".");
@@ -161,9 +161,8 @@ bool write_file_atomic(const std::filesystem::path& file, std::string_view bytes
   tmp_name += std::to_string(::getpid());
   const std::filesystem::path tmp = dir / tmp_name;
   auto fail = [&](const std::string& why) {
-    if (error) *error = why;
     ::unlink(tmp.c_str());
-    return false;
+    return pipeline_error(PipelineErrc::kIo, why);
   };
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd < 0) return fail("cannot create " + tmp.string() + ": " + std::strerror(errno));
@@ -181,22 +180,20 @@ bool write_file_atomic(const std::filesystem::path& file, std::string_view bytes
   if (::fsync(fd) != 0 || ::close(fd) != 0) return fail("cannot flush " + tmp.string());
   if (::rename(tmp.c_str(), file.c_str()) != 0)
     return fail("cannot rename to " + file.string() + ": " + std::strerror(errno));
-  return true;
+  return {};
 }
 
-bool write_png_atomic(const std::filesystem::path& file, const cv::Mat& image, std::string* error) {
+PipelineExpected<void> write_png_atomic(const std::filesystem::path& file, const cv::Mat& image) {
   std::vector<uchar> buf;
   try {
-    if (!cv::imencode(".png", image, buf, {cv::IMWRITE_PNG_COMPRESSION, 6})) {
-      if (error) *error = "PNG encoding failed";
-      return false;
-    }
+    if (!cv::imencode(".png", image, buf, {cv::IMWRITE_PNG_COMPRESSION, 6}))
+      return pipeline_error(PipelineErrc::kInvalidInput, "PNG encoding failed");
   } catch (const std::exception& e) {
-    if (error) *error = std::string("PNG encoding failed: ") + e.what();
-    return false;
+    return pipeline_error(PipelineErrc::kInvalidInput,
+                          std::string("PNG encoding failed: ") + e.what());
   }
-  return write_file_atomic(
-      file, std::string_view(reinterpret_cast<const char*>(buf.data()), buf.size()), error);
+  return write_file_atomic(file,
+                           std::string_view(reinterpret_cast<const char*>(buf.data()), buf.size()));
 }
 
 }  // namespace cs::capture

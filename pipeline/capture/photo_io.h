@@ -34,11 +34,9 @@ PipelineExpected<cv::Mat> decode_image(std::string_view bytes,
 PipelineExpected<cv::Mat> read_image(const std::filesystem::path& file,
                                      const ImageReadOptions& options = {});
 
-// Writes to a temporary file beside `file`, then renames it into place. On failure nothing is
-// left behind and `error` says why.
-bool write_file_atomic(const std::filesystem::path& file, std::string_view bytes,
-                       std::string* error = nullptr);
-bool write_png_atomic(const std::filesystem::path& file, const cv::Mat& image,
-                      std::string* error = nullptr);
+// Writes to a temporary file beside `file`, then renames it into place. On failure (kIo; for a
+// PNG that cannot be encoded kInvalidInput) nothing is left behind.
+PipelineExpected<void> write_file_atomic(const std::filesystem::path& file, std::string_view bytes);
+PipelineExpected<void> write_png_atomic(const std::filesystem::path& file, const cv::Mat& image);
 
 }  // namespace cs::capture

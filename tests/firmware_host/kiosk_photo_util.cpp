@@ -40,7 +40,9 @@ bool write_template_photo(const std::string& drawing_png, const std::string& pho
   spec.tilt_x_deg = tilt_deg;
   spec.sheet_fraction = 0.72;
   const capture::testing::SyntheticPhoto photo = capture::testing::make_photo(sheet, spec);
-  return capture::write_png_atomic(photo_png, photo.photo, error);
+  const auto written = capture::write_png_atomic(photo_png, photo.photo);
+  if (!written && error) *error = written.error().message;
+  return written.has_value();
 }
 
 bool write_empty_table_photo(const std::string& photo_png) {

@@ -122,18 +122,22 @@ TEST(Calibration, RecoversTheLensFromCharucoViews) {
   // Stored and read back unchanged; broken files are refused.
   const auto dir = std::filesystem::temp_directory_path() / "cs_calibration_test";
   std::filesystem::create_directories(dir);
-  std::string error;
-  ASSERT_TRUE(save_calibration(dir / "camera.yaml", c, &error)) << error;
-  const auto back = load_calibration(dir / "camera.yaml", &error);
-  ASSERT_TRUE(back.has_value()) << error;
+  const auto saved = save_calibration(dir / "camera.yaml", c);
+  ASSERT_TRUE(saved) << saved.error().message;
+  const auto back = load_calibration(dir / "camera.yaml");
+  ASSERT_TRUE(back.has_value()) << back.error().message;
   EXPECT_EQ(back->image_size, c.image_size);
   EXPECT_LT(cv::norm(back->camera_matrix, c.camera_matrix, cv::NORM_INF), 1e-9);
   EXPECT_LT(cv::norm(back->dist_coeffs, c.dist_coeffs, cv::NORM_INF), 1e-9);
   std::ofstream(dir / "bad.yaml") << "%YAML:1.0\nformat: something else\n";
-  EXPECT_FALSE(load_calibration(dir / "bad.yaml", &error).has_value());
+  const auto bad = load_calibration(dir / "bad.yaml");
+  ASSERT_FALSE(bad.has_value());
+  EXPECT_EQ(bad.error().code, PipelineErrc::kFormat);
   std::ofstream(dir / "garbage.yaml") << "\x01\x02{{{{";
-  EXPECT_FALSE(load_calibration(dir / "garbage.yaml", &error).has_value());
-  EXPECT_FALSE(load_calibration(dir / "missing.yaml", &error).has_value());
+  EXPECT_FALSE(load_calibration(dir / "garbage.yaml").has_value());
+  const auto missing = load_calibration(dir / "missing.yaml");
+  ASSERT_FALSE(missing.has_value());
+  EXPECT_EQ(missing.error().code, PipelineErrc::kIo);
   std::filesystem::remove_all(dir);
 }
 

@@ -56,8 +56,8 @@ TEST(PhotoIo, AtomicWriteLeavesNoTemporary) {
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   const cv::Mat m(20, 30, CV_8UC3, cv::Scalar(10, 20, 30));
-  std::string error;
-  ASSERT_TRUE(write_png_atomic(dir / "out.png", m, &error)) << error;
+  const auto written = write_png_atomic(dir / "out.png", m);
+  ASSERT_TRUE(written) << written.error().message;
   int files = 0;
   for (const auto& e : std::filesystem::directory_iterator(dir)) {
     (void)e;
@@ -67,7 +67,9 @@ TEST(PhotoIo, AtomicWriteLeavesNoTemporary) {
   const auto back = read_image(dir / "out.png");
   ASSERT_TRUE(back.has_value());
   EXPECT_EQ(cv::norm(*back, m, cv::NORM_INF), 0.0);
-  EXPECT_FALSE(write_png_atomic(dir / "missing_dir" / "out.png", m, &error));
+  const auto refused = write_png_atomic(dir / "missing_dir" / "out.png", m);
+  ASSERT_FALSE(refused);
+  EXPECT_EQ(refused.error().code, PipelineErrc::kIo);
   const auto missing = read_image(dir / "nope.png");
   ASSERT_FALSE(missing.has_value());
   EXPECT_EQ(missing.error().code, PipelineErrc::kIo);
