@@ -35,8 +35,8 @@ fs::path bench_dir() {
 void BM_WriteTexturedObj(benchmark::State& state) {
   const fs::path file = bench_dir() / "creature.obj";
   for (auto _ : state) {
-    const std::string err = cs::write_textured_obj(bench_mesh(), {}, file);
-    if (!err.empty()) state.SkipWithError(err.c_str());
+    const auto written = cs::write_textured_obj(bench_mesh(), {}, file);
+    if (!written) state.SkipWithError(written.error().message.c_str());
   }
   state.counters["triangles"] = bench_mesh().num_faces();
   state.counters["bytes"] = static_cast<double>(fs::file_size(file));
@@ -45,8 +45,8 @@ void BM_WriteTexturedObj(benchmark::State& state) {
 void BM_Write3mf(benchmark::State& state) {
   const fs::path file = bench_dir() / "creature.3mf";
   for (auto _ : state) {
-    const std::string err = cs::write_3mf(bench_mesh(), {}, file);
-    if (!err.empty()) state.SkipWithError(err.c_str());
+    const auto written = cs::write_3mf(bench_mesh(), {}, file);
+    if (!written) state.SkipWithError(written.error().message.c_str());
   }
   state.counters["triangles"] = bench_mesh().num_faces();
   state.counters["bytes"] = static_cast<double>(fs::file_size(file));
@@ -55,8 +55,8 @@ void BM_Write3mf(benchmark::State& state) {
 void BM_WriteGlb(benchmark::State& state) {
   const fs::path file = bench_dir() / "creature.glb";
   for (auto _ : state) {
-    const std::string err = cs::write_glb(bench_mesh(), {}, file);
-    if (!err.empty()) state.SkipWithError(err.c_str());
+    const auto written = cs::write_glb(bench_mesh(), {}, file);
+    if (!written) state.SkipWithError(written.error().message.c_str());
   }
   state.counters["triangles"] = bench_mesh().num_faces();
   state.counters["bytes"] = static_cast<double>(fs::file_size(file));

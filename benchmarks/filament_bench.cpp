@@ -136,7 +136,7 @@ void BM_PaintStage20k(benchmark::State& state) {
     cs::TexturedMesh printable = toy();  // the build's printable toy: mm, z up, on the plate
     printable.mesh = cs::to_print_frame(toy().mesh, transform());
     return cs::write_textured_obj(printable, {}, (dir / "model/creature_print.obj").string())
-        .empty();
+        .has_value();
   }();
   if (!written) {
     state.SkipWithError("cannot write the toy");

@@ -313,20 +313,20 @@ int write_models(const BuildArgs& args, const TexturedMesh& creature, const Text
     return 1;
   }
   const fs::path obj_path = args.out / "creature.obj";
-  if (std::string err = write_textured_obj(creature, {}, obj_path); !err.empty())
-    return fail_export(err);
+  if (const auto obj = write_textured_obj(creature, {}, obj_path); !obj)
+    return fail_export(obj.error().message);
   const PipelineExpected<ObjMesh> written = read_obj(obj_path);
   if (!written) return fail_export(written.error().message);
   report.mesh = check_mesh(written->mesh);
   report.objects = written->objects;
-  if (std::string err =
+  if (const auto print_obj =
           write_textured_obj(toy, {false, "creature_print"}, args.out / "creature_print.obj");
-      !err.empty())
-    return fail_export(err);
-  if (std::string err = write_3mf(toy, {}, args.out / "creature.3mf"); !err.empty())
-    return fail_export(err);
-  if (std::string err = write_glb(toy, {}, args.out / "creature.glb"); !err.empty())
-    return fail_export(err);
+      !print_obj)
+    return fail_export(print_obj.error().message);
+  if (const auto package = write_3mf(toy, {}, args.out / "creature.3mf"); !package)
+    return fail_export(package.error().message);
+  if (const auto glb = write_glb(toy, {}, args.out / "creature.glb"); !glb)
+    return fail_export(glb.error().message);
   return 0;
 }
 
@@ -341,9 +341,11 @@ void write_preview(const fs::path& out, const TexturedMesh& creature, const Text
                               renderer.error().message);
   } else {
     const PipelineExpected<cv::Mat> preview = preview_with_toy(**renderer, creature, toy);
-    std::string err =
-        preview ? write_preview_png(out / "preview.png", *preview) : preview.error().message;
-    if (!err.empty()) report.warnings.push_back("preview.png not written: " + err);
+    if (!preview) {
+      report.warnings.push_back("preview.png not written: " + preview.error().message);
+    } else if (const auto png = write_preview_png(out / "preview.png", *preview); !png) {
+      report.warnings.push_back("preview.png not written: " + png.error().message);
+    }
   }
 }
 
@@ -351,12 +353,12 @@ void write_preview(const fs::path& out, const TexturedMesh& creature, const Text
 // the exit status (0, or 1 with the message printed).
 int write_report(const fs::path& report_path, const BuildReport& report) {
   const fs::path report_tmp = temporary_path_for(report_path);
-  std::string err = write_file_atomically(report_tmp, report_json(report));
-  if (err.empty()) err = commit_temporary(report_tmp, report_path);
-  if (!err.empty()) {
+  PipelineExpected<void> written = write_file_atomically(report_tmp, report_json(report));
+  if (written) written = commit_temporary(report_tmp, report_path);
+  if (!written) {
     std::error_code ec;
     fs::remove(report_tmp, ec);
-    return fail_export(err);
+    return fail_export(written.error().message);
   }
   return 0;
 }

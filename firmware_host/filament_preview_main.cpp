@@ -136,17 +136,17 @@ std::string render(const nlohmann::json& in) {
                                {"panel_top", preview->panel_top},
                                {"background", hex_srgb(background)},
                                {"filaments", used}};
-  if (std::string e =
+  if (const auto json =
           cs::write_file_atomically(out_dir + "/filament_preview.json", info.dump(2) + "\n");
-      !e.empty())
-    return e;
+      !json)
+    return json.error().message;
   std::vector<uchar> png;
   if (!cv::imencode(".png", preview->image, png)) return "cannot encode the PNG";
-  if (std::string e = cs::write_file_atomically(
+  if (const auto image = cs::write_file_atomically(
           out_dir + "/filament_preview.png",
           std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
-      !e.empty())
-    return e;
+      !image)
+    return image.error().message;
   const double ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   std::printf("filament preview: %d x %d, %zu of %zu filaments, %.0f ms (%s)\n",

@@ -242,9 +242,10 @@ void AnnotationEditor::autosave() {
   autosave_error_.clear();
   if (autosave_dir_.empty()) return;
   const std::string text = write_annotations(annotations_);
-  std::string err = write_file_atomically(autosave_dir_ / "annotations.draft.json", text);
-  if (err.empty() && valid()) err = write_file_atomically(autosave_dir_ / "annotations.json", text);
-  autosave_error_ = err;
+  PipelineExpected<void> saved =
+      write_file_atomically(autosave_dir_ / "annotations.draft.json", text);
+  if (saved && valid()) saved = write_file_atomically(autosave_dir_ / "annotations.json", text);
+  if (!saved) autosave_error_ = saved.error().message;
 }
 
 EditResult AnnotationEditor::commit(Annotations next, int next_selected) {

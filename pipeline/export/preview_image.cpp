@@ -175,13 +175,17 @@ PipelineExpected<cv::Mat> compose_preview(MeshRenderer& renderer, const Textured
   return canvas;
 }
 
-std::string write_preview_png(const std::filesystem::path& file, const cv::Mat& image) {
-  if (image.empty()) return "preview: nothing to write to " + file.string();
+PipelineExpected<void> write_preview_png(const std::filesystem::path& file, const cv::Mat& image) {
+  if (image.empty())
+    return pipeline_error(PipelineErrc::kInvalidInput,
+                          "preview: nothing to write to " + file.string());
   std::vector<uchar> bytes;
   try {
-    if (!cv::imencode(".png", image, bytes)) return "preview: PNG encoding failed";
+    if (!cv::imencode(".png", image, bytes))
+      return pipeline_error(PipelineErrc::kFormat, "preview: PNG encoding failed");
   } catch (const cv::Exception& e) {
-    return std::string("preview: PNG encoding failed: ") + e.what();
+    return pipeline_error(PipelineErrc::kFormat,
+                          std::string("preview: PNG encoding failed: ") + e.what());
   }
   return write_file_atomically(
       file, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));

@@ -43,7 +43,8 @@ struct PreviewOptions {
 PipelineExpected<cv::Mat> compose_preview(MeshRenderer& renderer, const TexturedMesh& mesh,
                                           const PreviewOptions& options = {});
 
-// Encodes `image` as PNG and writes it atomically (pipeline/io/atomic_file.h); "" on success.
-std::string write_preview_png(const std::filesystem::path& file, const cv::Mat& image);
+// Encodes `image` as PNG and writes it atomically (pipeline/io/atomic_file.h). Errors:
+// kInvalidInput (an empty image), kFormat (PNG encoding failed), kIo (the file was not written).
+PipelineExpected<void> write_preview_png(const std::filesystem::path& file, const cv::Mat& image);
 
 }  // namespace cs

@@ -7,6 +7,8 @@
 #include <Model/COM/NMR_DLLInterfaces.h>
 #include <opencv2/imgcodecs.hpp>
 
+#include <string>
+#include <utility>
 #include <vector>
 
 namespace cs {
@@ -31,25 +33,32 @@ std::string lib3mf_error(const char* step, NMR::PLib3MFBase* instance, int resul
 
 }  // namespace
 
-std::string write_3mf(const TexturedMesh& mesh, const Write3mfOptions& options,
-                      const std::filesystem::path& path) {
+PipelineExpected<void> write_3mf(const TexturedMesh& mesh, const Write3mfOptions& options,
+                                 const std::filesystem::path& path) {
   const std::string name = path.string();
-  if (std::string err = check_textured_mesh(mesh, name); !err.empty()) return err;
-  if (!mesh.mesh.V.allFinite()) return name + ": the toy has non-finite vertex coordinates";
+  if (std::string err = check_textured_mesh(mesh, name); !err.empty())
+    return pipeline_error(PipelineErrc::kInvalidInput, std::move(err));
+  if (!mesh.mesh.V.allFinite())
+    return pipeline_error(PipelineErrc::kInvalidInput,
+                          name + ": the toy has non-finite vertex coordinates");
   const Eigen::MatrixX3d& print_V = mesh.mesh.V;
 
   std::vector<unsigned char> png;
   try {
-    if (!cv::imencode(".png", mesh.texture, png)) return name + ": PNG encoding failed";
+    if (!cv::imencode(".png", mesh.texture, png))
+      return pipeline_error(PipelineErrc::kFormat, name + ": PNG encoding failed");
   } catch (const cv::Exception& e) {
-    return name + ": PNG encoding failed: " + e.what();
+    return pipeline_error(PipelineErrc::kFormat, name + ": PNG encoding failed: " + e.what());
   }
 
   Lib3mfHandle model;
   int r = NMR::lib3mf_createmodel(model.out());
-  if (r != 0) return name + ": " + lib3mf_error("creating the model", nullptr, r);
-  const auto fail = [&](const char* step, NMR::PLib3MFBase* on, int code) {
-    return name + ": " + lib3mf_error(step, on, code);
+  if (r != 0)
+    return pipeline_error(PipelineErrc::kFormat,
+                          name + ": " + lib3mf_error("creating the model", nullptr, r));
+  const auto fail = [&](const char* step, NMR::PLib3MFBase* on, int code,
+                        PipelineErrc errc = PipelineErrc::kFormat) {
+    return pipeline_error(errc, name + ": " + lib3mf_error(step, on, code));
   };
   if ((r = NMR::lib3mf_model_setunit(model.get(), NMR::MODELUNIT_MILLIMETER)) != 0)
     return fail("setting the unit", model.get(), r);
@@ -126,7 +135,7 @@ std::string write_3mf(const TexturedMesh& mesh, const Write3mfOptions& options,
   if ((r = NMR::lib3mf_writer_writetofileutf8(writer.get(), temporary.c_str())) != 0) {
     std::error_code ignore;
     std::filesystem::remove(temporary, ignore);
-    return fail("writing the package", writer.get(), r);
+    return fail("writing the package", writer.get(), r, PipelineErrc::kIo);
   }
   return commit_temporary(temporary, path);
 }

@@ -4,6 +4,7 @@
 // properties.
 #pragma once
 
+#include "pipeline/core/error.h"
 #include "pipeline/core/textured_mesh.h"
 
 #include <filesystem>
@@ -18,8 +19,9 @@ struct Write3mfOptions {
 // Writes `path` (e.g. DIR/creature.3mf). `toy` is in the printer's frame (millimetres, z up);
 // the file's vertices are its V as 32-bit floats, with one build item (identity transform). Texture
 // coordinates are mesh.uv unchanged (3MF, like OBJ, puts (0,0) at the bottom-left of the image).
-// Written to a temporary name and renamed. Returns an empty string on success, else what failed.
-std::string write_3mf(const TexturedMesh& toy, const Write3mfOptions& options,
-                      const std::filesystem::path& path);
+// Written to a temporary name and renamed. Errors: kInvalidInput (the mesh cannot be written),
+// kFormat (PNG encoding or lib3mf refused the data), kIo (the package could not be written).
+PipelineExpected<void> write_3mf(const TexturedMesh& toy, const Write3mfOptions& options,
+                                 const std::filesystem::path& path);
 
 }  // namespace cs

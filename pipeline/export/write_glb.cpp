@@ -10,6 +10,8 @@
 
 #include <array>
 #include <memory>
+#include <string>
+#include <utility>
 #include <vector>
 
 namespace cs {
@@ -24,15 +26,19 @@ Eigen::MatrixX3d glb_positions(const Eigen::MatrixX3d& P) {
   return G;
 }
 
-std::string write_glb(const TexturedMesh& mesh, const WriteGlbOptions& options,
-                      const std::filesystem::path& path) {
+PipelineExpected<void> write_glb(const TexturedMesh& mesh, const WriteGlbOptions& options,
+                                 const std::filesystem::path& path) {
   const std::string name = path.string();
-  if (std::string err = check_textured_mesh(mesh, name); !err.empty()) return err;
+  if (std::string err = check_textured_mesh(mesh, name); !err.empty())
+    return pipeline_error(PipelineErrc::kInvalidInput, std::move(err));
   if (options.position_bits < 1 || options.position_bits > 30 || options.tex_coord_bits < 1 ||
       options.tex_coord_bits > 30 || options.compression_level < 0 ||
       options.compression_level > 10)
-    return name + ": Draco quantisation bits must be 1..30 and the level 0..10";
-  if (!mesh.mesh.V.allFinite()) return name + ": the toy has non-finite vertex coordinates";
+    return pipeline_error(PipelineErrc::kInvalidInput,
+                          name + ": Draco quantisation bits must be 1..30 and the level 0..10");
+  if (!mesh.mesh.V.allFinite())
+    return pipeline_error(PipelineErrc::kInvalidInput,
+                          name + ": the toy has non-finite vertex coordinates");
   const Eigen::MatrixX3d G = glb_positions(mesh.mesh.V);
 
   const int num_faces = mesh.num_faces();
@@ -59,14 +65,15 @@ std::string write_glb(const TexturedMesh& mesh, const WriteGlbOptions& options,
     builder.SetAttributeValuesForFace(uv_att, fi, t[0].data(), t[1].data(), t[2].data());
   }
   std::unique_ptr<draco::Mesh> dmesh = builder.Finalize();
-  if (dmesh == nullptr) return name + ": Draco could not build the mesh";
+  if (dmesh == nullptr)
+    return pipeline_error(PipelineErrc::kFormat, name + ": Draco could not build the mesh");
 
   auto texture = std::make_unique<draco::Texture>();
   try {
     if (!cv::imencode(".png", mesh.texture, texture->source_image().MutableEncodedData()))
-      return name + ": PNG encoding failed";
+      return pipeline_error(PipelineErrc::kFormat, name + ": PNG encoding failed");
   } catch (const cv::Exception& e) {
-    return name + ": PNG encoding failed: " + e.what();
+    return pipeline_error(PipelineErrc::kFormat, name + ": PNG encoding failed: " + e.what());
   }
   texture->source_image().set_mime_type("image/png");
   draco::Material* material = dmesh->GetMaterialLibrary().MutableMaterial(0);
@@ -85,7 +92,9 @@ std::string write_glb(const TexturedMesh& mesh, const WriteGlbOptions& options,
   draco::GltfEncoder encoder;
   draco::EncoderBuffer buffer;
   const draco::Status status = encoder.EncodeToBuffer(*dmesh, &buffer);
-  if (!status.ok()) return name + ": Draco glTF encoding failed: " + status.error_msg_string();
+  if (!status.ok())
+    return pipeline_error(PipelineErrc::kFormat,
+                          name + ": Draco glTF encoding failed: " + status.error_msg_string());
   return write_file_atomically(path, std::string_view(buffer.data(), buffer.size()));
 }
 

@@ -9,6 +9,7 @@
 // stands on the drawing's up is glTF's front view.
 #pragma once
 
+#include "pipeline/core/error.h"
 #include "pipeline/core/textured_mesh.h"
 
 #include <filesystem>
@@ -30,9 +31,10 @@ struct WriteGlbOptions {
 Eigen::MatrixX3d glb_positions(const Eigen::MatrixX3d& P);
 
 // Writes `path` (e.g. DIR/creature.glb) atomically. Texture coordinates are stored in glTF's
-// convention (v down: v_gltf = 1 - v). Returns an empty string on success, else what failed.
-// `toy` is the printable toy in the printer frame (millimetres).
-std::string write_glb(const TexturedMesh& toy, const WriteGlbOptions& options,
-                      const std::filesystem::path& path);
+// convention (v down: v_gltf = 1 - v). `toy` is the printable toy in the printer frame
+// (millimetres). Errors: kInvalidInput (the mesh or options cannot be written), kFormat (PNG,
+// Draco or glTF encoding refused the data), kIo (the file could not be written).
+PipelineExpected<void> write_glb(const TexturedMesh& toy, const WriteGlbOptions& options,
+                                 const std::filesystem::path& path);
 
 }  // namespace cs

@@ -6,15 +6,20 @@
 
 #include <opencv2/imgcodecs.hpp>
 
+#include <string>
+#include <utility>
 #include <vector>
 
 namespace cs {
 
-std::string write_textured_obj(const TexturedMesh& mesh, const WriteTexturedObjOptions& options,
-                               const std::filesystem::path& obj_path) {
-  if (std::string err = check_textured_mesh(mesh, obj_path.string()); !err.empty()) return err;
+PipelineExpected<void> write_textured_obj(const TexturedMesh& mesh,
+                                          const WriteTexturedObjOptions& options,
+                                          const std::filesystem::path& obj_path) {
+  if (std::string err = check_textured_mesh(mesh, obj_path.string()); !err.empty())
+    return pipeline_error(PipelineErrc::kInvalidInput, std::move(err));
   if (options.material.empty() || options.material.find_first_of(" \t\r\n") != std::string::npos)
-    return obj_path.string() + ": the material name must be one word";
+    return pipeline_error(PipelineErrc::kInvalidInput,
+                          obj_path.string() + ": the material name must be one word");
   const std::string stem = obj_path.stem().string();
   const std::string mtl_name = stem + ".mtl";
   const std::string png_name = stem + "_texture.png";
@@ -23,38 +28,40 @@ std::string write_textured_obj(const TexturedMesh& mesh, const WriteTexturedObjO
   std::vector<unsigned char> png;
   try {
     if (!cv::imencode(".png", mesh.texture, png))
-      return (dir / png_name).string() + ": PNG encoding failed";
+      return pipeline_error(PipelineErrc::kFormat,
+                            (dir / png_name).string() + ": PNG encoding failed");
   } catch (const cv::Exception& e) {
-    return (dir / png_name).string() + ": PNG encoding failed: " + e.what();
+    return pipeline_error(PipelineErrc::kFormat,
+                          (dir / png_name).string() + ": PNG encoding failed: " + e.what());
   }
-  if (std::string err = write_file_atomically(
+  if (auto written = write_file_atomically(
           dir / png_name, std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
-      !err.empty())
-    return err;
+      !written)
+    return written;
 
   const std::string mtl = "# CreatureShop Kiosk\nnewmtl " + options.material +
                           "\nKa 1 1 1\nKd 1 1 1\nKs 0 0 0\nd 1\nillum 1\nmap_Kd " + png_name + "\n";
   // A failure after the PNG is written takes the companions away again: no set of files that
   // looks complete is left without its OBJ.
-  const auto remove_companions = [&](std::string err) {
+  const auto remove_companions = [&](PipelineExpected<void> failed) {
     std::error_code ignore;
     std::filesystem::remove(dir / png_name, ignore);
     std::filesystem::remove(dir / mtl_name, ignore);
-    return err;
+    return failed;
   };
-  if (std::string err = write_file_atomically(dir / mtl_name, mtl); !err.empty())
-    return remove_companions(err);
+  if (auto written = write_file_atomically(dir / mtl_name, mtl); !written)
+    return remove_companions(std::move(written));
 
   Eigen::MatrixX3d normals;
   if (options.normals) {
     Eigen::VectorXd areas;
     vertex_normals_and_areas(mesh.mesh.V, mesh.mesh.F, normals, areas);
   }
-  if (std::string err = write_file_atomically(
+  if (auto written = write_file_atomically(
           obj_path, textured_obj_text(stem, mesh.mesh, mesh.uv, mesh.face_uv, mtl_name,
                                       options.material, options.normals ? &normals : nullptr));
-      !err.empty())
-    return remove_companions(err);
+      !written)
+    return remove_companions(std::move(written));
   return {};
 }
 

@@ -19,10 +19,12 @@ struct WriteTexturedObjOptions {
 // (map_Kd). The OBJ carries mesh.V unchanged, uv as `vt` (OBJ's (0,0) = bottom-left, as in
 // TexturedMesh) and per-corner vt indices from face_uv. Each file is written to a temporary
 // name and renamed; the OBJ comes last, so a present OBJ means its MTL and PNG are there too.
-// Returns an empty string on success, else what failed; on failure the MTL and PNG this call
-// wrote are removed again (nothing is left half-written).
-std::string write_textured_obj(const TexturedMesh& mesh, const WriteTexturedObjOptions& options,
-                               const std::filesystem::path& obj_path);
+// Errors: kInvalidInput (the mesh or material name cannot be written), kFormat (PNG encoding
+// failed), kIo (a file could not be written); on failure the MTL and PNG this call wrote are
+// removed again (nothing is left half-written).
+PipelineExpected<void> write_textured_obj(const TexturedMesh& mesh,
+                                          const WriteTexturedObjOptions& options,
+                                          const std::filesystem::path& obj_path);
 
 // Reads back what write_textured_obj wrote: `obj_path` and <stem>_texture.png beside it. The
 // mesh has V, F; uv, face_uv and texture only when the PNG reads and every face has uvs (a

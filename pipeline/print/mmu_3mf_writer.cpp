@@ -147,7 +147,9 @@ std::string write_mmu_3mf(const std::string& path, const TriMesh& mesh_mm,
     std::filesystem::remove(temporary);
     return error;
   }
-  return commit_temporary(temporary, target);
+  if (const auto committed = commit_temporary(temporary, target); !committed)
+    return committed.error().message;
+  return {};
 }
 
 }  // namespace cs

@@ -261,8 +261,8 @@ SliceResult slice_once(const SliceRequest& request) {
                 "the slicer wrote " + std::to_string(result.stats.bad_coordinates) +
                     " non-finite or out-of-range coordinates (estimate " +
                     std::to_string(static_cast<long long>(result.stats.print_time_s)) + " s)");
-  if (std::string err = commit_temporary(temporary, target); !err.empty())
-    return fail(SliceResult::kBadOutput, err);
+  if (const auto committed = commit_temporary(temporary, target); !committed)
+    return fail(SliceResult::kBadOutput, committed.error().message);
   result.outcome = SliceResult::kSliced;
   return result;
 }

@@ -121,7 +121,8 @@ class FilamentWorker : public ::testing::Test {
     write_toy(cs::testing::toy_on_the_plate(cs::testing::make_toy_cube(8, 64), 20));
   }
   void write_toy(const cs::TexturedMesh& printable) {
-    ASSERT_EQ(cs::write_textured_obj(printable, {}, dir_ + "/model/creature_print.obj"), "");
+    const auto w = cs::write_textured_obj(printable, {}, dir_ + "/model/creature_print.obj");
+    ASSERT_TRUE(w) << w.error().message;
     ASSERT_TRUE(fs::exists(dir_ + "/model/creature_print_texture.png"));
   }
   void TearDown() override { cs::testing::remove_tree(dir_); }
@@ -258,9 +259,11 @@ TEST_F(FilamentWorker, AFailingSlicerOrABadModelIsAClearError) {
 
   // creature.obj (the drawing frame, pixels) is not what is printed: without the printable
   // toy the stage fails even when it is there.
-  ASSERT_EQ(
-      cs::write_textured_obj(cs::testing::make_toy_cube(8, 64), {}, dir_ + "/model/creature.obj"),
-      "");
+  {
+    const auto w =
+        cs::write_textured_obj(cs::testing::make_toy_cube(8, 64), {}, dir_ + "/model/creature.obj");
+    ASSERT_TRUE(w) << w.error().message;
+  }
   fs::remove_all(r.out_dir);
   res = run_build(r);
   EXPECT_EQ(res.stage, "paint");

@@ -39,10 +39,12 @@ TEST(KioskMarlin, ASessionPrintsItsGcodeOnTheSimulatedMarlinPrinterWithTheSlicer
   const std::string work = cs::testing::make_temp_dir("kiosk-marlin");
   fs::create_directories(work + "/model");
   // The build's printable toy (printer millimetres, 20 mm = print.height_mm, on the plate).
-  ASSERT_EQ(
-      cs::write_textured_obj(cs::testing::toy_on_the_plate(cs::testing::make_toy_cube(8, 64), 20),
-                             {}, work + "/model/creature_print.obj"),
-      "");
+  {
+    const auto w =
+        cs::write_textured_obj(cs::testing::toy_on_the_plate(cs::testing::make_toy_cube(8, 64), 20),
+                               {}, work + "/model/creature_print.obj");
+    ASSERT_TRUE(w) << w.error().message;
+  }
   ASSERT_TRUE(cs::testing::write_test_drawing(work + "/drawing.png", 600, 424));
   std::ofstream(work + "/annotations.json") << "{}";  // copied as it is: the stand-in ignores it
   const std::string stand_in = work + "/creatureshop";

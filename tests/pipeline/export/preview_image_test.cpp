@@ -55,7 +55,10 @@ TEST(PreviewImage, LaysOutLabelledViewsOfTheCreature) {
   const PreviewOptions options;  // 3 views of 512 px
   PipelineExpected<cv::Mat> preview = compose_preview(egl_renderer(), creature, options);
   ASSERT_TRUE(preview.has_value()) << preview.error().message;
-  ASSERT_TRUE(write_preview_png(output_dir() / "two_spheres.png", *preview).empty());
+  {
+    const auto w = write_preview_png(output_dir() / "two_spheres.png", *preview);
+    ASSERT_TRUE(w) << w.error().message;
+  }
   const cv::Mat& image = *preview;
   const int panel = 512, gutter = 16, band = 512 / 12;
   ASSERT_EQ(image.type(), CV_8UC3);
@@ -110,7 +113,10 @@ TEST(PreviewImage, SpotTheCowFromTheSharedTestData) {
   cow.mesh.V.col(2) *= -1;
   PipelineExpected<cv::Mat> preview = compose_preview(egl_renderer(), cow);
   ASSERT_TRUE(preview.has_value()) << preview.error().message;
-  ASSERT_TRUE(write_preview_png(output_dir() / "spot.png", *preview).empty());
+  {
+    const auto w = write_preview_png(output_dir() / "spot.png", *preview);
+    ASSERT_TRUE(w) << w.error().message;
+  }
   EXPECT_EQ(preview->cols, 3 * 512 + 4 * 16);
 }
 
@@ -119,13 +125,16 @@ TEST(PreviewImage, WritesAtomicallyAndReadsBackTheSame) {
   cv::circle(image, {30, 20}, 10, cv::Scalar(255, 0, 0), cv::FILLED);
   const fs::path file = output_dir() / "roundtrip.png";
   fs::remove(file);
-  ASSERT_EQ(write_preview_png(file, image), "");
+  {
+    const auto w = write_preview_png(file, image);
+    ASSERT_TRUE(w) << w.error().message;
+  }
   const cv::Mat back = cv::imread(file.string(), cv::IMREAD_UNCHANGED);
   ASSERT_FALSE(back.empty());
   EXPECT_EQ(cv::norm(back, image, cv::NORM_INF), 0.0);
-  EXPECT_NE(write_preview_png(output_dir() / "no_such_dir" / "x.png", image), "");
+  EXPECT_FALSE(write_preview_png(output_dir() / "no_such_dir" / "x.png", image));
   EXPECT_FALSE(fs::exists(output_dir() / "no_such_dir" / "x.png"));
-  EXPECT_NE(write_preview_png(file, cv::Mat()), "");
+  EXPECT_FALSE(write_preview_png(file, cv::Mat()));
 }
 
 // A renderer that fails (a backend losing its device, or a broken one).

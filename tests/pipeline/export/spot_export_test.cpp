@@ -33,10 +33,19 @@ TEST(SpotExport, AllThreeFilesPassTheirConsumers) {
   ASSERT_FALSE(m.texture.empty());
 
   const fs::path dir = testing::fresh_output_dir("spot");
-  ASSERT_EQ(write_textured_obj(m, {}, dir / "creature.obj"), "");
+  {
+    const auto w = write_textured_obj(m, {}, dir / "creature.obj");
+    ASSERT_TRUE(w) << w.error().message;
+  }
   const TexturedMesh toy = testing::in_print_frame(m, 50.0);
-  ASSERT_EQ(write_3mf(toy, {}, dir / "creature.3mf"), "");
-  ASSERT_EQ(write_glb(toy, {}, dir / "creature.glb"), "");
+  {
+    const auto w = write_3mf(toy, {}, dir / "creature.3mf");
+    ASSERT_TRUE(w) << w.error().message;
+  }
+  {
+    const auto w = write_glb(toy, {}, dir / "creature.glb");
+    ASSERT_TRUE(w) << w.error().message;
+  }
 
   const PipelineExpected<ObjMesh> read_back = read_obj(dir / "creature.obj");
   ASSERT_TRUE(read_back.has_value()) << read_back.error().message;

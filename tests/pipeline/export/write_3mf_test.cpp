@@ -18,6 +18,11 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// The message of a failed write, or "" when it succeeded.
+std::string failure_message(const PipelineExpected<void>& written) {
+  return written ? std::string() : written.error().message;
+}
+
 // What lib3mf reads back from a package.
 struct Read3mf {
   DWORD unit = 0;
@@ -83,7 +88,10 @@ Read3mf read_3mf(const fs::path& file) {
 TEST(Write3mf, LibReadsBackMillimetresTransformUvsAndTheSameImage) {
   const TexturedMesh m = testing::in_print_frame(testing::textured_ellipsoid(), 80.0);
   const fs::path dir = testing::fresh_output_dir("3mf_round_trip");
-  ASSERT_EQ(write_3mf(m, {}, dir / "creature.3mf"), "");
+  {
+    const auto w = write_3mf(m, {}, dir / "creature.3mf");
+    ASSERT_TRUE(w) << w.error().message;
+  }
   EXPECT_EQ(testing::count_files(dir), 1);
 
   const Read3mf r = read_3mf(dir / "creature.3mf");
@@ -134,7 +142,10 @@ TEST(Write3mf, PrusaSlicerSeesAManifoldSolidOfThePrintHeight) {
   ASSERT_FALSE(slicer.empty()) << "prusa-slicer not found (scripts/install-deps.sh installs it)";
   const TexturedMesh m = testing::in_print_frame(testing::textured_ellipsoid(), 64.0);
   const fs::path dir = testing::fresh_output_dir("3mf_prusa");
-  ASSERT_EQ(write_3mf(m, {}, dir / "creature.3mf"), "");
+  {
+    const auto w = write_3mf(m, {}, dir / "creature.3mf");
+    ASSERT_TRUE(w) << w.error().message;
+  }
   const std::string info = testing::prusa_slicer_info(dir / "creature.3mf");
   EXPECT_NE(info.find("manifold = yes"), std::string::npos) << info;
   EXPECT_NEAR(testing::prusa_info_value(info, "size_z"), 64.0, 0.01) << info;
@@ -149,13 +160,15 @@ TEST(Write3mf, BadInputIsRefusedAndNothingIsWritten) {
   const fs::path dir = testing::fresh_output_dir("3mf_bad");
   TexturedMesh m = testing::textured_ellipsoid();
   m.mesh.F(0, 0) = -1;
-  EXPECT_NE(write_3mf(m, {}, dir / "creature.3mf").find("face index"), std::string::npos);
+  EXPECT_NE(failure_message(write_3mf(m, {}, dir / "creature.3mf")).find("face index"),
+            std::string::npos);
   m = testing::textured_ellipsoid();
   m.mesh.V(3, 1) = std::numeric_limits<double>::quiet_NaN();
-  EXPECT_NE(write_3mf(m, {}, dir / "creature.3mf").find("non-finite"), std::string::npos);
+  EXPECT_NE(failure_message(write_3mf(m, {}, dir / "creature.3mf")).find("non-finite"),
+            std::string::npos);
   m = testing::textured_ellipsoid();
   EXPECT_EQ(testing::count_files(dir), 0);
-  EXPECT_FALSE(write_3mf(m, {}, dir / "no" / "creature.3mf").empty());
+  EXPECT_FALSE(write_3mf(m, {}, dir / "no" / "creature.3mf"));
   fs::remove_all(dir);
 }
 

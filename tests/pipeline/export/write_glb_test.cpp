@@ -19,6 +19,11 @@ namespace cs {
 namespace {
 
 namespace fs = std::filesystem;
+
+// The message of a failed write, or "" when it succeeded.
+std::string failure_message(const PipelineExpected<void>& written) {
+  return written ? std::string() : written.error().message;
+}
 using nlohmann::json;
 
 struct Glb {
@@ -63,7 +68,10 @@ class WriteGlbTest : public ::testing::Test {
   void SetUp() override {
     mesh_ = testing::in_print_frame(testing::textured_ellipsoid(), 80.0);
     dir_ = testing::fresh_output_dir("glb");
-    ASSERT_EQ(write_glb(mesh_, options_, dir_ / "creature.glb"), "");
+    {
+      const auto w = write_glb(mesh_, options_, dir_ / "creature.glb");
+      ASSERT_TRUE(w) << w.error().message;
+    }
     glb_ = parse_glb(testing::read_bytes(dir_ / "creature.glb"));
     ASSERT_EQ(glb_.error, "");
     ASSERT_FALSE(glb_.gltf.is_discarded());
@@ -210,11 +218,12 @@ TEST(WriteGlb, BadInputIsRefusedAndNothingIsWritten) {
   const fs::path dir = testing::fresh_output_dir("glb_bad");
   TexturedMesh m = testing::textured_ellipsoid();
   m.uv(0, 0) = std::nan("");
-  EXPECT_NE(write_glb(m, {}, dir / "creature.glb").find("not finite"), std::string::npos);
+  EXPECT_NE(failure_message(write_glb(m, {}, dir / "creature.glb")).find("not finite"),
+            std::string::npos);
   m = testing::textured_ellipsoid();
   WriteGlbOptions options;
   options.position_bits = 0;
-  EXPECT_FALSE(write_glb(m, options, dir / "creature.glb").empty());
+  EXPECT_FALSE(write_glb(m, options, dir / "creature.glb"));
   EXPECT_EQ(testing::count_files(dir), 0);
   fs::remove_all(dir);
 }

@@ -12,10 +12,18 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// The message of a failed write, or "" when it succeeded.
+std::string failure_message(const PipelineExpected<void>& written) {
+  return written ? std::string() : written.error().message;
+}
+
 TEST(WriteTexturedObj, RoundTripsPositionsCornersUvsAndTexture) {
   const TexturedMesh m = testing::textured_ellipsoid();
   const fs::path dir = testing::fresh_output_dir("obj_round_trip");
-  ASSERT_EQ(write_textured_obj(m, {}, dir / "creature.obj"), "");
+  {
+    const auto w = write_textured_obj(m, {}, dir / "creature.obj");
+    ASSERT_TRUE(w) << w.error().message;
+  }
   EXPECT_EQ(testing::count_files(dir), 3);  // no temporary left behind
   ASSERT_TRUE(fs::exists(dir / "creature.mtl"));
   ASSERT_TRUE(fs::exists(dir / "creature_texture.png"));
@@ -54,7 +62,10 @@ TEST(WriteTexturedObj, OptionalNormalsPointOutward) {
   const fs::path dir = testing::fresh_output_dir("obj_normals");
   WriteTexturedObjOptions options;
   options.normals = true;
-  ASSERT_EQ(write_textured_obj(m, options, dir / "creature.obj"), "");
+  {
+    const auto w = write_textured_obj(m, options, dir / "creature.obj");
+    ASSERT_TRUE(w) << w.error().message;
+  }
   const std::string text = testing::read_bytes(dir / "creature.obj");
   std::istringstream in(text);
   std::string line;
@@ -82,26 +93,26 @@ TEST(WriteTexturedObj, BadMeshIsRefusedAndNothingIsWritten) {
   const fs::path dir = testing::fresh_output_dir("obj_bad");
   TexturedMesh m = testing::textured_ellipsoid();
   m.face_uv(3, 1) = static_cast<int>(m.uv.rows());  // one past the end
-  EXPECT_NE(write_textured_obj(m, {}, dir / "creature.obj").find("face_uv index"),
+  EXPECT_NE(failure_message(write_textured_obj(m, {}, dir / "creature.obj")).find("face_uv index"),
             std::string::npos);
   m = testing::textured_ellipsoid();
   m.texture = cv::Mat();
-  EXPECT_NE(write_textured_obj(m, {}, dir / "creature.obj").find("texture is empty"),
-            std::string::npos);
+  EXPECT_NE(
+      failure_message(write_textured_obj(m, {}, dir / "creature.obj")).find("texture is empty"),
+      std::string::npos);
   m = testing::textured_ellipsoid();
   m.face_uv.resize(0, 3);
-  EXPECT_FALSE(write_textured_obj(m, {}, dir / "creature.obj").empty());
+  EXPECT_FALSE(write_textured_obj(m, {}, dir / "creature.obj"));
   EXPECT_EQ(testing::count_files(dir), 0);
   // The OBJ itself cannot be written (a folder is in its place): its MTL and PNG go too.
   fs::create_directories(dir / "creature.obj");
-  EXPECT_FALSE(write_textured_obj(testing::textured_ellipsoid(), {}, dir / "creature.obj").empty());
+  EXPECT_FALSE(write_textured_obj(testing::textured_ellipsoid(), {}, dir / "creature.obj"));
   EXPECT_FALSE(fs::exists(dir / "creature.mtl"));
   EXPECT_FALSE(fs::exists(dir / "creature_texture.png"));
   EXPECT_EQ(testing::count_files(dir), 1);  // only the folder that was in the way
   // A folder that does not exist: an error, not an exception.
   EXPECT_FALSE(
-      write_textured_obj(testing::textured_ellipsoid(), {}, dir / "missing" / "creature.obj")
-          .empty());
+      write_textured_obj(testing::textured_ellipsoid(), {}, dir / "missing" / "creature.obj"));
   fs::remove_all(dir);
 }
 

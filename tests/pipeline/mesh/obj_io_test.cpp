@@ -18,7 +18,11 @@ TEST(ObjIo, WritesObjectsAndReadsThemBackMerged) {
   tri.F << 0, 1, 2;
   const fs::path dir = fs::temp_directory_path() / ("cs_obj_io_" + std::to_string(::getpid()));
   fs::create_directories(dir);
-  ASSERT_EQ(write_file_atomically(dir / "a.obj", obj_text({{"first", tri}, {"second", tri}})), "");
+  {
+    const auto w =
+        write_file_atomically(dir / "a.obj", obj_text({{"first", tri}, {"second", tri}}));
+    ASSERT_TRUE(w) << w.error().message;
+  }
   const PipelineExpected<ObjMesh> read = read_obj(dir / "a.obj");
   ASSERT_TRUE(read.has_value()) << read.error().message;
   const ObjMesh& r = *read;
@@ -46,8 +50,7 @@ TEST(ObjIo, ReportsBrokenFilesInsteadOfCrashing) {
 }
 
 TEST(AtomicFile, FailureLeavesNoFileBehind) {
-  const std::string err = write_file_atomically("/nonexistent-dir/x.txt", "data");
-  EXPECT_FALSE(err.empty());
+  EXPECT_FALSE(write_file_atomically("/nonexistent-dir/x.txt", "data"));
   EXPECT_FALSE(fs::exists("/nonexistent-dir/x.txt"));
 }
 
