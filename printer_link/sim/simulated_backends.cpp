@@ -1,5 +1,6 @@
 #include "printer_link/sim/simulated_backends.h"
 
+#include <chrono>
 #include <cstdlib>
 
 #include "printer_link/sim/fake_usb_backend.h"
@@ -7,14 +8,20 @@
 namespace cs::printer {
 
 std::unique_ptr<UsbBackend> make_fake_backend(const std::string& options) {
-  // options: "HOST:PORT" of the IPP printer the fake device bridges to.
-  auto backend = std::make_unique<FakeUsbBackend>();
-  const auto colon = options.rfind(':');
-  if (colon != std::string::npos) {
-    const int port = std::atoi(options.c_str() + colon + 1);
-    if (port > 0)
-      backend->add_printer(std::make_shared<FakePrinter>(options.substr(0, colon), port));
+  std::string peer = options;
+  int delay_ms = 0;
+  if (const auto comma = peer.find(','); comma != std::string::npos) {
+    const std::string opt = peer.substr(comma + 1);
+    if (opt.rfind("delay_ms=", 0) == 0) delay_ms = std::atoi(opt.c_str() + 9);
+    peer.resize(comma);
   }
+  auto backend = std::make_unique<FakeUsbBackend>();
+  const auto colon = peer.rfind(':');
+  if (colon == std::string::npos) return backend;
+  auto fake =
+      std::make_shared<FakePrinter>(peer.substr(0, colon), std::atoi(peer.c_str() + colon + 1));
+  fake->set_write_delay(std::chrono::milliseconds(delay_ms));
+  backend->add_printer(fake);
   return backend;
 }
 

@@ -10,8 +10,9 @@
 
 namespace cs::printer {
 
-// The fake USB backend with one FakePrinter bridged to the IPP peer at `options` ("HOST:PORT");
-// without a port in `options`, a backend with no printer.
+// The fake USB backend with one FakePrinter bridged to the IPP peer at `options`
+// ("HOST:PORT[,delay_ms=N]", the delay per transfer: a slow link; printer.fake_options);
+// without a colon in `options`, a backend with no printer.
 std::unique_ptr<UsbBackend> make_fake_backend(const std::string& options);
 
 // Registers make_fake_backend as "fake" with register_usb_backend. Calling it again does nothing.
