@@ -34,7 +34,7 @@ find_package(Threads REQUIRED)
 
 if(CS_FUZZ_ONLY)
   add_subdirectory(common)
-  add_subdirectory(pipeline/io)
+  add_subdirectory(pipeline)  # pipeline/io and the build, for build_fuzz
   add_subdirectory(tests/fuzz)
   return()
 endif()

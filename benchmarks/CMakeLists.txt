@@ -62,3 +62,4 @@ cs_add_benchmark(touch_ui_core_bench SOURCES touch_ui_core_bench.cpp LIBS cs_tou
 
 # The printable toy (issue #15): make_printable on real examples and a 20k-vertex creature.
 cs_add_benchmark(print_bench SOURCES print_bench.cpp LIBS cs_pipeline cs_creature_ground_truth)
+add_subdirectory(ground_truth)

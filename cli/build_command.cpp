@@ -222,12 +222,17 @@ bool report_parts(const Annotations& annotations, const CreatureBuild& built, Bu
     rp.checks = p.checks;
     if (i < built.placements.size())
       rp.placement = {to_string(built.placements[i].rule), built.placements[i].dz};
-    if (!rp.checks.closed || !rp.checks.manifold || rp.checks.self_intersections > 0 ||
-        rp.checks.volume <= 0) {
+    for (const PartFallback& f : p.fallbacks)
+      rp.fallbacks.push_back({"model", f.step, f.weakens_annotation});
+    if (i < built.placements.size())
+      for (const std::string& step : built.placements[i].fallbacks)
+        rp.fallbacks.push_back({"position", step, true});
+    if (!is_valid_solid(rp.checks)) {
+      // The fallback ladder ends in a valid solid or an error: this is an internal bug.
       std::fprintf(stderr,
-                   "creatureshop build: stage model failed: part \"%s\" is not a valid solid "
-                   "(closed %d, manifold %d, %lld intersecting face pairs, volume %.1f); try a "
-                   "smoother outline or a smaller thickness\n",
+                   "creatureshop build: stage model failed: internal error: part \"%s\" is not a "
+                   "valid solid after its repairs (closed %d, manifold %d, %lld intersecting face "
+                   "pairs, volume %.1f)\n",
                    p.name.c_str(), rp.checks.closed, rp.checks.manifold,
                    rp.checks.self_intersections, rp.checks.volume);
       return false;
@@ -411,6 +416,9 @@ int run_build(int argc, char** argv) {
   }
   report.warnings.insert(report.warnings.end(), assembled.warnings.begin(),
                          assembled.warnings.end());
+  for (const auto& [name, step] : assembled.part_fallbacks)
+    for (ReportPart& rp : report.parts)
+      if (rp.name == name) rp.fallbacks.push_back({"union", step, false});
   const double ill_fraction = ill_textured_area_fraction(assembled.textured);
 
   // Stage: inpaint.

@@ -3,8 +3,12 @@
 #include "pipeline/assembly/twin_texture_transfer.h"
 #include "pipeline/core/polygon.h"
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
+#include <cstdio>
 #include <limits>
+#include <utility>
 
 namespace cs {
 namespace {
@@ -30,6 +34,49 @@ Eigen::Vector2d junction_point(const Annotations& ann, int part) {
     }
   }
   return to_drawing_frame(best, ann.height);
+}
+
+bool is_clean_solid(const MeshChecks& c) {
+  return c.closed && c.manifold && c.consistently_oriented && c.self_intersections == 0 &&
+         c.components == 1 && c.volume > 0;
+}
+
+void note_shift(const std::string& part, const char* why, double shift_px, AssembledCreature& out) {
+  char what[128];
+  std::snprintf(what, sizeof what, "shifted by %g px %s", shift_px, why);
+  out.part_fallbacks.emplace_back(part, what);
+  out.warnings.push_back("part \"" + part + "\": " + what);
+}
+
+// The union, and the checks of its mesh in `checks`. Surfaces that meet along a shared face or in
+// a single point defeat it: corefinement fails (the part it names is shifted), or the exact
+// union, rounded to doubles, leaves faces a hair apart crossing (every part but the root is
+// shifted, each its own way). Shifts of 0.001, 0.01 and 0.1 px; each one is a fallback.
+UnionResult union_with_shifts(std::vector<PartSurface>& surfaces, const UnionPartsOptions& options,
+                              AssembledCreature& out, MeshChecks& checks) {
+  UnionResult u = union_parts(surfaces, options);
+  for (const double shift_px : {1e-3, 1e-2, 1e-1}) {
+    if (u.ok()) {
+      checks = check_mesh(u.mesh);
+      if (is_clean_solid(checks) || surfaces.size() < 2) return u;
+      for (size_t i = 1; i < surfaces.size(); ++i) {
+        const double t = static_cast<double>(i);
+        surfaces[i].mesh.V.rowwise() +=
+            shift_px * Eigen::RowVector3d(std::cos(t), std::sin(t), 0.7).normalized();
+        note_shift(surfaces[i].name, "so that the union has no crossing faces", shift_px, out);
+      }
+    } else {
+      const auto part = std::find_if(surfaces.begin(), surfaces.end(), [&](const PartSurface& s) {
+        return u.parts_involved.size() == 1 && s.name == u.parts_involved.front();
+      });
+      if (part == surfaces.end()) return u;
+      part->mesh.V.rowwise() += shift_px * Eigen::RowVector3d(0.31, 0.53, 0.79).normalized();
+      note_shift(part->name, "so that the union can join it", shift_px, out);
+    }
+    u = union_parts(surfaces, options);
+  }
+  if (u.ok()) checks = check_mesh(u.mesh);
+  return u;
 }
 
 }  // namespace
@@ -79,7 +126,7 @@ AssembledCreature assemble_creature(const Annotations& ann, const cv::Mat& drawi
   }
   out.texture_ms = ms_since(t);
 
-  UnionResult u = union_parts(surfaces, options.union_parts);
+  UnionResult u = union_with_shifts(surfaces, options.union_parts, out, out.checks);
   out.union_ms = u.union_ms;
   out.smooth_ms = u.smooth_ms + u.coords_ms;
   if (!u.ok()) {
@@ -91,9 +138,7 @@ AssembledCreature assemble_creature(const Annotations& ann, const cv::Mat& drawi
     out.warnings.push_back("junctions left unsmoothed: smoothing them would fold the surface");
   out.face_part = std::move(u.face_part);
   out.smoothed = u.smoothed;
-  out.checks = check_mesh(u.mesh);
-  if (!out.checks.closed || !out.checks.manifold || !out.checks.consistently_oriented ||
-      out.checks.self_intersections > 0 || out.checks.components != 1 || out.checks.volume <= 0) {
+  if (!is_clean_solid(out.checks)) {
     out.error = "the joined creature is not a valid solid (closed " +
                 std::to_string(out.checks.closed) + ", manifold " +
                 std::to_string(out.checks.manifold) + ", " +

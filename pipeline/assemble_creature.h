@@ -15,6 +15,7 @@
 #include "pipeline/texture/texture_part.h"
 
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace cs {
@@ -34,6 +35,8 @@ struct AssembledCreature {
   bool smoothed = false;
   double texture_ms = 0, union_ms = 0, smooth_ms = 0;
   std::vector<std::string> warnings;
+  // Repairs that let the union join a part: (part name, what changed).
+  std::vector<std::pair<std::string, std::string>> part_fallbacks;
   std::string error;  // empty on success
   std::vector<std::string> parts_involved;
   bool ok() const { return error.empty(); }

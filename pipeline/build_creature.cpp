@@ -3,6 +3,7 @@
 #include "pipeline/assembly/position_parts.h"
 #include "pipeline/core/polygon.h"
 #include "pipeline/mesh/mesh_checks.h"
+#include "pipeline/modeling/part_fallbacks.h"
 #include "pipeline/modeling/symmetry_plane.h"
 
 #include <cmath>
@@ -34,83 +35,80 @@ PartInput part_input(const Annotations& ann, int index, const std::vector<PartRe
   return in;
 }
 
+namespace {
+
+// The "auto" orientation, or (when no angle makes the pair points symmetric) the plane the part
+// would have without it, with a fallback that says so.
+void estimate_orientation(PartModeler& modeler, bool& built, PartInput& in,
+                          const BuildOptions& options, PartResult& r) {
+  if (!built) return;
+  const AutoOrientationResult est =
+      estimate_symmetry_orientation(modeler, in.landmarks, options.auto_orientation);
+  if (!est.ok()) {
+    r.fallbacks.push_back({"symmetry \"auto\" failed (" + est.error + "); plane left at " +
+                               std::to_string(std::lround(in.orientation.angle_rad * 180 / M_PI)) +
+                               " degrees",
+                           true});
+    built = modeler.build(in);
+    return;
+  }
+  in.orientation = est.orientation;
+  r.orientation_estimated = true;
+  r.auto_asymmetry_px = est.asymmetry_px;
+}
+
+// The result of one part from the modeler that solved it.
+void take_model(const SolvedPart& solved, PartResult& r) {
+  const PartModel& m = solved.modeler.model();
+  r.orientation = solved.input.orientation;
+  r.checks = solved.checks;
+  r.mesh = m.mesh;
+  r.plane = m.plane;
+  r.mirror = solved.modeler.topology().mirror;
+  r.constraints = m.active_constraints;
+  for (const auto& c : m.silhouette_constraints) r.silhouette_vertices.push_back(c.vertex);
+  r.pivot = solved.modeler.pivot();
+  r.silhouette_constraints = static_cast<int>(m.silhouette_constraints.size());
+  r.landmark_constraints = static_cast<int>(m.landmark_constraints.size());
+  r.midline_constraints = static_cast<int>(m.midline_constraints.size());
+  r.fallbacks.insert(r.fallbacks.end(), solved.fallbacks.begin(), solved.fallbacks.end());
+  for (const auto& f : r.fallbacks)
+    r.warnings.push_back("part \"" + r.name + "\": " + f.step +
+                         ": otherwise the part is not a valid solid; check that the annotations "
+                         "match the drawing");
+  for (const auto& w : m.warnings) r.warnings.push_back("part \"" + r.name + "\": " + w);
+}
+
+}  // namespace
+
 CreatureBuild build_creature(const Annotations& ann, const BuildOptions& options) {
   CreatureBuild out;
   for (int i = 0; i < static_cast<int>(ann.parts.size()); ++i) {
     const PartAnnotation& part = ann.parts[static_cast<size_t>(i)];
-    ModelPartOptions modeler_options = options.modeling;
-    PartModeler modeler(modeler_options);
     PartResult r;
     r.name = part.name;
     r.mirrored_from = part.mirror_of;
     PartInput in = part_input(ann, i, out.parts);
-    if (!modeler.build(in)) {
+    PartModeler modeler(options.modeling);
+    bool built = modeler.build(in);
+    if (part.symmetry.kind == SymmetryAnnotation::Kind::kAuto)
+      estimate_orientation(modeler, built, in, options, r);
+    // A part that folds, self-intersects or fails to solve is repaired, never refused.
+    const SolvedPart solved =
+        solve_part_with_fallbacks(std::move(modeler), built, in, options.modeling);
+    if (!solved.ok()) {
       out.failed_stage = "model";
-      out.error = "part \"" + part.name + "\": " + modeler.error();
+      out.error = "part \"" + part.name + "\": " + solved.error;
       return out;
     }
-    if (part.symmetry.kind == SymmetryAnnotation::Kind::kAuto) {
-      const AutoOrientationResult est =
-          estimate_symmetry_orientation(modeler, in.landmarks, options.auto_orientation);
-      if (!est.ok()) {
-        out.failed_stage = "model";
-        out.error = "part \"" + part.name + "\": symmetry \"auto\": " + est.error;
-        return out;
-      }
-      r.orientation = est.orientation;
-      r.orientation_estimated = true;
-      r.auto_asymmetry_px = est.asymmetry_px;
-    } else {
-      r.orientation = in.orientation;
-    }
-    // A midline or landmark that contradicts the outline at this plane can fold the surface, and
-    // so can a sharp corner matched too tightly. Drop the refinements one at a time, then match
-    // the outline more loosely, rather than print a broken part; and say so.
-    r.checks = check_mesh(modeler.model().mesh);
-    for (int attempt = 0; attempt < 5 && r.checks.self_intersections > 0; ++attempt) {
-      std::string change;
-      if (!in.midline.empty()) {
-        in.midline.clear();
-        change = "midline ignored";
-      } else if (!in.landmarks.empty()) {
-        in.landmarks.clear();
-        change = "landmark pairs ignored";
-      } else {
-        const double looser[] = {0.65, 0.5, 0.4};
-        size_t step = 0;
-        while (step < 3 && looser[step] >= modeler_options.sample_ratio) ++step;
-        if (step == 3) break;
-        modeler_options.sample_ratio = looser[step];
-        modeler = PartModeler(modeler_options);
-        change = "outline matched at " + std::to_string(static_cast<int>(100 * looser[step])) +
-                 "% of the samples";
-      }
-      in.orientation = r.orientation;
-      if (!modeler.build(in)) {
-        out.failed_stage = "model";
-        out.error = "part \"" + part.name + "\": " + modeler.error();
-        return out;
-      }
-      out.warnings.push_back("part \"" + part.name + "\": " + change +
-                             ": otherwise the surface folds onto itself at this symmetry plane; "
-                             "check that the annotations match the drawing");
-      r.checks = check_mesh(modeler.model().mesh);
-    }
-    const PartModel& m = modeler.model();
-    r.mesh = m.mesh;
-    r.plane = m.plane;
-    r.mirror = modeler.topology().mirror;
-    r.constraints = m.active_constraints;
-    for (const auto& c : m.silhouette_constraints) r.silhouette_vertices.push_back(c.vertex);
-    r.pivot = modeler.pivot();
-    r.silhouette_constraints = static_cast<int>(m.silhouette_constraints.size());
-    r.landmark_constraints = static_cast<int>(m.landmark_constraints.size());
-    r.midline_constraints = static_cast<int>(m.midline_constraints.size());
-    for (const auto& w : m.warnings) r.warnings.push_back("part \"" + part.name + "\": " + w);
+    take_model(solved, r);
     out.warnings.insert(out.warnings.end(), r.warnings.begin(), r.warnings.end());
     out.parts.push_back(std::move(r));
   }
   out.placements = position_parts(ann, out.parts, options.positioning);
+  for (size_t i = 0; i < out.placements.size(); ++i)
+    for (const std::string& step : out.placements[i].fallbacks)
+      out.warnings.push_back("part \"" + out.parts[i].name + "\": " + step);
   return out;
 }
 

@@ -10,6 +10,7 @@
 #include "pipeline/mesh/mesh_checks.h"
 #include "pipeline/modeling/auto_orientation.h"
 #include "pipeline/modeling/model_part.h"
+#include "pipeline/modeling/part_fallbacks.h"
 
 #include <optional>
 #include <string>
@@ -19,15 +20,32 @@ namespace cs {
 
 struct PositionPartsOptions {
   double min_normal_z = 0.05;  // see pipeline/assembly/position_parts.h
+  // A part whose plane is its parent's (within coplanar_deg) shares it: moved along Z onto it.
+  // false: the paper's rules alone (it stays where it meets the parent, else central).
+  bool share_parent_plane = true;
+  double coplanar_deg = 0.5;
+  double touch_overlap_px = 2.0;  // how far a part pulled back to its parent reaches into it
+  int touch_bisections = 14;
 };
 
 struct PartPlacement {
-  enum class Rule { kRoot, kIntersecting, kCentral, kBiasedNear, kBiasedFar, kNoOverlap };
+  enum class Rule {
+    kRoot,
+    kCoplanar,
+    kIntersecting,
+    kCentral,
+    kBiasedNear,
+    kBiasedFar,
+    kNoOverlap
+  };
   Rule rule = Rule::kRoot;
   double dz = 0.0;                        // translation along Z, depth_offset included
   std::optional<Eigen::Vector3d> anchor;  // the point the plane was moved through
   // A twin whose surface anchor left it apart from its parent, put at the parent's middle depth.
   bool biased_fallback = false;
+  // Repairs of the depth: a depth_offset that pushed the part off its parent, pulled back until
+  // they overlap; a part the rules left apart from its parent, moved until they overlap.
+  std::vector<std::string> fallbacks;
 };
 
 struct BuildOptions {
@@ -53,6 +71,7 @@ struct PartResult {
   int silhouette_constraints = 0;
   int landmark_constraints = 0;
   int midline_constraints = 0;
+  std::vector<PartFallback> fallbacks;  // the repairs that made it a valid solid, in order
   std::vector<std::string> warnings;
 };
 

@@ -4,7 +4,9 @@
 #include "pipeline/core/polygon.h"
 
 #include <cmath>
+#include <cstdio>
 #include <limits>
+#include <utility>
 
 namespace cs {
 namespace {
@@ -35,6 +37,93 @@ double dz_through(const PartResult& part, const Eigen::Vector3d& anchor, double 
   return plane.signed_distance(anchor) / plane.normal.z();
 }
 
+// The mesh moved by t.
+TriMesh moved_by(const TriMesh& mesh, const Eigen::Vector3d& t) {
+  TriMesh out = mesh;
+  out.V.rowwise() += t.transpose();
+  return out;
+}
+
+// The share s of `move` after which the part just meets the parent and reaches overlap_px into
+// it (s = 1 meets it, s = 0 does not): bisection on the boundary, then a little further.
+double touching_share(const TriMesh& part, const TriMesh& parent, const Eigen::Vector3d& move,
+                      const PositionPartsOptions& o) {
+  double in = 1.0, out = 0.0;
+  for (int step = 0; step < o.touch_bisections; ++step) {
+    const double mid = 0.5 * (in + out);
+    (solids_intersect(moved_by(part, mid * move), parent) ? in : out) = mid;
+  }
+  const double length = move.norm();
+  return length > 0 ? std::min(1.0, in + o.touch_overlap_px / length) : 1.0;
+}
+
+// Depth of the parent's middle along the line of sight through the centre of their overlap.
+std::optional<double> parent_middle_depth(const PartAnnotation& a, const PartAnnotation& pa,
+                                          const PartResult& parent, int image_height) {
+  const Eigen::Vector2d xy = overlap_centre(a, pa, image_height);
+  const std::vector<double> depths = surface_depths_along_z(parent.mesh, xy);
+  if (depths.size() < 2) return std::nullopt;
+  return 0.5 * (depths[0] + depths[1]);
+}
+
+// The move that joins a part to its parent when the rules and its depth_offset leave it apart,
+// and what it says: the offset pulled back; else a move along the view to the parent's middle
+// depth; else (the outlines do not overlap) a move toward the parent's centre.
+std::pair<Eigen::Vector3d, std::string> joining_move(const Annotations& ann, int i,
+                                                     const PartResult& part,
+                                                     const PartResult& parent) {
+  const PartAnnotation& a = ann.parts[static_cast<size_t>(i)];
+  const Eigen::Vector3d back(0, 0, -a.depth_offset);
+  if (a.depth_offset != 0.0 && solids_intersect(moved_by(part.mesh, back), parent.mesh))
+    return {back, "depth_offset pushed it off its parent: pulled back"};
+  const Eigen::Vector3d centre = part.mesh.V.colwise().mean().transpose();
+  const auto middle =
+      parent_middle_depth(a, ann.parts[static_cast<size_t>(a.parent)], parent, ann.height);
+  const Eigen::Vector3d along_view(0, 0, middle ? *middle - centre.z() : 0.0);
+  if (middle && solids_intersect(moved_by(part.mesh, along_view), parent.mesh))
+    return {along_view, "its depth left it apart from its parent: moved along the view"};
+  const Eigen::Vector3d parent_centre = parent.mesh.V.colwise().mean().transpose();
+  return {parent_centre - centre, "its outline does not reach its parent: moved toward it"};
+}
+
+// Rounded to 0.1, and never "-0.0".
+double tenths(double x) { return std::round(10.0 * x) / 10.0 + 0.0; }
+
+// A part that does not meet its parent is moved until it reaches just inside it, with a note.
+void keep_touching_parent(const Annotations& ann, int i, const std::vector<PartResult>& parts,
+                          PartResult& part, PartPlacement& placement,
+                          const PositionPartsOptions& o) {
+  const int k = ann.parts[static_cast<size_t>(i)].parent;
+  if (k < 0 || k >= i) return;
+  const PartResult& parent = parts[static_cast<size_t>(k)];
+  if (solids_intersect(part.mesh, parent.mesh)) return;
+  const auto [move, why] = joining_move(ann, i, part, parent);
+  const Eigen::Vector3d t = touching_share(part.mesh, parent.mesh, move, o) * move;
+  translate_part(part, t);
+  placement.dz += t.z();
+  char what[160];
+  std::snprintf(what, sizeof what, "%s by (%.1f, %.1f, %.1f) px so that they overlap", why.c_str(),
+                tenths(t.x()), tenths(t.y()), tenths(t.z()));
+  placement.fallbacks.push_back(what);
+}
+
+// The move along Z that makes the part's plane the parent's, when their normals agree within
+// coplanar_deg and the plane is not seen edge-on; nullopt otherwise.
+std::optional<double> coplanar_dz(const PartResult& part, const PartResult& parent,
+                                  const PositionPartsOptions& o) {
+  const Plane& p = part.plane;
+  Plane q = parent.plane;
+  if (p.normal.dot(q.normal) < 0) {
+    q.normal = -q.normal;
+    q.offset = -q.offset;
+  }
+  if (!o.share_parent_plane || p.normal.dot(q.normal) < std::cos(o.coplanar_deg * M_PI / 180.0) ||
+      std::abs(p.normal.z()) < o.min_normal_z)
+    return std::nullopt;
+  // Moved by dz, the plane is n . x + offset - n.z dz = 0.
+  return (p.offset - q.offset) / p.normal.z();
+}
+
 }  // namespace
 
 const char* to_string(PartPlacement::Rule rule) {
@@ -43,6 +132,8 @@ const char* to_string(PartPlacement::Rule rule) {
       return "root";
     case PartPlacement::Rule::kIntersecting:
       return "intersects parent";
+    case PartPlacement::Rule::kCoplanar:
+      return "the parent's plane";
     case PartPlacement::Rule::kCentral:
       return "central";
     case PartPlacement::Rule::kBiasedNear:
@@ -60,6 +151,13 @@ void translate_part_along_z(PartResult& part, double dz) {
   part.mesh.V.col(2).array() += dz;
   part.plane.offset -= part.plane.normal.z() * dz;
   part.pivot.z() += dz;
+}
+
+void translate_part(PartResult& part, const Eigen::Vector3d& t) {
+  part.mesh.V.rowwise() += t.transpose();
+  part.plane.offset -= part.plane.normal.dot(t);
+  part.pivot += t;
+  for (ProjectionConstraint& c : part.constraints) c.target += t.head<2>();
 }
 
 std::vector<PartPlacement> position_parts(const Annotations& ann, std::vector<PartResult>& parts,
@@ -129,6 +227,11 @@ std::vector<PartPlacement> position_parts(const Annotations& ann, std::vector<Pa
           placement.dz = dz_through(part, *placement.anchor, options.min_normal_z);
           placement.biased_fallback = true;
         }
+      } else if (const auto dz = coplanar_dz(part, parent, options)) {
+        // The same plane as the parent's: the creature's one plane of symmetry (a head, neck or
+        // tail on the body's), so the two planes are made one.
+        placement.rule = PartPlacement::Rule::kCoplanar;
+        placement.dz = *dz;
       } else if (solids_intersect(part.mesh, parent.mesh)) {
         placement.rule = PartPlacement::Rule::kIntersecting;
       } else {
@@ -140,6 +243,7 @@ std::vector<PartPlacement> position_parts(const Annotations& ann, std::vector<Pa
     }
     placement.dz += a.depth_offset;
     translate_part_along_z(part, placement.dz);
+    keep_touching_parent(ann, i, parts, part, placement, options);
   }
   return placements;
 }

@@ -14,6 +14,10 @@
 //   twin's plane through the first crossing on the other side of the parent's symmetry plane.
 // Then every part moves by its depth_offset. A plane that contains the view direction (normal
 // with |n.z| below min_normal_z) cannot be moved onto a point along Z; its pivot goes there.
+// Last, a part that does not meet its parent is moved until it reaches touch_overlap_px into it:
+// a depth_offset that pushed it off is pulled back; else it moves along the view to the parent's
+// middle depth; else (outlines that do not overlap) toward the parent's centre. Each such move is
+// a fallback in the placement.
 #pragma once
 
 #include "pipeline/build_creature.h"
@@ -35,5 +39,7 @@ std::vector<PartPlacement> position_parts(const Annotations& annotations,
 
 // Moves a part by dz along Z: mesh, plane, pivot and constraint targets (targets are XY only).
 void translate_part_along_z(PartResult& part, double dz);
+// Moves a part by t (drawing frame): mesh, plane, pivot and constraint targets.
+void translate_part(PartResult& part, const Eigen::Vector3d& t);
 
 }  // namespace cs

@@ -21,7 +21,7 @@ struct SymmetryAnnotation {
   enum class Kind { kAbsent, kExplicit, kAuto };
   Kind kind = Kind::kAbsent;
   Point2 direction = Point2(1, 0);  // P(n) in image coordinates, non-zero (kExplicit only)
-  double angle_deg = 0.0;           // [0, 85] (kExplicit only)
+  double angle_deg = 0.0;           // [0, 90] (kExplicit only)
 };
 
 struct LandmarkPair {

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace cs::annotations_detail {
 
@@ -65,7 +66,11 @@ void Validator::check_part(const json& j, const std::string& path, PartState& s)
       part.thickness = *v;
   }
   if (const json* depth = find_key(j, "depth_offset")) {
-    if (auto v = number(*depth, child(path, "depth_offset"))) part.depth_offset = *v;
+    // At most the image's larger side (contract); unbounded until the image size is known.
+    const int side = std::max(image_width_, image_height_);
+    const double bound = side > 0 ? side : std::numeric_limits<double>::max();
+    if (auto v = number_in(*depth, child(path, "depth_offset"), -bound, bound))
+      part.depth_offset = *v;
   }
   if (const json* attach = find_key(j, "attach_to")) {
     s.attach_given = true;

@@ -8,11 +8,19 @@
 namespace cs {
 namespace {
 
+// Shortest round-trip digits: the file holds exactly the mesh that was checked. Rounding to a
+// fixed number of decimals can push apart faces that the union left a hair apart into each other.
 void append_vertices(const Eigen::MatrixX3d& V, std::string& out) {
   char line[128];
   for (Eigen::Index v = 0; v < V.rows(); ++v) {
-    std::snprintf(line, sizeof line, "v %.6f %.6f %.6f\n", V(v, 0), V(v, 1), V(v, 2));
-    out += line;
+    char* p = line;
+    *p++ = 'v';
+    for (int k = 0; k < 3; ++k) {
+      *p++ = ' ';
+      p = std::to_chars(p, line + sizeof line, V(v, k) + 0.0).ptr;  // + 0.0: no "-0"
+    }
+    *p++ = '\n';
+    out.append(line, p);
   }
 }
 

@@ -45,6 +45,14 @@ std::string report_json(const BuildReport& r) {
                          {"midline", p.midline_constraints}};
     jp["mesh"] = checks_json(p.checks);
     jp["placement"] = {{"rule", p.placement.rule}, {"dz", rounded(p.placement.dz, 1e-3) + 0.0}};
+    jp["fallbacks"] = nlohmann::ordered_json::array();
+    bool weakened = false;
+    for (const ReportFallback& f : p.fallbacks) {
+      jp["fallbacks"].push_back(
+          {{"stage", f.stage}, {"step", f.step}, {"weakens_annotation", f.weakens_annotation}});
+      weakened = weakened || f.weakens_annotation;
+    }
+    jp["annotations_weakened"] = weakened;
     j["parts"].push_back(jp);
   }
   if (r.texture) {

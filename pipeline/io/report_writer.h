@@ -17,6 +17,14 @@ struct ReportPlacement {
   double dz = 0;     // its move along Z, pixels, depth_offset included
 };
 
+// A repair that made a part buildable (pipeline/modeling/part_fallbacks.h and the positioning
+// and union stages): the stage, what changed, and whether an annotation gave way.
+struct ReportFallback {
+  std::string stage;  // "model", "position" or "union"
+  std::string step;
+  bool weakens_annotation = false;
+};
+
 struct ReportPart {
   std::string name;
   Plane plane;
@@ -29,6 +37,7 @@ struct ReportPart {
   int midline_constraints = 0;
   MeshChecks checks;  // of this part alone
   ReportPlacement placement;
+  std::vector<ReportFallback> fallbacks;  // in the order they fired; empty: built as annotated
 };
 
 struct ReportTexture {

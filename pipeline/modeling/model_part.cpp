@@ -203,6 +203,7 @@ bool PartModeler::build(const PartInput& input) {
     error_ = "could not factorise the part's Laplacian";
     return false;
   }
+  if (options_.inflation_only) return keep_inflation(V);
 
   double perimeter = 0;
   for (size_t i = 0; i < outline_ccw_.size(); ++i)
@@ -225,6 +226,18 @@ bool PartModeler::build(const PartInput& input) {
   }
   if (!orient(input.orientation, oriented_V_, model_.silhouette_constraints)) return false;
   return refine(options_.fit_iterations, options_.fibermesh.iterations);
+}
+
+bool PartModeler::keep_inflation(const Eigen::MatrixX3d& V) {
+  input_.orientation.angle_rad = 0.0;
+  input_.landmarks.clear();
+  input_.midline.clear();
+  model_.plane = symmetry_plane(input_.orientation, pivot_);
+  model_.mesh = {V, topology_->F};
+  model_.silhouette_constraints = seam_constraints(*topology_);
+  model_.active_constraints = model_.silhouette_constraints;
+  base_V_ = oriented_V_ = V;
+  return true;
 }
 
 bool PartModeler::orient(const SymmetryOrientation& o, Eigen::MatrixX3d& V,

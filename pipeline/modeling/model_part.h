@@ -63,6 +63,10 @@ struct ModelPartOptions {
   int interactive_iterations = 2;
   int interactive_multiplier_steps = 3;     // the constraint offsets carry over from the last solve
   int interactive_rotation_iterations = 3;  // per solve while the plane is being turned
+  // The last resort of the fallback ladder (part_fallbacks.h): the base inflation as it is, in
+  // the drawing plane (angle 0), with no optimisation and no symmetry terms. With no relaxation
+  // it is a height field over the outline's triangulation and its mirror image: a valid solid.
+  bool inflation_only = false;
 };
 
 struct PartModel {
@@ -124,6 +128,7 @@ class PartModeler {
   int analysis_count() const;  // symbolic analyses of the coupled system (a subset of the above)
 
  private:
+  bool keep_inflation(const Eigen::MatrixX3d& V);  // options_.inflation_only
   bool orient(const SymmetryOrientation& orientation, Eigen::MatrixX3d& V,
               std::vector<ProjectionConstraint>& silhouette);
   bool midline_applies() const;  // a midline is given and the plane is off the drawing plane

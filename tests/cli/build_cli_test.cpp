@@ -112,7 +112,7 @@ TEST_F(BuildCli, BundledExampleWritesEveryOutputAndAMeasuredReport) {
   EXPECT_GT(phases, 0.0);
   EXPECT_LE(phases, report["timings_ms"]["inpaint"].get<double>() + 1.0);
   const std::vector<std::string> rules = {
-      "root",    "intersects parent",      "biased (near twin)", "biased (far twin)",
+      "root", "the parent's plane", "intersects parent", "biased (near twin)", "biased (far twin)",
       "central", "no crossing with parent"};
   for (const auto& part : report["parts"])
     EXPECT_NE(std::find(rules.begin(), rules.end(), part["placement"]["rule"].get<std::string>()),
@@ -131,6 +131,63 @@ TEST_F(BuildCli, OnePartIsACompleteCreature) {
   EXPECT_TRUE(report["mesh"]["closed"].get<bool>());
   const auto& n = report["parts"][0]["plane"]["normal"];
   EXPECT_NEAR(n[2].get<double>(), std::cos(35 * M_PI / 180), 1e-9);
+}
+
+// Contract cli.md: a shape never fails a build. A tail attached by name whose outline does not
+// reach the body, and a frontal (90 degree) head with a midline: exit 0, one clean solid, and
+// report.json says which repair fired, in which stage, and that an annotation gave way.
+TEST_F(BuildCli, AShapeThatDoesNotBuildAsDrawnIsRepairedAndTheReportSaysHow) {
+  const fs::path file = write("repair.json", R"({"format": "creatureshop.annotations", "version": 1,
+    "image": {"width": 564, "height": 352},
+    "parts": [{"name": "body", "outline": [[100, 120], [330, 110], [350, 240], [120, 250]]},
+              {"name": "head", "outline": [[300, 60], [420, 60], [430, 170], [310, 180]],
+               "symmetry": {"direction": [1, 0], "angle_deg": 90},
+               "midline": [[362, 60], [366, 120], [370, 175]]},
+              {"name": "tail", "attach_to": "body",
+               "outline": [[380, 230], [470, 220], [480, 250], [385, 262]]}]})");
+  const CliRun r = run("--image " + image() + " --annotations " + file.string() + " --out " +
+                       (dir / "out").string() + " --no-inpaint");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto report = nlohmann::json::parse(read(dir / "out" / "report.json"));
+  EXPECT_EQ(report["mesh"]["components"], 1);
+  EXPECT_EQ(report["mesh"]["self_intersections"], 0);
+  EXPECT_TRUE(report["mesh"]["closed"].get<bool>());
+  std::vector<std::string> warnings;
+  for (const auto& w : report["warnings"]) warnings.push_back(w.get<std::string>());
+  for (const auto& part : report["parts"]) {
+    ASSERT_TRUE(part["fallbacks"].is_array()) << part["name"];
+    bool weakened = false;
+    for (const auto& f : part["fallbacks"]) {
+      const std::string step = f["step"].get<std::string>();
+      EXPECT_TRUE(f["stage"] == "model" || f["stage"] == "position" || f["stage"] == "union");
+      weakened = weakened || f["weakens_annotation"].get<bool>();
+      // Every repair is also a warning naming the part.
+      const std::string name = part["name"].get<std::string>();
+      EXPECT_TRUE(std::any_of(warnings.begin(), warnings.end(), [&](const std::string& w) {
+        return w.find("\"" + name + "\"") != std::string::npos &&
+               w.find(step.substr(0, 20)) != std::string::npos;
+      })) << step;
+    }
+    EXPECT_EQ(part["annotations_weakened"].get<bool>(), weakened) << part["name"];
+    EXPECT_EQ(part["mesh"]["self_intersections"], 0) << part["name"];
+  }
+  EXPECT_TRUE(report["parts"][0]["fallbacks"].empty());  // the body builds as drawn
+  ASSERT_EQ(report["parts"][2]["fallbacks"].size(), 1u);
+  EXPECT_EQ(report["parts"][2]["fallbacks"][0]["stage"], "position");
+  EXPECT_TRUE(report["parts"][2]["annotations_weakened"].get<bool>());
+}
+
+TEST_F(BuildCli, ADepthOffsetBeyondTheImageIsRejected) {
+  const fs::path file = write("deep.json", R"({"format": "creatureshop.annotations", "version": 1,
+    "image": {"width": 564, "height": 352},
+    "parts": [{"name": "body", "outline": [[100, 100], [400, 90], [450, 250], [120, 260]],
+               "depth_offset": 565}]})");
+  const CliRun r = run("--image " + image() + " --annotations " + file.string() + " --out " +
+                       (dir / "out").string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("parts[0].depth_offset: must be -564 to 564, not 565"), std::string::npos)
+      << r.err;
+  EXPECT_FALSE(fs::exists(dir / "out"));
 }
 
 TEST_F(BuildCli, MalformedAnnotationsAreRejectedWithExitTwoAndNothingWritten) {

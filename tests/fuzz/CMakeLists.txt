@@ -23,3 +23,12 @@ add_executable(polygon_fuzz polygon_fuzz.cpp)
 target_link_libraries(polygon_fuzz PRIVATE cs_annotations cs_warnings)
 target_compile_options(polygon_fuzz PRIVATE ${CS_FUZZ_SANITIZE} -fsanitize=fuzzer ${CS_FUZZ_FLAGS})
 target_link_options(polygon_fuzz PRIVATE ${CS_FUZZ_SANITIZE} -fsanitize=fuzzer)
+
+# The whole build from a fuzzed valid file: the pipeline is instrumented for coverage and ASan
+# (UBSan stays on the target's own code: CGAL's and Eigen's headers trip its alignment checks).
+target_compile_options(cs_pipeline PRIVATE -fsanitize=address -fsanitize=fuzzer-no-link
+                       -fno-omit-frame-pointer ${CS_FUZZ_FLAGS})
+add_executable(build_fuzz build_fuzz.cpp ${PROJECT_SOURCE_DIR}/tests/pipeline/build/random_annotations.cpp)
+target_link_libraries(build_fuzz PRIVATE cs_pipeline cs_warnings)
+target_compile_options(build_fuzz PRIVATE ${CS_FUZZ_SANITIZE} -fsanitize=fuzzer ${CS_FUZZ_FLAGS})
+target_link_options(build_fuzz PRIVATE ${CS_FUZZ_SANITIZE} -fsanitize=fuzzer)

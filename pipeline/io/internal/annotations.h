@@ -30,7 +30,7 @@ constexpr double kMinOutlineArea = 16.0;   // px^2
 constexpr double kMidlineTolerance = 2.0;  // px
 constexpr double kMinThickness = 0.05;
 constexpr double kMaxThickness = 20.0;
-constexpr double kMaxAngleDeg = 85.0;
+constexpr double kMaxAngleDeg = 90.0;
 // Limits of this reader, so that no input can exhaust memory, stack or patience.
 constexpr std::size_t kMaxFileBytes = std::size_t{64} << 20;
 constexpr std::size_t kMaxDepth = 64;

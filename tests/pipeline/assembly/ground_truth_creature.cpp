@@ -147,6 +147,14 @@ GroundTruthCreature ground_truth_creature(const CreatureOptions& options) {
           }
         if (!anchor) anchor = Eigen::Vector3d(xy.x(), xy.y(), depths.back());
         t.rule = PartPlacement::Rule::kBiasedFar;
+      } else if (std::abs(t.shape.normal.dot(parent.shape.normal)) > std::cos(0.5 * M_PI / 180)) {
+        // One plane of symmetry: a part on the parent's plane (a head on the body's) shares it.
+        const Eigen::Vector3d n = parent.shape.normal;
+        const double z = parent.shape.center.z() - (n.x() * (xy.x() - parent.shape.center.x()) +
+                                                    n.y() * (xy.y() - parent.shape.center.y())) /
+                                                       n.z();
+        anchor = Eigen::Vector3d(xy.x(), xy.y(), z);
+        t.rule = PartPlacement::Rule::kCoplanar;
       } else {
         // The plane through the junction centre at Z = 0, where the part is modelled; it stays if
         // it meets the parent there.

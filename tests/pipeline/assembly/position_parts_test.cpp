@@ -1,9 +1,12 @@
 // Central and biased positioning (paper 5.2) on generated parts with known depths.
 #include "pipeline/assembly/position_parts.h"
 
+#include "pipeline/assembly/union_parts.h"
+
 #include "tests/pipeline/modeling/ground_truth.h"
 
 #include <gtest/gtest.h>
+#include <Eigen/Geometry>
 
 namespace cs {
 namespace {
@@ -54,7 +57,9 @@ TEST(PositionParts, CentralPutsADetachedPartAtTheParentsMeanDepth) {
   add_part("body", spheroid({300, 250, 0}, 150, 80, {1, 0, 0}), -1, -1, ann, parts);
   add_part("head", spheroid({450, 300, 300}, 60, 50, {1, 0, 0}), 0, -1, ann, parts);
   ann.parts[1].depth_offset = 5;
-  const std::vector<PartPlacement> placed = position_parts(ann, parts);
+  PositionPartsOptions paper;  // the paper's rules: planes not shared
+  paper.share_parent_plane = false;
+  const std::vector<PartPlacement> placed = position_parts(ann, parts, paper);
   ASSERT_EQ(placed.size(), 2u);
   EXPECT_EQ(placed[0].rule, PartPlacement::Rule::kRoot);
   EXPECT_EQ(placed[0].dz, 0.0);
@@ -74,7 +79,9 @@ TEST(PositionParts, IntersectingPartStays) {
   std::vector<PartResult> parts;
   add_part("body", spheroid({300, 250, 0}, 150, 80, {1, 0, 0}), -1, -1, ann, parts);
   add_part("head", spheroid({450, 300, 20}, 60, 50, {1, 0, 0}), 0, -1, ann, parts);
-  const std::vector<PartPlacement> placed = position_parts(ann, parts);
+  PositionPartsOptions paper;
+  paper.share_parent_plane = false;
+  const std::vector<PartPlacement> placed = position_parts(ann, parts, paper);
   EXPECT_EQ(placed[1].rule, PartPlacement::Rule::kIntersecting);
   EXPECT_EQ(placed[1].dz, 0.0);
   EXPECT_NEAR(parts[1].pivot.z(), 20.0, 1e-12);
@@ -113,6 +120,85 @@ TEST(PositionParts, SurfaceDepthsCountAVertexCrossingOnce) {
   EXPECT_DOUBLE_EQ(depths[0], 1.0);
   EXPECT_DOUBLE_EQ(depths[1], -1.0);
   EXPECT_TRUE(surface_depths_along_z(m, {2, 0}).empty());
+}
+
+// A head modelled on a plane parallel to the body's is put on the body's: one plane of symmetry.
+TEST(PositionParts, APartOnItsParentsPlaneSharesIt) {
+  Annotations ann = empty_annotations();
+  std::vector<PartResult> parts;
+  add_part("body", spheroid({300, 250, 0}, 150, 80, {1, 0, 0}), -1, -1, ann, parts);
+  add_part("head", spheroid({450, 300, 20}, 60, 50, {1, 0, 0}), 0, -1, ann, parts);
+  // The creature turned 40 degrees about the vertical through the body's centre: parallel planes
+  // that do not coincide (the head's 20 px in front of the body's).
+  const Eigen::Matrix3d R =
+      Eigen::AngleAxisd(40 * M_PI / 180, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  const Eigen::Vector3d centre(300, 250, 0);
+  for (PartResult& p : parts) {
+    for (Eigen::Index v = 0; v < p.mesh.V.rows(); ++v)
+      p.mesh.V.row(v) = (R * (Eigen::Vector3d(p.mesh.V.row(v)) - centre) + centre).transpose();
+    p.pivot = R * (p.pivot - centre) + centre;
+    p.plane.normal = R * Eigen::Vector3d::UnitZ();
+    p.plane.offset = -p.plane.normal.dot(p.pivot);
+  }
+  EXPECT_NEAR(parts[0].plane.signed_distance(parts[1].pivot), 20.0, 1e-9);
+  const std::vector<PartPlacement> placed = position_parts(ann, parts);
+  EXPECT_EQ(placed[1].rule, PartPlacement::Rule::kCoplanar);
+  EXPECT_NEAR(parts[1].plane.normal.dot(parts[0].plane.normal), 1.0, 1e-12);
+  EXPECT_NEAR(parts[1].plane.offset, parts[0].plane.offset, 1e-9);
+  EXPECT_NEAR(parts[0].plane.signed_distance(parts[1].pivot), 0.0, 1e-9);
+  EXPECT_TRUE(placed[1].fallbacks.empty());
+}
+
+// Contract: a part that its depth_offset moves off its parent is pulled back until it touches.
+TEST(PositionParts, ADepthOffsetThatPushesAPartOffItsParentIsPulledBack) {
+  Annotations ann = empty_annotations();
+  std::vector<PartResult> parts;
+  add_part("body", spheroid({300, 250, 0}, 150, 80, {1, 0, 0}), -1, -1, ann, parts);
+  add_part("head", spheroid({450, 300, 20}, 60, 50, {1, 0, 0}), 0, -1, ann, parts);
+  ann.parts[1].depth_offset = 400;  // in front of the body by far
+  const std::vector<PartPlacement> placed = position_parts(ann, parts);
+  EXPECT_EQ(placed[1].rule, PartPlacement::Rule::kCoplanar);  // at z = 0, then 400 px forward
+  ASSERT_EQ(placed[1].fallbacks.size(), 1u);
+  EXPECT_NE(placed[1].fallbacks[0].find("depth_offset"), std::string::npos)
+      << placed[1].fallbacks[0];
+  EXPECT_TRUE(solids_intersect(parts[1].mesh, parts[0].mesh));
+  // As far forward as still touches: the body's front at the head's overlap is below z = 80, and
+  // the head (50 deep) reaches at most 2 px into it.
+  EXPECT_GT(placed[1].dz, 20.0);
+  EXPECT_LT(placed[1].dz, 380.0);
+  EXPECT_NEAR(parts[1].pivot.z(), 20.0 + placed[1].dz, 1e-9);
+  // 1 px further forward and they no longer meet.
+  TriMesh ahead = parts[1].mesh;
+  ahead.V.col(2).array() += 3.0;
+  EXPECT_FALSE(solids_intersect(ahead, parts[0].mesh));
+}
+
+// A part attached by name whose outline does not reach its parent is moved until they overlap.
+TEST(PositionParts, APartWhoseOutlineMissesItsParentIsMovedToTouchIt) {
+  Annotations ann = empty_annotations();
+  std::vector<PartResult> parts;
+  add_part("body", spheroid({250, 250, 0}, 120, 70, {1, 0, 0}), -1, -1, ann, parts);
+  add_part("tail", spheroid({470, 250, 0}, 60, 20, {1, 0, 0}), 0, -1, ann, parts);
+  const std::vector<PartPlacement> placed = position_parts(ann, parts);
+  ASSERT_EQ(placed[1].fallbacks.size(), 1u);
+  EXPECT_NE(placed[1].fallbacks[0].find("moved toward it"), std::string::npos)
+      << placed[1].fallbacks[0];
+  EXPECT_TRUE(solids_intersect(parts[1].mesh, parts[0].mesh));
+  // It moved left by about the 40 px gap (plus at most the 2 px overlap), not onto the body.
+  const double left = 470.0 - parts[1].mesh.V.col(0).mean();
+  EXPECT_GT(left, 39.0);
+  EXPECT_LT(left, 43.0);
+}
+
+TEST(PositionParts, APartThatMeetsItsParentHasNoFallback) {
+  Annotations ann = empty_annotations();
+  std::vector<PartResult> parts;
+  add_part("body", spheroid({300, 250, 0}, 150, 80, {1, 0, 0}), -1, -1, ann, parts);
+  add_part("head", spheroid({450, 300, 20}, 60, 50, {1, 0, 0}), 0, -1, ann, parts);
+  ann.parts[1].depth_offset = 10;
+  const std::vector<PartPlacement> placed = position_parts(ann, parts);
+  EXPECT_TRUE(placed[1].fallbacks.empty());
+  EXPECT_DOUBLE_EQ(placed[1].dz, -20.0 + 10.0);  // onto the body's plane, then the offset
 }
 
 }  // namespace

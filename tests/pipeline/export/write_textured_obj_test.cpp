@@ -34,7 +34,7 @@ TEST(WriteTexturedObj, RoundTripsPositionsCornersUvsAndTexture) {
   EXPECT_EQ(r.mtllib, "creature.mtl");
   ASSERT_EQ(r.mesh.V.rows(), m.mesh.V.rows());
   ASSERT_EQ(r.mesh.F.rows(), m.mesh.F.rows());
-  EXPECT_LE((r.mesh.V - m.mesh.V).cwiseAbs().maxCoeff(), 5e-7);  // %.6f
+  EXPECT_EQ((r.mesh.V - m.mesh.V).cwiseAbs().maxCoeff(), 0.0);  // round-trip digits
   EXPECT_TRUE(r.mesh.F == m.mesh.F);
   ASSERT_EQ(r.uv.rows(), m.uv.rows());
   EXPECT_LE((r.uv - m.uv).cwiseAbs().maxCoeff(), 5e-8);  // %.7f

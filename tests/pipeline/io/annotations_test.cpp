@@ -534,9 +534,9 @@ TEST(AnnotationsSymmetry, ExplicitPlane) {
        "parts[0].symmetry.direction",
        "array of 1"},
       {{{"direction", "left"}, {"angle_deg", 10}}, "parts[0].symmetry.direction", "not string"},
-      {{{"direction", {1, 0}}, {"angle_deg", 85.5}},
+      {{{"direction", {1, 0}}, {"angle_deg", 90.5}},
        "parts[0].symmetry.angle_deg",
-       "must be 0 to 85, not 85.5"},
+       "must be 0 to 90, not 90.5"},
       {{{"direction", {1, 0}}, {"angle_deg", -1}}, "parts[0].symmetry.angle_deg", "not -1"},
       {{{"direction", {1, 0}}}, "parts[0].symmetry.angle_deg", "missing"},
       {{{"angle_deg", 3}}, "parts[0].symmetry.direction", "missing"},
@@ -617,6 +617,11 @@ TEST(AnnotationsNumbers, ThicknessAndDepthOffset) {
   EXPECT_TRUE(Only(parse_annotations(text), "parts[0].depth_offset", "finite"));
   j["parts"][0]["depth_offset"] = "deep";
   EXPECT_TRUE(Only(parse(j), "parts[0].depth_offset", "must be a number"));
+  // At most the image's larger side (1024 x 768) in magnitude.
+  j["parts"][0]["depth_offset"] = -1024;
+  EXPECT_TRUE(Ok(parse(j)));
+  j["parts"][0]["depth_offset"] = 1024.5;
+  EXPECT_TRUE(Only(parse(j), "parts[0].depth_offset", "must be -1024 to 1024, not 1024.5"));
 }
 
 // ---------------------------------------------------------------------- attach_to, parents
