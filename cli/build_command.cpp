@@ -416,9 +416,9 @@ int run_build(int argc, char** argv) {
   }
   report.warnings.insert(report.warnings.end(), assembled.warnings.begin(),
                          assembled.warnings.end());
-  for (const auto& [name, step] : assembled.part_fallbacks)
+  for (const auto& f : assembled.part_fallbacks)
     for (ReportPart& rp : report.parts)
-      if (rp.name == name) rp.fallbacks.push_back({"union", step, false});
+      if (rp.name == f.part) rp.fallbacks.push_back({"union", f.step, f.weakens_annotation});
   const double ill_fraction = ill_textured_area_fraction(assembled.textured);
 
   // Stage: inpaint.

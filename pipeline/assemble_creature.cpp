@@ -44,18 +44,35 @@ bool is_clean_solid(const MeshChecks& c) {
 void note_shift(const std::string& part, const char* why, double shift_px, AssembledCreature& out) {
   char what[128];
   std::snprintf(what, sizeof what, "shifted by %g px %s", shift_px, why);
-  out.part_fallbacks.emplace_back(part, what);
+  out.part_fallbacks.push_back({part, what, shift_px >= 0.5});
   out.warnings.push_back("part \"" + part + "\": " + what);
 }
 
+// The step toward the parent's centre of `s.name`'s part, `length` px long (zero if unknown).
+Eigen::RowVector3d toward_parent(const std::vector<PartSurface>& surfaces, const Annotations& ann,
+                                 const PartSurface& s, double length) {
+  for (size_t i = 0; i < surfaces.size() && i < ann.parts.size(); ++i) {
+    const int parent = ann.parts[i].parent;
+    if (surfaces[i].name != s.name || parent < 0) continue;
+    const Eigen::RowVector3d d =
+        surfaces[static_cast<size_t>(parent)].mesh.V.colwise().mean() - s.mesh.V.colwise().mean();
+    return d.norm() > 0 ? Eigen::RowVector3d(length * d.normalized()) : Eigen::RowVector3d::Zero();
+  }
+  return Eigen::RowVector3d::Zero();
+}
+
 // The union, and the checks of its mesh in `checks`. Surfaces that meet along a shared face or in
-// a single point defeat it: corefinement fails (the part it names is shifted), or the exact
-// union, rounded to doubles, leaves faces a hair apart crossing (every part but the root is
-// shifted, each its own way). Shifts of 0.001, 0.01 and 0.1 px; each one is a fallback.
-UnionResult union_with_shifts(std::vector<PartSurface>& surfaces, const UnionPartsOptions& options,
-                              AssembledCreature& out, MeshChecks& checks) {
+// a single point defeat it: corefinement fails, or the parts only graze, or the exact union,
+// rounded to doubles, leaves faces a hair apart crossing. Each retry is a fallback: the part that
+// failed is shifted by 0.001, 0.01 and 0.1 px (moved 1, 3 and 6 px toward its parent when it
+// only grazes it), and every part but the root by as much when faces cross.
+UnionResult union_with_shifts(std::vector<PartSurface>& surfaces, const Annotations& ann,
+                              const UnionPartsOptions& options, AssembledCreature& out,
+                              MeshChecks& checks) {
   UnionResult u = union_parts(surfaces, options);
-  for (const double shift_px : {1e-3, 1e-2, 1e-1}) {
+  const double shifts[] = {1e-3, 1e-2, 1e-1}, moves[] = {1.0, 3.0, 6.0};
+  for (int attempt = 0; attempt < 3; ++attempt) {
+    const double shift_px = shifts[attempt];
     if (u.ok()) {
       checks = check_mesh(u.mesh);
       if (is_clean_solid(checks) || surfaces.size() < 2) return u;
@@ -70,8 +87,13 @@ UnionResult union_with_shifts(std::vector<PartSurface>& surfaces, const UnionPar
         return u.parts_involved.size() == 1 && s.name == u.parts_involved.front();
       });
       if (part == surfaces.end()) return u;
-      part->mesh.V.rowwise() += shift_px * Eigen::RowVector3d(0.31, 0.53, 0.79).normalized();
-      note_shift(part->name, "so that the union can join it", shift_px, out);
+      if (u.separate_piece) {
+        part->mesh.V.rowwise() += toward_parent(surfaces, ann, *part, moves[attempt]);
+        note_shift(part->name, "toward its parent: it only grazed it", moves[attempt], out);
+      } else {
+        part->mesh.V.rowwise() += shift_px * Eigen::RowVector3d(0.31, 0.53, 0.79).normalized();
+        note_shift(part->name, "so that the union can join it", shift_px, out);
+      }
     }
     u = union_parts(surfaces, options);
   }
@@ -126,7 +148,7 @@ AssembledCreature assemble_creature(const Annotations& ann, const cv::Mat& drawi
   }
   out.texture_ms = ms_since(t);
 
-  UnionResult u = union_with_shifts(surfaces, options.union_parts, out, out.checks);
+  UnionResult u = union_with_shifts(surfaces, ann, options.union_parts, out, out.checks);
   out.union_ms = u.union_ms;
   out.smooth_ms = u.smooth_ms + u.coords_ms;
   if (!u.ok()) {

@@ -35,8 +35,12 @@ struct AssembledCreature {
   bool smoothed = false;
   double texture_ms = 0, union_ms = 0, smooth_ms = 0;
   std::vector<std::string> warnings;
-  // Repairs that let the union join a part: (part name, what changed).
-  std::vector<std::pair<std::string, std::string>> part_fallbacks;
+  // Repairs that let the union join a part.
+  struct Fallback {
+    std::string part, step;
+    bool weakens_annotation = false;  // the part moved off its outline by more than a hair
+  };
+  std::vector<Fallback> part_fallbacks;
   std::string error;  // empty on success
   std::vector<std::string> parts_involved;
   bool ok() const { return error.empty(); }

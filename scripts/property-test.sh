@@ -31,9 +31,11 @@ mkdir -p "$failed_dir"
 # build_one SEED: prints "SEED ok" or "SEED FAIL why".
 build_one() {
   local seed="$1" out="$work/out/$1"
-  if ! "$bin/creatureshop" build --image "$work/in/$seed.png" --annotations "$work/in/$seed.json" \
-    --out "$out" --no-inpaint --quiet >"$work/$seed.log" 2>&1; then
-    echo "$seed FAIL exit $?: $(tail -1 "$work/$seed.log")"
+  local status=0
+  "$bin/creatureshop" build --image "$work/in/$seed.png" --annotations "$work/in/$seed.json" \
+    --out "$out" --no-inpaint --quiet >"$work/$seed.log" 2>&1 || status=$?
+  if ((status != 0)); then
+    echo "$seed FAIL exit $status: $(tail -1 "$work/$seed.log")"
     return
   fi
   local mesh

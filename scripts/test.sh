@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# Quick start, second command: builds and runs the whole test suite with CTest, then the
-# annotation-loader fuzz target under ASan + UBSan (FUZZ_SECONDS, default 60).
+# Quick start, second command: builds and runs the whole test suite with CTest, then the fuzz
+# targets under sanitizers (scripts/fuzz.sh: the annotation loader for FUZZ_SECONDS, default 60,
+# the polygon predicates, and the whole build for BUILD_FUZZ_SECONDS, default 60).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh

@@ -118,11 +118,15 @@ CaseResult run_case(const TruthModel& model, const ModelView& view, Workflow wor
     return r;
   }
   r.built = true;
+  std::vector<std::string> moved;  // parts the union moved off their outlines
+  for (const auto& f : assembled.part_fallbacks)
+    if (f.weakens_annotation) moved.push_back(f.part);
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   for (size_t i = 0; i < built.parts.size(); ++i) {
     bool weak = std::any_of(built.parts[i].fallbacks.begin(), built.parts[i].fallbacks.end(),
                             [](const PartFallback& f) { return f.weakens_annotation; });
-    weak = weak || (i < built.placements.size() && !built.placements[i].fallbacks.empty());
+    weak = weak || (i < built.placements.size() && !built.placements[i].fallbacks.empty()) ||
+           std::find(moved.begin(), moved.end(), built.parts[i].name) != moved.end();
     r.weakened += weak ? 1 : 0;
   }
   const TriMesh& creature = assembled.textured.mesh;

@@ -227,9 +227,12 @@ std::vector<PartPlacement> position_parts(const Annotations& ann, std::vector<Pa
           placement.dz = dz_through(part, *placement.anchor, options.min_normal_z);
           placement.biased_fallback = true;
         }
-      } else if (const auto dz = coplanar_dz(part, parent, options)) {
+      } else if (const auto dz = coplanar_dz(part, parent, options);
+                 dz &&
+                 solids_intersect(moved_by(part.mesh, Eigen::Vector3d(0, 0, *dz)), parent.mesh)) {
         // The same plane as the parent's: the creature's one plane of symmetry (a head, neck or
-        // tail on the body's), so the two planes are made one.
+        // tail on the body's), so the two planes are made one, where that keeps them joined (a
+        // near-frontal plane turns a small offset in the drawing into a long move along Z).
         placement.rule = PartPlacement::Rule::kCoplanar;
         placement.dz = *dz;
       } else if (solids_intersect(part.mesh, parent.mesh)) {

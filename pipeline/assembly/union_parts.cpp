@@ -341,6 +341,7 @@ bool union_in_order(const std::vector<PartSurface>& parts, std::vector<ExactMesh
                   "\" does not touch the parts before it: it would print as a separate piece; "
                   "move it (depth) so that it overlaps its parent";
       out.parts_involved = {parts[i].name};
+      out.separate_piece = true;
       return false;
     }
   }

@@ -49,6 +49,7 @@ struct UnionResult {
   double union_ms = 0, smooth_ms = 0, coords_ms = 0;
   std::string error;                        // empty on success
   std::vector<std::string> parts_involved;  // named in `error`
+  bool separate_piece = false;              // the error: the part named does not touch the others
   bool ok() const { return error.empty(); }
 };
 
