@@ -8,7 +8,8 @@
 // and max surface distance as a share of the truth's bounding-box diagonal, plane-normal error
 // per part, silhouette IoU from two novel views. One table row per case; a case whose build
 // weakened an annotation (report fallbacks) counts as a failure. With --out, each case's
-// drawing, annotations and built creature are written there for looking at.
+// drawing, annotations, built creature and truth are written there, with views.png: the build
+// over the truth from the drawing's view, both sides, behind and above.
 #include "benchmarks/ground_truth/drawing.h"
 #include "pipeline/assemble_creature.h"
 #include "pipeline/build_creature.h"
@@ -17,6 +18,7 @@
 
 #include <Eigen/Geometry>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include <algorithm>
 #include <chrono>
@@ -59,6 +61,31 @@ TriMesh turned(const TriMesh& m, const Eigen::Matrix3d& R, const Eigen::Vector3d
 double iou(const cv::Mat1b& a, const cv::Mat1b& b) {
   const double inter = cv::countNonZero(a & b), uni = cv::countNonZero(a | b);
   return uni > 0 ? inter / uni : 0.0;
+}
+
+// The drawing, then the build (green) over the truth (red; both: yellow) from the drawing's
+// view, its right, behind, its left and above, each turned about the truth's centre.
+cv::Mat overlay_views(const cv::Mat3b& drawing_image, const TriMesh& built, const TriMesh& truth,
+                      int w, int h) {
+  const Eigen::Vector3d centre = truth.V.colwise().mean().transpose();
+  std::vector<cv::Mat> panels{drawing_image};
+  for (const auto& [yaw, pitch] :
+       {std::pair{0.0, 0.0}, {90.0, 0.0}, {180.0, 0.0}, {270.0, 0.0}, {0.0, 90.0}}) {
+    const Eigen::Matrix3d R = (Eigen::AngleAxisd(pitch * M_PI / 180, Eigen::Vector3d::UnitX()) *
+                               Eigen::AngleAxisd(yaw * M_PI / 180, Eigen::Vector3d::UnitY()))
+                                  .toRotationMatrix();
+    const cv::Mat1b a = silhouette(turned(built, R, centre), w, h);
+    const cv::Mat1b b = silhouette(turned(truth, R, centre), w, h);
+    cv::Mat3b panel(h, w, cv::Vec3b(255, 255, 255));
+    panel.setTo(cv::Vec3b(60, 60, 220), b);
+    panel.setTo(cv::Vec3b(60, 180, 60), a);
+    panel.setTo(cv::Vec3b(80, 200, 200), a & b);
+    panels.push_back(panel);
+  }
+  cv::Mat row;
+  cv::hconcat(panels, row);
+  cv::resize(row, row, cv::Size(), 0.5, 0.5, cv::INTER_AREA);
+  return row;
 }
 
 // Depth of the truth against the build: the truth's root plane through the root's pivot (the
@@ -158,6 +185,7 @@ CaseResult run_case(const TruthModel& model, const ModelView& view, Workflow wor
   if (!out_dir.empty()) {
     std::ofstream(out_dir / "creature.obj") << obj_text({{"creature", creature}});
     std::ofstream(out_dir / "truth.obj") << obj_text({{"truth", truth}});
+    cv::imwrite((out_dir / "views.png").string(), overlay_views(picture, creature, truth, w, h));
   }
   return r;
 }
