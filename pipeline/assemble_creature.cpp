@@ -36,11 +36,6 @@ Eigen::Vector2d junction_point(const Annotations& ann, int part) {
   return to_drawing_frame(best, ann.height);
 }
 
-bool is_clean_solid(const MeshChecks& c) {
-  return c.closed && c.manifold && c.consistently_oriented && c.self_intersections == 0 &&
-         c.components == 1 && c.volume > 0;
-}
-
 void note_shift(const std::string& part, const char* why, double shift_px, AssembledCreature& out) {
   char what[128];
   std::snprintf(what, sizeof what, "shifted by %g px %s", shift_px, why);
@@ -75,7 +70,7 @@ UnionResult union_with_shifts(std::vector<PartSurface>& surfaces, const Annotati
     const double shift_px = shifts[attempt];
     if (u.ok()) {
       checks = check_mesh(u.mesh);
-      if (is_clean_solid(checks) || surfaces.size() < 2) return u;
+      if (is_one_clean_solid(checks) || surfaces.size() < 2) return u;
       for (size_t i = 1; i < surfaces.size(); ++i) {
         const double t = static_cast<double>(i);
         surfaces[i].mesh.V.rowwise() +=
@@ -160,7 +155,7 @@ AssembledCreature assemble_creature(const Annotations& ann, const cv::Mat& drawi
     out.warnings.push_back("junctions left unsmoothed: smoothing them would fold the surface");
   out.face_part = std::move(u.face_part);
   out.smoothed = u.smoothed;
-  if (!is_clean_solid(out.checks)) {
+  if (!is_one_clean_solid(out.checks)) {
     out.error = "the joined creature is not a valid solid (closed " +
                 std::to_string(out.checks.closed) + ", manifold " +
                 std::to_string(out.checks.manifold) + ", " +

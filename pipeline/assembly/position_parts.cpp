@@ -147,10 +147,7 @@ const char* to_string(PartPlacement::Rule rule) {
 }
 
 void translate_part_along_z(PartResult& part, double dz) {
-  if (dz == 0.0) return;
-  part.mesh.V.col(2).array() += dz;
-  part.plane.offset -= part.plane.normal.z() * dz;
-  part.pivot.z() += dz;
+  translate_part(part, Eigen::Vector3d(0, 0, dz));
 }
 
 void translate_part(PartResult& part, const Eigen::Vector3d& t) {
@@ -174,6 +171,7 @@ std::vector<PartPlacement> position_parts(const Annotations& ann, std::vector<Pa
     const PartAnnotation& a = ann.parts[static_cast<size_t>(i)];
     PartResult& part = parts[static_cast<size_t>(i)];
     PartPlacement& placement = placements[static_cast<size_t>(i)];
+    bool meets_parent = false;  // the rule below already found the part meeting its parent
     const int k = a.parent;
     if (k >= 0 && k < i) {
       const PartResult& parent = parts[static_cast<size_t>(k)];
@@ -220,9 +218,9 @@ std::vector<PartPlacement> position_parts(const Annotations& ann, std::vector<Pa
         placement.dz = dz_through(part, *placement.anchor, options.min_normal_z);
         // On a thin rim of the parent the surface point can leave a twin just touching it; the
         // parent's middle depth there always joins them.
-        TriMesh moved = part.mesh;
-        moved.V.col(2).array() += placement.dz;
-        if (depths.size() >= 2 && !solids_intersect(moved, parent.mesh)) {
+        if (depths.size() >= 2 &&
+            !solids_intersect(moved_by(part.mesh, Eigen::Vector3d(0, 0, placement.dz)),
+                              parent.mesh)) {
           placement.anchor->z() = 0.5 * (depths[0] + depths[1]);
           placement.dz = dz_through(part, *placement.anchor, options.min_normal_z);
           placement.biased_fallback = true;
@@ -235,8 +233,10 @@ std::vector<PartPlacement> position_parts(const Annotations& ann, std::vector<Pa
         // near-frontal plane turns a small offset in the drawing into a long move along Z).
         placement.rule = PartPlacement::Rule::kCoplanar;
         placement.dz = *dz;
+        meets_parent = true;
       } else if (solids_intersect(part.mesh, parent.mesh)) {
         placement.rule = PartPlacement::Rule::kIntersecting;
+        meets_parent = true;
       } else {
         const double d = depths.size() >= 2 ? 0.5 * (depths[0] + depths[1]) : depths[0];
         placement.rule = PartPlacement::Rule::kCentral;
@@ -246,7 +246,8 @@ std::vector<PartPlacement> position_parts(const Annotations& ann, std::vector<Pa
     }
     placement.dz += a.depth_offset;
     translate_part_along_z(part, placement.dz);
-    keep_touching_parent(ann, i, parts, part, placement, options);
+    if (!meets_parent || a.depth_offset != 0.0)
+      keep_touching_parent(ann, i, parts, part, placement, options);
   }
   return placements;
 }

@@ -121,4 +121,12 @@ MeshChecks check_mesh(const TriMesh& mesh, const MeshCheckOptions& options) {
   return out;
 }
 
+bool is_valid_solid(const MeshChecks& c) {
+  return c.closed && c.manifold && c.self_intersections == 0 && c.volume > 0;
+}
+
+bool is_one_clean_solid(const MeshChecks& c) {
+  return is_valid_solid(c) && c.consistently_oriented && c.components == 1;
+}
+
 }  // namespace cs

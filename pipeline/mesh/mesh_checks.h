@@ -27,4 +27,9 @@ struct MeshCheckOptions {
 
 MeshChecks check_mesh(const TriMesh& mesh, const MeshCheckOptions& options = {});
 
+// Closed, manifold, without self-intersections and enclosing a positive volume (one part).
+bool is_valid_solid(const MeshChecks& checks);
+// A valid solid that is also consistently oriented and one piece (the joined creature).
+bool is_one_clean_solid(const MeshChecks& checks);
+
 }  // namespace cs

@@ -104,10 +104,6 @@ std::vector<Rung> ladder(const ModelPartOptions& modeling, const PartFallbackOpt
 
 }  // namespace
 
-bool is_valid_solid(const MeshChecks& c) {
-  return c.closed && c.manifold && c.self_intersections == 0 && c.volume > 0;
-}
-
 SolvedPart solve_part_with_fallbacks(PartModeler modeler, bool built, const PartInput& input,
                                      const ModelPartOptions& modeling,
                                      const PartFallbackOptions& options) {

@@ -47,9 +47,6 @@ struct SolvedPart {
   bool ok() const { return error.empty(); }
 };
 
-// Closed, manifold, without self-intersections and enclosing a positive volume.
-bool is_valid_solid(const MeshChecks& checks);
-
 SolvedPart solve_part_with_fallbacks(PartModeler modeler, bool built, const PartInput& input,
                                      const ModelPartOptions& modeling,
                                      const PartFallbackOptions& options = {});

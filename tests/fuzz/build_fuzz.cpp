@@ -52,9 +52,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   if (!built.ok()) fail(built.failed_stage.c_str(), built.error, a);
   const cs::AssembledCreature assembled = cs::assemble_creature(a, drawing, built);
   if (!assembled.ok()) fail("assemble", assembled.error, a);
-  const cs::MeshChecks& c = assembled.checks;
-  if (!c.closed || !c.manifold || !c.consistently_oriented || c.self_intersections != 0 ||
-      c.components != 1 || c.volume <= 0)
+  if (!cs::is_one_clean_solid(assembled.checks))
     fail("assemble", "the creature is not one clean solid", a);
   std::vector<cs::PrintablePart> parts;
   for (const cs::PartAnnotation& p : a.parts) parts.push_back({p.name, p.parent});
